@@ -1,0 +1,34 @@
+"""gsj_core: closed-form inverse kinematics of 2n-DOF hyper-redundant arms of n universal joints.
+
+Lou et al., "A Closed-Form Solution for the Inverse Kinematics of the 2n-DOF Hyper-Redundant
+Manipulator Based on General Spherical Joint", Appl. Sci. 2021, 11, 1277. Numpy only.
+
+Where each equation lives:
+  Eq. (1)-(3)   forward.py   link_transform, forward, joint_centres
+  Eq. (4)       solve.py     (last joint from the tip pose)
+  Eq. (5)-(6)   gsj.py       gsj_angles, approach_angles
+  Eq. (7)-(9)   spheres.py   sphere_intersection (robust), sphere_intersection_paper (as printed)
+  Eq. (10)-(11) distances.py distance_bounds, lO_interval, lv2_interval
+  Eq. (17)-(19) solve.py     angles_from_joints, solve
+  roll          roll.py      zero_roll (beyond the paper)
+"""
+
+from .chain import Chain
+from .distances import (DistanceBounds, distance_bounds, distance_index, distance_names, distances_from_joints,
+                        lO_bounds, lO_interval, lv2_interval, lv_bounds, placing_circle)
+from .forward import forward, joint_centres, link_transform
+from .gsj import approach_angles, gsj_angles
+from .roll import RollFix, zero_roll
+from .rotations import gsj_rotation, rot_x, rot_y, rot_z
+from .solve import Solution, angles_from_joints, roll_angle, solve
+from .spheres import (SphereCircle, SphereIntersection, circle_angle, circle_distance_range, point_on_circle,
+                      sphere_circle, sphere_intersection, sphere_intersection_paper)
+
+__all__ = [
+    "Chain", "forward", "joint_centres", "link_transform", "solve", "Solution", "angles_from_joints",
+    "distances_from_joints", "distance_bounds", "DistanceBounds", "distance_index", "distance_names",
+    "lv_bounds", "lO_bounds", "lO_interval", "lv2_interval", "placing_circle", "approach_angles",
+    "gsj_angles", "zero_roll", "RollFix", "roll_angle", "gsj_rotation", "rot_x", "rot_y", "rot_z",
+    "sphere_intersection", "sphere_intersection_paper", "SphereIntersection", "SphereCircle",
+    "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle",
+]
