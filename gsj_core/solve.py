@@ -203,8 +203,8 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
     n = chain.n
     flat = int(np.prod(lead, dtype=int))
     tip = tip.reshape(flat, 16)
-    dist = dist.reshape(flat, -1)
-    br = br.reshape(flat, -1)
+    dist = dist.reshape(flat, chain.n_distances)
+    br = br.reshape(flat, chain.n_sections)
     e = np.empty
     beta, gamma, p = e((flat, n)), e((flat, n)), e((flat, n + 1, 3))
     feasible, degenerate, within = e(flat, bool), e(flat, bool), e(flat, bool)

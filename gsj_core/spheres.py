@@ -36,6 +36,8 @@ __all__ = [
 
 #: relative tolerance on squared lengths for touching spheres (circle of radius 0): |r^2| <= TANGENT_TOL * scale^2
 TANGENT_TOL = 1e-13
+#: spheres that miss by less than this (relative, on z^2) are taken to touch
+EXIST_TOL = 1e-9
 #: relative tolerance on the distance of c2 from the line c0-c1 for "collinear centres"
 COLLINEAR_TOL = 1e-9
 
@@ -71,8 +73,11 @@ def _intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
 
     Returns (base, ez, z, exists, tangent, degenerate) with base = x e_x + y e_y and the roots
     base +/- z e_z (components as tuples of arrays). Rounding: x, y and z^2 come from differences of
-    squared lengths; the estimate E = eps (s^2 + 2|x| s^2/d + 2|y| (s^2 + |i| s)/j) of the error of z^2
-    decides "tangent" (|z^2| <= TANGENT_FACTOR E, then z = 0) and "exists" (z^2 >= -TANGENT_FACTOR E).
+    squared lengths; E = eps (s^2 + 2|x| s^2/d + 2|y| (s^2 + |i| s)/j) estimates the rounding of z^2.
+    z^2 <= TANGENT_FACTOR E is the tangent case (z = 0, one root); z^2 >= -max(TANGENT_FACTOR E,
+    EXIST_TOL s^2) counts as meeting: a miss by less than that is rounding, for example inherited from
+    earlier sections of a chain, or at the ends of the admissible intervals, which are tangent by
+    construction. Near tangency the point moves like the square root of such errors (MATH.md).
     """
     eps = np.finfo(float).eps
     d2 = u1x * u1x + u1y * u1y + u1z * u1z
@@ -99,13 +104,16 @@ def _intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
         x = (r02 - r12 + d2) * (0.5 * inv_d)
         y = np.where(collinear, 0.0, (r02 - r22 + q2 - 2 * i * x) * (0.5 * inv_j))
         z2 = r02 - x * x - y * y
-        err = eps * (s2 + 2 * np.abs(x) * s2 * inv_d + 2 * np.abs(y) * (s2 + np.abs(i) * np.sqrt(s2)) * inv_j)
+        s1 = np.sqrt(s2)
+        err = eps * (s2 + 2 * np.abs(x) * s2 * inv_d + 2 * np.abs(y) * (s2 + np.abs(i) * s1) * inv_j)
         tol = TANGENT_FACTOR * err
         # collinear: spheres about c0 and c1 meet in a circle of radius sqrt(z2) at x; the third sphere
         # must pass through that same circle: (x - i)^2 + z2 = r2^2.
         consistent = np.abs((x - i) ** 2 + z2 - r22) <= 1e-9 * s2
-        exists = np.where(collinear, consistent & (z2 >= -tol) & (d2 > COLLINEAR_TOL ** 2 * s2), z2 >= -tol)
-        tangent = exists & (np.abs(z2) <= tol)
+        miss_tol = np.maximum(tol, EXIST_TOL * s2)
+        exists = np.where(collinear, consistent & (z2 >= -miss_tol) & (d2 > COLLINEAR_TOL ** 2 * s2),
+                          z2 >= -miss_tol)
+        tangent = exists & (z2 <= tol)
         degenerate = collinear & exists & ~tangent
         z = np.sqrt(np.where(tangent, 0.0, np.maximum(z2, 0.0)))
     if np.any(degenerate):      # put the two arbitrary roots at +/- the circle radius along e_y
