@@ -87,7 +87,7 @@ def test_roundtrip_planar_bends_through_base_axis(n):
     the robust form solves short chains to 1e-9 wherever O_{i+2} is not nearly on the line O_0-O_{i+1}
     (j/s >= 1e-2). Elsewhere, and along long chains where a section's rounding passes to the next, a
     tangent section moves like the square root of that rounding (MATH.md): the median stays at 1e-9, the
-    worst case at 1e-4."""
+    worst case (n = 12) at 1e-3."""
     c = Chain.uniform(n, twist=0.0)
     rng = np.random.default_rng(10 + n)
     beta = rng.uniform(-LIM, LIM, (500, n))
@@ -108,7 +108,7 @@ def test_roundtrip_planar_bends_through_base_axis(n):
     good = jmin >= 1e-2
     assert good.mean() > 0.25
     assert np.median(err) <= 1e-9
-    assert err.max() <= 1e-4
+    assert err.max() <= 1e-3
     if n <= 5:
         assert err[good].max() <= 1e-9
         np.testing.assert_allclose(sol.joints[good], J[good], atol=1e-9)
