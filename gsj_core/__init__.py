@@ -11,6 +11,7 @@ Where each equation lives:
   Eq. (10)-(11) distances.py distance_bounds, lO_interval, lv2_interval
   Eq. (17)-(19) solve.py     angles_from_joints, solve
   roll          roll.py      zero_roll (beyond the paper)
+  baseline      numerical.py dls_ik: damped least squares, the speed yardstick (not in the paper)
 """
 
 from .chain import Chain
@@ -18,6 +19,7 @@ from .distances import (DistanceBounds, distance_bounds, distance_index, distanc
                         lO_bounds, lO_interval, lv2_interval, lv_bounds, placing_circle)
 from .forward import forward, joint_centres, link_transform
 from .gsj import approach_angles, gsj_angles
+from .numerical import DLSResult, dls_ik, dls_seed
 from .roll import RollFix, zero_roll
 from .rotations import gsj_rotation, rot_x, rot_y, rot_z
 from .solve import Solution, angles_from_joints, roll_angle, solve
@@ -30,5 +32,6 @@ __all__ = [
     "lv_bounds", "lO_bounds", "lO_interval", "lv2_interval", "placing_circle", "approach_angles",
     "gsj_angles", "zero_roll", "RollFix", "roll_angle", "gsj_rotation", "rot_x", "rot_y", "rot_z",
     "sphere_intersection", "sphere_intersection_paper", "SphereIntersection", "SphereCircle",
-    "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle",
+    "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle", "dls_ik", "dls_seed",
+    "DLSResult",
 ]

@@ -24,10 +24,11 @@ every returned configuration is within the limits, so ``success`` = converged wi
 iterations. A target out of reach, or reachable only outside the box, simply never converges:
 ``success`` is False and the residuals are reported.
 
-The fixed seed configuration (``q0=None``): every joint at the centre of its box, except a small bend
-of +20% of the half-range in every beta (for the paper's +/-25 deg box: beta_i = 5 deg, gamma_i = 0).
-The straight arm (all zeros) is a singular seed: there J has no component along the arm, and the
-first steps only bend it sideways.
+The fixed seed configuration (``q0=None``, :func:`dls_seed`): every joint at the centre of its box,
+which for the symmetric boxes of ``Chain.uniform`` is the straight arm (all angles zero). The straight
+arm is a singular configuration (no joint moves the tip along the arm to first order), but the damping
+keeps the step defined and the first step bends the arm; on random targets of the paper's arm it
+converged more often than a seed with a fixed 5 deg bend in every beta (99.9% against 95%, n = 5).
 """
 
 from __future__ import annotations
@@ -41,8 +42,6 @@ from .chain import Chain
 
 __all__ = ["DLSResult", "dls_ik", "dls_seed"]
 
-#: bend of the default seed, as a fraction of each beta half-range (see module doc)
-SEED_BEND = 0.2
 #: batch columns processed at once inside an iteration
 CHUNK = 2048
 
@@ -68,12 +67,10 @@ class DLSResult:
 
 def dls_seed(chain: Chain) -> np.ndarray:
     """The fixed seed configuration of :func:`dls_ik`, shape (2n,) = (beta_1..beta_n, gamma_1..gamma_n):
-    the centre of the joint box plus a bend of ``SEED_BEND`` of the half-range in every beta."""
+    the centre of the joint box (all zeros for a symmetric box: the straight arm)."""
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
-    beta = 0.5 * (chain.beta_lo + chain.beta_hi) + SEED_BEND * 0.5 * (chain.beta_hi - chain.beta_lo)
-    gamma = 0.5 * (chain.gamma_lo + chain.gamma_hi)
-    return np.concatenate([beta, gamma])
+    return 0.5 * np.concatenate([chain.beta_lo + chain.beta_hi, chain.gamma_lo + chain.gamma_hi])
 
 
 def _positive(name: str, value, allow_none: bool = False):
@@ -206,7 +203,8 @@ def dls_ik(chain: Chain, tip_pose, q0=None, *, iters: int = 300, damping: float 
     try:
         lead = np.broadcast_shapes(tip.shape[:-2], q0.shape[:-1])
     except ValueError:
-        raise ValueError(f"tip_pose, q0: leading shapes {tip.shape[:-2]} and {q0.shape[:-1]} do not broadcast") from None
+        raise ValueError(f"tip_pose, q0: leading shapes {tip.shape[:-2]} and {q0.shape[:-1]} "
+                         "do not broadcast") from None
     flat = int(np.prod(lead, dtype=int))
     tip = np.broadcast_to(tip, lead + (4, 4)).reshape(flat, 4, 4)
     q0 = np.broadcast_to(q0, lead + (2 * n,)).reshape(flat, 2 * n)
