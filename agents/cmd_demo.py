@@ -1,0 +1,108 @@
+"""``gsj demo``: the main job on embedded defaults, in a few minutes on 2 cores.
+
+1. a short PPO training run on ``gsj/TunnelReach-v0`` (``--timesteps``, default 60,000: a couple of
+   minutes; the shipped policy trains ~20x longer, see docs/training.md), with a progress bar;
+2. evaluation on the held-out suites (``heldout``, ``heldout-hard``; ``--limit`` targets each) of the
+   baselines and of the freshly trained policy (``policy``, ``policy-search``);
+3. the table printed, JSON and pictures written to ``--out`` (default ``demo_out/``).
+
+``--shipped`` skips the training and evaluates the shipped policy instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+from .errors import UserError
+
+__all__ = ["register", "run", "DEFAULTS"]
+
+#: the embedded defaults of the demo
+DEFAULTS = {
+    "timesteps": 60_000,
+    "limit": 40,
+    "suites": "heldout,heldout-hard",
+    "methods": "random,greedy,grid,policy,policy-search",
+    "seed": 0,
+    "n_envs": 8,
+}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("demo", help="short training, held-out evaluation against the baselines, table and pictures",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", default="demo_out", help="output folder (default demo_out/)")
+    p.add_argument("--timesteps", type=int, default=DEFAULTS["timesteps"], help=f"training steps (default {DEFAULTS['timesteps']:,})")
+    p.add_argument("--limit", type=int, default=DEFAULTS["limit"], help=f"targets per suite (default {DEFAULTS['limit']})")
+    p.add_argument("--suites", default=DEFAULTS["suites"], help=f"comma-separated suites (default {DEFAULTS['suites']})")
+    p.add_argument("--methods", default=DEFAULTS["methods"], help=f"comma-separated methods (default {DEFAULTS['methods']})")
+    p.add_argument("--seed", type=int, default=DEFAULTS["seed"], help="training and evaluation seed (default 0)")
+    p.add_argument("--shipped", action="store_true", help="no training: evaluate the shipped policy")
+    p.add_argument("--no-progress", dest="progress", action="store_false", default=True, help="no progress bars")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from . import evaluate as E
+    from .planners import make_planner, parse_spec, uses_model
+    from .train import TrainSettings, train
+
+    if args.timesteps < 1:
+        raise UserError(f"--timesteps: expected a positive integer, got {args.timesteps}")
+    if args.limit < 1:
+        raise UserError(f"--limit: expected a positive integer, got {args.limit}")
+    if args.seed < 0:
+        raise UserError(f"--seed: expected a non-negative integer, got {args.seed}")
+    suites = [s.strip() for s in args.suites.split(",") if s.strip()]
+    specs = [m.strip() for m in args.methods.split(",") if m.strip()]
+    if not suites:
+        raise UserError("--suites: expected at least one suite")
+    if not specs:
+        raise UserError("--methods: expected at least one method")
+    os.makedirs(args.out, exist_ok=True)
+    t_all = time.perf_counter()
+
+    model = None
+    if any(uses_model(parse_spec(s)[0]) for s in specs) and not args.shipped:
+        print(f"[1/3] training PPO for {args.timesteps:,} steps (gsj/TunnelReach-v0, seed {args.seed}) ...")
+        res = train(TrainSettings(timesteps=args.timesteps, seed=args.seed, out=os.path.join(args.out, "train"),
+                                  hyperparams={"n_envs": DEFAULTS["n_envs"]}, eval_freq=0, save_freq=0,
+                                  progress=args.progress))
+        model = res.model_path
+        print(f"      {res.timesteps:,} steps in {res.train_seconds:.0f} s -> {model}")
+    else:
+        print("[1/3] no training (" + ("--shipped: the shipped policy" if args.shipped else "no learned method") + ")")
+
+    planners = []
+    for spec in specs:
+        name, _ = parse_spec(spec)
+        opts = {"model": model} if (uses_model(name) and model is not None) else {}
+        planners.append(make_planner(spec, **opts))
+
+    all_records = []
+    for k, suite_name in enumerate(suites):
+        suite = E.load_suite(suite_name, limit=args.limit)
+        print(f"[2/3] evaluating {', '.join(p.describe() if not uses_model(p.name) else p.name for p in planners)} "
+              f"on {suite.name} ({len(suite.worlds)} targets) ...")
+        runs = E.evaluate(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)
+        records = E.summarize(runs, planners, suite=suite.name, seed=args.seed)
+        all_records += records
+        E.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}")
+        _pictures(runs, records, args.out, suite.name)
+    E.write_json(all_records, os.path.join(args.out, "evaluation.json"))
+    print(f"[3/3] written: {args.out}/evaluation.json and pictures; total {time.perf_counter() - t_all:.0f} s")
+    return 0
+
+
+def _pictures(runs, records, out, suite_name):
+    try:
+        from . import plots
+    except ImportError as exc:          # matplotlib missing: the table and JSON are still written
+        print(f"      (no pictures: {exc})")
+        return
+    safe = suite_name.replace("/", "_")
+    p1 = plots.plot_success_vs_difficulty(records, os.path.join(out, f"{safe}_success.png"), title=suite_name)
+    p2 = plots.plot_arms(runs, os.path.join(out, f"{safe}_arms.png"), title=suite_name)
+    print("      pictures: " + ", ".join(p for p in (p1, p2) if p))

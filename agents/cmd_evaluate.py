@@ -1,0 +1,122 @@
+"""``gsj evaluate``: planners against each other on a suite of worlds (table, JSON, pictures).
+
+    gsj evaluate --suite heldout --methods random,greedy,grid,oracle --json out.json --out eval/
+    gsj evaluate --suite my_suite.json --methods greedy:k=32,oracle --limit 20 --seed 1
+    gsj evaluate --suite pipe.obj --target 0.3 0 4.2 0 0 1 --methods oracle
+
+See docs/planners.md for the metrics, the JSON records and the suite-file format.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from .errors import UserError
+
+DEFAULT_METHODS = "random,greedy,grid,oracle"
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("evaluate", help="compare planners on a suite of worlds",
+                              description="Solve every target of a suite with each method; print a table, "
+                              "write the per-method records (JSON) and pictures.")
+    p.add_argument("--suite", default="heldout",
+                   help="heldout | heldout-hard | paper | a .json suite file | a .obj/.urdf world (with --target)")
+    p.add_argument("--methods", default=DEFAULT_METHODS,
+                   help="comma-separated methods, each NAME or NAME:key=value[:key=value] "
+                        f"(default {DEFAULT_METHODS}; also policy, policy-search)")
+    p.add_argument("--json", metavar="FILE", help="write one JSON record per method to FILE")
+    p.add_argument("--out", metavar="DIR", help="write pictures (success vs difficulty, solved arms) to DIR")
+    p.add_argument("--limit", metavar="N", help="evaluate the first N targets only")
+    p.add_argument("--seed", metavar="S", default="0", help="base seed (target t uses a seed derived from S, t)")
+    p.add_argument("--target", nargs="+", metavar="V", help="X Y Z AX AY AZ, for a .obj/.urdf --suite")
+    p.add_argument("--model", metavar="FILE", help="model file for the learned methods (policy, policy-search)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def int_arg(value, name: str, minimum: int = 0) -> int:
+    """An integer command-line value >= minimum, else UserError naming the argument."""
+    try:
+        v = int(str(value), 10)
+    except (TypeError, ValueError):
+        raise UserError(f"{name}: expected an integer, got {value!r}") from None
+    if v < minimum:
+        raise UserError(f"{name}: expected an integer >= {minimum}, got {v}")
+    return v
+
+
+def build_planners(methods: str, model: str | None = None) -> list:
+    """Planners from a comma-separated list of method specs; labels stay unique (a repeated name gets its
+    full spec as label)."""
+    from .planners import make_planner, parse_spec, uses_model
+
+    specs = [s.strip() for s in (methods or "").split(",") if s.strip()]
+    if not specs:
+        raise UserError("--methods: expected at least one method")
+    names = [parse_spec(s)[0] for s in specs]
+    planners = []
+    for spec, name in zip(specs, names):
+        extra = {"model": model} if model is not None and uses_model(name) else {}
+        planner = make_planner(spec, **extra)
+        if names.count(name) > 1:
+            planner.name = spec
+        planners.append(planner)
+    labels = [p.name for p in planners]
+    if len(set(labels)) != len(labels):
+        raise UserError(f"--methods: a method is listed twice ({methods})")
+    return planners
+
+
+def run(args) -> int:
+    from .evaluate import evaluate, load_suite, parse_target, print_table, summarize, write_json
+
+    seed = int_arg(args.seed, "--seed")
+    limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
+    planners = build_planners(args.methods, args.model)
+    target = parse_target(args.target) if args.target is not None else None
+    if args.json:
+        _check_writable(args.json, "--json")
+    if args.out:
+        _check_dir(args.out)
+    suite = load_suite(args.suite, target=target, limit=limit)
+    runs = evaluate(suite.worlds, planners, seed=seed, progress=not args.no_progress,
+                    desc=f"{suite.name}")
+    records = summarize(runs, planners, suite=suite.name, seed=seed)
+    print_table(records, title=f"suite {suite.name}: {len(runs)} targets, seed {seed}")
+    if args.json:
+        write_json(records, args.json)
+        print(f"wrote {args.json}", file=sys.stderr)
+    if args.out:
+        from .plots import plot_arms, plot_success_vs_difficulty
+
+        paths = [plot_success_vs_difficulty(records, os.path.join(args.out, "success_vs_difficulty.png"),
+                                            title=suite.name),
+                 plot_arms(runs, os.path.join(args.out, "arms.png"), title=suite.name)]
+        for p in paths:
+            if p:
+                print(f"wrote {p}", file=sys.stderr)
+    return 0
+
+
+def _check_writable(path: str, name: str) -> None:
+    d = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        raise UserError(f"{name}: {path} is a directory")
+    if not os.path.isdir(d):
+        try:
+            os.makedirs(d, exist_ok=True)
+        except OSError as exc:
+            raise UserError(f"{name}: cannot create {d}: {exc.strerror or exc}") from None
+    if not os.access(d, os.W_OK):
+        raise UserError(f"{name}: cannot write in {d}")
+
+
+def _check_dir(path: str) -> None:
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise UserError(f"--out: {path} exists and is not a directory")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"--out: cannot create {path}: {exc.strerror or exc}") from None

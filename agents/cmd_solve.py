@@ -1,0 +1,102 @@
+"""``gsj solve``: one world and one target from the command line.
+
+    gsj solve --world bay.obj --target 0.5 -1.6 4.5 0.26 -0.44 0.86 [--method oracle] [--json] [--png arm.png]
+
+The target is the tip position X Y Z and the approach vector AX AY AZ in the base frame; the roll about
+the approach vector is not controlled by the closed form (the pose's n axis follows the convention of
+:func:`agents.evaluate.target_pose`, and the answer reports the roll error against it).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+
+from .errors import UserError
+
+DEFAULT_METHOD = "oracle"
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("solve", help="solve one world and target",
+                              description="Closed-form IK of the arm in a user's world: the chosen method picks "
+                              "the distances; prints the joint angles (or why there is no solution).")
+    p.add_argument("--world", required=True, metavar="FILE", help="the walls: a .obj mesh or .urdf, base frame")
+    p.add_argument("--target", required=True, nargs="+", metavar="V",
+                   help="X Y Z AX AY AZ: tip position and approach vector in the base frame")
+    p.add_argument("--method", default=DEFAULT_METHOD,
+                   help=f"NAME or NAME:key=value[:...] (default {DEFAULT_METHOD}; random, greedy, grid, oracle, "
+                        "policy, policy-search)")
+    p.add_argument("--model", metavar="FILE", help="model file for the learned methods")
+    p.add_argument("--seed", default="0", metavar="S", help="seed of the stochastic methods (default 0)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    p.add_argument("--png", metavar="FILE", help="draw the arm in its world to FILE (PNG)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from gsj_env import Problem
+
+    from .cmd_evaluate import build_planners, int_arg
+    from .evaluate import load_user_world, parse_target
+    from .planners import ModelMismatch
+
+    seed = int_arg(args.seed, "--seed")
+    pose = parse_target(args.target)
+    if "," in args.method:
+        raise UserError(f"--method: expected one method, got {args.method!r}")
+    planner = build_planners(args.method, args.model)[0]
+    if args.png and not args.png.lower().endswith(".png"):
+        raise UserError(f"--png: expected a file name ending in .png, got {args.png!r}")
+    world = load_user_world(args.world, pose, name="--world")
+    try:
+        problem = Problem(world)
+    except ValueError as exc:
+        raise UserError(f"--world/--target: {exc}") from None
+    with problem:
+        chain = problem.chain
+        try:
+            result = planner.solve(problem, seed=seed)
+        except ModelMismatch as exc:
+            raise UserError(f"--method {planner.name}: the model does not match the environment: {exc}") from None
+    out = result.to_dict(solution_only=True)
+    out["world"] = args.world
+    out["target"] = {"position": pose[:3, 3].tolist(), "approach": pose[:3, 2].tolist(), "pose": pose.tolist()}
+    if args.png:
+        from .plots import plot_solution
+
+        plot_solution(world, result, args.png, title=f"{planner.describe()} on {args.world}", chain=chain)
+    if args.json:
+        print(json.dumps(out, allow_nan=False))
+    else:
+        _print_text(out, planner.describe(), args.png)
+    return 0 if result.success else 1
+
+
+def _print_text(out: dict, method: str, png) -> None:
+    def deg(xs):
+        return "[" + ", ".join(f"{math.degrees(x):+.2f}" for x in xs) + "]"
+
+    print(f"method        {method}")
+    if out["success"]:
+        print("result        solved: collision-free, within the joint limits, target position and approach met")
+    else:
+        print(f"result        no solution: {out['reason']}")
+    if out["beta"]:
+        print(f"beta  (deg)   {deg(out['beta'])}")
+        print(f"gamma (deg)   {deg(out['gamma'])}")
+        print(f"distances     {np.round(out['distances'], 4).tolist()}")
+        print(f"branches      {out['branches']}")
+        print("joints        " + "\n              ".join(
+            f"O{k} = [{', '.join(f'{c:+.4f}' for c in row)}]" for k, row in enumerate(out["joints"])))
+    if out["min_clearance"] is not None:
+        print(f"min clearance {out['min_clearance']:.4f}")
+    if out["roll_error"] is not None:
+        print(f"roll error    {math.degrees(out['roll_error']):+.2f} deg (not controlled by the closed form)")
+    print(f"solve         {out['solve_ms']:.2f} ms, {out['queries']} collision queries")
+    if png:
+        print(f"picture       {png}")
+    sys.stdout.flush()

@@ -1,0 +1,96 @@
+"""``gsj train``: PPO (Stable-Baselines3, CPU) on ``gsj/TunnelReach-v0`` or ``gsj/TunnelPath-v0``.
+
+Flags follow rl-baselines3-zoo's ``train.py`` where they overlap (``--algo``, ``--env``,
+``-n/--n-timesteps``, ``--eval-freq``, ``--save-freq``, ``--seed``, ``-f/--log-folder``,
+``--tensorboard-log``, ``--progress``, ``--conf-file``, ``--hyperparams``, ``--env-kwargs``,
+``--vec-env``, ``--device``), plus ``--out DIR`` (the run folder) and ``--export FILE.zip`` (copy the
+final model with its metadata, e.g. to ``agents/models/tunnelreach_ppo.zip``, the shipped policy).
+
+    gsj train --env gsj/TunnelReach-v0 --seed 0 -n 1000000 --export agents/models/tunnelreach_ppo.zip
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import yaml
+
+from .errors import UserError
+
+__all__ = ["register", "run", "parse_key_values"]
+
+
+def parse_key_values(items, flag: str) -> dict:
+    """zoo-style ``key:value`` pairs; values are YAML scalars/lists/strings (``0.01``, ``lin_3e-4``,
+    ``"dict(net_arch=[64, 64])"``, ``"'hard'"``)."""
+    out = {}
+    for item in items or []:
+        key, sep, text = item.partition(":")
+        if not sep or not key:
+            raise UserError(f"{flag}: expected key:value, got {item!r}")
+        try:
+            value = yaml.safe_load(text) if text.strip() else None
+        except yaml.YAMLError:
+            value = text
+        out[key.strip()] = value
+    return out
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("train", help="train PPO on a gsj environment (rl-zoo style flags)",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", default="ppo", help="only ppo (default)")
+    p.add_argument("--env", default="gsj/TunnelReach-v0", help="gsj/TunnelReach-v0 (default) or gsj/TunnelPath-v0")
+    p.add_argument("-n", "--n-timesteps", type=int, default=-1, help="total env steps (default: the YAML's n_timesteps)")
+    p.add_argument("--conf-file", default=None, help="hyperparameters YAML, rl-zoo format (default agents/hyperparams/ppo.yml)")
+    p.add_argument("--hyperparams", nargs="+", default=None, metavar="KEY:VALUE", help="override hyperparameters, e.g. n_envs:4 learning_rate:lin_3e-4")
+    p.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY:VALUE", help="override env kwargs, e.g. family:hard")
+    p.add_argument("--seed", type=int, default=0, help="seed of the model, the sub-envs (seed+rank) and the eval env (default 0)")
+    p.add_argument("--eval-freq", type=int, default=50_000, help="evaluate on the held-out suite every N env steps (<= 0: never; default 50000)")
+    p.add_argument("--eval-episodes", type=int, default=None, help="episodes per evaluation (default: the whole suite)")
+    p.add_argument("--eval-suite", default="heldout", help="suite of the EvalCallback (default heldout; never drawn in training)")
+    p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every N env steps (<= 0: no checkpoints)")
+    p.add_argument("-f", "--log-folder", default="runs", help="root of run folders when --out is not given (default runs)")
+    p.add_argument("--out", default=None, help="run folder (default LOG_FOLDER/ppo/<env>_<seed>)")
+    p.add_argument("--export", default=None, metavar="FILE.zip", help="also copy the final model (+ .json, .npz) here")
+    p.add_argument("-tb", "--tensorboard-log", default=None, help="TensorBoard folder (default OUT/tb)")
+    p.add_argument("--no-tensorboard", action="store_true", help="write no TensorBoard logs")
+    p.add_argument("--progress", dest="progress", action="store_true", default=True, help="progress bar (default on)")
+    p.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
+    p.add_argument("--vec-env", default="dummy", choices=["dummy", "subproc"], help="DummyVecEnv (default) or SubprocVecEnv")
+    p.add_argument("--device", default="cpu", help="only cpu")
+    p.add_argument("-v", "--verbose", type=int, default=0, help="SB3 verbosity (default 0)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from .train import TrainSettings, ship, train
+
+    if args.algo.lower() != "ppo":
+        raise UserError(f"--algo: only ppo is supported, got {args.algo!r}")
+    if args.n_timesteps == 0 or args.n_timesteps < -1:
+        raise UserError(f"--n-timesteps: expected a positive integer, got {args.n_timesteps}")
+    if args.seed < 0:
+        raise UserError(f"--seed: expected a non-negative integer, got {args.seed}")
+    out = args.out or os.path.join(args.log_folder, "ppo", f"{args.env.replace('/', '-')}_{args.seed}")
+    settings = TrainSettings(
+        env_id=args.env, timesteps=None if args.n_timesteps < 0 else args.n_timesteps, seed=args.seed, out=out,
+        conf_file=args.conf_file, hyperparams=parse_key_values(args.hyperparams, "--hyperparams"),
+        env_kwargs=parse_key_values(args.env_kwargs, "--env-kwargs"), eval_freq=args.eval_freq,
+        eval_suite=args.eval_suite or None, eval_episodes=args.eval_episodes, save_freq=args.save_freq,
+        tensorboard=not args.no_tensorboard, tensorboard_log=args.tensorboard_log, progress=args.progress,
+        vec_env=args.vec_env, device=args.device, verbose=args.verbose)
+    t0 = time.perf_counter()
+    res = train(settings)
+    print(f"trained {res.timesteps:,} steps in {res.train_seconds / 60:.1f} min ({res.steps_per_second:,.0f} steps/s)")
+    if res.best_eval_success is not None:
+        print(f"held-out success ({settings.eval_suite}, deterministic): last {res.last_eval_success:.1%}, "
+              f"best {res.best_eval_success:.1%}")
+    print(f"model: {res.model_path}  (metadata {res.metadata_path})")
+    if args.export:
+        for path in ship(res.model_path, args.export):
+            print(f"exported: {path}")
+    print(f"total {time.perf_counter() - t0:.0f} s")
+    return 0

@@ -1,0 +1,456 @@
+"""Evaluation of planners on suites of worlds (the library behind ``gsj evaluate`` and ``gsj solve``).
+
+    from agents.evaluate import load_suite, evaluate, summarize
+    suite = load_suite("heldout")                       # or "heldout-hard", "paper", a .json suite, a world file
+    runs = evaluate(suite.worlds, [make_planner("greedy")], seed=0)
+    records = summarize(runs, suite=suite.name, seed=0)  # one dict per method (the JSON records)
+
+Seeds: target t of a suite is solved by every method with the seed ``target_seed(seed, t)`` (a
+SeedSequence of (seed, t)), so a target's answer does not depend on ``--limit``, on the order of the
+methods or on the other targets, and ``gsj solve --seed`` can reproduce it.
+
+A suite file (JSON) is a small list of worlds:
+
+    {"name": "my-suite",
+     "worlds": [
+       {"world": "pipe.obj", "target": [x, y, z, ax, ay, az], "name": "pipe"},   # a mesh/URDF and a target
+       {"world": "bay.urdf", "pose": [[...], [...], [...], [0, 0, 0, 1]]},           # ... or a full 4x4 pose
+       {"family": "train", "seed": 7},                                              # a procedural tunnel
+       {"suite": "heldout", "limit": 5},                                            # (part of) a built-in suite
+       {"paper": true}                                                              # Section 4.1's world
+     ]}
+
+Relative world paths are relative to the suite file. Targets are tip position and approach vector in
+the base frame; see :func:`target_pose` for the roll.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import UserError
+
+__all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
+           "target_seed", "evaluate", "summarize", "difficulty_of", "print_table", "write_json",
+           "RECORD_KEYS", "wilson"]
+
+BUILTIN_SUITES = ("heldout", "heldout-hard", "paper")
+WORLD_SUFFIXES = (".obj", ".urdf")
+
+#: keys of every per-method record of the evaluation JSON (plus ``targets``, the per-target list)
+RECORD_KEYS = ("method", "planner", "options", "suite", "seed", "n_targets", "n_success", "success_rate",
+               "success_ci95", "collision_rate", "limit_violation_rate", "dead_end_rate", "mean_clearance",
+               "min_clearance", "mean_roll_error", "max_roll_error", "solve_ms", "solve_ms_median",
+               "solve_ms_max", "queries", "queries_max", "rays")
+
+
+# ------------------------------------------------------------------------------------------ targets
+def target_pose(position, approach) -> np.ndarray:
+    """A 4x4 tip pose from the tip position p and the approach vector a (base frame).
+
+    The closed form meets p and a only; the roll about a is not controlled (MATH.md), but a pose needs
+    n and s. Convention (the same as ``gsj_env.worlds.pose_from_approach``, which is used when present):
+    n is the base x axis made orthogonal to a (Gram-Schmidt), or the base y axis when |a_x| >= 0.9
+    (a within ~25 deg of x); s = a x n. The reported ``roll_error`` is measured against this n, so it
+    tells how far the reached roll is from that convention, nothing more.
+    """
+    p = np.asarray(position, dtype=float).reshape(3)
+    a = np.asarray(approach, dtype=float).reshape(3)
+    if not np.all(np.isfinite(p)) or not np.all(np.isfinite(a)):
+        raise ValueError("target: expected finite numbers")
+    if float(np.linalg.norm(a)) < 1e-9:
+        raise ValueError("target: the approach vector AX AY AZ must not be zero")
+    try:
+        from gsj_env.worlds import pose_from_approach
+    except ImportError:                                   # pragma: no cover - older gsj_env
+        pose_from_approach = None
+    if pose_from_approach is not None:
+        return pose_from_approach(p, a)
+    a = a / np.linalg.norm(a)
+    ref = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    nvec = ref - np.dot(ref, a) * a
+    nvec /= np.linalg.norm(nvec)
+    pose = np.eye(4)
+    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = nvec, np.cross(a, nvec), a, p
+    return pose
+
+
+def parse_target(values, name: str = "--target") -> np.ndarray:
+    """Six numbers X Y Z AX AY AZ (strings or numbers) -> 4x4 pose (:func:`target_pose`).
+    UserError naming ``name`` for a wrong count, non-numbers, NaN/inf, a zero approach vector."""
+    vals = list(values) if values is not None else []
+    if len(vals) != 6:
+        raise UserError(f"{name}: expected 6 numbers X Y Z AX AY AZ (tip position and approach vector), "
+                        f"got {len(vals)}")
+    nums = []
+    for v in vals:
+        try:
+            nums.append(float(v))
+        except (TypeError, ValueError):
+            raise UserError(f"{name}: {v!r} is not a number") from None
+    if not all(math.isfinite(x) for x in nums):
+        raise UserError(f"{name}: expected finite numbers, got {' '.join(map(str, vals))}")
+    try:
+        return target_pose(nums[:3], nums[3:])
+    except ValueError as exc:
+        raise UserError(f"{name}: {str(exc).split(': ', 1)[-1]}") from None
+
+
+# ------------------------------------------------------------------------------------------ suites
+@dataclass
+class Suite:
+    """A named list of worlds."""
+
+    name: str
+    worlds: list
+
+
+def _env_worlds():
+    try:
+        from gsj_env import worlds
+    except ImportError as exc:                                        # pragma: no cover - install problem
+        raise UserError(f"gsj_env is not importable ({exc})") from None
+    return worlds
+
+
+def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
+    """A user's .obj / .urdf world with a target pose; UserError (one line, naming ``name``) for a missing,
+    unreadable or malformed file and a target gsj_env rejects."""
+    if not isinstance(path, str) or not path:
+        raise UserError(f"{name}: expected a path to a .obj or .urdf file")
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix not in WORLD_SUFFIXES:
+        raise UserError(f"{name}: {path!r} is not a .obj or .urdf world file")
+    if not os.path.exists(path):
+        raise UserError(f"{name}: file not found: {path}")
+    if not os.path.isfile(path):
+        raise UserError(f"{name}: not a file: {path}")
+    worlds = _env_worlds()
+    try:
+        return worlds.load_world(path, target=pose)
+    except FileNotFoundError as exc:
+        raise UserError(f"{name}: file not found: {exc.filename or path}") from None
+    except (ValueError, OSError, UnicodeDecodeError) as exc:
+        msg = _one_line(exc)
+        msg = msg[len("world: "):] if msg.startswith("world: ") else msg
+        raise UserError(f"{name}: {path}: {msg}") from None
+    except Exception as exc:          # pybullet raises bare errors for files it cannot parse
+        if type(exc).__module__ == "pybullet" or "pybullet" in type(exc).__name__.lower() or \
+                type(exc).__name__ == "error":
+            raise UserError(f"{name}: {path}: pybullet could not load it ({_one_line(exc)})") from None
+        raise
+
+
+def _one_line(exc) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def _builtin(name: str, limit=None) -> list:
+    """A built-in suite (gsj_env builds its worlds lazily: only the first ``limit`` are built here; without a
+    limit the lazy sequence itself is returned and worlds are built as the evaluation reaches them)."""
+    worlds = _env_worlds()
+    if name not in BUILTIN_SUITES:
+        raise UserError(f"--suite: unknown suite {name!r}; choose from {', '.join(BUILTIN_SUITES)} "
+                        f"or a .json / .obj / .urdf file")
+    try:
+        ws = worlds.suite(name)
+    except (KeyError, ValueError) as exc:
+        raise UserError(f"--suite: unknown suite {name!r} ({_one_line(exc)})") from None
+    return [ws[i] for i in range(min(limit, len(ws)))] if limit is not None else ws
+
+
+def _suite_file(path: str) -> Suite:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.load(fh)
+    except FileNotFoundError:
+        raise UserError(f"--suite: file not found: {path}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"--suite: cannot read {path}: {_one_line(exc)}") from None
+    except json.JSONDecodeError as exc:
+        raise UserError(f"--suite: {path} is not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    if isinstance(data, list):
+        data = {"worlds": data}
+    if not isinstance(data, dict) or not isinstance(data.get("worlds"), list) or not data["worlds"]:
+        raise UserError(f"--suite: {path}: expected an object with a non-empty list \"worlds\" (docs/planners.md)")
+    base = os.path.dirname(os.path.abspath(path))
+    out = []
+    for k, entry in enumerate(data["worlds"]):
+        where = f"--suite: {path}: worlds[{k}]"
+        if not isinstance(entry, dict):
+            raise UserError(f"{where}: expected an object, got {type(entry).__name__}")
+        if "world" in entry:
+            wpath = entry["world"]
+            if not isinstance(wpath, str):
+                raise UserError(f"{where}.world: expected a path string")
+            wpath = wpath if os.path.isabs(wpath) else os.path.join(base, wpath)
+            if "pose" in entry:
+                try:
+                    pose = np.asarray(entry["pose"], dtype=float)
+                except (TypeError, ValueError):
+                    raise UserError(f"{where}.pose: expected a 4x4 list of numbers") from None
+                if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
+                    raise UserError(f"{where}.pose: expected a 4x4 list of finite numbers")
+            elif "target" in entry:
+                t = entry["target"]
+                pose = parse_target(t if isinstance(t, list) else [t], name=f"{where}.target")
+            else:
+                raise UserError(f"{where}: a world file needs \"target\" [x, y, z, ax, ay, az] or \"pose\" (4x4)")
+            w = load_user_world(wpath, pose, name=f"{where}.world")
+            if entry.get("name"):
+                w = _rename(w, str(entry["name"]))
+            out.append(w)
+        elif "family" in entry:
+            seed = entry.get("seed", 0)
+            if isinstance(seed, bool) or not isinstance(seed, int):
+                raise UserError(f"{where}.seed: expected an integer")
+            worlds = _env_worlds()
+            try:
+                out.append(worlds.generate(str(entry["family"]), seed))
+            except (KeyError, ValueError) as exc:
+                raise UserError(f"{where}.family: {_one_line(exc)}") from None
+        elif "suite" in entry:
+            limit = entry.get("limit")
+            if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+                raise UserError(f"{where}.limit: expected a positive integer")
+            out.extend(_builtin(str(entry["suite"]), limit))
+        elif entry.get("paper"):
+            out.append(_env_worlds().paper_world())
+        else:
+            raise UserError(f"{where}: expected one of the keys \"world\", \"family\", \"suite\", \"paper\"")
+    name = data.get("name") or os.path.splitext(os.path.basename(path))[0]
+    return Suite(str(name), out)
+
+
+def _rename(world, name: str):
+    """``world`` with another name (World is a frozen dataclass)."""
+    import dataclasses
+
+    if dataclasses.is_dataclass(world):
+        return dataclasses.replace(world, name=name)
+    return world
+
+
+def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
+    """``heldout`` | ``heldout-hard`` | ``paper`` | a .json suite file | a .obj/.urdf world (then
+    ``target``, a 4x4 pose, is required). ``limit`` keeps the first N worlds."""
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+        raise UserError(f"--limit: expected a positive integer, got {limit!r}")
+    if not isinstance(spec, str) or not spec:
+        raise UserError("--suite: expected a suite name or a file")
+    if spec in BUILTIN_SUITES:
+        suite = Suite(spec, _builtin(spec, limit))
+    else:
+        suffix = os.path.splitext(spec)[1].lower()
+        if suffix == ".json":
+            suite = _suite_file(spec)
+        elif suffix in WORLD_SUFFIXES:
+            if target is None:
+                raise UserError(f"--suite {spec}: a world file needs --target X Y Z AX AY AZ")
+            suite = Suite(os.path.splitext(os.path.basename(spec))[0], [load_user_world(spec, target, "--suite")])
+        else:
+            raise UserError(f"--suite: unknown suite {spec!r}; choose from {', '.join(BUILTIN_SUITES)} "
+                            f"or a .json suite file / .obj / .urdf world")
+    if not len(suite.worlds):
+        raise UserError(f"--suite {spec}: holds no worlds")
+    if limit is not None and len(suite.worlds) > limit:
+        suite.worlds = [suite.worlds[i] for i in range(limit)]
+    return suite
+
+
+# ------------------------------------------------------------------------------------------ runs
+def target_seed(seed: int, index: int) -> int:
+    """The seed of target ``index`` of a suite evaluated with ``seed`` (same for every method)."""
+    return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1, dtype=np.uint32)[0])
+
+
+def difficulty_of(world) -> float:
+    """One number per world for "success against difficulty": the smallest clearance of the witness
+    (smaller = tighter = harder) from ``world.difficulty``; NaN when unknown."""
+    d = getattr(world, "difficulty", None) or {}
+    if not isinstance(d, dict):
+        return float("nan")
+    for key in ("witness_clearance", "min_clearance", "design_clearance"):
+        if key in d and d[key] is not None:
+            try:
+                return float(d[key])
+            except (TypeError, ValueError):
+                pass
+    return float("nan")
+
+
+@dataclass
+class Run:
+    """One target of a suite: its world, index, seed, and the result of each method (name -> PlanResult)."""
+
+    index: int
+    world: object
+    seed: int
+    results: dict = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return str(getattr(self.world, "name", f"world-{self.index}"))
+
+    @property
+    def difficulty(self) -> float:
+        return difficulty_of(self.world)
+
+
+def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True, desc: str = "targets",
+             keep_worlds: bool = True) -> list:
+    """Solve every world with every planner; one pybullet Problem per world, shared by the methods
+    (counters read per method). Returns a list of :class:`Run`. ``progress`` shows a tqdm bar over the
+    targets (stderr)."""
+    from tqdm.auto import tqdm
+
+    from gsj_env import Problem
+
+    from .planners import ModelMismatch
+
+    runs = []
+    bar = tqdm(total=len(worlds), desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
+    for index in range(len(worlds)):
+        world = worlds[index]                     # built-in suites build their worlds on demand
+        run = Run(index, world if keep_worlds else None, target_seed(seed, index))
+        with Problem(world, chain) as problem:
+            for planner in planners:
+                try:
+                    run.results[planner.name] = planner.solve(problem, seed=run.seed)
+                except ModelMismatch as exc:
+                    raise UserError(f"method {planner.name!r}: the model does not match the environment: {exc}") \
+                        from None
+        runs.append(run)
+        bar.update(1)
+        if progress:
+            done = {p.name: sum(r.results[p.name].success for r in runs) for p in planners}
+            bar.set_postfix_str(" ".join(f"{k} {100 * v / len(runs):.0f}%" for k, v in done.items()), refresh=False)
+    bar.close()
+    return runs
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple:
+    """95% Wilson score interval of k successes in n trials."""
+    if n == 0:
+        return (float("nan"), float("nan"))
+    p = k / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def _mean(xs):
+    xs = [x for x in xs if x is not None and math.isfinite(x)]
+    return float(np.mean(xs)) if xs else None
+
+
+def _fin(x):
+    return float(x) if x is not None and math.isfinite(float(x)) else None
+
+
+def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets: bool = True) -> list:
+    """One record (dict) per method, the evaluation JSON:
+
+    method, planner (name and options), options, suite, seed, n_targets, n_success,
+    success_rate (collision-free, within the joint box, target met), success_ci95 (Wilson),
+    collision_rate (a complete configuration that touches a wall), limit_violation_rate (a complete
+    configuration outside the joint box; a configuration can do both), dead_end_rate (no complete
+    configuration), mean_clearance / min_clearance (of the solved targets' configurations),
+    mean_roll_error / max_roll_error (|rad|, solved targets), solve_ms (mean decision time per target),
+    solve_ms_median, solve_ms_max, queries (mean collision queries per target), queries_max, rays,
+    targets (per target: index, world, difficulty, seed, success, reason, min_clearance, roll_error,
+    solve_ms, queries).
+    Means over an empty set are null.
+    """
+    if not runs:
+        return []
+    names = list(runs[0].results)
+    by_name = {p.name: p for p in (planners or [])}
+    records = []
+    for name in names:
+        res = [r.results[name] for r in runs]
+        n = len(res)
+        ok = [x for x in res if x.success]
+        complete = [x for x in res if x.complete]
+        ms = [x.solve_ms for x in res]
+        q = [x.queries for x in res]
+        planner = by_name.get(name)
+        rec = {
+            "method": name,
+            "planner": planner.describe() if planner else name,
+            "options": planner.options() if planner else {},
+            "suite": suite, "seed": int(seed), "n_targets": n, "n_success": len(ok),
+            "success_rate": len(ok) / n,
+            "success_ci95": list(wilson(len(ok), n)),
+            "collision_rate": sum(1 for x in complete if not x.collision_free) / n,
+            "limit_violation_rate": sum(1 for x in complete if not x.within_limits) / n,
+            "dead_end_rate": sum(1 for x in res if not x.complete) / n,
+            "mean_clearance": _mean([x.min_clearance for x in ok]),
+            "min_clearance": _fin(min((x.min_clearance for x in ok), default=float("nan"))),
+            "mean_roll_error": _mean([abs(x.roll_error) for x in ok]),
+            "max_roll_error": _fin(max((abs(x.roll_error) for x in ok), default=float("nan"))),
+            "solve_ms": float(np.mean(ms)),
+            "solve_ms_median": float(np.median(ms)),
+            "solve_ms_max": float(np.max(ms)),
+            "queries": float(np.mean(q)),
+            "queries_max": int(np.max(q)),
+            "rays": float(np.mean([x.rays for x in res])),
+        }
+        if with_targets:
+            rec["targets"] = [{
+                "index": r.index, "world": r.name, "difficulty": _fin(r.difficulty), "seed": r.seed,
+                "success": bool(x.success), "complete": bool(x.complete), "collision_free": bool(x.collision_free),
+                "within_limits": bool(x.within_limits), "reason": x.reason, "min_clearance": _fin(x.min_clearance),
+                "roll_error": _fin(x.roll_error), "solve_ms": float(x.solve_ms), "queries": int(x.queries),
+            } for r, x in zip(runs, res)]
+        records.append(rec)
+    return records
+
+
+def write_json(records, path: str) -> None:
+    """Write the records (a JSON list, one object per method); UserError if the file cannot be written."""
+    try:
+        d = os.path.dirname(os.path.abspath(path))
+        os.makedirs(d, exist_ok=True)
+        with open(path, "w", encoding="utf-8") as fh:
+            json.dump(records, fh, indent=1, allow_nan=False)
+            fh.write("\n")
+    except OSError as exc:
+        raise UserError(f"--json: cannot write {path}: {exc.strerror or exc}") from None
+
+
+def _fmt(x, spec, none="-"):
+    return none if x is None else format(x, spec)
+
+
+def print_table(records, title: str = "", console=None) -> None:
+    """The records as a rich table (success first; rates in %, clearances in base units, roll in deg)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    if console is None:
+        console = Console()
+        if not console.is_terminal:                # pipes / CI: do not squeeze the table to 80 columns
+            console = Console(width=max(console.width, 130))
+    table = Table(title=title or None, title_justify="left", header_style="bold")
+    for col, just in (("method", "left"), ("success", "right"), ("95% CI", "right"), ("collision", "right"),
+                      ("limits", "right"), ("dead end", "right"), ("mean clr", "right"), ("min clr", "right"),
+                      ("roll deg", "right"), ("ms/target", "right"), ("queries/target", "right")):
+        table.add_column(col, justify=just, no_wrap=True)
+    for r in records:
+        lo, hi = r["success_ci95"]
+        roll = None if r["mean_roll_error"] is None else math.degrees(r["mean_roll_error"])
+        table.add_row(
+            r["method"], f"{100 * r['success_rate']:.1f}%",
+            "-" if lo is None or not math.isfinite(lo) else f"{100 * lo:.0f}-{100 * hi:.0f}%",
+            f"{100 * r['collision_rate']:.1f}%", f"{100 * r['limit_violation_rate']:.1f}%",
+            f"{100 * r['dead_end_rate']:.1f}%", _fmt(r["mean_clearance"], ".3f"), _fmt(r["min_clearance"], ".3f"),
+            _fmt(roll, ".1f"), f"{r['solve_ms']:.2f}", f"{r['queries']:.0f}")
+    console.print(table)

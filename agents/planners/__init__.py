@@ -1,0 +1,155 @@
+"""Planners: every method that chooses the closed form's distances, behind one interface
+(:class:`agents.planners.base.Planner`), and a registry name -> factory.
+
+    from agents.planners import make_planner
+    planner = make_planner("greedy", k=32)           # or make_planner("greedy:k=32")
+    result = planner.solve(problem, seed=0)          # a PlanResult
+
+Built-in methods: ``random``, ``greedy``, ``grid``, ``oracle``. The learned methods ``policy`` and
+``policy-search`` are registered lazily by module path: ``agents/planners/policy.py`` and
+``agents/planners/policy_search.py`` each define ``make(**options) -> Planner``; the registry imports
+them only when asked, so a missing module (or a missing model file, which the module reports by raising
+FileNotFoundError) becomes one clear :class:`agents.errors.UserError`.
+
+Method specs on the command line: ``name`` or ``name:key=value[:key=value...]``, e.g.
+``greedy:k=32``, ``grid:step=0.02``, ``policy:model=path/to/model.zip``. Values are parsed as int,
+float, true/false, or kept as strings.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+from dataclasses import dataclass
+
+from ..errors import UserError
+from .base import ModelMismatch, Planner, PlanResult, Proposal, make_rng
+
+__all__ = ["REGISTRY", "available", "make_planner", "parse_spec", "Planner", "PlanResult", "Proposal",
+           "ModelMismatch", "make_rng", "uses_model"]
+
+
+@dataclass(frozen=True)
+class Entry:
+    """Where a method lives: ``module`` (imported on demand) and its factory ``attr``; ``learned`` methods
+    take a ``model`` option (a model file)."""
+
+    module: str
+    attr: str = "make"
+    learned: bool = False
+    summary: str = ""
+
+
+#: name -> where its factory lives (imported only when the method is used)
+REGISTRY: dict[str, Entry] = {
+    "random": Entry("agents.planners.random", summary="uniform actions in [-1, 1]^3 per section, a budget of attempts"),
+    "greedy": Entry("agents.planners.greedy", summary="per section the best clearance of K candidates"),
+    "grid": Entry("agents.planners.grid", summary="the paper's determination algorithm (Figure 7), depth-first"),
+    "oracle": Entry("agents.planners.oracle", summary="sampling with backtracking, a large budget"),
+    "policy": Entry("agents.planners.policy", learned=True, summary="the learned policy, one forward pass per section"),
+    "policy-search": Entry("agents.planners.policy_search", learned=True,
+                           summary="the policy proposes, a small beam keeps the best candidates"),
+}
+
+
+def available() -> list[str]:
+    """Registered method names (whether or not a learned method's module is installed)."""
+    return list(REGISTRY)
+
+
+def uses_model(name: str) -> bool:
+    """True for the learned methods (they accept a ``model`` option)."""
+    entry = REGISTRY.get(name)
+    return bool(entry and entry.learned)
+
+
+def _value(text: str):
+    low = text.lower()
+    if low in ("true", "yes", "on"):
+        return True
+    if low in ("false", "no", "off"):
+        return False
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_spec(spec: str) -> tuple[str, dict]:
+    """``'grid:step=0.02:budget=1000'`` -> ``('grid', {'step': 0.02, 'budget': 1000})``."""
+    if not isinstance(spec, str) or not spec.strip():
+        raise UserError(f"method: expected a name such as {', '.join(REGISTRY)}, got {spec!r}")
+    name, *parts = spec.strip().split(":")
+    options = {}
+    for part in parts:
+        if "=" not in part:
+            raise UserError(f"method {spec!r}: expected options as key=value after ':', got {part!r}")
+        key, val = part.split("=", 1)
+        key = key.strip().replace("-", "_")
+        if not key.isidentifier():
+            raise UserError(f"method {spec!r}: bad option name {key!r}")
+        options[key] = _value(val.strip())
+    return name.strip(), options
+
+
+def _factory(name: str):
+    if name not in REGISTRY:
+        raise UserError(f"method: unknown method {name!r}; choose from {', '.join(REGISTRY)}")
+    entry = REGISTRY[name]
+    try:
+        module = importlib.import_module(entry.module)
+    except ModuleNotFoundError as exc:
+        if exc.name == entry.module:
+            hint = " (the learned methods come with the trained policy; see `gsj train`)" if entry.learned else ""
+            raise UserError(f"method {name!r}: its module {entry.module} is not installed{hint}") from None
+        raise
+    factory = getattr(module, entry.attr, None)
+    if factory is None:
+        raise UserError(f"method {name!r}: {entry.module} has no {entry.attr}() factory")
+    return factory
+
+
+def make_planner(spec: str, **options) -> Planner:
+    """Build a planner from a registry name or a spec ``name:key=value...``; ``options`` (keyword
+    arguments) override the spec's. Unknown methods, unknown options, bad option values, a missing
+    module or model file raise :class:`UserError` (one line, names the method)."""
+    name, spec_options = parse_spec(spec)
+    factory = _factory(name)
+    opts = {**spec_options, **options}
+    if not uses_model(name) and "model" in opts:
+        if opts["model"] is not None:
+            raise UserError(f"method {name!r}: takes no model file (only {', '.join(k for k in REGISTRY if uses_model(k))} do)")
+        del opts["model"]
+    try:
+        sig = inspect.signature(factory)
+    except (TypeError, ValueError):
+        sig = None
+    if sig is not None and not any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values()):
+        unknown = [k for k in opts if k not in sig.parameters]
+        if unknown:
+            known = [k for k in sig.parameters if not k.startswith("_")]
+            raise UserError(f"method {name!r}: unknown option(s) {', '.join(unknown)}; "
+                            f"it takes {', '.join(known) or 'none'}")
+    try:
+        planner = factory(**opts)
+    except FileNotFoundError as exc:
+        what = exc.filename or str(exc)
+        raise UserError(f"method {name!r}: model file not found: {what}") from None
+    except ModelMismatch as exc:
+        raise UserError(f"method {name!r}: the model does not match the environment: {exc}") from None
+    except (ValueError, TypeError) as exc:
+        raise UserError(f"method {name!r}: {exc}") from None
+    except UserError:
+        raise
+    except Exception as exc:                # a learned model file that cannot be read (zip, pickle, torch ...)
+        if not REGISTRY[name].learned:
+            raise
+        text = str(exc).strip().splitlines()
+        raise UserError(f"method {name!r}: cannot load the model ({type(exc).__name__}: "
+                        f"{text[0] if text else 'no detail'})") from None
+    if not isinstance(planner, Planner):
+        raise UserError(f"method {name!r}: its factory returned {type(planner).__name__}, not a Planner")
+    planner.name = name
+    return planner

@@ -1,0 +1,372 @@
+"""The planner interface: a planner takes a :class:`gsj_env.Problem` (one world, one chain, one target) and
+returns a :class:`PlanResult`: the solution, or the best attempt and why it is not one.
+
+A planner only *chooses* the closed form's free inputs, section by section (i = n-2 .. 1): the distances
+l_{v,i+1}, l_{O,i} and the branch, through the Problem (``place``, ``place_many``, ``place_distances``).
+The Problem owns the kinematics and the walls; the planner owns the search. :meth:`Planner.solve` is
+the same for every method:
+
+1. ``self.check_problem(problem)`` (a learned planner raises :class:`ModelMismatch` here when its model
+   was trained for another chain or observation);
+2. the collision-query counter of the Problem is read, the clock started;
+3. ``self.plan(problem, rng)`` runs the method and returns a :class:`Proposal` (a complete joint array
+   J (n+1, 3), or None and the reason);
+4. clock stopped, counter read again: ``solve_ms`` and ``queries`` are the decision's cost;
+5. the proposal is verified independently by ``problem.evaluate(J)`` (pybullet check of every link and
+   the joint box; not counted in ``solve_ms`` / ``queries``, it is the same for every method).
+
+To add a method: subclass :class:`Planner`, set ``name``, implement ``plan``; register it in
+:mod:`agents.planners` (see there for the lazy ``policy`` / ``policy-search`` entries).
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option"]
+
+
+class ModelMismatch(ValueError):
+    """A learned planner's model does not fit the problem (other n, observation or action layout).
+
+    Raised by :meth:`Planner.check_problem` or by a planner's constructor; the command line turns it into
+    a one-line error."""
+
+
+def make_rng(seed) -> np.random.Generator:
+    """A Generator from an int, a SeedSequence or a Generator (returned as is). ``None`` is refused:
+    every stochastic planner must be reproducible, so the caller passes the seed explicitly."""
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if seed is None:
+        raise ValueError("seed: expected an int, a numpy SeedSequence or Generator (explicit seeds only)")
+    if isinstance(seed, (bool, np.bool_)):
+        raise ValueError(f"seed: expected an int, got {seed!r}")
+    if isinstance(seed, (int, np.integer)):
+        if seed < 0:
+            raise ValueError(f"seed: expected a non-negative int, got {seed}")
+        return np.random.default_rng(int(seed))
+    if isinstance(seed, np.random.SeedSequence):
+        return np.random.default_rng(seed)
+    raise ValueError(f"seed: expected an int, a numpy SeedSequence or Generator, got {type(seed).__name__}")
+
+
+@dataclass
+class Proposal:
+    """What :meth:`Planner.plan` returns.
+
+    joints : (n+1, 3) complete configuration (the planner's answer, or its best failed attempt), or None
+        when it never completed one (dead end / budget spent before any complete configuration).
+    reason : why this is not a solution when the planner knows ('' otherwise); the final verdict comes
+        from ``problem.evaluate`` anyway.
+    dead_end : informational; a proposal without joints always counts as a dead end (no complete
+        configuration: some section had no admissible placement, or every branch of a pruning search hit
+        a wall).
+    attempts : complete configurations tried (random/oracle), nodes expanded (grid), 1 (greedy, policy).
+    info : method-specific numbers (JSON-serialisable) copied into :attr:`PlanResult.info`.
+    """
+
+    joints: np.ndarray | None
+    reason: str = ""
+    dead_end: bool = False
+    attempts: int = 1
+    info: dict = field(default_factory=dict)
+
+
+def _nan_array(shape):
+    return np.full(shape, np.nan)
+
+
+@dataclass
+class PlanResult:
+    """One planner on one target.
+
+    success : target position and approach met, collision-free, within the joint box (= evaluate().success).
+    complete : a complete configuration was produced (success or not); False for a dead end.
+    joints : (n+1, 3) joint centres O_0..O_n of the returned configuration (None when not complete).
+    beta, gamma : (n,) joint angles, rad; distances : (2n-5,) paper order; branches : (n-2,) bool
+        (all empty arrays when not complete).
+    collision_free, within_limits, target_met : verdicts on the returned configuration (False if none).
+    min_clearance : smallest link clearance (NaN if none); clearance : (n,) per link.
+    roll_error : rad, about the tool axis, not controlled by the closed form (NaN if none).
+    position_error, approach_error, limit_excess : from evaluate (NaN if none).
+    solve_ms : wall-clock time of the decision (plan), ms. queries : collision queries of the decision.
+    rays : ray casts of the decision (learned planners' observations), 0 when the Problem has no counter.
+    dead_end : no complete configuration was produced (= not complete); ``reason`` says where it stopped.
+    reason : '' on success, else why not (one line).
+    attempts, info, method, seed : bookkeeping.
+    """
+
+    method: str
+    success: bool
+    complete: bool
+    joints: np.ndarray | None
+    beta: np.ndarray
+    gamma: np.ndarray
+    distances: np.ndarray
+    branches: np.ndarray
+    collision_free: bool
+    within_limits: bool
+    target_met: bool
+    min_clearance: float
+    clearance: np.ndarray
+    roll_error: float
+    position_error: float
+    approach_error: float
+    limit_excess: float
+    solve_ms: float
+    queries: int
+    rays: int
+    dead_end: bool
+    reason: str
+    attempts: int = 1
+    info: dict = field(default_factory=dict)
+    seed: int | None = None
+
+    #: keys of :meth:`to_dict` (the ``gsj solve --json`` object)
+    KEYS = ("method", "success", "reason", "beta", "gamma", "distances", "branches", "joints", "collision_free",
+            "within_limits", "target_met", "min_clearance", "clearance", "roll_error", "position_error",
+            "approach_error", "limit_excess", "solve_ms", "queries", "rays", "dead_end", "attempts", "seed",
+            "info")
+
+    def to_dict(self, solution_only: bool = True) -> dict:
+        """A JSON-ready dict (lists, floats, None for NaN).
+
+        With ``solution_only`` (the ``gsj solve --json`` contract) the configuration fields ``beta``,
+        ``gamma``, ``distances``, ``branches``, ``joints``, ``clearance`` are empty lists unless
+        ``success``; the verdicts (``collision_free``, ``within_limits``, ``min_clearance``,
+        ``roll_error``) still describe the best attempt when there was one, so a reader sees why it failed.
+        """
+        show = self.success or not solution_only
+
+        def arr(a):
+            if not show or a is None:
+                return []
+            return [_jsonable(v) for v in np.asarray(a).tolist()]
+
+        return {
+            "method": self.method, "success": bool(self.success), "reason": self.reason,
+            "beta": arr(self.beta), "gamma": arr(self.gamma), "distances": arr(self.distances),
+            "branches": [bool(b) for b in (self.branches if show else [])],
+            "joints": arr(self.joints), "collision_free": bool(self.collision_free),
+            "within_limits": bool(self.within_limits), "target_met": bool(self.target_met),
+            "min_clearance": _jsonable(self.min_clearance), "clearance": arr(self.clearance),
+            "roll_error": _jsonable(self.roll_error), "position_error": _jsonable(self.position_error),
+            "approach_error": _jsonable(self.approach_error), "limit_excess": _jsonable(self.limit_excess),
+            "solve_ms": float(self.solve_ms), "queries": int(self.queries), "rays": int(self.rays),
+            "dead_end": bool(self.dead_end), "attempts": int(self.attempts), "seed": self.seed,
+            "info": {k: _jsonable(v) for k, v in self.info.items()},
+        }
+
+
+def _jsonable(v):
+    """float/int/bool/None/nested lists for json.dumps; NaN and inf become None."""
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _jsonable(v.tolist())
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    return v
+
+
+def _count(problem, attr: str) -> int:
+    return int(getattr(problem, attr, 0) or 0)
+
+
+class Planner(abc.ABC):
+    """Base class of every method. Subclasses set :attr:`name` and implement :meth:`plan`.
+
+    A planner object holds only its options (and, for learned planners, the loaded model): it keeps no
+    state between targets, so one object can solve many problems and the answer depends only on the
+    problem and the seed.
+    """
+
+    #: registry name ('random', 'greedy', ...)
+    name: str = "planner"
+    #: whether the method draws random numbers (then ``solve`` needs a seed)
+    stochastic: bool = True
+
+    def options(self) -> dict:
+        """The planner's settings (JSON-serialisable), reported in the evaluation JSON."""
+        return {}
+
+    def describe(self) -> str:
+        """``name`` and options, e.g. ``greedy(k=16)``."""
+        opts = ", ".join(f"{k}={v}" for k, v in self.options().items())
+        return f"{self.name}({opts})" if opts else self.name
+
+    def check_problem(self, problem) -> None:
+        """Raise :class:`ModelMismatch` when this planner cannot handle ``problem`` (default: any)."""
+
+    @abc.abstractmethod
+    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+        """Choose the placements for ``problem`` (a fresh ``problem.start()`` is the starting point).
+        Every random number must come from ``rng``."""
+
+    def solve(self, problem, seed=0) -> PlanResult:
+        """Run the method on ``problem`` with an explicit ``seed`` (int, SeedSequence or Generator) and
+        verify its answer: see the module docstring for what is timed and counted."""
+        self.check_problem(problem)
+        rng = make_rng(seed)
+        seed_value = int(seed) if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) else None
+        q0, r0 = _count(problem, "query_count"), _count(problem, "ray_count")
+        t0 = time.perf_counter()
+        prop = self.plan(problem, rng)
+        solve_ms = (time.perf_counter() - t0) * 1e3
+        queries = _count(problem, "query_count") - q0
+        rays = _count(problem, "ray_count") - r0
+        result = self._verify(problem, prop, solve_ms, queries, rays)
+        result.seed = seed_value
+        return result
+
+    # ------------------------------------------------------------------ verification
+    def _verify(self, problem, prop: Proposal, solve_ms: float, queries: int, rays: int) -> PlanResult:
+        n = problem.chain.n
+        empty = np.zeros(0)
+        if prop.joints is None:
+            return PlanResult(
+                method=self.name, success=False, complete=False, joints=None, beta=empty, gamma=empty,
+                distances=empty, branches=np.zeros(0, bool), collision_free=False, within_limits=False,
+                target_met=False, min_clearance=float("nan"), clearance=empty, roll_error=float("nan"),
+                position_error=float("nan"), approach_error=float("nan"), limit_excess=float("nan"),
+                solve_ms=solve_ms, queries=queries, rays=rays, dead_end=True,
+                reason=prop.reason or "no complete configuration", attempts=prop.attempts, info=dict(prop.info))
+        J = np.asarray(prop.joints, dtype=float)
+        if J.shape != (n + 1, 3) or not np.all(np.isfinite(J)):
+            raise RuntimeError(f"{self.name}: plan() returned joints of shape {J.shape} with NaN rows; "
+                               f"expected a complete (n+1, 3) = ({n + 1}, 3) configuration or None")
+        ev = problem.evaluate(J)
+        target_met = _target_met(ev, problem.chain)
+        success = bool(ev.success)
+        if success:
+            reason = ""
+        else:
+            why = []
+            if not ev.collision_free:
+                links = [str(k + 1) for k in np.flatnonzero(np.asarray(ev.clearance) <= 0)]
+                why.append(f"collides (link {', '.join(links)}; min clearance {float(ev.min_clearance):.3g})")
+            if not ev.within_limits:
+                why.append(f"outside the joint box by {np.rad2deg(float(ev.limit_excess)):.2f} deg")
+            if not target_met:
+                why.append(f"target missed (position {float(ev.position_error):.2g}, "
+                           f"approach {float(ev.approach_error):.2g})")
+            reason = "; ".join(why) or "rejected by evaluate"
+            if prop.reason:
+                reason = f"{prop.reason}: best attempt {reason}"
+        return PlanResult(
+            method=self.name, success=success, complete=True, joints=J, beta=np.asarray(ev.beta, float),
+            gamma=np.asarray(ev.gamma, float), distances=np.asarray(ev.distances, float),
+            branches=np.asarray(ev.branches, bool), collision_free=bool(ev.collision_free),
+            within_limits=bool(ev.within_limits), target_met=target_met,
+            min_clearance=float(ev.min_clearance), clearance=np.asarray(ev.clearance, float),
+            roll_error=float(ev.roll_error), position_error=float(ev.position_error),
+            approach_error=float(ev.approach_error), limit_excess=float(ev.limit_excess), solve_ms=solve_ms,
+            queries=queries, rays=rays, dead_end=False, reason=reason, attempts=prop.attempts,
+            info=dict(prop.info))
+
+
+#: tolerances for "target met" when the Evaluation does not say it directly
+POSITION_TOL = 1e-6
+APPROACH_TOL = 1e-6
+
+
+def _target_met(ev, chain) -> bool:
+    """The Evaluation's own verdict when it has one, else position (relative to the reach) and approach
+    errors below the tolerances."""
+    met = getattr(ev, "target_met", None)
+    if met is not None:
+        return bool(met)
+    return bool(float(ev.position_error) <= POSITION_TOL * max(1.0, chain.reach)
+                and float(ev.approach_error) <= APPROACH_TOL)
+
+
+class Walk:
+    """Helpers shared by the sampling planners: one walk over the sections of a Problem.
+
+    Sections run i = n-2 .. 1 (``problem.sections``). Placing section i fixes O_i, i.e. link i+1
+    (O_i - O_{i+1}); the last section (i = 1) also fixes link 1 (O_0 - O_1), and only then are all joints
+    known, so the joint box can be checked (without collision queries) only there.
+    """
+
+    @staticmethod
+    def fixed_links(problem, section: int, joints_batch: np.ndarray, J: np.ndarray):
+        """Segments (A, B) of the link(s) fixed by placing ``section`` at the candidate joints
+        ``joints_batch`` (K, 3): link i+1 always; for section 1 also link 1. Returns a list of
+        (A (K, 3), B (K, 3)) pairs."""
+        K = joints_batch.shape[0]
+        nxt = np.broadcast_to(J[section + 1], (K, 3))
+        segs = [(joints_batch, nxt)]
+        if section == 1:
+            segs.append((np.zeros((K, 3)), joints_batch))
+        return segs
+
+    @staticmethod
+    def candidate_clearance(problem, section: int, joints_batch: np.ndarray, J: np.ndarray) -> np.ndarray:
+        """Clearance (K,) of the link(s) each candidate fixes (the min of both links for section 1);
+        costs K (2K for section 1) collision queries."""
+        out = None
+        for a, b in Walk.fixed_links(problem, section, joints_batch, J):
+            c = np.asarray(problem.links_clearance(np.ascontiguousarray(a), np.ascontiguousarray(b)), float)
+            out = c if out is None else np.minimum(out, c)
+        return out
+
+    @staticmethod
+    def joints_of(placements) -> np.ndarray:
+        """(K, 3) candidate joints of a ``Placements`` (``joints``; ``joint`` in the first draft of the API)."""
+        j = getattr(placements, "joints", None)
+        if j is None:
+            j = placements.joint
+        return np.asarray(j, float).reshape(-1, 3)
+
+    @staticmethod
+    def tip_clearance(problem) -> float:
+        """Clearance of link n, fixed by the target before any placement: one query, made (and counted)
+        on every call, so that a method's count does not depend on which method asked first (the
+        Problem's cached ``tip_clearance`` is counted only once per Problem)."""
+        J = problem.start()
+        n = problem.chain.n
+        return float(problem.link_clearance(J[n - 1], J[n]))
+
+    @staticmethod
+    def complete_many(problem, J: np.ndarray, joints_batch: np.ndarray) -> np.ndarray:
+        """(K, n+1, 3): J with O_1 set to each candidate of the last section."""
+        K = joints_batch.shape[0]
+        full = np.repeat(J[None], K, axis=0)
+        full[:, 1] = joints_batch
+        return full
+
+    @staticmethod
+    def within_limits_many(problem, full: np.ndarray) -> np.ndarray:
+        """(K,) joint box check of complete configurations, from gsj_core (no collision query)."""
+        from gsj_core import angles_from_joints
+
+        beta, gamma = angles_from_joints(problem.chain, full)
+        return problem.chain.within_limits(beta, gamma)
+
+
+def int_option(name: str, value, minimum: int = 1) -> int:
+    """An integer option >= ``minimum`` (ValueError naming the option otherwise)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def float_option(name: str, value, low: float = 0.0, strict: bool = True) -> float:
+    """A finite float option > low (>= low unless ``strict``)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name}: expected a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (v <= low if strict else v < low):
+        raise ValueError(f"{name}: expected a finite number {'>' if strict else '>='} {low:g}, got {value!r}")
+    return v

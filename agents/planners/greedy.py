@@ -1,0 +1,52 @@
+"""``greedy``: per section, of K candidates the one with the largest clearance of the link it fixes.
+
+Section i = n-2 .. 1: K actions drawn uniformly in [-1, 1]^3 are mapped into admissible placements in
+one batched ``Problem.place_many`` call; placing O_i fixes link i+1 (O_i - O_{i+1}), whose clearance is
+measured for every candidate (K collision queries). For the last section (i = 1) the candidate also
+fixes link 1 (O_0 - O_1), so the score is the smaller of both clearances (2K queries), and since the
+configuration is then complete, candidates inside the joint box are preferred (a check without
+collision queries). No backtracking: one pass, (n-1) K queries for n = 5 and K = 16: 64.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Planner, Proposal, Walk, int_option
+
+__all__ = ["GreedyPlanner", "make"]
+
+
+class GreedyPlanner(Planner):
+    """Best clearance of ``k`` uniform candidates per section; ``prefer_limits`` at the last section."""
+
+    name = "greedy"
+
+    def __init__(self, k: int = 16, prefer_limits: bool = True):
+        self.k = int_option("k", k)
+        self.prefer_limits = bool(prefer_limits)
+
+    def options(self) -> dict:
+        return {"k": self.k, "prefer_limits": self.prefer_limits}
+
+    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+        J = problem.start()
+        for section in problem.sections:
+            actions = rng.uniform(-1.0, 1.0, size=(self.k, 3))
+            pls = problem.place_many(section, J, actions)
+            ok = np.asarray(pls.ok, bool)
+            if not ok.any():
+                return Proposal(None, reason=f"dead end at section {section}", dead_end=True)
+            cand = Walk.joints_of(pls)[ok]
+            score = Walk.candidate_clearance(problem, section, cand, J)
+            if section == 1 and self.prefer_limits:
+                within = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
+                if within.any():
+                    score = np.where(within, score, -np.inf)
+            J = problem.with_joint(J, section, cand[int(np.argmax(score))])
+        return Proposal(J)
+
+
+def make(k: int = 16, prefer_limits: bool = True) -> GreedyPlanner:
+    """Registry factory of ``greedy``."""
+    return GreedyPlanner(k=k, prefer_limits=prefer_limits)

@@ -1,0 +1,194 @@
+"""``grid``: the paper's determination algorithm for the distances (Lou et al. 2021, Figure 7), made a
+complete search.
+
+What Figure 7 does (Section 3.3.2), per section i (placing O_i, i.e. link i+1):
+
+1. Eq. (11): the rough range of each distance from the joint limits, l_{v,i+1} in [lv_min, lv_max]
+   (the bend-cone bound, 1.9086 for the paper's arm; MATH.md corrects the printed 0.6282) and l_{O,i}
+   in [lO_min, lO_max];
+2. Eq. (14): grids over those ranges, l = l_min + k * step, k = 0, 1, ..., N (l_min + N step <= l_max);
+   the paper uses step = 0.001;
+3. Eq. (10): keep the pairs (l_v, l_O) for which the spheres meet (Delta >= 0 in Eq. 9); here via
+   ``gsj_core.lO_interval`` / ``lv2_interval``, which give exactly the l_O (l_v,2 for section 1) for which
+   they meet, so a grid point is kept iff it lies in that interval; both roots (branches) of Eq. (9);
+4. Eq. (12)-(16): the collision test of the link being fixed. The paper samples points A_i(u) on the link
+   axis at u = k3 * du (Eq. 13, 15) and demands a distance to the boundary points C_{i,v} above the
+   envelope (Eq. 16). Here the link is a capsule of radius delta (``chain.link_radius``) and pybullet gives
+   its exact distance to the walls (``Problem.links_clearance``): a candidate passes iff
+   clearance > ``min_clearance`` (default 0, i.e. axis distance > delta; the text of Eq. 16 prints 2 delta,
+   which the paper's own Section 4.1 solution does not meet, see docs/planners.md). For section 1 the
+   candidate also fixes link 1, and both links are tested.
+5. The successive narrowing: the set kept for section i is the starting point of section i-1 (its sphere
+   centres are the joints just placed), and the joint box, which can only be checked once every joint is
+   placed (MATH.md), is tested last.
+
+Figure 7 enumerates every combination that passes (its Figure 8) and leaves the choice to the user. As a
+planner that has to return one configuration, this module walks the same tree depth-first: at each
+section the grid candidates that pass steps 3-4 are sorted by decreasing clearance and visited in that
+order, and the search stops at the first complete configuration that is inside the joint box. The
+answer is deterministic (no random numbers). ``budget`` caps the collision queries (the full tree at the
+paper's step is far too large to walk), ``branch`` (0 = all, the paper's exhaustive choice) optionally
+caps the children visited per node.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gsj_core import distance_bounds, lO_interval, lv2_interval
+
+from .base import Planner, Proposal, Walk, float_option, int_option
+
+__all__ = ["GridPlanner", "make", "grid_points"]
+
+
+def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
+    """Eq. (14): lo + k step for k = 0..N with lo + N step <= hi (a tiny tolerance keeps hi itself
+    when (hi - lo) is a multiple of step)."""
+    if hi < lo:
+        return np.zeros(0)
+    count = int(np.floor((hi - lo) / step + 1e-9)) + 1
+    return lo + step * np.arange(count)
+
+
+def place_distances_batch(problem, section: int, J: np.ndarray, lv, lO, br):
+    """``Problem.place_distances`` over K grid points: (ok (K,), joints (K, 3)). Uses one batched call
+    when the Problem accepts arrays, else one call per point (docs/planners_needs.md, item 1)."""
+    lv, lO, br = np.asarray(lv, float), np.asarray(lO, float), np.asarray(br, bool)
+    K = lv.size
+    try:
+        pls = problem.place_distances(section, J, lv, lO, br)
+        ok = np.asarray(pls.ok, bool).reshape(-1)
+        joints = Walk.joints_of(pls)
+        if ok.shape == (K,) and joints.shape == (K, 3):
+            return ok, joints
+    except (TypeError, ValueError):
+        pass
+    ok, joints = np.zeros(K, bool), np.full((K, 3), np.nan)
+    for k in range(K):
+        pl = problem.place_distances(section, J, float(lv[k]), float(lO[k]), bool(br[k]))
+        ok[k] = bool(pl.ok)
+        if ok[k]:
+            joints[k] = pl.joint
+    return ok, joints
+
+
+class _Search:
+    def __init__(self, planner, problem, bounds):
+        self.p, self.problem, self.bounds = planner, problem, bounds
+        self.chain = problem.chain
+        self.sections = tuple(problem.sections)
+        self.q0 = int(problem.query_count)
+        self.nodes = 0
+        self.candidates = 0
+        self.dead_ends = 0
+        self.best, self.best_score = None, -np.inf
+
+    def spent(self) -> int:
+        return int(self.problem.query_count) - self.q0
+
+    def grid(self, section: int, J: np.ndarray):
+        """Steps 1-3: the grid candidates (l_v, l_O, branch) of ``section`` whose spheres meet."""
+        step, b = self.p.step, self.bounds
+        lv = grid_points(b.lv_min[section], b.lv_max[section], step)
+        if section == 1:
+            lo, hi, ok = lv2_interval(self.chain, J[2], J[3], bounds=b)
+            lv = lv[bool(ok) & (lv >= lo) & (lv <= hi)] if lv.size else lv
+            lO = np.full(lv.shape, float(self.chain.lengths[0]))
+        else:
+            lO_grid = grid_points(b.lO_min[section], b.lO_max[section], step)
+            if lv.size == 0 or lO_grid.size == 0:
+                return np.zeros(0), np.zeros(0), np.zeros(0, bool)
+            lo, hi, ok = lO_interval(self.chain, section, np.broadcast_to(J[section + 1], lv.shape + (3,)),
+                                     np.broadcast_to(J[section + 2], lv.shape + (3,)), lv, bounds=b)
+            keep = ok[:, None] & (lO_grid[None, :] >= lo[:, None]) & (lO_grid[None, :] <= hi[:, None])
+            iv, io = np.nonzero(keep)
+            lv, lO = lv[iv], lO_grid[io]
+        m = lv.size
+        return np.concatenate([lv, lv]), np.concatenate([lO, lO]), np.concatenate([np.ones(m, bool), np.zeros(m, bool)])
+
+    def expand(self, depth: int, J: np.ndarray):
+        if self.spent() >= self.p.budget:
+            return None
+        self.nodes += 1
+        section = self.sections[depth]
+        lv, lO, br = self.grid(section, J)
+        if lv.size == 0:
+            self.dead_ends += 1
+            return None
+        ok, joints = place_distances_batch(self.problem, section, J, lv, lO, br)
+        cand = joints[ok]
+        if cand.shape[0] == 0:
+            self.dead_ends += 1
+            return None
+        self.candidates += cand.shape[0]
+        clear = Walk.candidate_clearance(self.problem, section, cand, J)          # Eq. (12)-(16)
+        if depth == len(self.sections) - 1:
+            full = Walk.complete_many(self.problem, J, cand)
+            within = Walk.within_limits_many(self.problem, full)
+            good = within & (clear > self.p.min_clearance)
+            if good.any():
+                return full[int(np.argmax(np.where(good, clear, -np.inf)))]
+            score = np.where(within, clear, clear - 1e3)
+            j = int(np.argmax(score))
+            if score[j] > self.best_score:
+                self.best, self.best_score = full[j], float(score[j])
+            return None
+        order = np.argsort(-clear, kind="stable")
+        order = order[clear[order] > self.p.min_clearance]
+        if self.p.branch:
+            order = order[: self.p.branch]
+        for j in order:
+            found = self.expand(depth + 1, self.problem.with_joint(J, section, cand[j]))
+            if found is not None:
+                return found
+            if self.spent() >= self.p.budget:
+                return None
+        return None
+
+
+class GridPlanner(Planner):
+    """Figure 7's grids (``step``), Eq. (10) and (12)-(16) filters, depth-first by clearance."""
+
+    name = "grid"
+    stochastic = False
+
+    def __init__(self, step: float = 0.005, budget: int = 100000, branch: int = 0, min_clearance: float = 0.0):
+        self.step = float_option("step", step)
+        self.budget = int_option("budget", budget)
+        self.branch = int_option("branch", branch, minimum=0)
+        self.min_clearance = float_option("min_clearance", min_clearance, low=0.0, strict=False)
+        self._bounds = {}          # Eq. (11) per chain: derived data only, does not change any answer
+
+    def options(self) -> dict:
+        return {"step": self.step, "budget": self.budget, "branch": self.branch, "min_clearance": self.min_clearance}
+
+    def bounds(self, chain):
+        """Eq. (11) bounds of ``chain`` (computed once per chain geometry)."""
+        key = (chain.n, chain.lengths.tobytes(), chain.twists.tobytes(), chain.beta_lo.tobytes(),
+               chain.beta_hi.tobytes(), chain.gamma_lo.tobytes(), chain.gamma_hi.tobytes())
+        if key not in self._bounds:
+            self._bounds[key] = distance_bounds(chain)
+        return self._bounds[key]
+
+    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+        search = _Search(self, problem, self.bounds(problem.chain))
+        tip = Walk.tip_clearance(problem)
+        if tip <= self.min_clearance:
+            return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
+                            dead_end=True, attempts=0)
+        found = search.expand(0, problem.start())
+        info = {"nodes": search.nodes, "candidates": search.candidates}
+        if found is not None:
+            return Proposal(found, attempts=search.nodes, info=info)
+        budget_hit = search.spent() >= self.budget
+        why = (f"budget of {self.budget} queries spent" if budget_hit else
+               f"the grid (step {self.step:g}) holds no collision-free configuration inside the joint box")
+        if search.best is None:
+            return Proposal(None, reason=why, dead_end=True, attempts=search.nodes, info=info)
+        return Proposal(search.best, reason=why, attempts=search.nodes, info=info)
+
+
+def make(step: float = 0.005, budget: int = 100000, branch: int = 0, min_clearance: float = 0.0) -> GridPlanner:
+    """Registry factory of ``grid``."""
+    return GridPlanner(step=step, budget=budget, branch=branch, min_clearance=min_clearance)

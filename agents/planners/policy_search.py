@@ -1,0 +1,199 @@
+"""``policy-search``: the learned policy proposes, a small beam keeps the best partial arms.
+
+1. **Policy first.** The deterministic policy's arm (as ``policy``) is checked: n collision queries
+   (every link once) and the joint box. If it is a solution it is returned: most targets cost n queries.
+2. **Beam.** Otherwise, sections i = n-2 .. 1 are placed breadth-first. Every partial arm of the beam
+   (``beam`` of them, starting from the empty one) is observed (no extra query: the clearance of its last
+   link, which the observation holds, is known from its own check), and the
+   policy proposes ``samples + 1`` actions: its mean and draws from its own Gaussian (standard deviation
+   ``exp(log_std) * spread``, at least ``min_std``), plus the mean with the branch flipped. The
+   candidates are placed in one ``place_many`` per partial arm and the link(s) each fixes are checked
+   (1 query, 2 for section 1). Colliding candidates are dropped; the rest are ranked by
+       score = min(clearance so far, cap)  -  limit_weight * bend excess  +  value_weight * V(s)
+   where the *bend excess* is the look-ahead on the joint limits: the part of every bend placed so far
+   beyond the cone inscribed in the joint box (a bend within it is inside the box whatever the roll;
+   beyond it the box can only be checked once the arm is complete), and V(s) is the critic's value of
+   the arm's state (the learned estimate of what remains; a cheap tie-breaker in wide tunnels where
+   every clearance reaches the cap). The ``beam`` best survive.
+   Children whose next section has no admissible placement (a dead end ahead: pure geometry, no query)
+   are dropped.
+3. **Last section.** Complete arms are checked against the joint box (no query); the best collision-free
+   arm within the box is the answer. If none, the search restarts with twice the samples, up to
+   ``rounds`` times.
+
+Every random number comes from the planner's ``rng``: same seed, same answer.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import Planner, Proposal, Walk, float_option, int_option
+from .policy import ModelMismatch, Observer, check_model, default_model_path, load_policy, warm_up
+
+__all__ = ["PolicySearchPlanner", "make"]
+
+
+class PolicySearchPlanner(Planner):
+    """Beam search over the policy's proposals (module doc)."""
+
+    name = "policy-search"
+    stochastic = True
+
+    def __init__(self, model: str | None = None, beam: int = 4, samples: int = 8, spread: float = 1.0,
+                 min_std: float = 0.15, rounds: int = 3, cap: float = 0.1, limit_weight: float = 0.5,
+                 value_weight: float = 0.01, policy_first: bool = True):
+        import os
+
+        self.model_path = os.fspath(model) if model is not None else default_model_path()
+        self.policy = load_policy(self.model_path)
+        self.observe = Observer()
+        self.beam = int_option("beam", beam)
+        self.samples = int_option("samples", samples, minimum=0)
+        self.spread = float_option("spread", spread, 0.0, strict=False)
+        self.min_std = float_option("min_std", min_std, 0.0, strict=False)
+        self.rounds = int_option("rounds", rounds)
+        self.cap = float_option("cap", cap)
+        self.limit_weight = float_option("limit_weight", limit_weight, 0.0, strict=False)
+        self.value_weight = float_option("value_weight", value_weight, 0.0, strict=False)
+        self.policy_first = bool(policy_first)
+
+    def options(self) -> dict:
+        return {"model": self.model_path, "beam": self.beam, "samples": self.samples, "spread": self.spread,
+                "min_std": self.min_std, "rounds": self.rounds, "cap": self.cap,
+                "limit_weight": self.limit_weight, "value_weight": self.value_weight,
+                "policy_first": self.policy_first}
+
+    def check_problem(self, problem) -> None:
+        check_model(self.policy, problem)
+        got = self.observe.spec(problem).size
+        if got != self.policy.obs_dim:
+            raise ModelMismatch(f"{self.model_path}: trained on observations of size {self.policy.obs_dim}, "
+                                f"the environment builds {got}: retrain it (docs/training.md)")
+        warm_up(problem, self.observe)
+
+    # ------------------------------------------------------------------ helpers
+    def _observe_many(self, problem, section, Js, clearances=None):
+        if clearances is None:
+            clearances = [None] * len(Js)
+        return np.stack([self.observe(problem, section, J, c) for J, c in zip(Js, clearances)])
+
+    @staticmethod
+    def _inscribed(chain) -> np.ndarray:
+        """Per joint, the half-angle of the largest cone about z inside the joint box (rad)."""
+        lims = np.stack([np.abs(chain.beta_lo), np.abs(chain.beta_hi), np.abs(chain.gamma_lo), np.abs(chain.gamma_hi)])
+        return lims.min(axis=0)
+
+    @staticmethod
+    def _bend(a, b, c):
+        u, v = b - a, c - b
+        cr = np.linalg.norm(np.cross(u, v), axis=-1)
+        return np.arctan2(cr, np.sum(u * v, axis=-1))
+
+    def _policy_arm(self, problem):
+        J = problem.start()
+        for section in problem.sections:
+            pl = problem.place(section, J, self.policy.act(self.observe(problem, section, J)))
+            if not pl.ok:
+                return None
+            J = problem.with_joint(J, section, pl.joint)
+        return J
+
+    # ------------------------------------------------------------------ plan
+    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+        info = {"policy_arm": False, "rounds": 0, "candidates": 0}
+        if self.policy_first:
+            J = self._policy_arm(problem)
+            if J is not None:
+                chk = problem.check(J)
+                within = bool(Walk.within_limits_many(problem, J[None])[0])
+                if not chk.collides and within:
+                    info["policy_arm"] = True
+                    return Proposal(J, attempts=1, info=info)
+        best_fail = None
+        samples = self.samples
+        for r in range(self.rounds):
+            info["rounds"] = r + 1
+            found, fail = self._beam(problem, rng, samples, info)
+            if found is not None:
+                return Proposal(found, attempts=r + 1, info=info)
+            best_fail = fail if fail is not None else best_fail
+            samples = max(1, 2 * samples)
+        return Proposal(best_fail, reason="beam found no collision-free arm within the joint box",
+                        dead_end=best_fail is None, attempts=self.rounds, info=info)
+
+    def _proposals(self, obs, rng, samples):
+        """(B, M, 3) actions: mean, mean with the branch flipped, ``samples`` Gaussian draws."""
+        pol = self.policy
+        mean = pol.mean(obs)                       # (B, 3)
+        std = np.maximum(pol.std * self.spread, self.min_std)
+        flip = mean.copy()
+        flip[:, 2] = -np.sign(mean[:, 2]) * np.maximum(np.abs(mean[:, 2]), 0.5)
+        draws = mean[:, None, :] + std * rng.standard_normal((mean.shape[0], samples, mean.shape[1]))
+        acts = np.concatenate([mean[:, None], flip[:, None], draws], axis=1)
+        return np.clip(acts, -1.0, 1.0)
+
+    def _beam(self, problem, rng, samples, info):
+        chain = problem.chain
+        inscribed = self._inscribed(chain)
+        span = np.maximum(chain.max_bend - inscribed, 1e-9)
+        J0 = problem.start()
+        beam = [(J0, math.inf, 0.0, None)]          # (J, min clearance so far, bend excess so far, last link's)
+        best_fail = None
+        sections = tuple(problem.sections)
+        for si, section in enumerate(sections):
+            nxt = sections[si + 1] if si + 1 < len(sections) else None
+            Js = np.stack([b[0] for b in beam])
+            obs = self._observe_many(problem, section, Js, [b[3] for b in beam])
+            acts = self._proposals(obs, rng, samples)
+            children = []                             # (score, J, clearance, excess)
+            for k, (J, clr, exc, _) in enumerate(beam):
+                pls = problem.place_many(section, J, acts[k])
+                ok = np.asarray(pls.ok, bool)
+                if not ok.any():
+                    continue
+                cand = Walk.joints_of(pls)[ok]
+                # de-duplicate identical placements (clipped actions, flipped branch at phi = 0)
+                cand = np.unique(np.round(cand, 12), axis=0)
+                info["candidates"] += len(cand)
+                c = Walk.candidate_clearance(problem, section, cand, J)
+                # bend at O_{i+1} (UJ i+2) between link i+2 and link i+1
+                bend = self._bend(np.broadcast_to(J[section + 2], cand.shape), np.broadcast_to(J[section + 1], cand.shape), cand)
+                ex = exc + np.maximum(bend - inscribed[section + 1], 0.0) / span[section + 1]
+                for m in range(len(cand)):
+                    Jm = problem.with_joint(J, section, cand[m])
+                    if c[m] <= 0:
+                        if best_fail is None and section == 1:
+                            best_fail = Jm
+                        continue
+                    if nxt is not None and not problem.interval(nxt, Jm).ok:
+                        continue              # dead end ahead (pure geometry, no query)
+                    children.append((min(clr, float(c[m])), float(ex[m]), Jm, float(c[m])))
+            if not children:
+                return None, best_fail
+            if section == 1:
+                full = np.stack([ch[2] for ch in children])
+                within = Walk.within_limits_many(problem, full)
+                good = [ch for ch, w in zip(children, within) if w]
+                if not good:
+                    return None, children[0][2]
+                return max(good, key=lambda ch: ch[0])[2], None
+            scores = np.array([min(ch[0], self.cap) - self.limit_weight * ch[1] for ch in children])
+            if self.value_weight > 0 and len(children) > self.beam:
+                v = self.policy.value(self._observe_many(problem, nxt, [ch[2] for ch in children],
+                                                         [ch[3] for ch in children]))
+                scores = scores + self.value_weight * v
+            order = np.argsort(-scores, kind="stable")[: self.beam]
+            beam = [(children[j][2], children[j][0], children[j][1], children[j][3]) for j in order]
+        return None, best_fail
+
+
+def make(model: str | None = None, beam: int = 4, samples: int = 8, spread: float = 1.0, min_std: float = 0.15,
+         rounds: int = 3, cap: float = 0.1, limit_weight: float = 0.5, value_weight: float = 0.01,
+         policy_first: bool = True) -> PolicySearchPlanner:
+    """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``)."""
+    return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
+                               rounds=rounds, cap=cap, limit_weight=limit_weight, value_weight=value_weight,
+                               policy_first=policy_first)

@@ -1,0 +1,638 @@
+"""PPO training on the gsj environments (the library behind ``gsj train`` and ``gsj demo``).
+
+    from agents.train import TrainSettings, train
+    result = train(TrainSettings(env_id="gsj/TunnelReach-v0", timesteps=200_000, seed=0, out="runs/ppo"))
+    result.model_path        # runs/ppo/model.zip  (+ runs/ppo/model.json, the metadata the planners check)
+
+Hyperparameters come from a YAML file in rl-baselines3-zoo's format (``agents/hyperparams/ppo.yml`` by
+default): top-level keys are env ids (or ``default``), each a dict of PPO constructor arguments plus the
+zoo's own keys ``n_envs``, ``n_timesteps``, ``env_kwargs``, ``policy``, ``policy_kwargs`` (a Python
+expression string such as ``"dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh)"``),
+schedules as ``"lin_3e-4"``, ``normalize`` (only ``false``: the environments' observations are already
+normalised, and the planners evaluate the raw network), and ``callback`` (class paths, as in the zoo).
+The same file trains with the zoo itself:
+
+    python -m rl_zoo3.train --algo ppo --env gsj/TunnelReach-v0 --gym-packages gsj_env \\
+        --conf-file agents/hyperparams/ppo.yml
+
+What a run writes under ``out``: ``model.zip`` (SB3), ``model.json`` (env id and kwargs, observation
+version and size, the chain, hyperparameters, seed, timesteps, wall-clock time: see
+:func:`model_metadata`), ``best/best_model.zip`` and ``eval/evaluations.npz`` from the EvalCallback on the
+held-out suite, ``checkpoints/``, ``tb/`` (TensorBoard) unless turned off.
+
+Seeds: the model's seed (torch, numpy), the sub-environments (``seed + rank``) and the evaluation env
+all derive from ``TrainSettings.seed``; with one torch thread the same seed gives the same curve.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+
+import numpy as np
+import yaml
+
+from .errors import UserError
+
+__all__ = ["DEFAULT_ENV", "ENV_IDS", "DEFAULT_CONF", "TrainSettings", "TrainResult", "load_hyperparams",
+           "split_hyperparams", "parse_policy_kwargs", "make_schedule", "make_env", "make_vec_env", "train",
+           "model_metadata", "write_metadata", "read_metadata", "metadata_path", "CurriculumCallback",
+           "measure_vec_env", "env_facts", "ship", "observation_probe", "PPO_KEYS", "ZOO_KEYS"]
+
+DEFAULT_ENV = "gsj/TunnelReach-v0"
+ENV_IDS = ("gsj/TunnelReach-v0", "gsj/TunnelPath-v0")
+#: the eval suite of the EvalCallback: held-out worlds, never drawn in training
+EVAL_SUITE = "heldout"
+
+#: PPO constructor arguments accepted in the YAML (besides ``policy``)
+PPO_KEYS = frozenset({
+    "learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "clip_range_vf",
+    "normalize_advantage", "ent_coef", "vf_coef", "max_grad_norm", "use_sde", "sde_sample_freq", "target_kl",
+    "stats_window_size", "policy_kwargs", "policy"})
+#: rl-zoo keys handled here (not passed to PPO)
+ZOO_KEYS = frozenset({"n_envs", "n_timesteps", "env_kwargs", "normalize", "callback", "frame_stack",
+                      "env_wrapper", "vec_env_wrapper", "monitor_kwargs"})
+#: schedule-capable keys ("lin_<value>")
+SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
+
+
+def DEFAULT_CONF() -> str:
+    """Path of the shipped hyperparameter file ``agents/hyperparams/ppo.yml``."""
+    return str(resources.files("agents").joinpath("hyperparams", "ppo.yml"))
+
+
+# ------------------------------------------------------------------------------ hyperparameters
+def load_hyperparams(env_id: str, conf_file: str | None = None, overrides: dict | None = None) -> dict:
+    """The hyperparameter dict for ``env_id`` from a zoo-format YAML file (``default`` key as fallback),
+    updated by ``overrides`` (``--hyperparams``). Raises UserError naming the file or key."""
+    path = conf_file or DEFAULT_CONF()
+    if not os.path.isfile(path):
+        raise UserError(f"--conf-file: no such file: {path}")
+    if not path.endswith((".yml", ".yaml")):
+        raise UserError(f"--conf-file: expected a .yml/.yaml file in rl-baselines3-zoo's format, got {path}")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = yaml.safe_load(fh)
+    except yaml.YAMLError as exc:
+        raise UserError(f"--conf-file {path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise UserError(f"--conf-file {path}: expected a mapping of env ids to hyperparameters")
+    if env_id in data:
+        hp = data[env_id]
+    elif "default" in data:
+        hp = data["default"]
+    else:
+        raise UserError(f"--conf-file {path}: no hyperparameters for {env_id!r} (keys: {', '.join(map(str, data))})")
+    if not isinstance(hp, dict):
+        raise UserError(f"--conf-file {path}: the entry of {env_id!r} must be a mapping")
+    hp = dict(hp)
+    if overrides:
+        hp.update(overrides)
+    unknown = sorted(k for k in hp if k not in PPO_KEYS and k not in ZOO_KEYS)
+    if unknown:
+        raise UserError(f"hyperparameters: unknown key(s) {', '.join(unknown)} for PPO "
+                        f"(known: {', '.join(sorted(PPO_KEYS | ZOO_KEYS))})")
+    return hp
+
+
+def parse_policy_kwargs(value) -> dict:
+    """``policy_kwargs`` as the zoo writes it: a dict, or a string expression using ``dict``, lists and
+    ``nn.<Activation>`` (evaluated with only those names; no builtins)."""
+    if value is None:
+        return {}
+    if isinstance(value, dict):
+        return dict(value)
+    if not isinstance(value, str):
+        raise UserError(f"policy_kwargs: expected a dict or a string such as \"dict(net_arch=[64, 64])\", got {value!r}")
+    from torch import nn
+
+    try:
+        tree = ast.parse(value, mode="eval")
+    except SyntaxError:
+        raise UserError(f"policy_kwargs: not a Python expression: {value!r}") from None
+    for node in ast.walk(tree):      # only literals, dict(...), nn.X / th.nn.X attribute access
+        if isinstance(node, (ast.Call,)):
+            if not (isinstance(node.func, ast.Name) and node.func.id == "dict"):
+                raise UserError(f"policy_kwargs: only dict(...) calls are allowed, got {ast.unparse(node.func)!r}")
+        elif isinstance(node, ast.Name) and node.id not in ("dict", "nn", "th", "True", "False", "None"):
+            raise UserError(f"policy_kwargs: unknown name {node.id!r} in {value!r}")
+    import torch
+
+    out = eval(compile(tree, "<policy_kwargs>", "eval"), {"__builtins__": {}}, {"dict": dict, "nn": nn, "th": torch})
+    if not isinstance(out, dict):
+        raise UserError(f"policy_kwargs: expected a dict, got {type(out).__name__}")
+    return out
+
+
+def make_schedule(key: str, value):
+    """A float, or ``"lin_<v>"`` (linear from v to 0 over training, as in the zoo) -> float or callable."""
+    if isinstance(value, str):
+        kind, _, num = value.partition("_")
+        try:
+            v0 = float(num)
+        except ValueError:
+            v0 = float("nan")
+        if kind != "lin" or not math.isfinite(v0) or v0 <= 0:
+            raise UserError(f"{key}: expected a number or 'lin_<value>' (e.g. lin_3e-4), got {value!r}")
+        return _Linear(v0)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise UserError(f"{key}: expected a number or 'lin_<value>', got {value!r}")
+    return float(value)
+
+
+class _Linear:
+    """Linear schedule v0 * progress_remaining (picklable, so checkpoints load)."""
+
+    def __init__(self, v0: float):
+        self.v0 = float(v0)
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.v0 * float(progress_remaining)
+
+    def __repr__(self):
+        return f"lin_{self.v0:g}"
+
+
+def split_hyperparams(hp: dict) -> dict:
+    """Separate a zoo hyperparameter dict into what the training needs:
+
+    ``{"n_envs", "n_timesteps", "env_kwargs", "callbacks" (list of (class path, kwargs)), "model" (PPO
+    kwargs incl. ``policy``)}``. Unsupported zoo features (normalize: true, frame_stack, wrappers) raise
+    UserError: the planners evaluate the bare network on the env's own observation."""
+    hp = dict(hp)
+    out = {"n_envs": 1, "n_timesteps": None, "env_kwargs": {}, "callbacks": []}
+    n_envs = hp.pop("n_envs", 1)
+    if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
+        raise UserError(f"n_envs: expected an integer >= 1, got {n_envs!r}")
+    out["n_envs"] = n_envs
+    n_ts = hp.pop("n_timesteps", None)
+    if n_ts is not None:
+        if isinstance(n_ts, bool) or not isinstance(n_ts, (int, float)) or n_ts < 1 or not float(n_ts).is_integer():
+            raise UserError(f"n_timesteps: expected a positive integer (1e6 is fine), got {n_ts!r}")
+        out["n_timesteps"] = int(n_ts)
+    env_kwargs = hp.pop("env_kwargs", None) or {}
+    if not isinstance(env_kwargs, dict):
+        raise UserError(f"env_kwargs: expected a mapping, got {env_kwargs!r}")
+    out["env_kwargs"] = dict(env_kwargs)
+    normalize = hp.pop("normalize", False)
+    if normalize not in (False, None, "false", "False"):
+        raise UserError("normalize: only false is supported (the gsj observations are normalised by the env, "
+                        "and the policy planners evaluate the bare network)")
+    for key in ("frame_stack", "env_wrapper", "vec_env_wrapper"):
+        if hp.pop(key, None) is not None:
+            raise UserError(f"{key}: not supported for the gsj environments (the planners rebuild the "
+                            "observation from the Problem and must see exactly what the policy saw)")
+    hp.pop("monitor_kwargs", None)
+    cbs = hp.pop("callback", None)
+    if cbs is not None:
+        for item in cbs if isinstance(cbs, list) else [cbs]:
+            if isinstance(item, str):
+                out["callbacks"].append((item, {}))
+            elif isinstance(item, dict) and len(item) == 1:
+                (name, kwargs), = item.items()
+                out["callbacks"].append((name, dict(kwargs or {})))
+            else:
+                raise UserError(f"callback: expected a class path or {{path: kwargs}}, got {item!r}")
+    model = {}
+    policy = hp.pop("policy", "MlpPolicy")
+    if policy != "MlpPolicy":
+        raise UserError(f"policy: only MlpPolicy is supported (the planners evaluate an MLP), got {policy!r}")
+    model["policy"] = policy
+    for key, value in hp.items():
+        if key == "policy_kwargs":
+            model[key] = parse_policy_kwargs(value)
+        elif key in SCHEDULE_KEYS:
+            model[key] = make_schedule(key, value)
+        else:
+            model[key] = value
+    out["model"] = model
+    return out
+
+
+def _import_path(path: str):
+    import importlib
+
+    mod, _, attr = path.rpartition(".")
+    if not mod:
+        raise UserError(f"callback: expected module.Class, got {path!r}")
+    try:
+        return getattr(importlib.import_module(mod), attr)
+    except (ImportError, AttributeError) as exc:
+        raise UserError(f"callback: cannot import {path!r} ({exc})") from None
+
+
+# ------------------------------------------------------------------------------------ environments
+def _import_envs():
+    try:
+        import gsj_env  # noqa: F401  (registers the gsj/* ids)
+    except ImportError as exc:
+        raise UserError(f"the gsj environments are not importable ({exc})") from None
+
+
+def make_env(env_id: str, env_kwargs: dict | None = None):
+    """``gym.make(env_id, **env_kwargs)`` after registering gsj_env; UserError for an unknown id or kwargs."""
+    import gymnasium as gym
+
+    _import_envs()
+    try:
+        return gym.make(env_id, **(env_kwargs or {}))
+    except gym.error.Error as exc:
+        raise UserError(f"--env {env_id}: {exc}") from None
+    except TypeError as exc:
+        raise UserError(f"env_kwargs for {env_id}: {exc}") from None
+
+
+class _EnvFactory:
+    """Picklable thunk for SubprocVecEnv: makes the env (one torch thread per process)."""
+
+    def __init__(self, env_id, env_kwargs):
+        self.env_id, self.env_kwargs = env_id, dict(env_kwargs or {})
+
+    def __call__(self):
+        import torch
+        from stable_baselines3.common.monitor import Monitor
+
+        torch.set_num_threads(1)
+        return Monitor(make_env(self.env_id, self.env_kwargs), info_keywords=_monitor_keys(self.env_id))
+
+
+def _monitor_keys(env_id):
+    return ("is_success",)
+
+
+def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | None = None, vec_env: str = "dummy"):
+    """A VecEnv of ``n_envs`` Monitor-wrapped copies, sub-env k seeded ``seed + k`` (SB3 convention).
+    ``vec_env``: "dummy" (one process) or "subproc" (one process per env, fork)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    fns = [_EnvFactory(env_id, env_kwargs) for _ in range(n_envs)]
+    if vec_env == "dummy":
+        venv = DummyVecEnv(fns)
+    elif vec_env == "subproc":
+        venv = SubprocVecEnv(fns, start_method="fork")
+    else:
+        raise UserError(f"--vec-env: expected 'dummy' or 'subproc', got {vec_env!r}")
+    venv.seed(int(seed))
+    return venv
+
+
+def measure_vec_env(env_id: str, n_envs: int, vec_env: str, steps: int = 2000, seed: int = 0,
+                    env_kwargs: dict | None = None) -> float:
+    """Random-action env steps per second of a VecEnv (``gsj train --vec-env auto`` and the docs)."""
+    venv = make_vec_env(env_id, n_envs, seed, env_kwargs, vec_env)
+    try:
+        rng = np.random.default_rng(seed)
+        venv.reset()
+        shape = (n_envs,) + venv.action_space.shape
+        t0 = time.perf_counter()
+        for _ in range(max(1, steps // n_envs)):
+            venv.step(rng.uniform(-1, 1, size=shape).astype(np.float32))
+        return (max(1, steps // n_envs) * n_envs) / (time.perf_counter() - t0)
+    finally:
+        venv.close()
+
+
+def env_facts(env) -> dict:
+    """What a model must agree on with the env it is used in: observation size and version, action
+    size, the chain. Read from ``env.unwrapped`` (and ``gsj_env``'s module constants when present)."""
+    import gsj_env
+
+    base = env.unwrapped
+    chain = getattr(base, "chain", None)
+    if chain is None and getattr(base, "problem", None) is not None:
+        chain = base.problem.chain
+    facts = {
+        "obs_shape": list(env.observation_space.shape),
+        "action_shape": list(env.action_space.shape),
+        "obs_version": str(getattr(base, "obs_version", getattr(gsj_env, "OBS_VERSION", "unversioned"))),
+    }
+    if chain is not None:
+        facts["chain"] = chain_dict(chain)
+        try:
+            facts["obs_probe"] = observation_probe(chain)
+        except Exception as exc:       # user chains for which no held-out suite can be built
+            facts["obs_probe_error"] = f"{type(exc).__name__}: {exc}"
+    return facts
+
+
+def observation_probe(chain=None) -> list:
+    """The first observation of ``heldout`` world 0 for ``chain`` (default: the paper's arm), rounded to
+    1e-4: a fingerprint of the observation layout and computation (rays included), stored in the model
+    JSON and compared by the policy planners, so that a model trained on another observation of the
+    same size is refused rather than silently misused."""
+    import gsj_env
+    from gsj_env import Problem
+
+    from .planners.policy import Observer
+
+    world = gsj_env.worlds.suite("heldout", chain)[0] if chain is not None else gsj_env.worlds.suite("heldout")[0]
+    with Problem(world, chain) as prob:
+        obs = Observer()(prob, prob.sections[0], prob.start())
+    return [round(float(x), 4) for x in obs]
+
+
+def chain_dict(chain) -> dict:
+    """The chain as JSON (n, lengths, twists, limits, link radius)."""
+    return {"n": int(chain.n), "lengths": [float(x) for x in chain.lengths],
+            "twists": [float(x) for x in chain.twists], "beta_lo": [float(x) for x in chain.beta_lo],
+            "beta_hi": [float(x) for x in chain.beta_hi], "gamma_lo": [float(x) for x in chain.gamma_lo],
+            "gamma_hi": [float(x) for x in chain.gamma_hi], "link_radius": float(chain.link_radius)}
+
+
+# ----------------------------------------------------------------------------------------- metadata
+def metadata_path(model_path: str) -> str:
+    """``model.zip`` -> ``model.json`` (the metadata beside an SB3 zip)."""
+    root, ext = os.path.splitext(model_path)
+    return (root if ext == ".zip" else model_path) + ".json"
+
+
+def model_metadata(env_id: str, env_kwargs: dict, facts: dict, hyperparams: dict, seed: int, timesteps: int,
+                   train_seconds: float, extra: dict | None = None) -> dict:
+    """The JSON stored beside a model: everything a planner checks before using it."""
+    import stable_baselines3
+    import torch
+
+    meta = {
+        "format": "gsj-policy/1",
+        "algo": "ppo",
+        "env_id": env_id,
+        "env_kwargs": _jsonable(env_kwargs),
+        **facts,
+        "seed": int(seed),
+        "timesteps": int(timesteps),
+        "train_seconds": round(float(train_seconds), 1),
+        "hyperparams": _jsonable(hyperparams),
+        "versions": {"stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__},
+    }
+    if extra:
+        meta.update(_jsonable(extra))
+    return meta
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, (bool, int, float, str)) or v is None:
+        return v
+    if isinstance(v, (np.integer, np.floating)):
+        return v.item()
+    if isinstance(v, type):
+        return f"{v.__module__}.{v.__name__}"
+    return repr(v)
+
+
+def write_metadata(model_path: str, meta: dict) -> str:
+    path = metadata_path(model_path)
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump(meta, fh, indent=1, sort_keys=False)
+        fh.write("\n")
+    return path
+
+
+def read_metadata(model_path: str) -> dict | None:
+    """The metadata beside ``model_path`` or None when there is none (e.g. a zoo-trained zip)."""
+    path = metadata_path(model_path)
+    if not os.path.isfile(path):
+        return None
+    try:
+        with open(path, encoding="utf-8") as fh:
+            meta = json.load(fh)
+    except (OSError, json.JSONDecodeError) as exc:
+        raise UserError(f"model metadata {path}: unreadable ({exc})") from None
+    if not isinstance(meta, dict):
+        raise UserError(f"model metadata {path}: expected a JSON object")
+    return meta
+
+
+# ---------------------------------------------------------------------------------------- callbacks
+def _callback_base():
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    return BaseCallback
+
+
+class CurriculumCallback(_callback_base()):
+    """From wide to tight tunnels: calls ``set_difficulty(d)`` on every sub-env, d rising linearly from
+    ``start`` to ``end`` over the first ``fraction`` of the training (then held). Needs an env with a
+    ``set_difficulty`` method (``docs/planners_needs.md`` T6); usable from the zoo's ``callback:`` key."""
+
+    def __init__(self, start: float = 0.0, end: float = 1.0, fraction: float = 0.5, every: int = 10_000,
+                 verbose: int = 0):
+        super().__init__(verbose)
+        for name, v in (("start", start), ("end", end)):
+            if not (0.0 <= float(v) <= 1.0):
+                raise ValueError(f"{name}: expected a difficulty in [0, 1], got {v!r}")
+        if not (0.0 < float(fraction) <= 1.0):
+            raise ValueError(f"fraction: expected a number in (0, 1], got {fraction!r}")
+        self.start, self.end, self.fraction, self.every = float(start), float(end), float(fraction), int(every)
+        self._last = -1
+
+    def _total(self):
+        return max(1, int(getattr(self.model, "_total_timesteps", 0) or 1))
+
+    def difficulty(self, t: int) -> float:
+        p = min(1.0, t / (self.fraction * self._total()))
+        return self.start + p * (self.end - self.start)
+
+    def _apply(self):
+        d = self.difficulty(self.num_timesteps)
+        self.training_env.env_method("set_difficulty", d)
+        self.logger.record("curriculum/difficulty", d)
+
+    def _on_training_start(self) -> None:
+        self._apply()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps // self.every != self._last:
+            self._last = self.num_timesteps // self.every
+            self._apply()
+        return True
+
+
+# -------------------------------------------------------------------------------------------- train
+@dataclass
+class TrainSettings:
+    """One training run. ``timesteps`` None: the YAML's ``n_timesteps``. ``hyperparams``: overrides of
+    the YAML entry (``--hyperparams``). ``env_kwargs``: overrides of the YAML's ``env_kwargs``.
+    ``eval_freq``/``save_freq`` in total env steps (<= 0 disables). ``tensorboard`` False: no TB logs.
+    ``vec_env``: "dummy" | "subproc". ``eval_suite``: suite of the EvalCallback (None: no evaluation)."""
+
+    env_id: str = DEFAULT_ENV
+    timesteps: int | None = None
+    seed: int = 0
+    out: str = "runs/ppo"
+    conf_file: str | None = None
+    hyperparams: dict = field(default_factory=dict)
+    env_kwargs: dict = field(default_factory=dict)
+    eval_freq: int = 50_000
+    eval_suite: str | None = EVAL_SUITE
+    eval_episodes: int | None = None
+    save_freq: int = 0
+    tensorboard: bool = True
+    tensorboard_log: str | None = None
+    progress: bool = True
+    vec_env: str = "dummy"
+    device: str = "cpu"
+    verbose: int = 0
+
+
+@dataclass
+class TrainResult:
+    model_path: str
+    metadata_path: str
+    timesteps: int
+    train_seconds: float
+    steps_per_second: float
+    best_eval_success: float | None
+    last_eval_success: float | None
+    eval_log: str | None
+    metadata: dict
+
+
+def _check_settings(s: TrainSettings):
+    if s.env_id not in ENV_IDS:
+        raise UserError(f"--env: expected one of {', '.join(ENV_IDS)}, got {s.env_id!r}")
+    if isinstance(s.seed, bool) or not isinstance(s.seed, int) or s.seed < 0:
+        raise UserError(f"--seed: expected a non-negative integer, got {s.seed!r}")
+    if s.timesteps is not None and (not isinstance(s.timesteps, int) or s.timesteps < 1):
+        raise UserError(f"--n-timesteps: expected a positive integer, got {s.timesteps!r}")
+    if s.device != "cpu":
+        raise UserError(f"--device: only cpu is supported (an MLP this small trains fastest there), got {s.device!r}")
+    if s.vec_env not in ("dummy", "subproc"):
+        raise UserError(f"--vec-env: expected 'dummy' or 'subproc', got {s.vec_env!r}")
+
+
+def train(s: TrainSettings) -> TrainResult:
+    """Train PPO as ``s`` says; write the model, its metadata, eval logs, checkpoints; return a summary."""
+    _check_settings(s)
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+
+    torch.set_num_threads(1)
+    hp = load_hyperparams(s.env_id, s.conf_file, s.hyperparams)
+    parts = split_hyperparams(hp)
+    timesteps = s.timesteps if s.timesteps is not None else parts["n_timesteps"]
+    if timesteps is None:
+        raise UserError("--n-timesteps: not given and the hyperparameter file has no n_timesteps")
+    env_kwargs = {**parts["env_kwargs"], **(s.env_kwargs or {})}
+    if "suite" in env_kwargs:
+        raise UserError("env_kwargs: 'suite' is for evaluation only (the held-out worlds are never drawn in training)")
+    os.makedirs(s.out, exist_ok=True)
+
+    venv = make_vec_env(s.env_id, parts["n_envs"], s.seed, env_kwargs, s.vec_env)
+    callbacks = []
+    eval_cb = None
+    eval_env = None
+    try:
+        facts = env_facts(venv.envs[0] if hasattr(venv, "envs") else make_env(s.env_id, env_kwargs))
+        if s.eval_suite and s.eval_freq > 0:
+            from stable_baselines3.common.monitor import Monitor
+            from stable_baselines3.common.vec_env import DummyVecEnv
+
+            ekw = {k: v for k, v in env_kwargs.items() if k not in ("family", "difficulty", "world_pool")}
+            ekw["suite"] = s.eval_suite
+            eval_env = DummyVecEnv([lambda: Monitor(make_env(s.env_id, ekw), info_keywords=("is_success",))])
+            eval_env.seed(s.seed + 10_000)
+            n_eval = s.eval_episodes or _suite_size(eval_env)
+            eval_cb = EvalCallback(eval_env, n_eval_episodes=n_eval, eval_freq=max(1, s.eval_freq // parts["n_envs"]),
+                                   best_model_save_path=os.path.join(s.out, "best"), log_path=os.path.join(s.out, "eval"),
+                                   deterministic=True, verbose=s.verbose)
+            callbacks.append(eval_cb)
+        if s.save_freq > 0:
+            callbacks.append(CheckpointCallback(max(1, s.save_freq // parts["n_envs"]), os.path.join(s.out, "checkpoints"),
+                                                name_prefix="ppo"))
+        for path, kwargs in parts["callbacks"]:
+            cls = _import_path(path)
+            try:
+                callbacks.append(cls(**kwargs))
+            except (TypeError, ValueError) as exc:
+                raise UserError(f"callback {path}: {exc}") from None
+        tb = None
+        if s.tensorboard:
+            tb = s.tensorboard_log or os.path.join(s.out, "tb")
+        try:
+            model = PPO(env=venv, seed=s.seed, device="cpu", tensorboard_log=tb, verbose=s.verbose, **parts["model"])
+        except TypeError as exc:
+            raise UserError(f"hyperparameters: {exc}") from None
+        t0 = time.perf_counter()
+        model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), progress_bar=s.progress,
+                    tb_log_name="PPO")
+        seconds = time.perf_counter() - t0
+        model_path = os.path.join(s.out, "model.zip")
+        model.save(model_path)
+        best, last, eval_log = _eval_summary(eval_cb)
+        meta = model_metadata(s.env_id, env_kwargs, facts, hp, s.seed, model.num_timesteps, seconds,
+                              extra={"n_envs": parts["n_envs"], "vec_env": s.vec_env, "eval_suite": s.eval_suite,
+                                     "best_eval_success": best, "last_eval_success": last})
+        mpath = write_metadata(model_path, meta)
+        _export(model_path)
+        best_zip = os.path.join(s.out, "best", "best_model.zip")
+        if eval_cb is not None and os.path.isfile(best_zip):
+            write_metadata(best_zip, {**meta, "checkpoint": "best"})
+            _export(best_zip)
+        return TrainResult(model_path, mpath, int(model.num_timesteps), seconds, model.num_timesteps / max(seconds, 1e-9),
+                           best, last, eval_log, meta)
+    finally:
+        venv.close()
+        if eval_env is not None:
+            eval_env.close()
+
+
+def _export(model_path: str) -> str:
+    """model.npz beside model.zip: the numpy weights the policy planners load without torch."""
+    from .planners.policy import export_numpy
+
+    return export_numpy(model_path)
+
+
+def ship(model_path: str, dest: str) -> list[str]:
+    """Copy ``model.zip`` with its ``.json`` and ``.npz`` to ``dest`` (a .zip path), e.g. the shipped
+    ``agents/models/tunnelreach_ppo.zip``. Returns the written paths."""
+    import shutil
+
+    if not dest.endswith(".zip"):
+        raise UserError(f"--export: expected a path ending in .zip, got {dest!r}")
+    os.makedirs(os.path.dirname(os.path.abspath(dest)), exist_ok=True)
+    src_root, dst_root = model_path[:-4], dest[:-4]
+    written = []
+    for ext in (".zip", ".json", ".npz"):
+        if os.path.isfile(src_root + ext):
+            shutil.copyfile(src_root + ext, dst_root + ext)
+            written.append(dst_root + ext)
+    return written
+
+
+def _suite_size(eval_env) -> int:
+    base = eval_env.envs[0].unwrapped
+    for attr in ("suite_size", "n_worlds"):
+        v = getattr(base, attr, None)
+        if isinstance(v, int) and v > 0:
+            return v
+    worlds = getattr(base, "worlds", None)
+    if worlds is not None:
+        return len(worlds)
+    return 100
+
+
+def _eval_summary(eval_cb):
+    """(best success rate, last success rate, evaluations.npz path) of an EvalCallback."""
+    if eval_cb is None:
+        return None, None, None
+    succ = getattr(eval_cb, "evaluations_successes", None) or []
+    rates = [float(np.mean(x)) for x in succ if len(x)]
+    log = os.path.join(eval_cb.log_path + ".npz") if eval_cb.log_path else None
+    if not rates:
+        return None, None, log
+    return max(rates), rates[-1], log
+
+
+def settings_dict(s: TrainSettings) -> dict:
+    return asdict(s)

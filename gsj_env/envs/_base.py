@@ -1,0 +1,213 @@
+"""What both environments share: where the worlds come from, the pybullet client, rendering, closing.
+
+World sources (keyword arguments, at most one of ``world`` / ``suite``; otherwise ``family``):
+
+* ``world``: a :class:`gsj_env.worlds.World`, or a path to a user .obj / .urdf (then ``target``, a 4x4
+  tip pose, is required). ``target`` also replaces the target of a World.
+* ``suite``: a suite name (gsj_env.worlds.suite / path_suite). Each reset picks a world uniformly with
+  the env's ``np_random`` (``suite_order="random"``), or in order starting at 0 after every seeded reset
+  (``"cycle"``); ``reset(options={"index": k})`` picks world k.
+* ``family`` (default "train"): training worlds. The env keeps a pool of ``pool_size`` world indices
+  drawn from its seed (split "train": never a held-out world); each reset picks one with ``np_random``;
+  worlds are built the first time they are picked and kept in the env's pybullet client; every
+  ``refresh_every`` episodes a new pool is drawn (endless variety; pybullet is reset when too many
+  worlds are loaded, since it frees collision shapes only on resetSimulation).
+
+Randomness comes only from ``np_random`` (seeded by ``reset(seed=...)``) and explicit world seeds:
+``reset(seed=s)`` gives the same episode.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+
+import numpy as np
+import gymnasium as gym
+
+from gsj_core import Chain
+
+from .. import worlds as W
+from ..problem import ChainConstants, Problem, chain_key
+from ..sim import Sim
+
+__all__ = ["TunnelEnvBase", "chain_constants"]
+
+#: the env's default query margin (clearances are exact below it; see gsj_env.sim)
+ENV_MARGIN = 0.1
+
+
+@functools.lru_cache(maxsize=16)
+def _constants_for_key(key):
+    n, lengths, twists, blo, bhi, glo, ghi, radius = key
+    f = functools.partial(np.frombuffer, dtype=float)
+    return ChainConstants(Chain(n, f(lengths), f(twists), f(blo), f(bhi), f(glo), f(ghi), radius))
+
+
+def chain_constants(chain: Chain) -> ChainConstants:
+    """ChainConstants memoised by the chain's parameters (a pure function: Eq. 11 bounds take ~75 ms for
+    n = 5, too slow to redo for every environment)."""
+    return _constants_for_key(chain_key(chain))
+
+
+class TunnelEnvBase(gym.Env):
+    """Base of TunnelReach / TunnelPath (not registered)."""
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
+    _path_worlds = False
+
+    def __init__(self, chain=None, world=None, target=None, suite=None, family="train", render_mode=None,
+                 margin=ENV_MARGIN, pool_size=16, refresh_every=4000, suite_order="random", render_size=(480, 360)):
+        super().__init__()
+        if chain is None:
+            chain = world.chain if isinstance(world, W.World) and world.chain is not None else Chain.paper()
+        if not isinstance(chain, Chain):
+            raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode: expected one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        if world is not None and suite is not None:
+            raise ValueError("world, suite: give at most one of them")
+        for name, v in (("pool_size", pool_size), ("refresh_every", refresh_every)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
+        if suite_order not in ("random", "cycle"):
+            raise ValueError(f"suite_order: expected 'random' or 'cycle', got {suite_order!r}")
+        if (not isinstance(render_size, (tuple, list)) or len(render_size) != 2
+                or not all(isinstance(x, (int, np.integer)) and 16 <= x <= 4096 for x in render_size)):
+            raise ValueError(f"render_size: expected (width, height) integers in [16, 4096], got {render_size!r}")
+        self.chain = chain
+        self.consts = chain_constants(chain)
+        self.render_mode = render_mode
+        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.pool_size = int(pool_size)
+        self.refresh_every = int(refresh_every)
+        self.suite_order = suite_order
+        self._fixed = None
+        self._suite = None
+        self.family = None
+        if world is not None:
+            if isinstance(world, W.World):
+                self._fixed = world if target is None else world.with_target(target)
+            elif isinstance(world, (str, os.PathLike)):
+                if target is None:
+                    raise ValueError("target: a 4x4 tip pose is required with a world file")
+                self._fixed = W.load_world(world, target, chain)
+            else:
+                raise ValueError(f"world: expected a gsj_env World or a path to a .obj/.urdf file, got "
+                                 f"{type(world).__name__}")
+            if self._path_worlds and self._fixed.path is None:
+                raise ValueError(f"world: {self._fixed.name!r} has no path of targets (TunnelPath needs one: "
+                                 "a world of gsj_env.worlds.path_suite)")
+        elif suite is not None:
+            self._suite = (W.path_suite if self._path_worlds else W.suite)(suite, chain)
+        else:
+            if target is not None:
+                raise ValueError("target: only with a world (a World or a world file)")
+            if family not in W.FAMILIES:
+                raise ValueError(f"family: expected one of {sorted(W.FAMILIES)}, got {family!r}")
+            self.family = family
+        self.margin = margin
+        self.sim = Sim(chain, margin, gui=render_mode == "human", visual=render_mode is not None)
+        self._problems = {}          # key -> Problem (sharing self.sim)
+        self._max_loaded = 2 * self.pool_size + 8 if self._suite is None else max(len(self._suite), 1) + 8
+        self._pool = None
+        self._pool_rng = None
+        self._episodes = 0
+        self._cycle = 0
+        self.problem = None
+        if self._fixed is not None:
+            self.problem = self._problem_for(("fixed",), lambda: self._fixed)
+
+    # ------------------------------------------------------------------ worlds
+    def _problem_for(self, key, make):
+        prob = self._problems.get(key)
+        if prob is None:
+            if self.sim.n_loaded >= self._max_loaded:
+                self.sim.clear()
+                self._problems = {}
+            world = make()
+            prob = Problem(world, self.chain, sim=self.sim, constants=self.consts)
+            self._problems[key] = prob
+        return prob
+
+    def _choose(self, seed, options):
+        """The Problem of this episode (see the module doc)."""
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options: expected a dict or None, got {type(options).__name__}")
+        index = None if options is None else options.get("index")
+        if self._fixed is not None:
+            return self._problems[("fixed",)]
+        if self._suite is not None:
+            n = len(self._suite)
+            if index is not None:
+                if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < n:
+                    raise ValueError(f"options['index']: expected an integer in [0, {n - 1}], got {index!r}")
+                k = int(index)
+            elif self.suite_order == "cycle":
+                if seed is not None:
+                    self._cycle = 0
+                k = self._cycle % n
+                self._cycle += 1
+            else:
+                k = int(self.np_random.integers(n))
+            return self._problem_for(("suite", k), lambda: self._suite[k])
+        # training family
+        if seed is not None or self._pool is None:
+            base = int(self.np_random.integers(2 ** 62))
+            self._pool_rng = np.random.default_rng(base)
+            self._pool = None
+            self._episodes = 0
+        if self._pool is None or self._episodes >= self.refresh_every:
+            self._pool = [int(i) for i in self._pool_rng.integers(0, W.TRAIN_INDEX_RANGE, self.pool_size)]
+            self._episodes = 0
+        if index is not None:
+            if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or index < 0:
+                raise ValueError(f"options['index']: expected an integer >= 0 (a training world index), got {index!r}")
+            idx = int(index)
+        else:
+            idx = self._pool[int(self.np_random.integers(self.pool_size))]
+        self._episodes += 1
+        split = "path-train" if self._path_worlds else "train"
+        fam = self.family
+        return self._problem_for(("family", fam, idx), lambda: W.generate(fam, idx, split, self.chain))
+
+    # ------------------------------------------------------------------ public helpers
+    def check(self, joints):
+        """Per-link clearance of a configuration (n+1, 3) in the current episode's world (gsj_env.sim.Check)."""
+        if self.problem is None:
+            raise RuntimeError("check: no world yet, call reset() first")
+        return self.problem.check(joints)
+
+    @property
+    def world(self):
+        return None if self.problem is None else self.problem.world
+
+    # ------------------------------------------------------------------ rendering
+    def _render_joints(self):
+        raise NotImplementedError
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode (use render_mode='rgb_array' or 'human')")
+            return None
+        if self.problem is None:
+            raise RuntimeError("render: call reset() first")
+        if self.sim.closed:
+            raise RuntimeError("render: the environment is closed")
+        self.sim.activate(self.problem.slot)
+        self.sim.pose_arm(self._render_joints(), self.problem.target[:3, 3])
+        if self.render_mode == "human":
+            return None
+        cam = self.problem.world.camera or {}
+        eye = np.asarray(cam.get("eye", (0.0, -8.0, 3.0)), float)
+        look = np.asarray(cam.get("look_at", (0.0, 0.0, 2.5)), float)
+        up = np.asarray(cam.get("up", (0.0, 0.0, 1.0)), float)
+        w, h = self.render_size
+        return self.sim.camera_image(eye, look, up, w, h)
+
+    def close(self):
+        sim = getattr(self, "sim", None)
+        if sim is not None:
+            sim.close()
+        self._problems = {}
+        super().close()

@@ -1,0 +1,274 @@
+"""gsj/TunnelReach-v0: reach one target deep in a narrow space by choosing the closed form's distances.
+
+The dynamics are the paper's closed-form inverse kinematics (Lou et al. 2021): the target fixes the tip
+link (Eq. 4), and each step places one joint centre from the tip inwards, section i = n-2 down to 1
+(Eq. 7-9), until the arm reaches the base. pybullet measures the clearance of every link as soon as
+both its ends are known.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+
+from .. import geometry as geo
+from ..observation import ReachObservation
+from ._base import ENV_MARGIN, TunnelEnvBase
+
+__all__ = ["TunnelReachEnv", "DEFAULT_REWARD"]
+
+#: reward weights (see the class doc); pass ``reward={...}`` to change any of them
+DEFAULT_REWARD = {"clearance": 0.1, "clearance_ref": 0.05, "bend": 0.1, "collision": 1.0, "dead_end": 1.0,
+                  "success": 1.0, "limits": 0.5, "limits_ref": 0.1, "invalid_action": 1.0}
+
+
+class TunnelReachEnv(TunnelEnvBase):
+    """Place the joints of an n-UJ arm, tip first, so that it reaches the target without touching walls.
+
+    **Episode.** reset() picks a world (see gsj_env.envs._base) and its target; link n is fixed by it.
+    Each step places the joint of the current section i (n-2, ..., 1), so an episode has n-2 steps unless
+    it ends early. It ends (``terminated``) when the arm is complete, when a link collides, when no
+    admissible placement is left for the next section (a dead end), or on an invalid action. There is
+    no truncation.
+
+    **Action** ``Box(-1, 1, (3,), float32)``, the distances of the section (gsj_env.geometry.place):
+
+    - ``a[0]``: l_{v,i+1} inside its admissible interval, linearly in the bend angle theta at O_{i+1}
+      (-1: the straightest, largest l_v; +1: the most bent allowed). The interval is the Eq. (11) bend
+      cone intersected with the l_v for which an admissible l_O exists, so the spheres never miss.
+    - ``a[1]``: l_{O,i} inside its admissible interval (gsj_core.lO_interval), linearly in the angle |phi|
+      on the placing circle (-1: nearest the base). Ignored for section 1 (l_{O,1} = l_1).
+    - ``a[2] >= 0``: branch True (gsj_core's convention: O_i . (O_{i+1} x O_{i+2}) >= 0).
+
+    Components outside [-1, 1] are clipped and reported (``info["action_clipped"]``,
+    ``info["action_excess"]``). An action with NaN/inf or of the wrong shape ends the episode
+    (``termination_reason = "invalid_action"``, reward ``-invalid_action``), it never raises.
+
+    **Observation** ``Box(float32)``: gsj_env.observation (the section, the target, the joints placed so
+    far and rays sensing the walls, in the placement frame; layout in that module and docs/env.md).
+
+    **Reward** (weights in ``DEFAULT_REWARD``; c = clearance of the links a step fixes, from pybullet):
+
+    - each placement: ``+clearance * min(c, clearance_ref) / clearance_ref`` (c <= clearance_ref
+      pays proportionally, up to 0.1 per step) ``- bend * min(e, 1)``, e the excess of the bend at the
+      new joint(s) beyond the inscribed cone of the joint box, as a fraction of the way to the bend cone
+      (a bend inside the inscribed cone can never violate the box; the l_v bound keeps every bend inside
+      the cone, the base joint's excepted);
+    - a collision (c <= 0): ``-collision`` instead, and the episode ends;
+    - a dead end after the placement: ``-dead_end`` added, and the episode ends;
+    - the arm complete: ``+success`` if it is within the joint box (and collision-free), else
+      ``-limits * (1 + min(1, x / limits_ref)) / 2`` with x the largest excess over the box (rad).
+
+    **info** (every step; no NaN, so that seeded replays compare equal): ``is_success`` (complete,
+    collision-free, within the box, target position and approach met; the roll is not controlled, see
+    ``roll_error``), ``termination_reason`` ("" while running, "complete", "collision", "dead_end",
+    "invalid_action"), ``section`` (the section to place next, 0 when over), ``min_clearance`` (over the
+    links measured so far), ``clearance`` (n,) (inf: not measured yet), ``joints`` (n+1, 3) and ``placed``
+    (n+1,) bool (unplaced rows are 0), ``distances`` (2n-5,) (0: unknown), ``branches`` (n-2,) int8
+    (1/0, -1 unknown); once the arm is complete also ``beta``/``gamma`` (n,), ``roll_error``,
+    ``within_limits``, ``position_error``, ``approach_error``, ``limit_excess`` (None before);
+    ``collision_free``,
+    ``action_clipped``, ``action_excess``, ``reward_terms``, ``world`` (name), ``queries`` (link
+    clearances the episode used: the tip link's is computed once per target and reused).
+
+    **Arguments**: chain (any n >= 3, default the paper's arm), world / target / suite / family,
+    render_mode ("rgb_array": TinyRenderer, headless; "human": pybullet GUI), margin (query margin,
+    default 0.1), pool_size, refresh_every, suite_order, reward (dict of weights), render_size.
+    """
+
+    def __init__(self, chain=None, world=None, target=None, suite=None, family="train", render_mode=None,
+                 margin=ENV_MARGIN, pool_size=16, refresh_every=4000, suite_order="random", reward=None,
+                 render_size=(480, 360)):
+        super().__init__(chain, world, target, suite, family, render_mode, margin, pool_size, refresh_every,
+                         suite_order, render_size)
+        self.reward_weights = dict(DEFAULT_REWARD)
+        if reward is not None:
+            if not isinstance(reward, dict):
+                raise ValueError(f"reward: expected a dict of weights, got {type(reward).__name__}")
+            for k, v in reward.items():
+                if k not in DEFAULT_REWARD:
+                    raise ValueError(f"reward: unknown term {k!r} (expected some of {sorted(DEFAULT_REWARD)})")
+                if not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise ValueError(f"reward[{k!r}]: expected a finite number, got {v!r}")
+            self.reward_weights.update(reward)
+        for k in ("clearance_ref", "limits_ref"):
+            if self.reward_weights[k] <= 0:
+                raise ValueError(f"reward[{k!r}]: expected > 0")
+        self.obs_spec = ReachObservation(self.consts)
+        self.observation_space = self.obs_spec.space
+        self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        n = self.chain.n
+        self._n = n
+        self._rows = None
+        self._done = True
+
+    # ------------------------------------------------------------------ helpers
+    def _render_joints(self):
+        return np.array(self._rows, float) if self._rows is not None else self.problem.start()
+
+    def _info(self, reason, clipped=False, excess=0.0, terms=None, ev=None):
+        """The info dict (class doc). No NaN anywhere (seeded replays must compare equal): unknown
+        scalars are None, unmeasured clearances inf, unplaced joints 0 (see ``placed``), unknown
+        distances 0 and branches -1."""
+        cl = self._clear
+        known = [c for c in cl if c == c]
+        rows = self._rows
+        placed = [r[0] == r[0] for r in rows]
+        info = {"is_success": bool(ev is not None and ev.success), "termination_reason": reason,
+                "section": self._section if not self._done else 0,
+                "min_clearance": float(min(known)) if known else None,
+                "clearance": np.array([c if c == c else math.inf for c in cl]),
+                "joints": np.array([r if p else (0.0, 0.0, 0.0) for r, p in zip(rows, placed)]),
+                "placed": np.array(placed), "action_clipped": bool(clipped), "action_excess": float(excess),
+                "reward_terms": terms or {}, "world": self.problem.world.name,
+                "queries": len(known)}
+        if ev is not None:
+            info.update(beta=ev.beta, gamma=ev.gamma, distances=ev.distances,
+                        branches=ev.branches.astype(np.int8), roll_error=float(ev.roll_error),
+                        within_limits=bool(ev.within_limits), collision_free=bool(ev.collision_free),
+                        position_error=float(ev.position_error), approach_error=float(ev.approach_error),
+                        limit_excess=float(ev.limit_excess))
+        else:
+            info.update(beta=None, gamma=None, distances=self._partial_distances(),
+                        branches=self._partial_branches(), roll_error=None, within_limits=None,
+                        collision_free=None if not known or min(known) > 0 else False,
+                        position_error=None, approach_error=None, limit_excess=None)
+        return info
+
+    def _partial_distances(self):
+        n, r = self._n, self._rows
+        out = []
+        for i in range(n - 2, 0, -1):
+            a, c = r[i], r[i + 2]
+            out.append(math.dist(a, c) if a[0] == a[0] else 0.0)
+            if i > 1:
+                out.append(math.hypot(*a) if a[0] == a[0] else 0.0)
+        return np.array(out)
+
+    def _partial_branches(self):
+        n, r = self._n, self._rows
+        out = []
+        for i in range(n - 2, 0, -1):
+            a, b, c = r[i], r[i + 1], r[i + 2]
+            if a[0] != a[0]:
+                out.append(-1)
+                continue
+            cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
+            out.append(1 if a[0] * cx + a[1] * cy + a[2] * cz >= 0 else 0)
+        return np.array(out, np.int8)
+
+    # ------------------------------------------------------------------ gym API
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        prob = self._choose(seed, options)
+        self.problem = prob
+        n = self._n
+        nan = (math.nan, math.nan, math.nan)
+        rows = [nan] * (n + 1)
+        rows[0] = (0.0, 0.0, 0.0)
+        rows[n - 1] = prob._pn1
+        rows[n] = prob._pn
+        self._rows = rows
+        tip = prob.tip_clearance            # computed once per target and reused
+        self._clear = [math.nan] * n
+        self._clear[n - 1] = tip
+        self._section = n - 2
+        self._done = False
+        self._iv = self.consts.interval(n - 2, rows[n - 1], rows[n])
+        self._pending_dead = not self._iv.ok or tip <= 0.0
+        cache = prob._tip_cache            # the first observation depends on the world and target only
+        if len(cache) < 2:
+            cache.append(self.obs_spec.build(prob, n - 2, rows, self._iv, tip))
+        return cache[1].copy(), self._info("")
+
+    def step(self, action):
+        if self._done:
+            raise RuntimeError("step: the episode has ended, call reset()")
+        w = self.reward_weights
+        prob = self.problem
+        n = self._n
+        i = self._section
+        rows = self._rows
+        # ---- the action
+        bad = None
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            a = None
+            bad = f"not numeric ({type(action).__name__})"
+        if a is not None:
+            if a.shape != (3,):
+                bad = f"expected shape (3,), got {a.shape}"
+            elif not (math.isfinite(a[0]) and math.isfinite(a[1]) and math.isfinite(a[2])):
+                bad = "NaN or inf"
+        if bad is not None:
+            self._done = True
+            info = self._info("invalid_action", terms={"invalid_action": -w["invalid_action"]})
+            info["invalid_action"] = bad
+            return self.obs_spec.build(prob, i, rows, self._iv, None, done=True), -w["invalid_action"], True, False, info
+        a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+        excess = max(abs(a0), abs(a1), abs(a2)) - 1.0
+        clipped = excess > 0.0
+        if clipped:
+            a0 = -1.0 if a0 < -1.0 else (1.0 if a0 > 1.0 else a0)
+            a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
+            a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
+        else:
+            excess = 0.0
+        if self._pending_dead:          # only for a world whose first section has no admissible placement
+            self._done = True
+            info = self._info("dead_end", clipped, excess, {"dead_end": -w["dead_end"]})
+            return self.obs_spec.build(prob, i, rows, self._iv, None, done=True), -w["dead_end"], True, False, info
+        # ---- place O_i
+        joint, theta, phi, branch = geo.place(self._iv, a0, a1, a2)
+        rows[i] = joint
+        c = self.consts
+        bend = c.bend_excess(i + 1, theta)
+        if i == 1:
+            c2 = prob._seg(joint, rows[2], 2)
+            c1 = prob._seg(rows[0], joint, 1) if c2 > 0.0 else math.nan
+            self._clear[1] = c2
+            self._clear[0] = c1
+            cnew = c2 if c2 <= 0.0 else min(c1, c2)
+            # bends at UJ 2 (O_1) and UJ 1 (O_0, from the base z axis)
+            bend = max(bend, c.bend_excess(1, geo.bend_angle(rows[0], joint, rows[2])),
+                       c.bend_excess(0, geo.bend_angle((0.0, 0.0, -1.0), rows[0], joint)))
+        else:
+            cnew = prob._seg(joint, rows[i + 1], i + 1)
+            self._clear[i] = cnew
+        terms = {}
+        if cnew <= 0.0:
+            self._done = True
+            terms["collision"] = -w["collision"]
+            reward = -w["collision"]
+            info = self._info("collision", clipped, excess, terms)
+            return self.obs_spec.build(prob, i, rows, self._iv, cnew, done=True), reward, True, False, info
+        ref = w["clearance_ref"]
+        terms["clearance"] = w["clearance"] * (cnew if cnew < ref else ref) / ref
+        terms["bend"] = -w["bend"] * (bend if bend < 1.0 else 1.0)
+        reward = terms["clearance"] + terms["bend"]
+        if i == 1:                       # complete: the joint box and the verdict
+            self._done = True
+            ev = prob._evaluation(rows, self._clear)
+            if ev.success:
+                terms["success"] = w["success"]
+            elif not ev.within_limits:
+                x = ev.limit_excess / w["limits_ref"]
+                terms["limits"] = -w["limits"] * (1.0 + (x if x < 1.0 else 1.0)) / 2.0
+            reward += terms.get("success", 0.0) + terms.get("limits", 0.0)
+            info = self._info("complete", clipped, excess, terms, ev)
+            return self.obs_spec.build(prob, i, rows, self._iv, cnew, done=True), reward, True, False, info
+        nxt = i - 1
+        iv = c.interval(nxt, rows[nxt + 1], rows[nxt + 2])
+        self._iv = iv
+        self._section = nxt
+        if not iv.ok:
+            self._done = True
+            terms["dead_end"] = -w["dead_end"]
+            reward -= w["dead_end"]
+            info = self._info("dead_end", clipped, excess, terms)
+            return self.obs_spec.build(prob, nxt, rows, iv, cnew, done=True), reward, True, False, info
+        obs = self.obs_spec.build(prob, nxt, rows, iv, cnew)
+        return obs, reward, False, False, self._info("", clipped, excess, terms)

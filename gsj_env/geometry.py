@@ -1,0 +1,272 @@
+"""Per-configuration kinematics in plain Python floats (the environment's hot path).
+
+Everything here handles ONE configuration with ``math`` on floats: single-element numpy calls cost
+1-2 us each, which would dominate an environment step. The batched, independent reference is gsj_core
+(``solve``, ``lO_interval``, ``lv2_interval``, ``angles_from_joints``); tests/test_env_geometry.py checks
+every function here against it.
+
+Placing one joint (MATH.md, "an equivalent view"): for section i >= 2 the joint O_i lies on the sphere of
+radius L = l_{i+1} around P1 = O_{i+1}. Write its direction from P1 as
+
+    w = cos(theta) e1 + sin(theta) (cos(phi) e2 + sin(phi) e3)
+
+in the *placement frame* at P1: e1 = (O_{i+1} - O_{i+2}) / l_{i+2} continues the arm inwards, e2 is the
+unit part of (O_0 - O_{i+1}) orthogonal to e1 (towards the base), e3 = e1 x e2. Then
+
+* theta is the bend at UJ i+2 (at O_{i+1}) and fixes l_{v,i+1}:
+  l_v^2 = L^2 + l_{i+2}^2 + 2 L l_{i+2} cos(theta)        (the Eq. 11 lower bound of l_v is theta <= theta_max)
+* |phi| fixes l_{O,i} = |O_i|:  |O_i|^2 = Q^2 + L^2 - 2 L Q cos(psi),
+  cos(psi) = cos(theta) cos(A) + sin(theta) sin(A) cos(phi), Q = |O_{i+1}|, A = angle(e1, O_0 - O_{i+1});
+  phi = 0 is the point of the placing circle nearest O_0 (gsj_core.point_on_circle's phi).
+* the sign of phi is the branch: gsj_core's branch True (O_i . (O_{i+1} x O_{i+2}) >= 0) is
+  sin(phi) <= 0, because e3 = -(O_{i+1} x O_{i+2}) / |...|.
+
+The admissible set for the Eq. (11) interval [lO_min, lO_max] of l_O, i.e. psi in [psi_a, psi_b], and
+the bend cone theta <= theta_max is exactly
+
+    theta in [max(0, A - psi_b, psi_a - A), min(theta_max, A + psi_b, 2 pi - psi_a - A)]
+
+(the ring of bend theta around e1 spans psi in [|A - theta|, pi - |pi - A - theta|]) and, given theta,
+|phi| in [phi_lo, phi_hi] from the psi bounds. Every point so chosen has Delta >= 0 in Eq. (9): no
+action misses the spheres. Section 1 is the same with the sphere (O_0, l_1) in place of the l_O
+interval: psi = psi_1 is fixed, theta ranges over [|A - psi_1|, ...] within the bend cone of UJ 3, and
+|phi| follows from theta.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["Interval", "section_interval", "place", "place_theta_phi", "angles_and_tool", "bend_angle",
+           "link_quaternion", "placement_frame", "TINY"]
+
+#: below this (relative) a direction or a sine counts as zero (collinear / straight configurations)
+TINY = 1e-12
+_TWO_PI = 2.0 * math.pi
+
+
+def _clip1(x: float) -> float:
+    return -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
+
+
+def placement_frame(p1, p2):
+    """(e1, e2, e3, Q, cosA, sinA) of the placement frame at P1 = O_{i+1}, P2 = O_{i+2} (module doc).
+
+    e2 falls back to a fixed perpendicular of e1 when O_0 lies on the line of the last link (then the
+    placing circle is centred on that line and every phi gives the same l_O)."""
+    x1, y1, z1 = p1
+    dx, dy, dz = x1 - p2[0], y1 - p2[1], z1 - p2[2]
+    dn = math.sqrt(dx * dx + dy * dy + dz * dz)
+    dx, dy, dz = dx / dn, dy / dn, dz / dn
+    qx, qy, qz = -x1, -y1, -z1
+    Q = math.sqrt(qx * qx + qy * qy + qz * qz)
+    qa = qx * dx + qy * dy + qz * dz
+    px, py, pz = qx - qa * dx, qy - qa * dy, qz - qa * dz
+    pn = math.sqrt(px * px + py * py + pz * pz)
+    if pn <= TINY * max(Q, 1.0):
+        # deterministic perpendicular (as gsj_core._vec.any_perpendicular)
+        if abs(dx) < 0.9:
+            px, py, pz = 0.0, dz, -dy          # d x (1, 0, 0)
+        else:
+            px, py, pz = -dz, 0.0, dx          # d x (0, 1, 0)
+        pn = math.sqrt(px * px + py * py + pz * pz)
+        sinA = 0.0
+        cosA = 1.0 if qa >= 0 else -1.0
+        if Q <= TINY:
+            cosA = 1.0
+    else:
+        sinA = pn / Q
+        cosA = qa / Q
+    ex2, ey2, ez2 = px / pn, py / pn, pz / pn
+    e3 = (dy * ez2 - dz * ey2, dz * ex2 - dx * ez2, dx * ey2 - dy * ex2)
+    return (dx, dy, dz), (ex2, ey2, ez2), e3, Q, cosA, sinA
+
+
+class Interval:
+    """Admissible placement of one section: bend theta in [theta_lo, theta_hi] (ok False: a dead end).
+
+    Also carries the placement frame and the constants that :func:`place_theta_phi` needs.
+    lv_lo, lv_hi: the matching l_v interval (l_v decreases with theta)."""
+
+    __slots__ = ("ok", "theta_lo", "theta_hi", "lv_lo", "lv_hi", "frame", "p1", "L", "l2", "psi_a", "psi_b",
+                 "section", "reason")
+
+    def __init__(self, ok, theta_lo, theta_hi, lv_lo, lv_hi, frame, p1, L, l2, psi_a, psi_b, section, reason=""):
+        self.ok = ok
+        self.theta_lo = theta_lo
+        self.theta_hi = theta_hi
+        self.lv_lo = lv_lo
+        self.lv_hi = lv_hi
+        self.frame = frame
+        self.p1 = p1
+        self.L = L
+        self.l2 = l2
+        self.psi_a = psi_a
+        self.psi_b = psi_b
+        self.section = section
+        self.reason = reason
+
+    def __repr__(self):
+        return (f"Interval(section={self.section}, ok={self.ok}, theta=[{self.theta_lo:.6g}, {self.theta_hi:.6g}], "
+                f"l_v=[{self.lv_lo:.6g}, {self.lv_hi:.6g}]{', ' + self.reason if self.reason else ''})")
+
+
+def _lv(L, l2, theta):
+    return math.sqrt(max(L * L + l2 * l2 + 2.0 * L * l2 * math.cos(theta), 0.0))
+
+
+def section_interval(section: int, p1, p2, L: float, l2: float, theta_max: float, lO_min: float, lO_max: float,
+                     l1: float = 0.0) -> Interval:
+    """The admissible bend interval of ``section`` given P1 = O_{i+1}, P2 = O_{i+2} (module doc).
+
+    L = l_{i+1} (the link being placed), l2 = l_{i+2} (= |P1 - P2|), theta_max the bend cone of UJ i+2
+    (Eq. 11 lower bound of l_v). For section >= 2, [lO_min, lO_max] is the Eq. (11) interval of l_O,i;
+    for section 1 pass l1 = l_1 (the sphere |O_1| = l_1; lO_min/lO_max are ignored).
+    """
+    frame = placement_frame(p1, p2)
+    _, _, _, Q, cosA, sinA = frame
+    A = math.atan2(sinA, cosA)
+    if section == 1:
+        if Q <= TINY:
+            return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, 0.0, 0.0, section, "O_2 at the base")
+        c = (Q * Q + L * L - l1 * l1) / (2.0 * L * Q)
+        if c > 1.0 + 1e-12 or c < -1.0 - 1e-12:
+            return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, 0.0, 0.0, section,
+                            "spheres (O_0, l_1) and (O_2, l_2) miss")
+        psi_a = psi_b = math.acos(_clip1(c))
+    else:
+        if Q <= TINY:       # O_{i+1} at the base: |O_i| = L for every direction
+            ok = lO_min - 1e-12 <= L <= lO_max + 1e-12
+            psi_a, psi_b = 0.0, math.pi
+            if not ok:
+                return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, psi_a, psi_b, section,
+                                "no admissible l_O")
+        else:
+            inv = 1.0 / (2.0 * L * Q)
+            ca = (Q * Q + L * L - lO_min * lO_min) * inv
+            cb = (Q * Q + L * L - lO_max * lO_max) * inv
+            if ca < -1.0 - 1e-12 or cb > 1.0 + 1e-12:
+                return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, 0.0, 0.0, section,
+                                "no admissible l_O on the sphere around O_{i+1}")
+            psi_a = math.acos(_clip1(ca))
+            psi_b = math.acos(_clip1(cb))
+    lo = max(0.0, A - psi_b, psi_a - A)
+    hi = min(theta_max, A + psi_b, _TWO_PI - psi_a - A)
+    if lo > hi:
+        if lo - hi > 1e-12:
+            return Interval(False, lo, hi, 0.0, 0.0, frame, p1, L, l2, psi_a, psi_b, section,
+                            "no admissible l_v (bend cone and l_O interval do not meet)")
+        hi = lo
+    return Interval(True, lo, hi, _lv(L, l2, hi), _lv(L, l2, lo), frame, p1, L, l2, psi_a, psi_b, section)
+
+
+def _phi_range(iv: Interval, ct: float, st: float):
+    _, _, _, _, cosA, sinA = iv.frame
+    den = st * sinA
+    if den <= 1e-12:
+        return 0.0, math.pi, True
+    c_hi = (math.cos(iv.psi_a) - ct * cosA) / den
+    c_lo = (math.cos(iv.psi_b) - ct * cosA) / den
+    phi_lo = math.acos(_clip1(c_hi))
+    phi_hi = math.acos(_clip1(c_lo))
+    if phi_lo > phi_hi:          # rounding at the ends of the theta interval
+        phi_lo = phi_hi = 0.5 * (phi_lo + phi_hi)
+    return phi_lo, phi_hi, False
+
+
+def place_theta_phi(iv: Interval, theta: float, phi: float):
+    """The joint O_i at bend ``theta`` and signed circle angle ``phi`` (module doc); (x, y, z)."""
+    (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), _, _, _ = iv.frame
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(phi), math.sin(phi)
+    a, b = st * cp, st * sp
+    L = iv.L
+    p = iv.p1
+    return (p[0] + L * (ct * e1x + a * e2x + b * e3x),
+            p[1] + L * (ct * e1y + a * e2y + b * e3y),
+            p[2] + L * (ct * e1z + a * e2z + b * e3z))
+
+
+def place(iv: Interval, a0: float, a1: float, a2: float):
+    """Map an action (a0, a1, a2) in [-1, 1]^3 (already clipped) to the joint O_i of ``iv.section``.
+
+    a0: bend theta linear in [theta_lo, theta_hi] (-1 straightest = largest l_v);
+    a1: |phi| linear in its admissible range (-1 nearest O_0 = smallest l_O); ignored for section 1
+        except where the geometry is degenerate (the whole circle is admissible);
+    a2 >= 0: branch True (gsj_core convention), i.e. phi <= 0.
+    Returns (joint, theta, phi, branch). ``iv.ok`` must be True.
+    """
+    theta = iv.theta_lo + 0.5 * (a0 + 1.0) * (iv.theta_hi - iv.theta_lo)
+    ct, st = math.cos(theta), math.sin(theta)
+    branch = a2 >= 0.0
+    if iv.section == 1:
+        _, _, _, _, cosA, sinA = iv.frame
+        den = st * sinA
+        if den <= 1e-12:
+            mag = 0.5 * (a1 + 1.0) * math.pi
+        else:
+            mag = math.acos(_clip1((math.cos(iv.psi_a) - ct * cosA) / den))
+    else:
+        lo, hi, _ = _phi_range(iv, ct, st)
+        mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
+    phi = -mag if branch else mag
+    return place_theta_phi(iv, theta, phi), theta, phi, branch
+
+
+def bend_angle(a, b, c) -> float:
+    """Angle between (b - a) and (c - b): the bend at b of the polyline a, b, c (rad)."""
+    ux, uy, uz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    vx, vy, vz = c[0] - b[0], c[1] - b[1], c[2] - b[2]
+    cx, cy, cz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz)
+
+
+def angles_and_tool(lengths, twists_cs, joints):
+    """beta, gamma (lists of n floats) and the tool rotation (3x3 nested tuples, columns n, s, a) and
+    position of the configuration with centres ``joints`` (n+1 (x, y, z)), Eq. (17)-(19), (6), (2).
+
+    ``twists_cs``: list of (cos alpha_i, sin alpha_i). Float port of gsj_core.solve._angles_soa."""
+    r = None
+    px = py = pz = 0.0
+    beta, gamma = [], []
+    for i in range(len(lengths)):
+        li = lengths[i]
+        inv_l = 1.0 / li
+        q0, q1 = joints[i], joints[i + 1]
+        wx, wy, wz = (q1[0] - q0[0]) * inv_l, (q1[1] - q0[1]) * inv_l, (q1[2] - q0[2]) * inv_l
+        if r is None:
+            ax, ay, az = wx, wy, wz
+        else:
+            ax = r[0][0] * wx + r[1][0] * wy + r[2][0] * wz
+            ay = r[0][1] * wx + r[1][1] * wy + r[2][1] * wz
+            az = r[0][2] * wx + r[1][2] * wy + r[2][2] * wz
+        cg = math.hypot(ax, az)
+        beta.append(math.atan2(ax, az))
+        gamma.append(math.atan2(-ay, cg))
+        na = math.sqrt(cg * cg + ay * ay)
+        if cg > 0.0:
+            sb, cb = ax / cg, az / cg
+        else:
+            sb, cb = 0.0, 1.0
+        sg, cgn = -ay / na, cg / na
+        ca, sa = twists_cs[i]
+        sgsb, sgcb = sg * sb, sg * cb
+        m = ((ca * cb + sa * sgsb, ca * sgsb - sa * cb, cgn * sb),
+             (sa * cgn, ca * cgn, -sg),
+             (sa * sgcb - ca * sb, sa * sb + ca * sgcb, cgn * cb))
+        if r is None:
+            r = m
+        else:
+            r = tuple(tuple(r[a][0] * m[0][b] + r[a][1] * m[1][b] + r[a][2] * m[2][b] for b in range(3))
+                      for a in range(3))
+        px, py, pz = px + li * r[0][2], py + li * r[1][2], pz + li * r[2][2]
+    return beta, gamma, r, (px, py, pz)
+
+
+def link_quaternion(ux: float, uy: float, uz: float):
+    """Quaternion (x, y, z, w) turning +z onto the unit vector u (capsules are built along z)."""
+    w = 1.0 + uz
+    if w < 1e-9:                      # u = -z: half turn about x
+        return (1.0, 0.0, 0.0, 0.0)
+    n = math.sqrt(uy * uy + ux * ux + w * w)
+    return (-uy / n, ux / n, 0.0, w / n)

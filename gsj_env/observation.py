@@ -1,0 +1,159 @@
+"""The TunnelReach observation: what the arm knows before placing section i, in the placement frame.
+
+Placement frame at P1 = O_{i+1} (gsj_env.geometry): e1 = (O_{i+1} - O_{i+2}) / l_{i+2} continues the arm
+inwards, e2 points towards the base (the part of O_0 - O_{i+1} orthogonal to e1), e3 = e1 x e2. The
+joint being placed lies at bend theta from e1 and at angle phi from e2 about it (branch True is the
+e3 <= 0 side). Lengths are divided by the chain's reach R = sum l_k.
+
+Layout (float32; N = n; S = n - 2 sections; ``size`` = 5S... see :attr:`ReachObservation.blocks`):
+
+====================  =====  ==========================================================================
+block                 size   content (bounds)
+====================  =====  ==========================================================================
+section               S      one-hot of the section to place, index n-2-i; all 0 once the episode ended
+base_local            3      O_0 - O_{i+1} in the frame, / R                                   [-2, 2]
+approach_local        3      the target approach a_n in the frame                              [-1, 1]
+joints_local          3N     O_1..O_n - O_{i+1} in the frame / R, 0 where not placed           [-2, 2]
+placed                N      1 where O_k is placed                                              [0, 1]
+interval              2      theta_lo, theta_hi of the admissible bend / the bend cone          [0, 1]
+reach                 2      |O_{i+1}| / (l_1 + ... + l_{i+1}),  A / pi (A = angle(e1, O_0 - O_{i+1}))  [0, 2]
+last_clearance        1      clearance of the last placed link / margin                        [-1, 1]
+target_base           6      p_n / R and a_n in the base frame                                 [-2, 2]
+frame_base            6      e1 and e2 in the base frame (relates the frame to the joint box)  [-1, 1]
+rays                  F      hit fractions (1 = nothing within the ray) of the ray fans        [0, 1]
+====================  =====  ==========================================================================
+
+Rays (``rays`` block, F = 1 + 6 + 6 + 4 + 4 = 21): fan A from P1 along e1 and at polar angles 20, 40
+and 90 deg from e1 (6, 6, 4 azimuths from e2), length 1.5 l_{i+1} (the bend cone of the paper's arm is
+34.8 deg); fan B from the straight-ahead point P1 + l_{i+1} e1 at 90 deg (4 azimuths), length l_{i+1}. They sense the walls around where
+the remaining joints go, in the frame of the decision (a prototype learned faster in such a local frame:
+issue 4). After the episode has ended the rays are not cast and the block is 1.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+
+__all__ = ["ReachObservation", "fan_directions"]
+
+#: (polar angle deg, number of azimuths) of fan A and fan B
+FAN_A = ((0.0, 1), (20.0, 6), (40.0, 6), (90.0, 4))
+FAN_B = ((90.0, 4),)
+RAY_A = 1.5
+RAY_B = 1.0
+
+
+def fan_directions(fan):
+    """Unit directions (c1, c2, c3) in the placement frame for a fan spec ((polar deg, count), ...)."""
+    out = []
+    for polar, count in fan:
+        a = math.radians(polar)
+        for k in range(count):
+            w = 2 * math.pi * k / count
+            out.append((math.cos(a), math.sin(a) * math.cos(w), math.sin(a) * math.sin(w)))
+    return out
+
+
+class ReachObservation:
+    """Builds the observation vector (module doc) for a chain; ``space`` is its gymnasium Box."""
+
+    def __init__(self, consts):
+        self.consts = consts
+        n = consts.n
+        self.n = n
+        self.S = n - 2
+        self.dirs_a = fan_directions(FAN_A)
+        self.dirs_b = fan_directions(FAN_B)
+        self.n_rays = len(self.dirs_a) + len(self.dirs_b)
+        blocks = [("section", self.S, 0.0, 1.0), ("base_local", 3, -2.0, 2.0), ("approach_local", 3, -1.0, 1.0),
+                  ("joints_local", 3 * n, -2.0, 2.0), ("placed", n, 0.0, 1.0), ("interval", 2, 0.0, 1.0),
+                  ("reach", 2, 0.0, 2.0), ("last_clearance", 1, -1.0, 1.0), ("target_base", 6, -2.0, 2.0),
+                  ("frame_base", 6, -1.0, 1.0), ("rays", self.n_rays, 0.0, 1.0)]
+        self.blocks = {}
+        low, high, k = [], [], 0
+        for name, size, lo, hi in blocks:
+            self.blocks[name] = slice(k, k + size)
+            low += [lo] * size
+            high += [hi] * size
+            k += size
+        self.size = k
+        self.low = np.array(low, np.float32)
+        self.high = np.array(high, np.float32)
+        self.space = spaces.Box(self.low, self.high, dtype=np.float32)
+        self._lowl = low
+        self._highl = high
+
+    def build(self, problem, section: int, rows, iv=None, last_clearance=None, done: bool = False) -> np.ndarray:
+        """The observation before placing ``section`` (rows: n+1 (x, y, z) tuples, NaN where not placed).
+        ``done``: the episode has ended (section block 0, rays 1). ``iv``: the section's Interval if
+        already computed."""
+        c = self.consts
+        n = self.n
+        inv_r = 1.0 / c.reach
+        if done:
+            sec = max(section, 1)
+        else:
+            sec = section
+        p1, p2 = rows[sec + 1], rows[sec + 2]
+        if iv is None:
+            iv = c.interval(sec, p1, p2)
+        e1, e2, e3, Q, cosA, sinA = iv.frame
+        out = [0.0] * self.S
+        if not done:
+            out[n - 2 - section] = 1.0
+        x0, y0, z0 = p1
+
+        def loc(px, py, pz):
+            dx, dy, dz = px - x0, py - y0, pz - z0
+            return ((dx * e1[0] + dy * e1[1] + dz * e1[2]) * inv_r, (dx * e2[0] + dy * e2[1] + dz * e2[2]) * inv_r,
+                    (dx * e3[0] + dy * e3[1] + dz * e3[2]) * inv_r)
+
+        out += loc(0.0, 0.0, 0.0)
+        an = problem._an
+        out += (an[0] * e1[0] + an[1] * e1[1] + an[2] * e1[2], an[0] * e2[0] + an[1] * e2[1] + an[2] * e2[2],
+                an[0] * e3[0] + an[1] * e3[1] + an[2] * e3[2])
+        placed = []
+        for k in range(1, n + 1):
+            r = rows[k]
+            if r[0] == r[0]:          # not NaN
+                out += loc(r[0], r[1], r[2])
+                placed.append(1.0)
+            else:
+                out += (0.0, 0.0, 0.0)
+                placed.append(0.0)
+        out += placed
+        tmax = c.max_bend[sec + 1]
+        if iv.ok and not done:
+            out += (iv.theta_lo / tmax, iv.theta_hi / tmax)
+        else:
+            out += (0.0, 0.0)
+        out += (Q / c.prefix_reach[sec + 1], math.atan2(sinA, cosA) / math.pi)
+        lc = 1.0 if last_clearance is None else last_clearance / problem.margin
+        out.append(lc)
+        pn = problem._pn
+        out += (pn[0] * inv_r, pn[1] * inv_r, pn[2] * inv_r, an[0], an[1], an[2])
+        out += (e1[0], e1[1], e1[2], e2[0], e2[1], e2[2])
+        if done:
+            out += [1.0] * self.n_rays
+        else:
+            L = c.lengths[sec]
+            la, lb = RAY_A * L, RAY_B * L
+            origins, ends = [], []
+            for d1, d2, d3 in self.dirs_a:
+                origins.append(p1)
+                ends.append((x0 + la * (d1 * e1[0] + d2 * e2[0] + d3 * e3[0]),
+                             y0 + la * (d1 * e1[1] + d2 * e2[1] + d3 * e3[1]),
+                             z0 + la * (d1 * e1[2] + d2 * e2[2] + d3 * e3[2])))
+            qb = (x0 + L * e1[0], y0 + L * e1[1], z0 + L * e1[2])
+            for d1, d2, d3 in self.dirs_b:
+                origins.append(qb)
+                ends.append((qb[0] + lb * (d1 * e1[0] + d2 * e2[0] + d3 * e3[0]),
+                             qb[1] + lb * (d1 * e1[1] + d2 * e2[1] + d3 * e3[1]),
+                             qb[2] + lb * (d1 * e1[2] + d2 * e2[2] + d3 * e3[2])))
+            out += problem.rays(origins, ends)
+        obs = np.array(out, dtype=np.float32)
+        np.clip(obs, self.low, self.high, out=obs)
+        return obs

@@ -1,0 +1,570 @@
+"""One (world, chain, target): the non-Gym API that the planners and the environments share.
+
+A configuration is built from the tip inwards, one section at a time (i = n-2 .. 1): placing section i
+fixes the joint centre O_i (Eq. 7-9) and with it link i+1 (O_i - O_{i+1}); section 1 also fixes link 1.
+Link n is fixed by the target (Eq. 4). See gsj_env.geometry for the action mapping and docs/env.md for
+the whole API.
+
+Joint arrays ``J`` are (n+1, 3) float arrays, rows O_0..O_n in the base frame, NaN where not placed yet.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gsj_core import Chain, distance_bounds, solve
+
+from . import geometry as geo
+from .sim import DEFAULT_MARGIN, Check, Sim
+
+__all__ = ["Problem", "ChainConstants", "chain_key", "Placement", "Placements", "Evaluation", "POSITION_TOL", "APPROACH_TOL"]
+
+#: target met: position error <= POSITION_TOL * max(1, reach), approach error <= APPROACH_TOL
+POSITION_TOL = 1e-6
+APPROACH_TOL = 1e-6
+#: joint-box tolerance (rad) of within_limits (as gsj_core.Chain.within_limits)
+LIMIT_TOL = 1e-9
+
+
+class ChainConstants:
+    """Per-chain numbers of the hot path as Python floats (computed once; share between Problems).
+
+    lengths, twists_cs, beta/gamma limits; max_bend[k] the bend cone of UJ k+1 (Eq. 11's l_v bound);
+    inscribed[k] the largest bend of UJ k+1 that every direction realises inside the box
+    (min of the |limits|: a bend up to it can never violate the box); lO_min/lO_max (Eq. 11) per section.
+    """
+
+    def __init__(self, chain: Chain):
+        if not isinstance(chain, Chain):
+            raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+        self.chain = chain
+        self.n = chain.n
+        self.lengths = [float(x) for x in chain.lengths]
+        self.twists_cs = [(math.cos(a), math.sin(a)) for a in chain.twists]
+        self.beta_lo = [float(x) for x in chain.beta_lo]
+        self.beta_hi = [float(x) for x in chain.beta_hi]
+        self.gamma_lo = [float(x) for x in chain.gamma_lo]
+        self.gamma_hi = [float(x) for x in chain.gamma_hi]
+        self.max_bend = [float(x) for x in chain.max_bend]
+        self.inscribed = [min(-self.beta_lo[k], self.beta_hi[k], -self.gamma_lo[k], self.gamma_hi[k], self.max_bend[k])
+                          for k in range(self.n)]
+        self.inscribed = [max(0.0, x) for x in self.inscribed]
+        b = distance_bounds(chain)
+        self.bounds = b
+        self.lO_min = {i: float(b.lO_min[i]) for i in b.lO_min}
+        self.lO_max = {i: float(b.lO_max[i]) for i in b.lO_max}
+        self.reach = float(chain.reach)
+        self.prefix_reach = [float(sum(self.lengths[:k])) for k in range(self.n + 1)]
+        self.sections = tuple(range(self.n - 2, 0, -1))
+
+    def interval(self, section: int, p1, p2) -> geo.Interval:
+        i = section
+        return geo.section_interval(i, p1, p2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
+                                    self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
+
+    def bend_excess(self, joint_index: int, theta: float) -> float:
+        """Fraction of the way from the inscribed cone to the bend cone of UJ joint_index+1 (0 inside the
+        inscribed cone, 1 at the cone's edge, > 1 beyond it)."""
+        lo, hi = self.inscribed[joint_index], self.max_bend[joint_index]
+        if theta <= lo:
+            return 0.0
+        return (theta - lo) / max(hi - lo, 1e-9)
+
+
+@dataclass(frozen=True)
+class Placement:
+    """One placed joint (``Problem.place``).
+
+    ok : False only for a dead end (no admissible placement; then joint is NaN) or, for
+        ``place_distances``, distances whose spheres miss.
+    joint : (3,) O_section. l_v, l_O : the distances it realises (l_O = l_1 for section 1).
+    branch : gsj_core's branch label. bend : bend angle at O_{section+1} (rad).
+    admissible : inside the admissible intervals (always True for ``place``).
+    clipped : the action had components outside [-1, 1] (they were clipped).
+    reason : why not ok ('' otherwise).
+    """
+
+    section: int
+    ok: bool
+    joint: np.ndarray
+    l_v: float
+    l_O: float
+    branch: bool
+    bend: float
+    admissible: bool = True
+    clipped: bool = False
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class Placements:
+    """K placements of one section (``place_many`` / batched ``place_distances``): the fields of
+    :class:`Placement` as arrays of length K (joints (K, 3))."""
+
+    section: int
+    ok: np.ndarray
+    joints: np.ndarray
+    l_v: np.ndarray
+    l_O: np.ndarray
+    branch: np.ndarray
+    bend: np.ndarray
+    admissible: np.ndarray
+    clipped: np.ndarray
+
+    def __len__(self):
+        return len(self.ok)
+
+    def __getitem__(self, k) -> Placement:
+        return Placement(self.section, bool(self.ok[k]), self.joints[k], float(self.l_v[k]), float(self.l_O[k]),
+                         bool(self.branch[k]), float(self.bend[k]), bool(self.admissible[k]), bool(self.clipped[k]))
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Verdict on a complete configuration (``Problem.evaluate`` / ``Problem.solve``).
+
+    success : target_met and collision_free and within_limits (the roll is not required: the closed form
+        does not control it; see roll_error).
+    complete : a configuration exists (False: ``solve`` with distances whose spheres miss; every other
+        field is then NaN / False).
+    target_met : position error <= 1e-6 max(1, reach) and approach error <= 1e-6.
+    collision_free : every link clearance > 0. within_limits : every |beta|, |gamma| in the box (1e-9).
+    beta, gamma : (n,) rad (Eq. 17-19, 6). distances : (2n-5,) paper order. branches : (n-2,) bool.
+    joints : (n+1, 3). clearance : (n,) per link (capped at the margin). min_clearance : min of it.
+    roll_error : signed angle about the tool axis from the reached n_n to the target's (rad).
+    position_error, approach_error : of the forward kinematics of the angles.
+    limit_excess : largest excess over the box (rad), 0 when within.
+    """
+
+    success: bool
+    complete: bool
+    target_met: bool
+    collision_free: bool
+    within_limits: bool
+    beta: np.ndarray
+    gamma: np.ndarray
+    distances: np.ndarray
+    branches: np.ndarray
+    joints: np.ndarray
+    clearance: np.ndarray
+    min_clearance: float
+    roll_error: float
+    position_error: float
+    approach_error: float
+    limit_excess: float
+
+
+def chain_key(chain: Chain) -> tuple:
+    """The parameters of a chain as a hashable tuple (equal chains, equal keys)."""
+    return (chain.n, chain.lengths.tobytes(), chain.twists.tobytes(), chain.beta_lo.tobytes(),
+            chain.beta_hi.tobytes(), chain.gamma_lo.tobytes(), chain.gamma_hi.tobytes(), float(chain.link_radius))
+
+
+def _rows(J, n):
+    arr = np.asarray(J, dtype=float)
+    if arr.shape != (n + 1, 3):
+        raise ValueError(f"J: expected joint centres of shape ({n + 1}, 3), got {arr.shape}")
+    return arr
+
+
+class Problem:
+    """One world, one chain, one target.
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+    chain : gsj_core.Chain, optional
+        Defaults to the chain the world was built for, else ``Chain.paper()``. A world with a witness
+        must match its n.
+    margin : float, optional
+        The clearance query margin (default gsj_env.sim.DEFAULT_MARGIN).
+    sim : gsj_env.sim.Sim, optional
+        Share a pybullet client (the world is loaded into it); by default the Problem owns one.
+    constants : ChainConstants, optional
+        Precomputed per-chain numbers (share them between many Problems of one chain).
+    target : (4, 4), optional
+        Replace the world's target.
+
+    Counters: ``query_count`` (capsule clearance queries made through this Problem), ``ray_count``.
+    """
+
+    def __init__(self, world, chain: Chain | None = None, margin: float | None = None, sim: Sim | None = None,
+                 constants: ChainConstants | None = None, target=None, gui: bool = False, visual: bool = False):
+        from .worlds.user import check_pose
+        if chain is None:
+            chain = constants.chain if constants is not None else (world.chain or Chain.paper())
+        if not isinstance(chain, Chain):
+            raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+        if world.witness is not None and np.shape(world.witness) != (chain.n + 1, 3):
+            raise ValueError(f"chain: the world {world.name!r} was built for n = {np.shape(world.witness)[0] - 1}, "
+                             f"not n = {chain.n}")
+        self.world = world
+        self.chain = chain
+        if constants is not None and chain_key(constants.chain) != chain_key(chain):
+            raise ValueError("constants: computed for another chain")
+        self.consts = constants if constants is not None else ChainConstants(chain)
+        self.n = chain.n
+        self.sections = self.consts.sections
+        self._own_sim = sim is None
+        if sim is None:
+            sim = Sim(chain, DEFAULT_MARGIN if margin is None else margin, gui=gui, visual=visual)
+        elif margin is not None and abs(margin - sim.margin) > 0:
+            raise ValueError(f"margin: a shared Sim has margin {sim.margin}, got {margin}")
+        self.sim = sim
+        self.margin = sim.margin
+        try:
+            self.slot = sim.load(world)
+        except Exception:
+            if self._own_sim:
+                sim.close()
+            raise
+        self.query_count = 0
+        self.ray_count = 0
+        self.set_target(world.target if target is None else target)
+
+    # ------------------------------------------------------------------ target
+    def set_target(self, target) -> None:
+        """Change the target (4x4 tip pose); the walls stay."""
+        self._use_target(self.target_data(target))
+
+    def target_data(self, target):
+        """A validated target in the form the hot path uses (see :meth:`set_target`)."""
+        from .worlds.user import check_pose
+        t = check_pose("target", target)
+        ln = self.consts.lengths[self.n - 1]
+        pn = (float(t[0, 3]), float(t[1, 3]), float(t[2, 3]))
+        an = (float(t[0, 2]), float(t[1, 2]), float(t[2, 2]))
+        nn = (float(t[0, 0]), float(t[1, 0]), float(t[2, 0]))
+        pn1 = (pn[0] - ln * an[0], pn[1] - ln * an[1], pn[2] - ln * an[2])
+        return (t, pn, an, nn, pn1, [None])
+
+    def _use_target(self, data) -> None:
+        self.target, self._pn, self._an, self._nn, self._pn1, self._tip_cache = data
+
+    @property
+    def _tip_clearance(self):
+        return self._tip_cache[0]
+
+    @property
+    def tip_clearance(self) -> float:
+        """Clearance of link n, fixed by the target (computed once per target; counted once)."""
+        if self._tip_cache[0] is None:
+            self._tip_cache[0] = self._seg(self._pn1, self._pn, self.n)
+        return self._tip_cache[0]
+
+    # ------------------------------------------------------------------ close
+    def close(self) -> None:
+        """Close the Sim if this Problem owns it (safe twice)."""
+        if self._own_sim and self.sim is not None:
+            self.sim.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # ------------------------------------------------------------------ joints
+    def start(self) -> np.ndarray:
+        """(n+1, 3) with O_0 = 0, O_{n-1} = p_n - l_n a_n (Eq. 4), O_n = p_n; other rows NaN."""
+        J = np.full((self.n + 1, 3), np.nan)
+        J[0] = 0.0
+        J[self.n - 1] = self._pn1
+        J[self.n] = self._pn
+        return J
+
+    def with_joint(self, J, section: int, joint) -> np.ndarray:
+        """A copy of J with row ``section`` set to ``joint``."""
+        self._check_section(section)
+        out = np.array(J, dtype=float, copy=True)
+        out[section] = np.asarray(joint, float)
+        return out
+
+    def new_links(self, section: int) -> tuple:
+        """Links (1..n) whose both ends are known once ``section`` is placed: (section+1,), and (2, 1)
+        for section 1."""
+        self._check_section(section)
+        return (2, 1) if section == 1 else (section + 1,)
+
+    def _check_section(self, section):
+        if isinstance(section, bool) or not isinstance(section, (int, np.integer)) or not 1 <= section <= self.n - 2:
+            raise ValueError(f"section: expected an integer in [1, {self.n - 2}], got {section!r}")
+
+    def _p12(self, section, J):
+        arr = _rows(J, self.n)
+        p1, p2 = arr[section + 1], arr[section + 2]
+        if not (np.all(np.isfinite(p1)) and np.all(np.isfinite(p2))):
+            raise ValueError(f"J: section {section} needs O_{section + 1} and O_{section + 2} placed (finite rows)")
+        return tuple(float(x) for x in p1), tuple(float(x) for x in p2)
+
+    # ------------------------------------------------------------------ placing
+    def interval(self, section: int, J) -> geo.Interval:
+        """The admissible bend interval of ``section`` given the joints placed so far (``.ok`` False: a
+        dead end). ``.theta_lo/.theta_hi`` (rad), ``.lv_lo/.lv_hi``."""
+        self._check_section(section)
+        p1, p2 = self._p12(section, J)
+        return self.consts.interval(section, p1, p2)
+
+    @staticmethod
+    def _action(action):
+        a = np.asarray(action, dtype=float)
+        if a.shape != (3,):
+            raise ValueError(f"action: expected 3 numbers (l_v, l_O, branch) in [-1, 1], got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError("action: expected finite numbers, found NaN or inf")
+        clipped = bool(np.any(np.abs(a) > 1.0))
+        a = np.clip(a, -1.0, 1.0)
+        return float(a[0]), float(a[1]), float(a[2]), clipped
+
+    def _make(self, section, iv, res, clipped):
+        joint, theta, phi, branch = res
+        x, y, z = joint
+        p2 = self._p2_of(iv)
+        lv = math.sqrt((x - p2[0]) ** 2 + (y - p2[1]) ** 2 + (z - p2[2]) ** 2)
+        lO = math.sqrt(x * x + y * y + z * z)
+        return Placement(section, True, np.array(joint), lv, lO, branch, theta, True, clipped)
+
+    @staticmethod
+    def _p2_of(iv):
+        (e1x, e1y, e1z) = iv.frame[0]
+        p1 = iv.p1
+        return (p1[0] - iv.l2 * e1x, p1[1] - iv.l2 * e1y, p1[2] - iv.l2 * e1z)
+
+    def place(self, section: int, J, action) -> Placement:
+        """Map ``action`` (3,) in [-1, 1] to O_section (gsj_env.geometry.place): a[0] the bend (l_v),
+        a[1] the circle angle (l_O), a[2] >= 0 branch True. Components outside [-1, 1] are clipped
+        (``clipped`` True); NaN or a wrong shape raise ValueError."""
+        a0, a1, a2, clipped = self._action(action)
+        iv = self.interval(section, J)
+        if not iv.ok:
+            return Placement(section, False, np.full(3, np.nan), math.nan, math.nan, a2 >= 0, math.nan, False,
+                             clipped, iv.reason)
+        return self._make(section, iv, geo.place(iv, a0, a1, a2), clipped)
+
+    def place_many(self, section: int, J, actions) -> Placements:
+        """``place`` for K candidate actions (K, 3) from the same joints (one interval computation)."""
+        acts = np.asarray(actions, dtype=float)
+        if acts.ndim != 2 or acts.shape[1] != 3:
+            raise ValueError(f"actions: expected shape (K, 3), got {acts.shape}")
+        if not np.all(np.isfinite(acts)):
+            raise ValueError("actions: expected finite numbers, found NaN or inf")
+        clipped = np.any(np.abs(acts) > 1.0, axis=1)
+        acts = np.clip(acts, -1.0, 1.0)
+        iv = self.interval(section, J)
+        K = len(acts)
+        if not iv.ok:
+            nan = np.full(K, np.nan)
+            return Placements(section, np.zeros(K, bool), np.full((K, 3), np.nan), nan, nan.copy(),
+                              acts[:, 2] >= 0, nan.copy(), np.zeros(K, bool), clipped)
+        p2 = self._p2_of(iv)
+        joints = np.empty((K, 3))
+        th = np.empty(K)
+        br = np.empty(K, bool)
+        for k, (a0, a1, a2) in enumerate(acts.tolist()):
+            j, theta, _, b = geo.place(iv, a0, a1, a2)
+            joints[k] = j
+            th[k] = theta
+            br[k] = b
+        lv = np.linalg.norm(joints - np.asarray(p2), axis=1)
+        lO = np.linalg.norm(joints, axis=1)
+        return Placements(section, np.ones(K, bool), joints, lv, lO, br, th, np.ones(K, bool), clipped)
+
+    def place_distances(self, section: int, J, l_v, l_O, branch):
+        """O_section from explicit distances (the paper's Eq. 7-9; l_O is ignored for section 1, where
+        l_O,1 = l_1). Scalars give a :class:`Placement`, arrays (K,) give :class:`Placements`. ``ok`` is
+        False where the spheres miss; ``admissible`` says whether the point also lies inside the
+        admissible intervals (bend cone, Eq. 11 l_O bounds)."""
+        batched = np.ndim(l_v) > 0 or np.ndim(l_O) > 0 or np.ndim(branch) > 0
+        lv = np.atleast_1d(np.asarray(l_v, float))
+        lo = np.atleast_1d(np.asarray(l_O, float))
+        br = np.atleast_1d(np.asarray(branch))
+        try:
+            lv, lo, br = np.broadcast_arrays(lv, lo, br)
+        except ValueError:
+            raise ValueError(f"l_v, l_O, branch: shapes {np.shape(l_v)}, {np.shape(l_O)}, {np.shape(branch)} "
+                             "do not broadcast") from None
+        if lv.ndim != 1:
+            raise ValueError("l_v, l_O, branch: expected scalars or 1-D arrays")
+        if not (np.all(np.isfinite(lv)) and (section == 1 or np.all(np.isfinite(lo)))):
+            raise ValueError("l_v, l_O: expected finite distances")
+        if br.dtype != bool:
+            if br.dtype.kind not in "iuf" or not np.all((br == 0) | (br == 1)):
+                raise ValueError("branch: expected booleans (or 0/1)")
+            br = br.astype(bool)
+        iv = self.interval(section, J)
+        c = self.consts
+        L, l2 = iv.L, iv.l2
+        e1, e2, e3, Q, cosA, sinA = iv.frame
+        K = len(lv)
+        joints = np.full((K, 3), np.nan)
+        ok = np.zeros(K, bool)
+        adm = np.zeros(K, bool)
+        th = np.full(K, np.nan)
+        for k in range(K):
+            ct = (lv[k] ** 2 - L * L - l2 * l2) / (2 * L * l2)
+            if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
+                continue
+            ct = max(-1.0, min(1.0, ct))
+            theta = math.acos(ct)
+            st = math.sin(theta)
+            target_l = c.lengths[0] if section == 1 else float(lo[k])
+            if Q <= geo.TINY:
+                if abs(target_l - L) > 1e-9:
+                    continue
+                cphi = 1.0
+            else:
+                cpsi = (Q * Q + L * L - target_l * target_l) / (2 * L * Q)
+                den = st * sinA
+                if den <= 1e-12:
+                    if abs(cpsi - ct * cosA) > 1e-9:
+                        continue
+                    cphi = 1.0
+                else:
+                    cphi = (cpsi - ct * cosA) / den
+                    if not -1.0 - 1e-9 <= cphi <= 1.0 + 1e-9:
+                        continue
+                    cphi = max(-1.0, min(1.0, cphi))
+            mag = math.acos(cphi)
+            phi = -mag if br[k] else mag
+            joints[k] = geo.place_theta_phi(iv, theta, phi)
+            th[k] = theta
+            ok[k] = True
+            inside = iv.ok and iv.theta_lo - 1e-9 <= theta <= iv.theta_hi + 1e-9
+            if section > 1:
+                inside = inside and c.lO_min[section] - 1e-9 <= target_l <= c.lO_max[section] + 1e-9
+            adm[k] = inside
+        lO_out = np.where(ok, np.linalg.norm(joints, axis=1), np.nan)
+        pl = Placements(section, ok, joints, np.where(ok, lv, np.nan), lO_out, br.copy(), th, adm,
+                        np.zeros(K, bool))
+        return pl if batched else pl[0]
+
+    # ------------------------------------------------------------------ clearance
+    def _seg(self, a, b, link):
+        if self.sim._active is None or self.sim._active is not self.sim._slots[self.slot]:
+            self.sim.activate(self.slot)
+        self.query_count += 1
+        return self.sim.segment_clearance(a, b, self.consts.lengths[link - 1])
+
+    def link_clearance(self, a, b) -> float:
+        """Clearance of the link capsule around the segment a -> b (one query)."""
+        a = np.asarray(a, float)
+        b = np.asarray(b, float)
+        if a.shape != (3,) or b.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            raise ValueError("a, b: expected two finite points of shape (3,)")
+        if self.sim._active is not self.sim._slots[self.slot]:
+            self.sim.activate(self.slot)
+        self.query_count += 1
+        return self.sim.segment_clearance(a.tolist(), b.tolist())
+
+    def links_clearance(self, A, B) -> np.ndarray:
+        """Clearance of K segments A[k] -> B[k] ((K, 3) each): K queries."""
+        A = np.asarray(A, float)
+        B = np.asarray(B, float)
+        if A.ndim != 2 or A.shape[1] != 3 or A.shape != B.shape:
+            raise ValueError(f"A, B: expected two arrays of shape (K, 3), got {A.shape} and {B.shape}")
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+            raise ValueError("A, B: expected finite points")
+        if self.sim._active is not self.sim._slots[self.slot]:
+            self.sim.activate(self.slot)
+        self.query_count += len(A)
+        seg = self.sim.segment_clearance
+        return np.array([seg(a, b) for a, b in zip(A.tolist(), B.tolist())])
+
+    def check(self, J) -> Check:
+        """Per-link clearance of a complete configuration (n queries)."""
+        arr = _rows(J, self.n)
+        if self.sim._active is not self.sim._slots[self.slot]:
+            self.sim.activate(self.slot)
+        self.query_count += self.n
+        return self.sim.check(arr)
+
+    # ------------------------------------------------------------------ evaluation
+    def evaluate(self, J) -> Evaluation:
+        """Angles (Eq. 17-19, 6), joint box, roll, target, and pybullet clearance of every link of a
+        complete configuration J (n queries). ValueError unless J is complete, O_0 = 0 and consecutive
+        centres are the chain's link lengths apart (1e-6 relative)."""
+        arr = _rows(J, self.n)
+        if not np.all(np.isfinite(arr)):
+            raise ValueError("J: expected a complete configuration (every joint placed), found NaN rows")
+        scale = max(1.0, self.consts.reach)
+        if np.abs(arr[0]).max() > 1e-6 * scale:
+            raise ValueError("J: expected O_0 (row 0) at the base origin")
+        seg = np.linalg.norm(np.diff(arr, axis=0), axis=1)
+        if np.abs(seg - self.chain.lengths).max() > 1e-6 * scale:
+            raise ValueError("J: consecutive joint centres must be the chain's link lengths apart")
+        chk = self.check(arr)
+        return self._evaluation(arr.tolist(), chk.clearance)
+
+    def _evaluation(self, rows, clearance) -> Evaluation:
+        c = self.consts
+        n = self.n
+        beta, gamma, r, p = geo.angles_and_tool(c.lengths, c.twists_cs, rows)
+        excess = 0.0
+        for k in range(n):
+            excess = max(excess, beta[k] - c.beta_hi[k], c.beta_lo[k] - beta[k], gamma[k] - c.gamma_hi[k],
+                         c.gamma_lo[k] - gamma[k])
+        within = excess <= LIMIT_TOL
+        pn, an, nt = self._pn, self._an, self._nn
+        pos_err = math.sqrt((p[0] - pn[0]) ** 2 + (p[1] - pn[1]) ** 2 + (p[2] - pn[2]) ** 2)
+        ar = (r[0][2], r[1][2], r[2][2])
+        app_err = math.sqrt((ar[0] - an[0]) ** 2 + (ar[1] - an[1]) ** 2 + (ar[2] - an[2]) ** 2)
+        nr = (r[0][0], r[1][0], r[2][0])
+        cx, cy, cz = nr[1] * nt[2] - nr[2] * nt[1], nr[2] * nt[0] - nr[0] * nt[2], nr[0] * nt[1] - nr[1] * nt[0]
+        roll = math.atan2(cx * an[0] + cy * an[1] + cz * an[2], nr[0] * nt[0] + nr[1] * nt[1] + nr[2] * nt[2])
+        dist, br = _distances(rows, n)
+        cl = np.asarray(clearance, float)
+        mc = float(cl.min())
+        free = bool(mc > 0.0)
+        met = pos_err <= POSITION_TOL * max(1.0, c.reach) and app_err <= APPROACH_TOL
+        return Evaluation(bool(met and free and within), True, bool(met), free, bool(within), np.array(beta),
+                          np.array(gamma), np.array(dist), np.array(br), np.array(rows), cl, mc, roll, pos_err,
+                          app_err, max(0.0, excess))
+
+    def solve(self, distances, branches) -> Evaluation:
+        """gsj_core.solve for this target (paper-order distances (2n-5,), branches (n-2,)), then the
+        checks of :meth:`evaluate`. Distances whose spheres miss give ``complete`` False."""
+        sol = solve(self.chain, self.target, distances, branches)
+        if np.ndim(sol.feasible) != 0:
+            raise ValueError("distances, branches: expected one configuration (shapes (2n-5,), (n-2,))")
+        if not bool(sol.feasible):
+            n = self.n
+            nan = np.full(n, np.nan)
+            return Evaluation(False, False, False, False, False, nan, nan.copy(), np.asarray(distances, float),
+                              np.asarray(branches, bool), np.full((n + 1, 3), np.nan), nan.copy(), math.nan,
+                              math.nan, math.nan, math.nan, math.nan)
+        return self.evaluate(sol.joints)
+
+    # ------------------------------------------------------------------ sensing
+    def observe(self, section: int, J, spec=None) -> np.ndarray:
+        """The TunnelReach observation of this state (gsj_env.observation; float32)."""
+        from .observation import ReachObservation
+        spec = spec if spec is not None else ReachObservation(self.consts)
+        arr = _rows(J, self.n)
+        return spec.build(self, section, [tuple(float(x) for x in row) for row in arr])
+
+    def rays(self, origins, ends) -> list:
+        """Hit fractions of rays origin -> end (lists of points); counted in ``ray_count``."""
+        if self.sim._active is not self.sim._slots[self.slot]:
+            self.sim.activate(self.slot)
+        self.ray_count += len(origins)
+        return self.sim.rays(origins, ends)
+
+    def reset_counts(self) -> None:
+        self.query_count = 0
+        self.ray_count = 0
+
+
+def _distances(rows, n):
+    """distances (paper order) and branches of complete joint rows (floats)."""
+    dist, br = [], []
+    for i in range(n - 2, 0, -1):
+        a, b, c = rows[i], rows[i + 1], rows[i + 2]
+        dist.append(math.sqrt((c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2 + (c[2] - a[2]) ** 2))
+        if i > 1:
+            dist.append(math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2))
+        cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
+        br.append(a[0] * cx + a[1] * cy + a[2] * cz >= 0)
+    return dist, br

@@ -1,0 +1,436 @@
+"""The pybullet side: one client per Sim, worlds built once, one capsule per link moved between queries.
+
+Clearance of a link (the paper's Eq. 12-16, with pybullet doing the geometry): the link is a capsule of
+radius delta = ``chain.link_radius`` around its axis segment O_{k-1} O_k, and its clearance is the signed
+distance from the capsule surface to the nearest wall, ``getClosestPoints(capsule, wall, margin)``:
+
+* exact where it is below ``margin`` (the query bound), reported as ``margin`` ("at least") above it;
+* <= 0 where the capsule touches or penetrates a wall (negative: pybullet's penetration depth);
+* a link collides iff its clearance <= 0.
+
+Why this query: against a static concave triangle mesh, Bullet tests every triangle whose box overlaps
+the capsule's axis-aligned box (enlarged by the margin); an oblique link inside a tube overlaps hundreds
+of triangles (measured 180-300 us per query here, margin 0). The procedural worlds are therefore built
+from convex boxes (compounds of <= 16 boxes per multibody link, pybullet's compound limit), for which
+the same query measured ~3-10 us with a margin of 0.25. User meshes (.obj) stay concave triangle meshes
+(correct, slower); user URDFs are loaded as given.
+
+Only worlds are static bodies; the arm's capsules belong to collision group 2 so that rays (group mask
+1) pass through them. pybullet frees collision shapes only on resetSimulation, so worlds are never
+removed one by one: :meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from .geometry import link_quaternion
+
+__all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND"]
+
+#: default query margin: clearances above it are reported as equal to it
+DEFAULT_MARGIN = 0.25
+#: pybullet's limit on the children of one compound collision shape (MAX_COMPOUND_COLLISION_SHAPES)
+MAX_COMPOUND = 16
+#: multibody links per world body (a few bodies keep each createMultiBody call small)
+_LINKS_PER_BODY = 64
+_WORLD_GROUP, _ARM_GROUP = 1, 2
+
+
+@dataclass(frozen=True)
+class Check:
+    """Result of :meth:`Sim.check` / ``Problem.check``.
+
+    clearance : (n,) per link (link k from O_{k-1} to O_k), capped at the margin; <= 0 touches a wall.
+    collides : any link has clearance <= 0.
+    min_clearance : min of ``clearance``.
+    """
+
+    clearance: np.ndarray
+    collides: bool
+    min_clearance: float
+
+
+class _Slot:
+    __slots__ = ("bodies", "offset", "key", "world", "ray_ready")
+
+    def __init__(self, bodies, offset, key, world):
+        self.bodies = bodies
+        self.offset = offset
+        self.key = key
+        self.world = world
+        self.ray_ready = False
+
+
+class Sim:
+    """A pybullet client with worlds and the arm's link capsules.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain
+        The arm (capsule radius ``chain.link_radius``, one capsule per distinct link length).
+    margin : float
+        Query margin (> 0): clearances are exact below it.
+    gui : bool
+        Connect with pybullet.GUI (render_mode="human") instead of DIRECT.
+    visual : bool
+        Also create visual shapes (needed for rendering; off for speed otherwise).
+
+    Counters: ``query_count`` (capsule clearance queries), ``ray_count`` (rays cast).
+    """
+
+    def __init__(self, chain, margin: float = DEFAULT_MARGIN, gui: bool = False, visual: bool = False):
+        if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin > 0):
+            raise ValueError(f"margin: expected a finite number > 0, got {margin!r}")
+        self.chain = chain
+        self.margin = float(margin)
+        self.gui = bool(gui)
+        self.visual = bool(visual) or self.gui
+        self.client = -1
+        self.client = pb.connect(pb.GUI if self.gui else pb.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("pybullet: could not connect (only one GUI connection per process is allowed)")
+        if self.gui:
+            pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
+        self.query_count = 0
+        self.ray_count = 0
+        self.ray_client = -1
+        self._slots: list[_Slot] = []
+        self._active: _Slot | None = None
+        self._spacing = 4.0 * float(chain.reach) + 20.0
+        self._build_arm()
+
+    # ------------------------------------------------------------------ lifecycle
+    @property
+    def closed(self) -> bool:
+        return self.client < 0
+
+    def close(self) -> None:
+        """Disconnect (safe to call more than once)."""
+        for attr in ("ray_client", "client"):
+            cid = getattr(self, attr, -1)
+            if cid >= 0:
+                try:
+                    pb.disconnect(physicsClientId=cid)
+                except pb.error:      # already gone
+                    pass
+                setattr(self, attr, -1)
+        self._slots = []
+        self._active = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:         # interpreter shutdown
+            pass
+
+    def _need_open(self):
+        if self.client < 0:
+            raise RuntimeError("Sim is closed")
+
+    def clear(self) -> None:
+        """Remove every world (resetSimulation frees all collision shapes) and rebuild the arm."""
+        self._need_open()
+        pb.resetSimulation(physicsClientId=self.client)
+        if self.ray_client >= 0:
+            pb.resetSimulation(physicsClientId=self.ray_client)
+        self._slots = []
+        self._active = None
+        self._build_arm()
+
+    # ------------------------------------------------------------------ arm
+    def _build_arm(self):
+        c = self.client
+        r = float(self.chain.link_radius)
+        self._caps = {}
+        self.link_body = []
+        colour = [0.95, 0.55, 0.1, 1.0]
+        for length in self.chain.lengths:
+            key = round(float(length), 12)
+            if key not in self._caps:
+                self._caps[key] = self._make_capsule(float(length), r, colour)
+            # one body per link (links of equal length still get their own, for rendering)
+            self.link_body.append(self._make_capsule(float(length), r, colour) if self.visual else self._caps[key])
+        self._marker = None
+        if self.visual:
+            vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=0.6 * r, rgbaColor=[0.1, 0.8, 0.2, 1.0],
+                                       physicsClientId=c)
+            self._marker = pb.createMultiBody(0, -1, vis, basePosition=[0, 0, -1000], physicsClientId=c)
+            vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=0.8 * r, rgbaColor=[0.2, 0.2, 0.9, 1.0],
+                                       physicsClientId=c)
+            self._base_marker = pb.createMultiBody(0, -1, vis, basePosition=[0, 0, -1000], physicsClientId=c)
+
+    def _make_capsule(self, length, radius, colour):
+        c = self.client
+        col = pb.createCollisionShape(pb.GEOM_CAPSULE, radius=radius, height=length, physicsClientId=c)
+        vis = -1
+        if self.visual:
+            vis = pb.createVisualShape(pb.GEOM_CAPSULE, radius=radius, length=length, rgbaColor=colour,
+                                       physicsClientId=c)
+        body = pb.createMultiBody(0, col, vis, basePosition=[0, 0, -1000], physicsClientId=c)
+        pb.setCollisionFilterGroupMask(body, -1, _ARM_GROUP, _WORLD_GROUP, physicsClientId=c)
+        return body
+
+    def _capsule_for(self, length: float):
+        key = round(float(length), 12)
+        body = self._caps.get(key)
+        if body is None:
+            body = self._make_capsule(float(length), float(self.chain.link_radius), [0.95, 0.55, 0.1, 1.0])
+            self._caps[key] = body
+        return body
+
+    # ------------------------------------------------------------------ worlds
+    def load(self, world, key=None) -> int:
+        """Build ``world`` (a gsj_env.worlds.World) once; returns its slot. Worlds sit at distinct offsets
+        so that several can live in one client; queries go to the active one (:meth:`activate`)."""
+        self._need_open()
+        k = len(self._slots)
+        offset = (self._spacing * (k % 16), self._spacing * (k // 16), 0.0)
+        bodies = []
+        c = self.client
+        boxes, groups = world.boxes, world.groups
+        if boxes is not None and len(boxes):
+            bodies += self._build_boxes(boxes, groups, offset, world.box_colours)
+        for verts, faces in world.meshes:
+            bodies.append(self._build_mesh(verts, faces, offset))
+        if world.urdf is not None:
+            try:
+                body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
+                                   flags=pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS, physicsClientId=c)
+            except pb.error as exc:
+                raise ValueError(f"world: pybullet could not load the URDF {world.urdf!r} ({exc})") from None
+            for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
+                pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
+            bodies.append(body)
+        slot = _Slot(tuple(bodies), offset, key, world)
+        self._slots.append(slot)
+        if self._active is None:
+            self._active = slot
+        return k
+
+    @property
+    def n_loaded(self) -> int:
+        return len(self._slots)
+
+    def activate(self, slot: int) -> None:
+        self._active = self._slots[slot]
+
+    @property
+    def offset(self):
+        return self._active.offset if self._active is not None else (0.0, 0.0, 0.0)
+
+    def _build_boxes(self, boxes, groups, offset, colours=None):
+        """Boxes (K, 10): half extents, centre, quaternion (x, y, z, w); groups (K,) ints (each group a
+        compound of <= MAX_COMPOUND boxes, sorted by group)."""
+        c = self.client
+        boxes = np.asarray(boxes, float)
+        groups = np.asarray(groups)
+        order = np.argsort(groups, kind="stable")
+        boxes, groups = boxes[order], groups[order]
+        if colours is not None:
+            colours = np.asarray(colours, float)[order]
+        starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+        ends = np.r_[starts[1:], len(groups)]
+        col_shapes, vis_shapes = [], []
+        for s, e in zip(starts, ends):
+            if e - s > MAX_COMPOUND:
+                raise ValueError(f"world: a box group holds {e - s} boxes; pybullet allows {MAX_COMPOUND}")
+            b = boxes[s:e]
+            half = b[:, 0:3].tolist()
+            pos = b[:, 3:6].tolist()
+            orn = b[:, 6:10].tolist()
+            col_shapes.append(pb.createCollisionShapeArray([pb.GEOM_BOX] * (e - s), halfExtents=half,
+                                                           collisionFramePositions=pos,
+                                                           collisionFrameOrientations=orn, physicsClientId=c))
+            if self.visual:
+                keep = np.ones(e - s, bool) if colours is None else colours[s:e, 3] > 0
+                if np.any(keep):
+                    rgba = ([0.6, 0.65, 0.7, 1.0] if colours is None else colours[s:e][keep][0].tolist())
+                    vis_shapes.append(pb.createVisualShapeArray(
+                        [pb.GEOM_BOX] * int(keep.sum()), halfExtents=b[keep, 0:3].tolist(),
+                        visualFramePositions=b[keep, 3:6].tolist(),
+                        visualFrameOrientations=b[keep, 6:10].tolist(),
+                        rgbaColors=[rgba] * int(keep.sum()), physicsClientId=c))
+                else:
+                    vis_shapes.append(-1)
+            else:
+                vis_shapes.append(-1)
+        bodies = []
+        for k in range(0, len(col_shapes), _LINKS_PER_BODY + 1):
+            cs = col_shapes[k:k + _LINKS_PER_BODY + 1]
+            vs = vis_shapes[k:k + _LINKS_PER_BODY + 1]
+            m = len(cs) - 1
+            body = pb.createMultiBody(
+                0, cs[0], vs[0], basePosition=offset,
+                linkMasses=[0] * m, linkCollisionShapeIndices=cs[1:], linkVisualShapeIndices=vs[1:],
+                linkPositions=[[0, 0, 0]] * m, linkOrientations=[[0, 0, 0, 1]] * m,
+                linkInertialFramePositions=[[0, 0, 0]] * m, linkInertialFrameOrientations=[[0, 0, 0, 1]] * m,
+                linkParentIndices=[0] * m, linkJointTypes=[pb.JOINT_FIXED] * m,
+                linkJointAxis=[[0, 0, 1]] * m, physicsClientId=c)
+            for link in range(-1, m):
+                pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
+            bodies.append(body)
+        return bodies
+
+    def _ray_world(self, slot: _Slot):
+        """Build the slot's world in the ray client (once): rays are cast in a second pybullet client that
+        holds triangle meshes only (measured: the box compounds slow every ray down, even masked out)."""
+        if self.ray_client < 0:
+            self.ray_client = pb.connect(pb.DIRECT)
+            if self.ray_client < 0:
+                raise RuntimeError("pybullet: could not connect the ray client")
+        world = slot.world
+        if world.boxes is not None and len(world.boxes):
+            self._build_ray_mesh(world.boxes, world.box_kinds, slot.offset)
+        for verts, faces in world.meshes:
+            self._build_mesh(verts, faces, slot.offset, client=self.ray_client)
+        if world.urdf is not None:
+            pb.loadURDF(world.urdf, basePosition=slot.offset, useFixedBase=True, physicsClientId=self.ray_client)
+        slot.ray_ready = True
+
+    def _build_ray_mesh(self, boxes, kinds, offset):
+        """A ray-only triangle mesh of the box faces that can bound the free space (World.box_kinds)."""
+        from .worlds.boxgeom import box_triangles
+        verts, faces = box_triangles(boxes)
+        faces = faces.reshape(len(boxes), 12, 3)
+        if kinds is None:
+            keep = faces.reshape(-1, 3)
+        else:
+            kinds = np.asarray(kinds)
+            wall = faces[kinds == 0][:, [4, 5, 8, 9, 10, 11]]     # inner (-y) and both end (+-z) faces
+            other = faces[kinds != 0]
+            keep = np.concatenate([wall.reshape(-1, 3), other.reshape(-1, 3)])
+        return self._build_mesh(verts, keep, offset, client=self.ray_client)
+
+    def _build_mesh(self, verts, faces, offset, client=None):
+        c = self.client if client is None else client
+        visual = self.visual and client is None
+        verts = np.asarray(verts, float)
+        faces = np.asarray(faces, np.int64)
+        if len(verts) <= 20000 and faces.size <= 60000:
+            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
+                                          flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+            vis = -1
+            if visual:
+                vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
+                                           rgbaColor=[0.6, 0.65, 0.7, 1.0], physicsClientId=c)
+        else:                       # too large for one shared-memory command: through a temporary file
+            fd, path = tempfile.mkstemp(suffix=".obj")
+            try:
+                with os.fdopen(fd, "w") as fh:
+                    fh.write("".join(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in verts))
+                    fh.write("".join(f"f {a + 1} {b + 1} {d + 1}\n" for a, b, d in faces))
+                col = pb.createCollisionShape(pb.GEOM_MESH, fileName=path, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
+                                              physicsClientId=c)
+                vis = -1
+                if visual:
+                    vis = pb.createVisualShape(pb.GEOM_MESH, fileName=path, rgbaColor=[0.6, 0.65, 0.7, 1.0],
+                                               physicsClientId=c)
+            finally:
+                os.unlink(path)
+        if col < 0:
+            raise ValueError("world: pybullet rejected the mesh")
+        body = pb.createMultiBody(0, col, vis, basePosition=offset, physicsClientId=c)
+        pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
+        return body
+
+    # ------------------------------------------------------------------ queries
+    def segment_clearance(self, a, b, length: float | None = None) -> float:
+        """Clearance of the capsule of radius delta around the segment a -> b (3-sequences of floats).
+
+        ``length`` selects the capsule (defaults to |b - a|; a capsule of that length is created once
+        if the chain has none)."""
+        ax, ay, az = a[0], a[1], a[2]
+        dx, dy, dz = b[0] - ax, b[1] - ay, b[2] - az
+        d = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if length is None:
+            length = d
+        body = self._caps.get(round(float(length), 12))
+        if body is None:
+            body = self._capsule_for(length)
+        if d > 0.0:
+            q = link_quaternion(dx / d, dy / d, dz / d)
+        else:
+            q = (0.0, 0.0, 0.0, 1.0)
+        o = self._active.offset
+        c = self.client
+        pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
+                                           q, physicsClientId=c)
+        self.query_count += 1
+        best = self.margin
+        for wb in self._active.bodies:
+            for pt in pb.getClosestPoints(body, wb, self.margin, physicsClientId=c):
+                if pt[8] < best:
+                    best = pt[8]
+        return best
+
+    def link_clearance(self, link: int, a, b) -> float:
+        """Clearance of link ``link`` (1..n) placed from a = O_{link-1} to b = O_link."""
+        return self.segment_clearance(a, b, self.chain.lengths[link - 1])
+
+    def check(self, joints) -> Check:
+        """Per-link clearance of the configuration ``joints`` ((n+1, 3) joint centres, base frame)."""
+        j = np.asarray(joints, float)
+        n = self.chain.n
+        if j.shape != (n + 1, 3):
+            raise ValueError(f"joints: expected shape ({n + 1}, 3) (joint centres O_0..O_n), got {j.shape}")
+        if not np.all(np.isfinite(j)):
+            raise ValueError("joints: expected finite values (every joint placed), found NaN or inf")
+        rows = j.tolist()
+        lengths = self.chain.lengths
+        cl = [self.segment_clearance(rows[k], rows[k + 1], lengths[k]) for k in range(n)]
+        m = min(cl)
+        return Check(np.array(cl), bool(m <= 0.0), float(m))
+
+    def rays(self, origins, ends) -> list:
+        """Hit fractions (1.0: no hit) of rays origin -> end (lists of 3-sequences, base frame)."""
+        slot = self._active
+        if not slot.ray_ready:
+            self._ray_world(slot)
+        o = slot.offset
+        fr = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in origins]
+        to = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in ends]
+        self.ray_count += len(fr)
+        out = pb.rayTestBatch(fr, to, physicsClientId=self.ray_client)
+        return [h[2] if h[0] >= 0 else 1.0 for h in out]
+
+    # ------------------------------------------------------------------ rendering
+    def pose_arm(self, joints, target=None) -> None:
+        """Put the link capsules (and the target marker) at a configuration, for rendering. Rows of
+        ``joints`` that are NaN leave their links hidden."""
+        self._need_open()
+        o = self._active.offset if self._active is not None else (0.0, 0.0, 0.0)
+        c = self.client
+        j = np.asarray(joints, float)
+        for k, body in enumerate(self.link_body):
+            a, b = j[k], j[k + 1]
+            if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+                pb.resetBasePositionAndOrientation(body, [0, 0, -1000], [0, 0, 0, 1], physicsClientId=c)
+                continue
+            d = b - a
+            dn = float(np.linalg.norm(d))
+            q = link_quaternion(*(d / dn)) if dn > 0 else (0, 0, 0, 1)
+            mid = (a + b) / 2 + np.asarray(o)
+            pb.resetBasePositionAndOrientation(body, mid.tolist(), q, physicsClientId=c)
+        if self._marker is not None:
+            pos = [0, 0, -1000] if target is None else (np.asarray(target, float) + np.asarray(o)).tolist()
+            pb.resetBasePositionAndOrientation(self._marker, pos, [0, 0, 0, 1], physicsClientId=c)
+            pb.resetBasePositionAndOrientation(self._base_marker, list(o), [0, 0, 0, 1], physicsClientId=c)
+
+    def camera_image(self, eye, look_at, up, width: int, height: int, fov: float = 45.0) -> np.ndarray:
+        """An (height, width, 3) uint8 image from the TinyRenderer (headless) of the active world."""
+        self._need_open()
+        o = np.asarray(self.offset)
+        view = pb.computeViewMatrix((np.asarray(eye) + o).tolist(), (np.asarray(look_at) + o).tolist(),
+                                    list(up), physicsClientId=self.client)
+        proj = pb.computeProjectionMatrixFOV(fov, width / height, 0.05, 100.0, physicsClientId=self.client)
+        img = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
+                                lightDirection=[0.3, -0.5, 1.0], shadow=0, physicsClientId=self.client)
+        rgba = np.asarray(img[2], dtype=np.uint8).reshape(height, width, 4)
+        return np.ascontiguousarray(rgba[..., :3])

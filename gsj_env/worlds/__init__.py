@@ -1,0 +1,252 @@
+"""Worlds: procedural tunnel families, the named evaluation suites, the paper's case, user worlds.
+
+* ``generate(family, index, split="train", chain=None)``: one procedural tunnel (gsj_env.worlds.tunnel),
+  deterministic in its arguments. Families: "train", "hard".
+* ``suite(name, chain=None)``: a fixed-size, reproducible, lazily built sequence of worlds:
+
+  ==============  =====================================================================  ====
+  name            content                                                                size
+  ==============  =====================================================================  ====
+  heldout         family "train", split "heldout" (seeds training never draws)             200
+  heldout-hard    family "hard" (clearance 0.03-0.05, bends near the limits, 2-5           200
+                  obstacles), split "heldout-hard"
+  paper           the Section 4.1 pose in the 0.55 cylinder (gsj_env.worlds.paper)           1
+  ==============  =====================================================================  ====
+
+* ``path_suite(name, chain=None)``: worlds with a path of targets (TunnelPath): "paper" (the paper's
+  lines and circle), "heldout" / "heldout-hard" (insertion paths, 50 each).
+* ``training_world(rng, family="train", chain=None)``: a training world; its index is drawn from ``rng``
+  and its split is always "train", whose seed stream is disjoint from every suite's.
+* ``load_world(path, target, chain=None)``: a user .obj / .urdf (gsj_env.worlds.user for the checks).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+
+import numpy as np
+
+from gsj_core import Chain, forward
+
+from .paper import paper_path_worlds, paper_world
+from .tunnel import FAMILIES, Family, build_tunnel, world_seed
+from .user import check_pose, pose_from_approach, read_obj, resolve_path, segment_crossings
+from .world import World
+
+__all__ = ["World", "Family", "FAMILIES", "SUITES", "PATH_SUITES", "generate", "suite", "suite_names", "path_suite",
+           "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "world_seed"]
+
+#: name -> (family, split, size)
+SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldout-hard", 200), "paper": None}
+#: path suites: name -> (family, split, size) (None: the paper's paths)
+PATH_SUITES = {"heldout": ("train", "path-heldout", 50), "heldout-hard": ("hard", "path-heldout-hard", 50),
+               "paper": None}
+#: waypoints of an insertion path
+INSERTION_POINTS = 10
+#: the index range training draws from (any index is outside every suite because the split differs)
+TRAIN_INDEX_RANGE = 2 ** 31
+
+
+def _chain(chain):
+    if chain is None:
+        return Chain.paper()
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+    return chain
+
+
+def generate(family: str, index: int, split: str = "train", chain: Chain | None = None) -> World:
+    """One procedural tunnel with its witness (deterministic in family, split, index and chain)."""
+    if split.startswith("path-"):
+        return _path_world(family, split, index, _chain(chain))
+    return build_tunnel(_chain(chain), family, split, index)
+
+
+def training_world(rng: np.random.Generator, family: str = "train", chain: Chain | None = None,
+                   path: bool = False) -> World:
+    """A training world: index drawn from ``rng``, split "train" (or "path-train")."""
+    index = int(rng.integers(0, TRAIN_INDEX_RANGE))
+    return generate(family, index, "path-train" if path else "train", chain)
+
+
+class Suite(Sequence):
+    """A fixed-size, reproducible sequence of worlds, built on first access (and kept)."""
+
+    def __init__(self, name: str, items, builder):
+        self.name = name
+        self._items = list(items)
+        self._builder = builder
+        self._cache = {}
+
+    def __len__(self):
+        return len(self._items)
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        if k < 0:
+            k += len(self)
+        if not 0 <= k < len(self):
+            raise IndexError(f"suite {self.name!r} has {len(self)} worlds, index {k} is out of range")
+        if k not in self._cache:
+            self._cache[k] = self._builder(self._items[k])
+        return self._cache[k]
+
+    def __repr__(self):
+        return f"Suite({self.name!r}, size={len(self)})"
+
+
+def suite_names() -> list:
+    return list(SUITES)
+
+
+def suite(name: str, chain: Chain | None = None) -> Suite:
+    """The named evaluation suite (module doc) for ``chain`` (default: the paper's arm)."""
+    if name not in SUITES:
+        raise ValueError(f"suite: expected one of {sorted(SUITES)}, got {name!r}")
+    chain = _chain(chain)
+    spec = SUITES[name]
+    if spec is None:
+        return Suite(name, [0], lambda _k: paper_world(chain))
+    family, split, size = spec
+    return Suite(name, range(size), lambda k: build_tunnel(chain, family, split, k))
+
+
+def path_suite(name: str, chain: Chain | None = None) -> Suite:
+    """Worlds with target paths (TunnelPath): "paper", "heldout", "heldout-hard"."""
+    if name not in PATH_SUITES:
+        raise ValueError(f"suite: expected one of {sorted(PATH_SUITES)}, got {name!r}")
+    chain = _chain(chain)
+    spec = PATH_SUITES[name]
+    if spec is None:
+        worlds = paper_path_worlds(chain)
+        return Suite(name, range(len(worlds)), lambda k: worlds[k])
+    family, split, size = spec
+    return Suite(name, range(size), lambda k: _path_world(family, split, k, chain))
+
+
+# ------------------------------------------------------------------------------------ insertion paths
+def _path_world(family, split, index, chain):
+    """A tunnel swept around a witness *path*: joint angles interpolated from a more bent configuration
+    (the tip shallower in the tunnel) to the witness (the deepest target), INSERTION_POINTS waypoints;
+    the tunnel contains every waypoint's configuration, so every waypoint is solvable and the witness
+    path is continuous."""
+    if not split.startswith("path-"):
+        raise ValueError(f"split: path worlds use 'path-*' splits, got {split!r}")
+    W = INSERTION_POINTS
+
+    def extra(rng, beta, gamma):
+        k = rng.uniform(0.3, 0.6)
+        q1 = np.concatenate([beta, gamma])
+        lo = np.concatenate([chain.beta_lo, chain.gamma_lo])
+        hi = np.concatenate([chain.beta_hi, chain.gamma_hi])
+        q0 = np.clip(q1 * (1.0 + k) + rng.uniform(-0.05, 0.05, q1.shape), lo * 0.98, hi * 0.98)
+        ts = np.linspace(0.0, 1.0, W)
+        qs = q0[None] + ts[:, None] * (q1 - q0)[None]
+        frames = forward(chain, qs[:, :chain.n], qs[:, chain.n:])
+        joints = frames[:, :, :3, 3].copy()
+        joints[:, 0] = 0.0
+
+        def attach(world, clearances):
+            from dataclasses import replace
+            d = dict(world.difficulty)
+            d["witness_clearance"] = float(min(c.min() for c in clearances))
+            d["path_length"] = float(np.linalg.norm(np.diff(joints[:, -1], axis=0), axis=1).sum())
+            return replace(world, target=frames[0, -1].copy(), witness=joints[0].copy(), witness_distances=None,
+                           witness_branches=None, path=frames[:, -1].copy(), witness_path=joints.copy(),
+                           difficulty=d)
+        return list(joints[:-1]), attach
+
+    return build_tunnel(chain, family, _path_split(split), index, extra_configs=extra)
+
+
+def _path_split(split):
+    # path worlds get their own seed streams (split ids of tunnel.world_seed)
+    return {"path-train": "path", "path-heldout": "path-heldout", "path-heldout-hard": "path-heldout-hard"}[split]
+
+
+# ------------------------------------------------------------------------------------ user worlds
+def load_world(path, target, chain: Chain | None = None, name: str | None = None) -> World:
+    """A user world: ``path`` to a static mesh (.obj) or a URDF of the narrow space in the arm's base frame,
+    ``target`` a 4x4 tip pose (see :func:`pose_from_approach`). Raises ValueError for a malformed or
+    empty mesh, a target out of reach or inside a wall (gsj_env.worlds.user), FileNotFoundError for a
+    missing file."""
+    from ..problem import Problem
+    chain = _chain(chain)
+    path = resolve_path(path)
+    tgt = check_pose("target", target)
+    ext = os.path.splitext(path)[1].lower()
+    base = os.path.basename(path)
+    if ext == ".obj":
+        verts, faces = read_obj(path)
+        world = World(name=name or f"user:{base}", target=tgt, meshes=((verts, faces),), split="user",
+                      camera=_camera_from_points(verts))
+    elif ext == ".urdf":
+        world = World(name=name or f"user:{base}", target=tgt, urdf=path, split="user",
+                      camera=_camera_from_points(np.array([[0, 0, 0], tgt[:3, 3]], float)))
+    else:
+        raise ValueError(f"world: expected a .obj mesh or a .urdf file, got {base!r}")
+    _check_reach(chain, tgt)
+    prob = Problem(world, chain)
+    try:
+        if prob.tip_clearance <= 0.0:
+            raise ValueError("target: inside a wall (the last link, fixed by the target pose, touches the walls; "
+                             f"clearance {prob.tip_clearance:.4g})")
+        base_c = prob.sim.segment_clearance((0.0, 0.0, 0.0), (0.0, 0.0, 1e-6), 1e-6)
+        if base_c <= 0.0:
+            raise ValueError("world: the arm's base O_0 (the origin) touches or lies inside a wall")
+        if world.meshes:
+            v, f = world.meshes[0]
+            if segment_crossings(np.zeros(3), tgt[:3, 3], v, f) % 2 == 1:
+                raise ValueError("target: inside a wall (the target lies inside a closed part of the mesh: the "
+                                 "segment from the base crosses it an odd number of times)")
+        _probe(prob)
+    finally:
+        prob.close()
+    return world
+
+
+def _check_reach(chain, tgt):
+    p = tgt[:3, 3]
+    a = tgt[:3, 2] / np.linalg.norm(tgt[:3, 2])
+    pn1 = p - chain.lengths[-1] * a
+    r = float(np.linalg.norm(pn1))
+    far = float(chain.lengths[:-1].sum())
+    if r > far + 1e-9:
+        raise ValueError(f"target: out of reach (the last joint O_(n-1) = p_n - l_n a_n is {r:.4g} from the base; "
+                         f"the other links reach {far:.4g})")
+
+
+def _probe(prob, samples: int = 256):
+    """Out of reach unless some of ``samples`` random actions complete the arm (admissible intervals)."""
+    J0 = prob.start()
+    if not prob.interval(prob.sections[0], J0).ok:
+        raise ValueError("target: out of reach (no admissible placement of the first section: the Eq. 11 "
+                         "intervals are empty for this target)")
+    rng = np.random.default_rng(0)
+    for _ in range(samples):
+        J = J0
+        done = True
+        for s in prob.sections:
+            pl = prob.place(s, J, rng.uniform(-1, 1, 3))
+            if not pl.ok:
+                done = False
+                break
+            J = prob.with_joint(J, s, pl.joint)
+        if done:
+            return
+    raise ValueError(f"target: out of reach (none of {samples} random distance choices completes the arm)")
+
+
+def _camera_from_points(pts):
+    pts = np.asarray(pts, float)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    mid = 0.5 * (lo + hi)
+    extent = float(np.linalg.norm(hi - lo)) + 1.0
+    return {"eye": mid + np.array([0.0, -1.0, 0.2]) * (1.3 * extent + 1.0), "look_at": mid,
+            "up": np.array([0.0, 0.0, 1.0])}
+
+
+del math

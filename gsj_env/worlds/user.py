@@ -1,0 +1,146 @@
+"""User worlds: a static mesh (.obj) or a URDF of a narrow space, in the arm's base frame, plus a target.
+
+The mesh is used as a concave triangle mesh (exact, slower than the box worlds: see gsj_env.sim). The
+checks on loading (each a ValueError naming the argument):
+
+* the file: exists, is .obj or .urdf, parses, has at least one triangle (faces may be polygons, which
+  are fanned; ``v/vt/vn`` and negative indices are accepted), finite coordinates, indices in range;
+* the target: a 4x4 homogeneous transform with an orthonormal rotation (det +1);
+* out of reach: the last joint O_{n-1} = p_n - l_n a_n (Eq. 4) farther from the base than the other
+  links can reach, or no admissible placement of the first section (Eq. 11 intervals empty), or none
+  of 256 random distance choices completing the arm;
+* inside a wall: the last link (fixed by the target) touches the walls, the base touches them, or the
+  segment base -> target crosses the mesh an odd number of times (the target lies inside a closed
+  solid).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+__all__ = ["read_obj", "pose_from_approach", "check_pose", "segment_crossings"]
+
+
+def read_obj(path: str):
+    """Vertices (V, 3) and triangles (F, 3) of a Wavefront .obj file (ValueError when malformed/empty)."""
+    verts, faces = [], []
+    try:
+        fh = open(path, "r", encoding="utf-8", errors="strict")
+    except UnicodeDecodeError:
+        raise ValueError(f"world: {path!r} is not a text .obj file") from None
+    with fh:
+        try:
+            for lineno, line in enumerate(fh, 1):
+                parts = line.split()
+                if not parts or parts[0].startswith("#"):
+                    continue
+                tag = parts[0]
+                if tag == "v":
+                    if len(parts) < 4:
+                        raise ValueError(f"world: {path}:{lineno}: a vertex needs 3 coordinates")
+                    try:
+                        xyz = [float(x) for x in parts[1:4]]
+                    except ValueError:
+                        raise ValueError(f"world: {path}:{lineno}: vertex coordinates are not numbers") from None
+                    if not all(np.isfinite(xyz)):
+                        raise ValueError(f"world: {path}:{lineno}: vertex coordinates must be finite")
+                    verts.append(xyz)
+                elif tag == "f":
+                    if len(parts) < 4:
+                        raise ValueError(f"world: {path}:{lineno}: a face needs at least 3 vertices")
+                    idx = []
+                    for tok in parts[1:]:
+                        head = tok.split("/")[0]
+                        try:
+                            k = int(head)
+                        except ValueError:
+                            raise ValueError(f"world: {path}:{lineno}: bad face index {tok!r}") from None
+                        if k == 0:
+                            raise ValueError(f"world: {path}:{lineno}: face indices start at 1")
+                        k = k - 1 if k > 0 else len(verts) + k
+                        if not 0 <= k < len(verts):
+                            raise ValueError(f"world: {path}:{lineno}: face index {tok!r} refers to no vertex")
+                        idx.append(k)
+                    for a, b in zip(idx[1:-1], idx[2:]):
+                        faces.append([idx[0], a, b])
+        except UnicodeDecodeError:
+            raise ValueError(f"world: {path!r} is not a text .obj file") from None
+    if not faces:
+        raise ValueError(f"world: {path!r} holds no faces (an empty or non-mesh .obj)")
+    v = np.asarray(verts, float)
+    f = np.asarray(faces, np.int64)
+    area = 0.5 * np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+    f = f[area > 1e-14]
+    if not len(f):
+        raise ValueError(f"world: {path!r} holds only degenerate (zero-area) faces")
+    return v, f
+
+
+def check_pose(name: str, value) -> np.ndarray:
+    """A 4x4 homogeneous transform: finite, rotation orthonormal to 1e-3 with det +1, last row 0 0 0 1."""
+    try:
+        t = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a 4x4 numeric array (a tip pose)") from None
+    if t.shape != (4, 4):
+        raise ValueError(f"{name}: expected a 4x4 homogeneous transform, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError(f"{name}: expected finite values, found NaN or inf")
+    r = t[:3, :3]
+    if np.abs(r.T @ r - np.eye(3)).max() > 1e-3:
+        raise ValueError(f"{name}: expected an orthonormal rotation block")
+    if np.linalg.det(r) < 0:
+        raise ValueError(f"{name}: expected a proper rotation (det +1), found a reflection")
+    if np.abs(t[3] - [0, 0, 0, 1]).max() > 1e-9:
+        raise ValueError(f"{name}: expected the last row [0, 0, 0, 1]")
+    return t
+
+
+def pose_from_approach(position, approach) -> np.ndarray:
+    """A 4x4 tip pose with the given position and approach vector a_n (z axis of the tool); the roll is
+    fixed deterministically (n_n along the part of base x, or y, orthogonal to a_n)."""
+    p = np.asarray(position, float).reshape(-1)
+    a = np.asarray(approach, float).reshape(-1)
+    if p.shape != (3,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"position: expected 3 finite numbers, got {position!r}")
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
+        raise ValueError(f"approach: expected 3 finite numbers, not all zero, got {approach!r}")
+    a = a / np.linalg.norm(a)
+    ref = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    nn = ref - np.dot(ref, a) * a
+    nn /= np.linalg.norm(nn)
+    s = np.cross(a, nn)
+    t = np.eye(4)
+    t[:3, 0], t[:3, 1], t[:3, 2], t[:3, 3] = nn, s, a, p
+    return t
+
+
+def segment_crossings(a, b, verts, faces) -> int:
+    """How many triangles the segment a -> b crosses (Moller-Trumbore, numpy)."""
+    a = np.asarray(a, float)
+    d = np.asarray(b, float) - a
+    v0 = verts[faces[:, 0]]
+    e1 = verts[faces[:, 1]] - v0
+    e2 = verts[faces[:, 2]] - v0
+    p = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > 1e-14
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = a - v0
+    u = np.einsum("ij,ij->i", s, p) * inv
+    q = np.cross(s, e1)
+    v = (q @ d) * inv
+    t = np.einsum("ij,ij->i", e2, q) * inv
+    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1)
+    return int(hit.sum())
+
+
+def resolve_path(path) -> str:
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"world: no such file: {path!r}")
+    if not os.path.isfile(path):
+        raise ValueError(f"world: {path!r} is not a file")
+    return os.path.abspath(path)

@@ -1,0 +1,307 @@
+"""Planners: the registry, seeded determinism, independent verification of greedy/grid answers (gsj_core
+solve of the returned distances, gsj_env check), the oracle on every witness world of a small suite, the
+paper's grid on the paper's own world, budgets, dead ends."""
+
+from __future__ import annotations
+
+import json
+import sys
+import types
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from gsj_core import Chain, angles_from_joints, solve
+
+from agents.errors import UserError
+from agents.planners import REGISTRY, ModelMismatch, Planner, Proposal, available, make_planner, parse_spec
+from agents.planners.base import Walk, make_rng
+from agents.planners.grid import grid_points
+
+gsj_env = pytest.importorskip("gsj_env")
+from gsj_env import Problem, worlds  # noqa: E402
+
+STOCHASTIC = ["random:budget=20", "greedy", "oracle:budget=3000"]
+
+
+@pytest.fixture(scope="module")
+def small_suite():
+    """Three held-out worlds and two hard ones: each has a witness (solvable by construction)."""
+    return worlds.suite("heldout")[:3] + worlds.suite("heldout-hard")[:2]
+
+
+@pytest.fixture(scope="module")
+def paper_world():
+    return worlds.paper_world()
+
+
+def _chain(world):
+    return world.chain if world.chain is not None else Chain.paper()
+
+
+# ------------------------------------------------------------------------------------------ registry
+def test_registry_names():
+    assert {"random", "greedy", "grid", "oracle", "policy", "policy-search"} <= set(available())
+    assert REGISTRY["policy"].module == "agents.planners.policy"
+    assert REGISTRY["policy-search"].module == "agents.planners.policy_search"
+
+
+def test_parse_spec():
+    assert parse_spec("grid:step=0.02:budget=500") == ("grid", {"step": 0.02, "budget": 500})
+    assert parse_spec("greedy:prefer-limits=false") == ("greedy", {"prefer_limits": False})
+    with pytest.raises(UserError, match="key=value"):
+        parse_spec("grid:0.02")
+
+
+@pytest.mark.parametrize("spec,word", [("astar", "unknown method"), ("greedy:k=0", "k"), ("greedy:k=2.5", "k"),
+                                       ("grid:step=-1", "step"), ("oracle:depth=3", "unknown option"),
+                                       ("random:budget=x", "budget"), ("", "method")])
+def test_bad_specs(spec, word):
+    with pytest.raises(UserError, match=word):
+        make_planner(spec)
+
+
+def test_classical_methods_take_no_model():
+    with pytest.raises(UserError, match="no model"):
+        make_planner("greedy", model="m.zip")
+
+
+def test_missing_learned_module(monkeypatch):
+    from agents.planners import Entry
+
+    monkeypatch.setitem(REGISTRY, "policy", Entry("agents.planners._no_such_module", learned=True))
+    with pytest.raises(UserError, match="not installed"):
+        make_planner("policy")
+
+
+def test_learned_module_contract(monkeypatch, tmp_path):
+    """A learned module only defines make(model=None, ...): missing model -> UserError, mismatch -> UserError,
+    and check_problem's ModelMismatch is raised by solve (the CLI turns it into one line)."""
+    from agents.planners import Entry
+
+    class Fake(Planner):
+        name = "fake"
+        stochastic = False
+
+        def __init__(self, n):
+            self.n = n
+
+        def check_problem(self, problem):
+            if problem.chain.n != self.n:
+                raise ModelMismatch(f"trained for n = {self.n}, the problem has n = {problem.chain.n}")
+
+        def plan(self, problem, rng):
+            return Proposal(None, reason="fake")
+
+    def make(model=None):
+        if model is None or not (tmp_path / model).exists():
+            raise FileNotFoundError(2, "No such file", str(model))
+        n = json.loads((tmp_path / model).read_text())["n"]
+        if n < 3:
+            raise ModelMismatch("n < 3")
+        return Fake(n)
+
+    mod = types.ModuleType("agents.planners._fake_policy")
+    mod.make = make
+    monkeypatch.setitem(sys.modules, mod.__name__, mod)
+    monkeypatch.setitem(REGISTRY, "policy", Entry(mod.__name__, learned=True))
+    with pytest.raises(UserError, match="model file not found"):
+        make_planner("policy", model="missing.json")
+    (tmp_path / "bad.json").write_text('{"n": 2}')
+    with pytest.raises(UserError, match="does not match"):
+        make_planner("policy", model="bad.json")
+    (tmp_path / "n7.json").write_text('{"n": 7}')
+    planner = make_planner("policy:model=n7.json")
+    assert planner.name == "policy"
+    with Problem(worlds.paper_world()) as prob, pytest.raises(ModelMismatch, match="n = 7"):
+        planner.solve(prob)
+
+
+def test_seed_required():
+    with pytest.raises(ValueError, match="seed"):
+        make_rng(None)
+    assert isinstance(make_rng(3), np.random.Generator)
+
+
+def test_grid_points():
+    assert np.allclose(grid_points(1.0, 1.05, 0.01), [1.0, 1.01, 1.02, 1.03, 1.04, 1.05])
+    assert grid_points(1.0, 0.9, 0.01).size == 0
+    assert grid_points(1.0, 1.0, 0.01).size == 1
+
+
+# ------------------------------------------------------------------------------------------ determinism
+@pytest.mark.parametrize("spec", STOCHASTIC)
+def test_same_seed_same_answer(small_suite, spec):
+    world = small_suite[3]
+    planner = make_planner(spec)
+    with Problem(world) as prob:
+        a = planner.solve(prob, seed=11)
+        b = planner.solve(prob, seed=11)
+        c = planner.solve(prob, seed=np.random.default_rng(11))
+    for other in (b, c):
+        assert other.success == a.success and other.queries == a.queries and other.reason == a.reason
+        if a.joints is None:
+            assert other.joints is None
+        else:
+            assert np.array_equal(other.joints, a.joints)
+
+
+def test_random_depends_on_seed(small_suite):
+    planner = make_planner("random:budget=1")
+    with Problem(small_suite[0]) as prob:
+        joints = [planner.solve(prob, seed=s).joints for s in range(4)]
+    done = [j for j in joints if j is not None]
+    assert len(done) >= 2 and any(not np.allclose(done[0], j) for j in done[1:])
+
+
+def test_grid_ignores_seed(small_suite):
+    planner = make_planner("grid:step=0.02")
+    with Problem(small_suite[1]) as prob:
+        a, b = planner.solve(prob, seed=0), planner.solve(prob, seed=99)
+    assert a.success == b.success and a.queries == b.queries
+    if a.joints is not None:
+        assert np.array_equal(a.joints, b.joints)
+
+
+# ------------------------------------------------------------------------------------------ verification
+def _verify_independently(world, result):
+    """gsj_core.solve of the returned distances/branches reproduces the joints and angles; gsj_env's
+    check confirms the clearance; the joint box holds."""
+    chain = _chain(world)
+    sol = solve(chain, world.target, result.distances, result.branches)
+    assert bool(sol.feasible)
+    assert np.allclose(sol.joints, result.joints, atol=1e-6)
+    assert np.allclose(sol.beta, result.beta, atol=1e-6) and np.allclose(sol.gamma, result.gamma, atol=1e-6)
+    assert bool(sol.within_limits) == result.within_limits
+    assert float(sol.position_error) < 1e-6 and float(sol.approach_error) < 1e-6
+    beta, gamma = angles_from_joints(chain, result.joints)
+    assert bool(chain.within_limits(beta, gamma)) == result.within_limits
+    with Problem(world) as prob:
+        chk = prob.check(result.joints)
+    assert np.allclose(chk.clearance, result.clearance, atol=1e-9)
+    assert chk.collides == (not result.collision_free)
+    assert chk.min_clearance == pytest.approx(result.min_clearance, abs=1e-9)
+
+
+@pytest.mark.parametrize("spec", ["greedy:k=32", "grid:step=0.01", "random:budget=50"])
+def test_results_verified_independently(small_suite, spec):
+    planner = make_planner(spec)
+    solved = 0
+    for t, world in enumerate(small_suite):
+        with Problem(world) as prob:
+            res = planner.solve(prob, seed=t)
+        assert res.solve_ms > 0 and res.queries >= 0
+        if res.success:
+            solved += 1
+            assert res.collision_free and res.within_limits and res.target_met and res.min_clearance > 0
+            assert res.reason == ""
+        else:
+            assert res.reason
+        if res.complete:
+            _verify_independently(world, res)
+        else:
+            assert res.joints is None and res.dead_end and res.beta.size == 0
+    if spec.startswith(("greedy", "grid")):
+        assert solved >= 1
+
+
+def test_oracle_solves_every_witness_world(small_suite):
+    planner = make_planner("oracle")
+    for t, world in enumerate(small_suite):
+        assert world.witness is not None
+        with Problem(world) as prob:
+            res = planner.solve(prob, seed=t)
+        assert res.success, (world.name, res.reason)
+        _verify_independently(world, res)
+
+
+def test_grid_on_the_paper_world(paper_world):
+    """The paper's own case (Section 4.1 pose in the 0.55 cylinder): Figure 7's grid finds a solution, and
+    its distances lie on the Eq. (14) grid anchored at the Eq. (11) lower bounds."""
+    from gsj_core import distance_bounds
+
+    step = 0.01
+    with Problem(paper_world) as prob:
+        res = make_planner(f"grid:step={step}").solve(prob, seed=0)
+    assert res.success, res.reason
+    b = distance_bounds(_chain(paper_world))
+    k = (res.distances - b.lower) / step
+    assert np.allclose(k, np.round(k), atol=1e-6)
+    _verify_independently(paper_world, res)
+
+
+def test_oracle_budget_is_respected(small_suite):
+    world = small_suite[-1]
+    planner = make_planner("oracle:budget=100:k=8")
+    with Problem(world) as prob:
+        res = planner.solve(prob, seed=0)
+    assert res.queries <= 100 + 2 * 8          # at most one node beyond the budget
+
+
+def test_grid_budget_is_respected(small_suite):
+    planner = make_planner("grid:step=0.002:budget=300")
+    with Problem(small_suite[-1]) as prob:
+        res = planner.solve(prob, seed=0)
+    assert res.success or "budget" in res.reason or res.reason
+    assert res.queries <= 300 + 2 * res.info.get("candidates", 0)
+
+
+def test_result_json(small_suite):
+    with Problem(small_suite[0]) as prob:
+        res = make_planner("greedy").solve(prob, seed=0)
+    d = res.to_dict()
+    text = json.dumps(d, allow_nan=False)
+    assert json.loads(text)["method"] == "greedy"
+    if res.success:
+        assert len(d["beta"]) == prob.chain.n and len(d["joints"]) == prob.chain.n + 1
+
+
+# ------------------------------------------------------------------------------------------ dead ends (stub)
+class _DeadProblem:
+    """A Problem whose first section has no admissible placement (pybullet-free stub)."""
+
+    def __init__(self):
+        self.chain = Chain.paper()
+        self.n = 5
+        self.sections = (3, 2, 1)
+        self.query_count = 0
+        self.ray_count = 0
+
+    def start(self):
+        J = np.full((6, 3), np.nan)
+        J[0] = 0
+        J[4], J[5] = [0, 0, 4.0], [0, 0, 5.0]
+        return J
+
+    def link_clearance(self, a, b):
+        self.query_count += 1
+        return 1.0
+
+    def place(self, section, J, action):
+        return SimpleNamespace(ok=False, joint=np.full(3, np.nan))
+
+    def place_many(self, section, J, actions):
+        k = len(actions)
+        return SimpleNamespace(ok=np.zeros(k, bool), joints=np.full((k, 3), np.nan))
+
+    def place_distances(self, section, J, l_v, l_O, branch):
+        k = np.size(l_v)
+        return SimpleNamespace(ok=np.zeros(k, bool), joints=np.full((k, 3), np.nan))
+
+
+@pytest.mark.parametrize("spec", ["random:budget=3", "greedy", "oracle:budget=50"])
+def test_dead_end(spec):
+    res = make_planner(spec).solve(_DeadProblem(), seed=0)
+    assert not res.success and not res.complete and res.dead_end and res.joints is None
+    assert res.reason and res.queries <= 1            # at most the check of link n (fixed by the target)
+    d = res.to_dict()
+    assert d["beta"] == [] and d["gamma"] == [] and d["min_clearance"] is None
+
+
+def test_walk_segments():
+    J = np.zeros((6, 3))
+    J[2] = [0, 0, 2.0]
+    cand = np.array([[0, 0, 1.0], [0.1, 0, 1.0]])
+    segs = Walk.fixed_links(None, 1, cand, J)
+    assert len(segs) == 2 and np.allclose(segs[0][1], J[2]) and np.allclose(segs[1][0], 0)

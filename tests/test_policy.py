@@ -1,0 +1,168 @@
+"""The learned planners: numpy MLP == torch policy, the shipped model loads and solves reproducibly, a
+model trained for something else is refused with a clear message."""
+
+from __future__ import annotations
+
+import json
+import os
+import types
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents.planners.base import ModelMismatch
+from agents.planners import policy as P
+
+
+class _BoxEnv(gym.Env):
+    """A tiny env with the gsj action space (3,) in [-1, 1], for building PPO policies without gsj_env."""
+
+    def __init__(self, dim=11):
+        self.observation_space = gym.spaces.Box(-2.0, 2.0, (dim,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return self.observation_space.sample(), {}
+
+    def step(self, action):
+        return self.observation_space.sample(), 0.0, True, False, {}
+
+
+@pytest.mark.parametrize("act", ["Tanh", "ReLU"])
+def test_numpy_policy_equals_torch(act, tmp_path):
+    import torch
+    from stable_baselines3 import PPO
+
+    model = PPO("MlpPolicy", _BoxEnv(), seed=0, device="cpu",
+                policy_kwargs=dict(net_arch=dict(pi=[32, 16], vf=[8]), activation_fn=getattr(torch.nn, act)))
+    with torch.no_grad():        # move the mean away from 0 so clipping is exercised too
+        model.policy.action_net.bias.add_(torch.tensor([0.9, -0.9, 0.0]))
+    path = str(tmp_path / "m.zip")
+    model.save(path)
+    P.export_numpy(path)
+    pol = P.load_policy(path)
+    assert pol.activation == act.lower() and pol.obs_dim == 11 and pol.act_dim == 3
+    obs = np.random.default_rng(1).uniform(-2, 2, size=(64, 11)).astype(np.float32)
+    want, _ = model.predict(obs, deterministic=True)
+    assert np.allclose(pol.act(obs), want, atol=1e-5)
+    assert np.allclose(pol.act(obs[0]), want[0], atol=1e-5)          # single observation
+    with torch.no_grad():
+        v = model.policy.predict_values(torch.as_tensor(obs)).numpy()[:, 0]
+    assert np.allclose(pol.value(obs), v, atol=1e-5)
+    assert np.allclose(pol.std, np.exp(model.policy.log_std.detach().numpy()))
+    # a zip without the npz export loads through torch and gives the same actions
+    os.remove(str(tmp_path / "m.npz"))
+    assert np.allclose(P.load_policy(path).act(obs), want, atol=1e-5)
+    with pytest.raises(ModelMismatch, match="size"):
+        pol.act(np.zeros(12))
+
+
+def test_missing_and_bad_model_files(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        P.load_policy(str(tmp_path / "none.zip"))
+    bad = tmp_path / "bad.zip"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ModelMismatch, match="not a loadable PPO model"):
+        P.load_policy(str(bad))
+    from agents.planners import make_planner
+    from agents.errors import UserError
+    with pytest.raises(UserError, match="model file not found"):
+        make_planner("policy", model=str(tmp_path / "none.zip"))
+
+
+def _fake_problem(chain):
+    return types.SimpleNamespace(chain=chain, observe=lambda s, J: np.zeros(3))
+
+
+def test_mismatched_model_is_refused(tmp_path):
+    from gsj_core import Chain
+    from stable_baselines3 import PPO
+
+    model = PPO("MlpPolicy", _BoxEnv(), seed=0, device="cpu", policy_kwargs=dict(net_arch=[8]))
+    path = str(tmp_path / "m.zip")
+    model.save(path)
+    meta = {"chain": {"n": 5, "lengths": [1.0] * 5, "twists": [float(np.deg2rad(9))] * 5,
+                      "beta_lo": [float(-np.deg2rad(25))] * 5, "beta_hi": [float(np.deg2rad(25))] * 5,
+                      "gamma_lo": [float(-np.deg2rad(25))] * 5, "gamma_hi": [float(np.deg2rad(25))] * 5,
+                      "link_radius": 0.2}, "obs_version": "some-old-layout"}
+    (tmp_path / "m.json").write_text(json.dumps(meta))
+    pol = P.load_policy(path)
+    with pytest.raises(ModelMismatch, match="n = 6"):
+        P.check_model(pol, _fake_problem(Chain.uniform(6)))
+    with pytest.raises(ModelMismatch, match="another arm"):
+        P.check_model(pol, _fake_problem(Chain.uniform(5, length=1.2)))
+    if P._obs_version() is not None:
+        with pytest.raises(ModelMismatch, match="observation version"):
+            P.check_model(pol, _fake_problem(Chain.paper()))
+
+
+def _shipped_or_skip():
+    path = P.default_model_path()
+    if not os.path.isfile(path):
+        pytest.skip("no shipped model yet (agents/models/tunnelreach_ppo.zip)")
+    return path
+
+
+def test_shipped_policy_solves_a_world_reproducibly():
+    pytest.importorskip("gsj_env")
+    _shipped_or_skip()
+    from gsj_env import Problem, worlds
+    from agents.planners import make_planner
+
+    planner = make_planner("policy")
+    ws = worlds.suite("heldout")[:20]
+    results = []
+    for w in ws:
+        with Problem(w) as prob:
+            results.append(planner.solve(prob, seed=0))
+    assert any(r.success for r in results), [r.reason for r in results]
+    w = ws[[r.success for r in results].index(True)]
+    with Problem(w) as prob:
+        a = planner.solve(prob, seed=0)
+        b = planner.solve(prob, seed=7)            # deterministic: the seed does not matter
+        assert a.success and b.success and np.array_equal(a.joints, b.joints)
+        assert prob.check(a.joints).collides is False
+        assert a.queries == 0                      # the policy sees rays, never a collision query
+
+
+def test_policy_search_is_seeded_and_at_least_as_good():
+    pytest.importorskip("gsj_env")
+    _shipped_or_skip()
+    from gsj_env import Problem, worlds
+    from agents.planners import make_planner
+
+    pol = make_planner("policy")
+    ps = make_planner("policy-search")
+    for w in worlds.suite("heldout")[:10]:
+        with Problem(w) as prob:
+            r0 = pol.solve(prob, seed=0)
+            s1 = ps.solve(prob, seed=1)
+            s2 = ps.solve(prob, seed=1)
+            assert s1.success == s2.success and (not s1.success or np.array_equal(s1.joints, s2.joints))
+            if r0.success:
+                assert s1.success
+
+
+def test_observer_reproduces_the_env_observation():
+    gym_env = pytest.importorskip("gsj_env")
+    import gymnasium as gym
+    from agents.planners.policy import Observer
+
+    env = gym.make("gsj/TunnelReach-v0", suite="heldout")
+    u = env.unwrapped
+    obs_fn = Observer()
+    rng = np.random.default_rng(0)
+    checked = 0
+    for ep in range(8):
+        o, info = env.reset(seed=ep)
+        done = False
+        while not done:
+            J = np.array(u._rows, float)
+            mine = obs_fn(u.problem, u._section, J)
+            assert np.allclose(mine, o, atol=1e-6), np.flatnonzero(np.abs(mine - o) > 1e-6)
+            checked += 1
+            o, r, done, tr, info = env.step(rng.uniform(-0.5, 0.5, 3).astype(np.float32))
+    env.close()
+    assert checked >= 8

@@ -1,0 +1,105 @@
+"""Training library and ``gsj train``: hyperparameter files in rl-zoo's format, a smoke run that writes a
+loadable model with its metadata, clear errors."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+from agents.errors import UserError
+from agents import train as T
+
+
+def test_shipped_yaml_parses_in_zoo_format():
+    with open(T.DEFAULT_CONF(), encoding="utf-8") as fh:
+        data = yaml.safe_load(fh)
+    for env_id in T.ENV_IDS:
+        assert env_id in data, f"ppo.yml has no entry for {env_id}"
+        hp = T.load_hyperparams(env_id)
+        assert isinstance(hp["policy_kwargs"], str)          # the zoo evaluates a string
+        parts = T.split_hyperparams(hp)
+        assert parts["n_envs"] >= 1 and parts["n_timesteps"] >= 1
+        assert parts["model"]["policy"] == "MlpPolicy"
+        pk = parts["model"]["policy_kwargs"]
+        assert "net_arch" in pk
+        # every remaining key is a PPO constructor argument
+        from stable_baselines3 import PPO
+        import inspect
+        params = inspect.signature(PPO.__init__).parameters
+        assert all(k in params for k in parts["model"]), parts["model"].keys()
+
+
+def test_policy_kwargs_expression_is_restricted():
+    from torch import nn
+    out = T.parse_policy_kwargs("dict(net_arch=dict(pi=[64, 64], vf=[32]), activation_fn=nn.ReLU, log_std_init=-1.0)")
+    assert out["activation_fn"] is nn.ReLU and out["net_arch"]["pi"] == [64, 64]
+    with pytest.raises(UserError, match="policy_kwargs"):
+        T.parse_policy_kwargs("__import__('os').system('true')")
+    with pytest.raises(UserError, match="policy_kwargs"):
+        T.parse_policy_kwargs("dict(a=open('x'))")
+
+
+def test_schedules_and_bad_keys(tmp_path):
+    sched = T.make_schedule("learning_rate", "lin_3e-4")
+    assert sched(1.0) == pytest.approx(3e-4) and sched(0.5) == pytest.approx(1.5e-4)
+    assert T.make_schedule("clip_range", 0.2) == 0.2
+    with pytest.raises(UserError, match="learning_rate"):
+        T.make_schedule("learning_rate", "cos_3")
+    conf = tmp_path / "bad.yml"
+    conf.write_text("gsj/TunnelReach-v0:\n  n_envs: 2\n  learnin_rate: 0.1\n")
+    with pytest.raises(UserError, match="learnin_rate"):
+        T.load_hyperparams("gsj/TunnelReach-v0", str(conf))
+    conf.write_text("gsj/TunnelReach-v0:\n  normalize: true\n  n_timesteps: 10\n")
+    with pytest.raises(UserError, match="normalize"):
+        T.split_hyperparams(T.load_hyperparams("gsj/TunnelReach-v0", str(conf)))
+    with pytest.raises(UserError, match="conf-file"):
+        T.load_hyperparams("gsj/TunnelReach-v0", str(tmp_path / "missing.yml"))
+    conf.write_text("other/Env-v0:\n  n_envs: 2\n")
+    with pytest.raises(UserError, match="no hyperparameters"):
+        T.load_hyperparams("gsj/TunnelReach-v0", str(conf))
+
+
+def test_cli_key_values():
+    from agents.cmd_train import parse_key_values
+    kv = parse_key_values(["n_envs:4", "learning_rate:lin_1e-3", "policy_kwargs:dict(net_arch=[8])", "family:'hard'"],
+                          "--hyperparams")
+    assert kv == {"n_envs": 4, "learning_rate": "lin_1e-3", "policy_kwargs": "dict(net_arch=[8])", "family": "hard"}
+    with pytest.raises(UserError, match="--hyperparams"):
+        parse_key_values(["n_envs=4"], "--hyperparams")
+
+
+def test_cli_rejects_bad_arguments(capsys):
+    from agents.cli import main
+    assert main(["train", "--algo", "sac"]) == 2
+    assert "--algo" in capsys.readouterr().err
+    assert main(["train", "--env", "CartPole-v1", "-n", "10"]) == 2
+    assert "--env" in capsys.readouterr().err
+    assert main(["train", "--device", "cuda", "-n", "10"]) == 2
+    assert "--device" in capsys.readouterr().err
+
+
+def test_smoke_training_writes_a_loadable_model(tmp_path):
+    pytest.importorskip("gsj_env")
+    from stable_baselines3 import PPO
+    from agents.planners.policy import load_policy
+
+    out = tmp_path / "run"
+    s = T.TrainSettings(timesteps=768, seed=3, out=str(out), hyperparams={"n_envs": 2, "n_steps": 128, "batch_size": 64,
+                        "n_epochs": 1}, eval_freq=512, eval_episodes=4, save_freq=512, progress=False)
+    res = T.train(s)
+    assert os.path.isfile(res.model_path) and res.timesteps >= 768
+    model = PPO.load(res.model_path, device="cpu")
+    meta = json.loads((out / "model.json").read_text())
+    assert meta["env_id"] == "gsj/TunnelReach-v0" and meta["seed"] == 3
+    assert meta["obs_shape"] == list(model.observation_space.shape)
+    assert meta["chain"]["n"] == 5 and "obs_version" in meta
+    assert (out / "model.npz").is_file() and (out / "eval" / "evaluations.npz").is_file()
+    assert any(p.name.startswith("ppo_") for p in (out / "checkpoints").iterdir())
+    pol = load_policy(res.model_path)
+    obs = np.random.default_rng(0).uniform(0, 1, size=(5, pol.obs_dim)).astype(np.float32)
+    want, _ = model.predict(obs, deterministic=True)
+    assert np.allclose(pol.act(obs), want, atol=1e-5)
