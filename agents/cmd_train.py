@@ -47,6 +47,9 @@ def register(subparsers) -> None:
     p.add_argument("--conf-file", default=None, help="hyperparameters YAML, rl-zoo format (default agents/hyperparams/ppo.yml)")
     p.add_argument("--hyperparams", nargs="+", default=None, metavar="KEY:VALUE", help="override hyperparameters, e.g. n_envs:4 learning_rate:lin_3e-4")
     p.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY:VALUE", help="override env kwargs, e.g. family:hard")
+    p.add_argument("-i", "--trained-agent", default=None, metavar="MODEL.zip", help="continue from this model (curriculum: train family, then hard)")
+    p.add_argument("--mix-env-kwargs", nargs="+", default=None, metavar="KEY:VALUE", help="env kwargs of the last --mix-envs sub-envs (e.g. family:hard)")
+    p.add_argument("--mix-envs", type=int, default=0, help="how many sub-envs use --mix-env-kwargs (default 0)")
     p.add_argument("--seed", type=int, default=0, help="seed of the model, the sub-envs (seed+rank) and the eval env (default 0)")
     p.add_argument("--eval-freq", type=int, default=50_000, help="evaluate on the held-out suite every N env steps (<= 0: never; default 50000)")
     p.add_argument("--eval-episodes", type=int, default=None, help="episodes per evaluation (default: the whole suite)")
@@ -81,7 +84,8 @@ def run(args) -> int:
         env_kwargs=parse_key_values(args.env_kwargs, "--env-kwargs"), eval_freq=args.eval_freq,
         eval_suite=args.eval_suite or None, eval_episodes=args.eval_episodes, save_freq=args.save_freq,
         tensorboard=not args.no_tensorboard, tensorboard_log=args.tensorboard_log, progress=args.progress,
-        vec_env=args.vec_env, device=args.device, verbose=args.verbose)
+        vec_env=args.vec_env, device=args.device, verbose=args.verbose, trained_agent=args.trained_agent,
+        mix_env_kwargs=parse_key_values(args.mix_env_kwargs, "--mix-env-kwargs"), mix_envs=args.mix_envs)
     t0 = time.perf_counter()
     res = train(settings)
     print(f"trained {res.timesteps:,} steps in {res.train_seconds / 60:.1f} min ({res.steps_per_second:,.0f} steps/s)")

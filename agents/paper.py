@@ -44,8 +44,8 @@ __all__ = [
     "branch_combinations", "branch_name", "distance_grid", "Fig8Result", "figure8", "PoseCheck",
     "check_pose", "Fig9Result", "figure9", "track_branch", "PathLeg", "PathResult", "follow_path",
     "straight_path", "circle_path", "eq8_denominator", "paper_labels", "paper_formula_error",
-    "denominator_crossings", "enclosing_cylinder", "eq11_check", "reproduce", "claims",
-    "PAPER_EQ11_LOWER", "PAPER_STEP", "DEFAULT_STEP",
+    "denominator_crossings", "enclosing_cylinder", "eq11_check", "Reproduction", "reproduce", "claims",
+    "claims_markdown", "PAPER_EQ11_LOWER", "PAPER_STEP", "DEFAULT_STEP", "FIG9_LAST",
 ]
 
 #: the lower bounds of Eq. (11) as printed in Section 4 (l_v4, l_O3, l_v3, l_O2, l_v2)
@@ -747,6 +747,8 @@ class PathResult:
 
     name : e.g. 'x'; unit : 'length' or 'deg'; step : spacing of the path parameter.
     best : per sign, the largest within-limits extent over the start combinations and which one.
+    solvable_intervals : [lo, hi] runs of the scanned parameter where some combination exists (whether
+        or not connected to the start).
     shown : the start combination drawn (largest total within-limits extent; ties: ``prefer``, then
         gsj_core order).
     """
@@ -758,10 +760,11 @@ class PathResult:
     legs: dict
     best: dict
     shown: str
+    solvable_intervals: list
 
     def summary(self) -> dict:
         return {"name": self.name, "unit": self.unit, "step": self.step, "distances": self.distances.tolist(),
-                "best": self.best, "shown": self.shown,
+                "best": self.best, "shown": self.shown, "solvable_intervals": self.solvable_intervals,
                 "legs": {sg: {nm: leg.summary() for nm, leg in legs.items()} for sg, legs in self.legs.items()}}
 
 
@@ -776,11 +779,11 @@ def _limit_reason(chain: Chain, beta, gamma) -> str:
 
 
 def follow_path(chain: Chain, targets, distances, space: Cylinder, s_values, jump_tol: float = 0.1,
-                starts=None) -> dict:
+                starts=None) -> tuple[dict, np.ndarray]:
     """Solve every target of a path (targets (S, 4, 4), targets[0] the start pose) for constant
     ``distances`` in every branch combination, and follow each start combination that exists at the
     start (``starts``: names, default all) by continuity (:func:`track_branch`).
-    Returns {start name: PathLeg}."""
+    Returns ({start name: PathLeg}, (S,) some combination exists at that target)."""
     tg = np.asarray(targets, float)
     s_values = np.asarray(s_values, float)
     if tg.ndim != 3 or tg.shape[1:] != (4, 4) or len(tg) != len(s_values):
@@ -818,10 +821,19 @@ def follow_path(chain: Chain, targets, distances, space: Cylinder, s_values, jum
                            reason, limit_reason, label_swaps, paper_swaps, sol.joints[idx, c], sol.beta[idx, c],
                            sol.gamma[idx, c], within,
                            float(max(sol.position_error[idx, c].max(), sol.approach_error[idx, c].max())))
-    return legs
+    return legs, sol.feasible.any(axis=1)
 
 
-def _summarise_path(name, unit, step, distances, legs: dict, prefer=None) -> PathResult:
+def _intervals(s_values: np.ndarray, mask: np.ndarray) -> list:
+    """[first, last] parameter of each run of True (s_values increasing)."""
+    out = []
+    edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(np.int8), 0]))
+    for a, b in zip(edges[::2], edges[1::2]):
+        out.append([float(s_values[a]), float(s_values[b - 1])])
+    return out
+
+
+def _summarise_path(name, unit, step, distances, legs: dict, masks: dict, prefer=None) -> PathResult:
     best = {}
     totals = {}
     for sg, by_start in legs.items():
@@ -835,7 +847,11 @@ def _summarise_path(name, unit, step, distances, legs: dict, prefer=None) -> Pat
     order = list(totals)
     rank = lambda nm: (totals[nm], nm == prefer, -order.index(nm))                     # noqa: E731
     shown = max(totals, key=rank) if totals else None
-    return PathResult(name, unit, step, np.asarray(distances, float), legs, best, shown)
+    (sp, mp), (sm, mm) = masks["+"], masks["-"]
+    s_all = np.r_[sm[::-1], sp[1:]]
+    m_all = np.r_[mm[::-1], mp[1:]]
+    return PathResult(name, unit, step, np.asarray(distances, float), legs, best, shown,
+                      _intervals(s_all + 0.0, m_all))
 
 
 def straight_path(chain: Chain, tip_pose, distances, space: Cylinder, axis: int, step: float = 0.001,
@@ -851,13 +867,14 @@ def straight_path(chain: Chain, tip_pose, distances, space: Cylinder, axis: int,
         raise ValueError(f"step: {step:g} is larger than max_travel {max_travel:g}")
     m = int(np.floor(max_travel / step + 1e-9))
     tip = np.asarray(tip_pose, float)
-    legs = {}
+    legs, masks = {}, {}
     for sign, label in ((1, "+"), (-1, "-")):
         s = sign * step * np.arange(m + 1)
         tg = np.repeat(tip[None], m + 1, axis=0)
         tg[:, axis, 3] += s
-        legs[label] = follow_path(chain, tg, distances, space, s, jump_tol)
-    return _summarise_path("xyz"[axis], "length", step, distances, legs, prefer)
+        legs[label], mask = follow_path(chain, tg, distances, space, s, jump_tol)
+        masks[label] = (s, mask)
+    return _summarise_path("xyz"[axis], "length", step, distances, legs, masks, prefer)
 
 
 def circle_path(chain: Chain, tip_pose, distances, space: Cylinder, step_deg: float = 0.1,
@@ -875,15 +892,16 @@ def circle_path(chain: Chain, tip_pose, distances, space: Cylinder, step_deg: fl
         raise ValueError("tip_pose: the target is on the z axis; the circle has radius 0")
     th0 = float(np.arctan2(tip[1, 3], tip[0, 3]))
     m = int(np.floor(max_deg / step_deg + 1e-9))
-    legs = {}
+    legs, masks = {}, {}
     for sign, label in ((1, "+"), (-1, "-")):
         s = sign * step_deg * np.arange(m + 1)
         th = th0 + np.radians(s)
         tg = np.repeat(tip[None], m + 1, axis=0)
         tg[:, 0, 3] = r * np.cos(th)
         tg[:, 1, 3] = r * np.sin(th)
-        legs[label] = follow_path(chain, tg, distances, space, s, jump_tol)
-    return _summarise_path("circle", "deg", step_deg, distances, legs, prefer)
+        legs[label], mask = follow_path(chain, tg, distances, space, s, jump_tol)
+        masks[label] = (s, mask)
+    return _summarise_path("circle", "deg", step_deg, distances, legs, masks, prefer)
 
 
 # ----------------------------------------------------------------------------- Eq. (8)-(9) printed
@@ -1128,15 +1146,16 @@ class Reproduction:
 
 
 def reproduce(step: float = DEFAULT_STEP, path_step: float = 0.001, max_travel: float = 1.0,
-              circle_step_deg: float = 0.1, progress: bool = False, chain: Chain | None = None) -> Reproduction:
-    """Recompute Section 4 for the paper's arm, pose, distances and (our placement of) narrow space."""
+              circle_step_deg: float = 0.1, progress: bool = False) -> Reproduction:
+    """Recompute Section 4 for the paper's arm, pose, distances and (our placement of) narrow space:
+    Section 4.1 in every branch combination, Figure 8 at ``step`` (with d_min > delta and, for comparison,
+    d_min > 2 delta as Eq. 16 prints it), Figure 9, the x/y/z paths (``path_step``, up to ``max_travel``
+    each way) and the circle (``circle_step_deg``), the thinnest cylinders, the Eq. (8) checks."""
     step = _positive("step", step)
     path_step = _positive("path_step", path_step)
     max_travel = _positive("max_travel", max_travel)
     circle_step_deg = _positive("circle_step_deg", circle_step_deg)
-    ch = chain if chain is not None else Chain.paper()
-    if ch.n != 5:
-        raise ValueError("chain: Section 4 is for the paper's 5-joint arm")
+    ch = Chain.paper()
     pose, raw = paper_case.tip_pose(), paper_case.tip_pose(raw=True)
     space = Cylinder.paper()
     dist = paper_case.DISTANCES
@@ -1356,11 +1375,14 @@ def claims(summary: dict) -> list[dict]:
         p = summary["paths"][nm]
         unit = " deg" if p["unit"] == "deg" else ""
         b = p["best"]
+        others = [iv for iv in p["solvable_intervals"] if not iv[0] <= 0 <= iv[1]]
+        extra = ("; also solvable, not connected to the start: " + ", ".join(f"{a:+.3f}..{b_:+.3f}{unit}"
+                                                                           for a, b_ in others)) if others else ""
         rows.append({"claim": f"Figure {dict(x=10, y=11, z=12, circle=13)[nm]}: the {nm} path is solved with "
                      f"the distances held", "paper": "solved (extent not stated)",
                      "measured": f"within limits for {b['+']['within_limits']:.3f}{unit} in + "
                      f"(solvable {b['+']['solvable']:.3f}), {b['-']['within_limits']:.3f}{unit} in - "
-                     f"(solvable {b['-']['solvable']:.3f})", "verdict": "unstated"})
+                     f"(solvable {b['-']['solvable']:.3f})" + extra, "verdict": "unstated"})
     swaps = sum(leg["paper_label_swaps"] for p in summary["paths"].values() for legs in p["legs"].values()
                 for leg in legs.values())
     rows.append({"claim": "Section 4.2: the solution changes continuously along the paths", "paper": "continuous",

@@ -265,12 +265,18 @@ def _monitor_keys(env_id):
     return ("is_success",)
 
 
-def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | None = None, vec_env: str = "dummy"):
+def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | None = None, vec_env: str = "dummy",
+                 mix_env_kwargs: dict | None = None, mix_envs: int = 0):
     """A VecEnv of ``n_envs`` Monitor-wrapped copies, sub-env k seeded ``seed + k`` (SB3 convention).
-    ``vec_env``: "dummy" (one process) or "subproc" (one process per env, fork)."""
+    ``vec_env``: "dummy" (one process) or "subproc" (one process per env, fork). The last ``mix_envs``
+    sub-envs get ``env_kwargs`` updated by ``mix_env_kwargs`` (e.g. ``{"family": "hard"}``: a mixture of
+    wide and tight tunnels in every update)."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    fns = [_EnvFactory(env_id, env_kwargs) for _ in range(n_envs)]
+    if not (0 <= mix_envs <= n_envs):
+        raise UserError(f"--mix-envs: expected an integer in [0, n_envs={n_envs}], got {mix_envs}")
+    mixed = {**(env_kwargs or {}), **(mix_env_kwargs or {})}
+    fns = [_EnvFactory(env_id, mixed if k >= n_envs - mix_envs else env_kwargs) for k in range(n_envs)]
     if vec_env == "dummy":
         venv = DummyVecEnv(fns)
     elif vec_env == "subproc":
@@ -481,6 +487,9 @@ class TrainSettings:
     vec_env: str = "dummy"
     device: str = "cpu"
     verbose: int = 0
+    trained_agent: str | None = None
+    mix_env_kwargs: dict = field(default_factory=dict)
+    mix_envs: int = 0
 
 
 @dataclass
@@ -527,7 +536,10 @@ def train(s: TrainSettings) -> TrainResult:
         raise UserError("env_kwargs: 'suite' is for evaluation only (the held-out worlds are never drawn in training)")
     os.makedirs(s.out, exist_ok=True)
 
-    venv = make_vec_env(s.env_id, parts["n_envs"], s.seed, env_kwargs, s.vec_env)
+    if s.mix_envs and not s.mix_env_kwargs:
+        raise UserError("--mix-envs: needs --mix-env-kwargs (what the mixed sub-envs change, e.g. family:hard)")
+    venv = make_vec_env(s.env_id, parts["n_envs"], s.seed, env_kwargs, s.vec_env, s.mix_env_kwargs,
+                        s.mix_envs if s.mix_env_kwargs else 0)
     callbacks = []
     eval_cb = None
     eval_env = None
@@ -539,6 +551,7 @@ def train(s: TrainSettings) -> TrainResult:
 
             ekw = {k: v for k, v in env_kwargs.items() if k not in ("family", "difficulty", "world_pool")}
             ekw["suite"] = s.eval_suite
+            ekw["suite_order"] = "cycle"       # every world of the suite once per evaluation, in order
             eval_env = DummyVecEnv([lambda: Monitor(make_env(s.env_id, ekw), info_keywords=("is_success",))])
             eval_env.seed(s.seed + 10_000)
             n_eval = s.eval_episodes or _suite_size(eval_env)
@@ -562,6 +575,8 @@ def train(s: TrainSettings) -> TrainResult:
             model = PPO(env=venv, seed=s.seed, device="cpu", tensorboard_log=tb, verbose=s.verbose, **parts["model"])
         except TypeError as exc:
             raise UserError(f"hyperparameters: {exc}") from None
+        if s.trained_agent:
+            _warm_start(model, s.trained_agent)
         t0 = time.perf_counter()
         model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), progress_bar=s.progress,
                     tb_log_name="PPO")
@@ -569,8 +584,15 @@ def train(s: TrainSettings) -> TrainResult:
         model_path = os.path.join(s.out, "model.zip")
         model.save(model_path)
         best, last, eval_log = _eval_summary(eval_cb)
+        extra = {"n_envs": parts["n_envs"], "vec_env": s.vec_env, "eval_suite": s.eval_suite}
+        if s.mix_env_kwargs and s.mix_envs:
+            extra["mix"] = {"env_kwargs": s.mix_env_kwargs, "envs": s.mix_envs}
+        if s.trained_agent:
+            prev = read_metadata(s.trained_agent) or {}
+            extra["trained_agent"] = {"path": s.trained_agent, "env_kwargs": prev.get("env_kwargs"),
+                                      "timesteps": prev.get("timesteps"), "train_seconds": prev.get("train_seconds")}
         meta = model_metadata(s.env_id, env_kwargs, facts, hp, s.seed, model.num_timesteps, seconds,
-                              extra={"n_envs": parts["n_envs"], "vec_env": s.vec_env, "eval_suite": s.eval_suite,
+                              extra={**extra,
                                      "best_eval_success": best, "last_eval_success": last})
         mpath = write_metadata(model_path, meta)
         _export(model_path)
@@ -584,6 +606,30 @@ def train(s: TrainSettings) -> TrainResult:
         venv.close()
         if eval_env is not None:
             eval_env.close()
+
+
+def _warm_start(model, path: str) -> None:
+    """Continue from a trained agent (rl-zoo's ``-i/--trained-agent``): its policy weights (and optimizer
+    state) are loaded into ``model``, built with this run's hyperparameters; the observation and action
+    spaces must agree. A curriculum from wide to tight tunnels is two runs: the ``train`` family, then
+    ``--env-kwargs family:hard -i first/model.zip`` (docs/training.md)."""
+    if not os.path.isfile(path):
+        raise UserError(f"--trained-agent: no such file: {path}")
+    import zipfile
+
+    from stable_baselines3 import PPO
+
+    try:
+        old = PPO.load(path, device="cpu")
+    except (zipfile.BadZipFile, ValueError, KeyError, RuntimeError) as exc:
+        raise UserError(f"--trained-agent {path}: not a loadable PPO model ({exc})") from None
+    if old.observation_space.shape != model.observation_space.shape or old.action_space.shape != model.action_space.shape:
+        raise UserError(f"--trained-agent {path}: trained on observations {old.observation_space.shape} / actions "
+                        f"{old.action_space.shape}, this env has {model.observation_space.shape} / {model.action_space.shape}")
+    try:
+        model.set_parameters(path, exact_match=True, device="cpu")
+    except (ValueError, RuntimeError) as exc:
+        raise UserError(f"--trained-agent {path}: its network does not match policy_kwargs ({exc})") from None
 
 
 def _export(model_path: str) -> str:

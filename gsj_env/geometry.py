@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["Interval", "section_interval", "place", "place_theta_phi", "angles_and_tool", "bend_angle",
+__all__ = ["Interval", "section_interval", "place", "place_theta_phi", "action_of", "angles_and_tool", "bend_angle",
            "link_quaternion", "placement_frame", "TINY"]
 
 #: below this (relative) a direction or a sine counts as zero (collinear / straight configurations)
@@ -213,6 +213,38 @@ def place(iv: Interval, a0: float, a1: float, a2: float):
     return place_theta_phi(iv, theta, phi), theta, phi, branch
 
 
+def action_of(iv: Interval, joint):
+    """The inverse of :func:`place`: the action (a0, a1, a2) that places ``joint`` (a point at distance
+    L from iv.p1), and whether that point is admissible (inside the intervals, to 1e-9)."""
+    (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), _, _, _ = iv.frame
+    p = iv.p1
+    wx, wy, wz = joint[0] - p[0], joint[1] - p[1], joint[2] - p[2]
+    c1 = wx * e1x + wy * e1y + wz * e1z
+    c2 = wx * e2x + wy * e2y + wz * e2z
+    c3 = wx * e3x + wy * e3y + wz * e3z
+    theta = math.atan2(math.hypot(c2, c3), c1)
+    phi = math.atan2(c3, c2)
+    branch = c3 <= 0.0
+    span = iv.theta_hi - iv.theta_lo
+    a0 = 0.0 if span <= 1e-15 else 2.0 * (theta - iv.theta_lo) / span - 1.0
+    ok = iv.ok and iv.theta_lo - 1e-9 <= theta <= iv.theta_hi + 1e-9
+    ct, st = math.cos(theta), math.sin(theta)
+    if iv.section == 1:
+        _, _, _, _, cosA, sinA = iv.frame
+        degenerate = st * sinA <= 1e-12
+        a1 = 2.0 * abs(phi) / math.pi - 1.0 if degenerate else 0.0
+    else:
+        lo, hi, degenerate = _phi_range(iv, ct, st)
+        mag = abs(phi)
+        a1 = 0.0 if hi - lo <= 1e-15 else 2.0 * (mag - lo) / (hi - lo) - 1.0
+        if degenerate:
+            a1 = 2.0 * mag / math.pi - 1.0
+        ok = ok and lo - 1e-7 <= mag <= hi + 1e-7
+    a2 = 1.0 if branch else -1.0
+    clip = lambda x: -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)  # noqa: E731
+    return (clip(a0), clip(a1), a2), ok
+
+
 def bend_angle(a, b, c) -> float:
     """Angle between (b - a) and (c - b): the bend at b of the polyline a, b, c (rad)."""
     ux, uy, uz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
@@ -225,25 +257,24 @@ def angles_and_tool(lengths, twists_cs, joints):
     """beta, gamma (lists of n floats) and the tool rotation (3x3 nested tuples, columns n, s, a) and
     position of the configuration with centres ``joints`` (n+1 (x, y, z)), Eq. (17)-(19), (6), (2).
 
-    ``twists_cs``: list of (cos alpha_i, sin alpha_i). Float port of gsj_core.solve._angles_soa."""
-    r = None
+    ``twists_cs``: list of (cos alpha_i, sin alpha_i). Float port of gsj_core.solve._angles_soa: the
+    local rotation of each GSJ (Eq. 2) is read off the local approach vector without trigonometry."""
+    r00 = r11 = r22 = 1.0
+    r01 = r02 = r10 = r12 = r20 = r21 = 0.0
     px = py = pz = 0.0
     beta, gamma = [], []
+    atan2, hypot, sqrt = math.atan2, math.hypot, math.sqrt
     for i in range(len(lengths)):
         li = lengths[i]
-        inv_l = 1.0 / li
         q0, q1 = joints[i], joints[i + 1]
-        wx, wy, wz = (q1[0] - q0[0]) * inv_l, (q1[1] - q0[1]) * inv_l, (q1[2] - q0[2]) * inv_l
-        if r is None:
-            ax, ay, az = wx, wy, wz
-        else:
-            ax = r[0][0] * wx + r[1][0] * wy + r[2][0] * wz
-            ay = r[0][1] * wx + r[1][1] * wy + r[2][1] * wz
-            az = r[0][2] * wx + r[1][2] * wy + r[2][2] * wz
-        cg = math.hypot(ax, az)
-        beta.append(math.atan2(ax, az))
-        gamma.append(math.atan2(-ay, cg))
-        na = math.sqrt(cg * cg + ay * ay)
+        wx, wy, wz = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]           # Eq. (17) (unnormalised)
+        ax = r00 * wx + r10 * wy + r20 * wz                                  # Eq. (19): R^T a
+        ay = r01 * wx + r11 * wy + r21 * wz
+        az = r02 * wx + r12 * wy + r22 * wz
+        cg = hypot(ax, az)
+        beta.append(atan2(ax, az))                                           # Eq. (6)
+        gamma.append(atan2(-ay, cg))
+        na = sqrt(cg * cg + ay * ay)
         if cg > 0.0:
             sb, cb = ax / cg, az / cg
         else:
@@ -251,16 +282,14 @@ def angles_and_tool(lengths, twists_cs, joints):
         sg, cgn = -ay / na, cg / na
         ca, sa = twists_cs[i]
         sgsb, sgcb = sg * sb, sg * cb
-        m = ((ca * cb + sa * sgsb, ca * sgsb - sa * cb, cgn * sb),
-             (sa * cgn, ca * cgn, -sg),
-             (sa * sgcb - ca * sb, sa * sb + ca * sgcb, cgn * cb))
-        if r is None:
-            r = m
-        else:
-            r = tuple(tuple(r[a][0] * m[0][b] + r[a][1] * m[1][b] + r[a][2] * m[2][b] for b in range(3))
-                      for a in range(3))
-        px, py, pz = px + li * r[0][2], py + li * r[1][2], pz + li * r[2][2]
-    return beta, gamma, r, (px, py, pz)
+        m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cgn * sb  # Eq. (2)
+        m10, m11, m12 = sa * cgn, ca * cgn, -sg
+        m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cgn * cb
+        r00, r01, r02 = r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21, r00 * m02 + r01 * m12 + r02 * m22
+        r10, r11, r12 = r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21, r10 * m02 + r11 * m12 + r12 * m22
+        r20, r21, r22 = r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21, r20 * m02 + r21 * m12 + r22 * m22
+        px, py, pz = px + li * r02, py + li * r12, pz + li * r22
+    return beta, gamma, ((r00, r01, r02), (r10, r11, r12), (r20, r21, r22)), (px, py, pz)
 
 
 def link_quaternion(ux: float, uy: float, uz: float):

@@ -23,9 +23,12 @@ frame_base            6      e1 and e2 in the base frame (relates the frame to t
 rays                  F      hit fractions (1 = nothing within the ray) of the ray fans        [0, 1]
 ====================  =====  ==========================================================================
 
-Rays (``rays`` block, F = 1 + 6 + 6 + 4 + 4 = 21): fan A from P1 along e1 and at polar angles 20, 40
-and 90 deg from e1 (6, 6, 4 azimuths from e2), length 1.5 l_{i+1} (the bend cone of the paper's arm is
-34.8 deg); fan B from the straight-ahead point P1 + l_{i+1} e1 at 90 deg (4 azimuths), length l_{i+1}. They sense the walls around where
+Rays (``rays`` block, F = 1 + 6 + 6 + 4 = 17): fan A from P1 along e1 and at polar angles 20 and 40
+deg from e1 (6 azimuths each, from e2), length 1.2 l_{i+1} (the link and its envelope): they cover the
+bend cone where the next link goes (34.8 deg for the paper's arm); fan B from the straight-ahead point
+P1 + l_{i+1} e1 at 90 deg (4 azimuths: e2, e3, -e2, -e3), length 0.6 l_{i+1}: the width of the passage
+one link ahead. Rays cost
+~4-5 us each (gsj_env.sim), the largest part of a step. They sense the walls around where
 the remaining joints go, in the frame of the decision (a prototype learned faster in such a local frame:
 issue 4). After the episode has ended the rays are not cast and the block is 1.
 """
@@ -40,10 +43,10 @@ from gymnasium import spaces
 __all__ = ["ReachObservation", "fan_directions"]
 
 #: (polar angle deg, number of azimuths) of fan A and fan B
-FAN_A = ((0.0, 1), (20.0, 6), (40.0, 6), (90.0, 4))
+FAN_A = ((0.0, 1), (20.0, 6), (40.0, 6))
 FAN_B = ((90.0, 4),)
-RAY_A = 1.5
-RAY_B = 1.0
+RAY_A = 1.2
+RAY_B = 0.6
 
 
 def fan_directions(fan):

@@ -18,7 +18,7 @@ import numpy as np
 from gsj_core import Chain, distance_bounds, solve
 
 from . import geometry as geo
-from .sim import DEFAULT_MARGIN, Check, Sim
+from .sim import COLLISION_TOL, DEFAULT_MARGIN, Check, Sim
 
 __all__ = ["Problem", "ChainConstants", "chain_key", "Placement", "Placements", "Evaluation", "POSITION_TOL", "APPROACH_TOL"]
 
@@ -131,7 +131,7 @@ class Evaluation:
     complete : a configuration exists (False: ``solve`` with distances whose spheres miss; every other
         field is then NaN / False).
     target_met : position error <= 1e-6 max(1, reach) and approach error <= 1e-6.
-    collision_free : every link clearance > 0. within_limits : every |beta|, |gamma| in the box (1e-9).
+    collision_free : every link clearance > COLLISION_TOL (0.001, gsj_env.sim). within_limits : every |beta|, |gamma| in the box (1e-9).
     beta, gamma : (n,) rad (Eq. 17-19, 6). distances : (2n-5,) paper order. branches : (n-2,) bool.
     joints : (n+1, 3). clearance : (n,) per link (capped at the margin). min_clearance : min of it.
     roll_error : signed angle about the tool axis from the reached n_n to the target's (rad).
@@ -344,6 +344,16 @@ class Problem:
                              clipped, iv.reason)
         return self._make(section, iv, geo.place(iv, a0, a1, a2), clipped)
 
+    def action_for(self, section: int, J, joint):
+        """The action (3,) that ``place`` maps to ``joint`` (the inverse mapping), and whether ``joint`` is
+        admissible. E.g. the witness's actions: ``action_for(i, W, W[i])`` with W = world.witness."""
+        iv = self.interval(section, J)
+        q = np.asarray(joint, float)
+        if q.shape != (3,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"joint: expected a finite point of shape (3,), got {q.shape}")
+        a, ok = geo.action_of(iv, tuple(float(x) for x in q))
+        return np.array(a), bool(ok)
+
     def place_many(self, section: int, J, actions) -> Placements:
         """``place`` for K candidate actions (K, 3) from the same joints (one interval computation)."""
         acts = np.asarray(actions, dtype=float)
@@ -517,7 +527,7 @@ class Problem:
         dist, br = _distances(rows, n)
         cl = np.asarray(clearance, float)
         mc = float(cl.min())
-        free = bool(mc > 0.0)
+        free = bool(mc > COLLISION_TOL)
         met = pos_err <= POSITION_TOL * max(1.0, c.reach) and app_err <= APPROACH_TOL
         return Evaluation(bool(met and free and within), True, bool(met), free, bool(within), np.array(beta),
                           np.array(gamma), np.array(dist), np.array(br), np.array(rows), cl, mc, roll, pos_err,

@@ -5,8 +5,12 @@ radius delta = ``chain.link_radius`` around its axis segment O_{k-1} O_k, and it
 distance from the capsule surface to the nearest wall, ``getClosestPoints(capsule, wall, margin)``:
 
 * exact where it is below ``margin`` (the query bound), reported as ``margin`` ("at least") above it;
+  exact on box faces and on triangle meshes (the Sim sets pybullet's 0.001 collision margin of meshes
+  to 0), but pybullet rounds the edges and corners of boxes by that margin, so near a box edge a
+  clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large (measured, tests/test_env_sim.py);
 * <= 0 where the capsule touches or penetrates a wall (negative: pybullet's penetration depth);
-* a link collides iff its clearance <= 0.
+* a link collides iff its clearance <= ``COLLISION_TOL`` = 0.001, which covers that rounding: a
+  configuration called collision-free is collision-free with the exact boxes.
 
 Why this query: against a static concave triangle mesh, Bullet tests every triangle whose box overlaps
 the capsule's axis-aligned box (enlarged by the margin); an oblique link inside a tube overlaps hundreds
@@ -15,16 +19,25 @@ from convex boxes (compounds of <= 16 boxes per multibody link, pybullet's compo
 the same query measured ~3-10 us with a margin of 0.25. User meshes (.obj) stay concave triangle meshes
 (correct, slower); user URDFs are loaded as given.
 
-Only worlds are static bodies; the arm's capsules belong to collision group 2 so that rays (group mask
-1) pass through them. pybullet frees collision shapes only on resetSimulation, so worlds are never
-removed one by one: :meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
+Rays (the environments' sensing) are cast with ``rayTestBatch`` against the world only: the arm's
+capsules belong to collision group 2 and rays use the mask of group 1. They cost ~4-5 us each against
+the box compounds (Bullet casts a ray against each box it crosses as a convex shape); a triangle mesh of
+the same walls would be ~2x faster, but pybullet never frees meshes made from vertex lists (0.5 MB per
+2000 triangles, even after resetSimulation or disconnect) and caches meshes loaded from files by name,
+which rules meshes out for endless procedural worlds (measured; tests/test_env_sim.py keeps the Sim
+leak-free). User .obj worlds are meshes (one per load: that memory is pybullet's).
+
+pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
+:meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import sys
 import tempfile
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,10 +45,12 @@ import pybullet as pb
 
 from .geometry import link_quaternion
 
-__all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND"]
+__all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "has_display"]
 
 #: default query margin: clearances above it are reported as equal to it
 DEFAULT_MARGIN = 0.25
+#: a link collides iff its clearance <= COLLISION_TOL (covers pybullet's rounding of box edges)
+COLLISION_TOL = 1e-3
 #: pybullet's limit on the children of one compound collision shape (MAX_COMPOUND_COLLISION_SHAPES)
 MAX_COMPOUND = 16
 #: multibody links per world body (a few bodies keep each createMultiBody call small)
@@ -43,12 +58,20 @@ _LINKS_PER_BODY = 64
 _WORLD_GROUP, _ARM_GROUP = 1, 2
 
 
+def has_display() -> bool:
+    """Whether a pybullet GUI can open (on Linux it needs an X / Wayland display; pybullet's GUI
+    connection kills the process when it cannot reach one)."""
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
 @dataclass(frozen=True)
 class Check:
     """Result of :meth:`Sim.check` / ``Problem.check``.
 
     clearance : (n,) per link (link k from O_{k-1} to O_k), capped at the margin; <= 0 touches a wall.
-    collides : any link has clearance <= 0.
+    collides : any link has clearance <= COLLISION_TOL (0.001, module doc).
     min_clearance : min of ``clearance``.
     """
 
@@ -58,14 +81,12 @@ class Check:
 
 
 class _Slot:
-    __slots__ = ("bodies", "offset", "key", "world", "ray_ready")
+    __slots__ = ("bodies", "offset", "key")
 
-    def __init__(self, bodies, offset, key, world):
+    def __init__(self, bodies, offset, key):
         self.bodies = bodies
         self.offset = offset
         self.key = key
-        self.world = world
-        self.ray_ready = False
 
 
 class Sim:
@@ -76,7 +97,8 @@ class Sim:
     chain : gsj_core.Chain
         The arm (capsule radius ``chain.link_radius``, one capsule per distinct link length).
     margin : float
-        Query margin (> 0): clearances are exact below it.
+        Query margin (> 2 COLLISION_TOL): clearances are exact below it. Its cost grows with it (more
+        boxes within reach of the capsule): 0.05 suffices for the environments' reward.
     gui : bool
         Connect with pybullet.GUI (render_mode="human") instead of DIRECT.
     visual : bool
@@ -86,11 +108,15 @@ class Sim:
     """
 
     def __init__(self, chain, margin: float = DEFAULT_MARGIN, gui: bool = False, visual: bool = False):
-        if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin > 0):
-            raise ValueError(f"margin: expected a finite number > 0, got {margin!r}")
+        if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin > 2 * COLLISION_TOL):
+            raise ValueError(f"margin: expected a finite number > {2 * COLLISION_TOL} (the collision tolerance "
+                             f"is {COLLISION_TOL}), got {margin!r}")
         self.chain = chain
         self.margin = float(margin)
-        self.gui = bool(gui)
+        self.gui = bool(gui) and has_display()
+        if gui and not self.gui:
+            warnings.warn("Sim: no display (DISPLAY / WAYLAND_DISPLAY unset): the pybullet GUI cannot open, "
+                          "using DIRECT (render_mode='human' shows nothing)", RuntimeWarning, stacklevel=2)
         self.visual = bool(visual) or self.gui
         self.client = -1
         self.client = pb.connect(pb.GUI if self.gui else pb.DIRECT)
@@ -100,7 +126,6 @@ class Sim:
             pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
         self.query_count = 0
         self.ray_count = 0
-        self.ray_client = -1
         self._slots: list[_Slot] = []
         self._active: _Slot | None = None
         self._spacing = 4.0 * float(chain.reach) + 20.0
@@ -113,14 +138,12 @@ class Sim:
 
     def close(self) -> None:
         """Disconnect (safe to call more than once)."""
-        for attr in ("ray_client", "client"):
-            cid = getattr(self, attr, -1)
-            if cid >= 0:
-                try:
-                    pb.disconnect(physicsClientId=cid)
-                except pb.error:      # already gone
-                    pass
-                setattr(self, attr, -1)
+        if getattr(self, "client", -1) >= 0:
+            try:
+                pb.disconnect(physicsClientId=self.client)
+            except pb.error:      # already gone
+                pass
+            self.client = -1
         self._slots = []
         self._active = None
 
@@ -138,8 +161,6 @@ class Sim:
         """Remove every world (resetSimulation frees all collision shapes) and rebuild the arm."""
         self._need_open()
         pb.resetSimulation(physicsClientId=self.client)
-        if self.ray_client >= 0:
-            pb.resetSimulation(physicsClientId=self.ray_client)
         self._slots = []
         self._active = None
         self._build_arm()
@@ -159,7 +180,7 @@ class Sim:
             self.link_body.append(self._make_capsule(float(length), r, colour) if self.visual else self._caps[key])
         self._marker = None
         if self.visual:
-            vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=0.6 * r, rgbaColor=[0.1, 0.8, 0.2, 1.0],
+            vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=1.15 * r, rgbaColor=[0.1, 0.8, 0.2, 1.0],
                                        physicsClientId=c)
             self._marker = pb.createMultiBody(0, -1, vis, basePosition=[0, 0, -1000], physicsClientId=c)
             vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=0.8 * r, rgbaColor=[0.2, 0.2, 0.9, 1.0],
@@ -208,7 +229,7 @@ class Sim:
             for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
                 pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
             bodies.append(body)
-        slot = _Slot(tuple(bodies), offset, key, world)
+        slot = _Slot(tuple(bodies), offset, key)
         self._slots.append(slot)
         if self._active is None:
             self._active = slot
@@ -251,12 +272,13 @@ class Sim:
             if self.visual:
                 keep = np.ones(e - s, bool) if colours is None else colours[s:e, 3] > 0
                 if np.any(keep):
-                    rgba = ([0.6, 0.65, 0.7, 1.0] if colours is None else colours[s:e][keep][0].tolist())
+                    m = int(keep.sum())
+                    rgba = ([[0.6, 0.65, 0.7, 1.0]] * m if colours is None else colours[s:e][keep].tolist())
                     vis_shapes.append(pb.createVisualShapeArray(
-                        [pb.GEOM_BOX] * int(keep.sum()), halfExtents=b[keep, 0:3].tolist(),
+                        [pb.GEOM_BOX] * m, halfExtents=b[keep, 0:3].tolist(),
                         visualFramePositions=b[keep, 3:6].tolist(),
                         visualFrameOrientations=b[keep, 6:10].tolist(),
-                        rgbaColors=[rgba] * int(keep.sum()), physicsClientId=c))
+                        rgbaColors=rgba, physicsClientId=c))
                 else:
                     vis_shapes.append(-1)
             else:
@@ -278,39 +300,9 @@ class Sim:
             bodies.append(body)
         return bodies
 
-    def _ray_world(self, slot: _Slot):
-        """Build the slot's world in the ray client (once): rays are cast in a second pybullet client that
-        holds triangle meshes only (measured: the box compounds slow every ray down, even masked out)."""
-        if self.ray_client < 0:
-            self.ray_client = pb.connect(pb.DIRECT)
-            if self.ray_client < 0:
-                raise RuntimeError("pybullet: could not connect the ray client")
-        world = slot.world
-        if world.boxes is not None and len(world.boxes):
-            self._build_ray_mesh(world.boxes, world.box_kinds, slot.offset)
-        for verts, faces in world.meshes:
-            self._build_mesh(verts, faces, slot.offset, client=self.ray_client)
-        if world.urdf is not None:
-            pb.loadURDF(world.urdf, basePosition=slot.offset, useFixedBase=True, physicsClientId=self.ray_client)
-        slot.ray_ready = True
-
-    def _build_ray_mesh(self, boxes, kinds, offset):
-        """A ray-only triangle mesh of the box faces that can bound the free space (World.box_kinds)."""
-        from .worlds.boxgeom import box_triangles
-        verts, faces = box_triangles(boxes)
-        faces = faces.reshape(len(boxes), 12, 3)
-        if kinds is None:
-            keep = faces.reshape(-1, 3)
-        else:
-            kinds = np.asarray(kinds)
-            wall = faces[kinds == 0][:, [4, 5, 8, 9, 10, 11]]     # inner (-y) and both end (+-z) faces
-            other = faces[kinds != 0]
-            keep = np.concatenate([wall.reshape(-1, 3), other.reshape(-1, 3)])
-        return self._build_mesh(verts, keep, offset, client=self.ray_client)
-
-    def _build_mesh(self, verts, faces, offset, client=None):
-        c = self.client if client is None else client
-        visual = self.visual and client is None
+    def _build_mesh(self, verts, faces, offset):
+        c = self.client
+        visual = self.visual
         verts = np.asarray(verts, float)
         faces = np.asarray(faces, np.int64)
         if len(verts) <= 20000 and faces.size <= 60000:
@@ -338,6 +330,9 @@ class Sim:
             raise ValueError("world: pybullet rejected the mesh")
         body = pb.createMultiBody(0, col, vis, basePosition=offset, physicsClientId=c)
         pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
+        # exact geometry: pybullet pads triangle meshes by a 0.001 collision margin (distances 0.001 short);
+        # (not for boxes: a zero margin makes rays miss compounds, and box edges stay rounded anyway)
+        pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
         return body
 
     # ------------------------------------------------------------------ queries
@@ -386,18 +381,15 @@ class Sim:
         lengths = self.chain.lengths
         cl = [self.segment_clearance(rows[k], rows[k + 1], lengths[k]) for k in range(n)]
         m = min(cl)
-        return Check(np.array(cl), bool(m <= 0.0), float(m))
+        return Check(np.array(cl), bool(m <= COLLISION_TOL), float(m))
 
     def rays(self, origins, ends) -> list:
         """Hit fractions (1.0: no hit) of rays origin -> end (lists of 3-sequences, base frame)."""
-        slot = self._active
-        if not slot.ray_ready:
-            self._ray_world(slot)
-        o = slot.offset
+        o = self._active.offset
         fr = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in origins]
         to = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in ends]
         self.ray_count += len(fr)
-        out = pb.rayTestBatch(fr, to, physicsClientId=self.ray_client)
+        out = pb.rayTestBatch(fr, to, collisionFilterMask=_WORLD_GROUP, physicsClientId=self.client)
         return [h[2] if h[0] >= 0 else 1.0 for h in out]
 
     # ------------------------------------------------------------------ rendering

@@ -215,9 +215,10 @@ def test_path_extents_and_eq8_crossing(chain, space):
 
 
 def test_circle_path(chain, space):
-    path = A.circle_path(chain, P.tip_pose(), P.DISTANCES, space, step_deg=0.1, max_deg=10)
+    path = A.circle_path(chain, P.tip_pose(), P.DISTANCES, space, step_deg=0.1, max_deg=40)
     assert path.best["+"]["within_limits"] == pytest.approx(1.1, abs=1e-9)
     assert path.best["-"]["within_limits"] == pytest.approx(5.8, abs=1e-9)
+    np.testing.assert_allclose(path.solvable_intervals, [[-5.8, 1.1], [24.6, 31.6]], atol=1e-9)
     leg = path.legs["+"][path.shown]
     r = np.hypot(leg.joints[:, -1, 0], leg.joints[:, -1, 1])
     np.testing.assert_allclose(r, np.hypot(*P.P5[:2]), atol=1e-12)

@@ -124,7 +124,9 @@ def test_shipped_policy_solves_a_world_reproducibly():
         b = planner.solve(prob, seed=7)            # deterministic: the seed does not matter
         assert a.success and b.success and np.array_equal(a.joints, b.joints)
         assert prob.check(a.joints).collides is False
-        assert a.queries == 0                      # the policy sees rays, never a collision query
+        # the policy sees rays; its only collision queries measure the last placed link, which the
+        # observation holds (n-3 of them: the tip link's is measured once per target, before the clock)
+        assert a.queries <= prob.n - 3
 
 
 def test_policy_search_is_seeded_and_at_least_as_good():

@@ -103,3 +103,24 @@ def test_smoke_training_writes_a_loadable_model(tmp_path):
     obs = np.random.default_rng(0).uniform(0, 1, size=(5, pol.obs_dim)).astype(np.float32)
     want, _ = model.predict(obs, deterministic=True)
     assert np.allclose(pol.act(obs), want, atol=1e-5)
+
+
+def test_warm_start_from_a_trained_agent(tmp_path):
+    pytest.importorskip("gsj_env")
+    from stable_baselines3 import PPO
+
+    hp = {"n_envs": 1, "n_steps": 64, "batch_size": 32, "n_epochs": 1,
+          "policy_kwargs": "dict(net_arch=dict(pi=[16], vf=[16]))"}
+    first = T.train(T.TrainSettings(timesteps=64, seed=0, out=str(tmp_path / "a"), hyperparams=hp, eval_freq=0,
+                                    tensorboard=False, progress=False))
+    w0 = PPO.load(first.model_path, device="cpu").policy.action_net.weight.detach().clone()
+    second = T.train(T.TrainSettings(timesteps=64, seed=1, out=str(tmp_path / "b"), hyperparams={**hp, "learning_rate": 1e-9},
+                                     env_kwargs={"family": "hard"}, eval_freq=0, tensorboard=False, progress=False,
+                                     trained_agent=first.model_path))
+    w1 = PPO.load(second.model_path, device="cpu").policy.action_net.weight.detach()
+    assert float((w1 - w0).abs().max()) < 1e-5          # started from the first model's weights
+    assert second.metadata["trained_agent"]["path"] == first.model_path
+    assert second.metadata["env_kwargs"] == {"family": "hard"}
+    with pytest.raises(UserError, match="trained-agent"):
+        T.train(T.TrainSettings(timesteps=64, out=str(tmp_path / "c"), hyperparams=hp, eval_freq=0, tensorboard=False,
+                                progress=False, trained_agent=str(tmp_path / "missing.zip")))

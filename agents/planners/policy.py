@@ -133,6 +133,7 @@ class NumpyPolicy:
             arrays[f"pi{k}_W"], arrays[f"pi{k}_b"] = W, b
         for k, (W, b) in enumerate(self.vf):
             arrays[f"vf{k}_W"], arrays[f"vf{k}_b"] = W, b
+        arrays = {k: v.astype(np.float32) for k, v in arrays.items()}   # torch's own precision: exact
         arrays["activation"] = np.array(self.activation)
         np.savez(path, **arrays)
         return path

@@ -1,7 +1,8 @@
 """``policy-search``: the learned policy proposes, a small beam keeps the best partial arms.
 
-1. **Policy first.** The deterministic policy's arm (as ``policy``) is checked: n collision queries
-   (every link once) and the joint box. If it is a solution it is returned: most targets cost n queries.
+1. **Policy first.** The deterministic policy's arm (as ``policy``), each link checked as it is placed
+   (n-1 queries for n = 5: the tip link's clearance is known) and the joint box. If it is a solution it
+   is returned: most targets cost that much.
 2. **Beam.** Otherwise, sections i = n-2 .. 1 are placed breadth-first. Every partial arm of the beam
    (``beam`` of them, starting from the empty one) is observed (no extra query: the clearance of its last
    link, which the observation holds, is known from its own check), and the
@@ -18,8 +19,10 @@
    Children whose next section has no admissible placement (a dead end ahead: pure geometry, no query)
    are dropped.
 3. **Last section.** Complete arms are checked against the joint box (no query); the best collision-free
-   arm within the box is the answer. If none, the search restarts with twice the samples, up to
-   ``rounds`` times.
+   arm within the box is the answer. If none, the search restarts wider, up to ``rounds`` times: round
+   r (0, 1, ...) keeps ``beam * 2^r`` arms, draws ``samples * 2^r`` actions with ``spread * (1 + r)``
+   and, from the second round on, half as many uniform actions (the policy may be wrong about a tunnel
+   unlike those it was trained on: the uniform draws keep the search complete in the limit).
 
 Every random number comes from the planner's ``rng``: same seed, same answer.
 """
@@ -44,7 +47,8 @@ class PolicySearchPlanner(Planner):
 
     def __init__(self, model: str | None = None, beam: int = 4, samples: int = 8, spread: float = 1.0,
                  min_std: float = 0.15, rounds: int = 3, cap: float = 0.1, limit_weight: float = 0.5,
-                 value_weight: float = 0.01, policy_first: bool = True):
+                 value_weight: float = 0.01, policy_first: bool = True, strategy: str = "beam",
+                 budget: int = 2000):
         import os
 
         self.model_path = os.fspath(model) if model is not None else default_model_path()
@@ -59,12 +63,16 @@ class PolicySearchPlanner(Planner):
         self.limit_weight = float_option("limit_weight", limit_weight, 0.0, strict=False)
         self.value_weight = float_option("value_weight", value_weight, 0.0, strict=False)
         self.policy_first = bool(policy_first)
+        if strategy not in ("beam", "dfs"):
+            raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
+        self.strategy = strategy
+        self.budget = int_option("budget", budget)
 
     def options(self) -> dict:
         return {"model": self.model_path, "beam": self.beam, "samples": self.samples, "spread": self.spread,
                 "min_std": self.min_std, "rounds": self.rounds, "cap": self.cap,
                 "limit_weight": self.limit_weight, "value_weight": self.value_weight,
-                "policy_first": self.policy_first}
+                "policy_first": self.policy_first, "strategy": self.strategy, "budget": self.budget}
 
     def check_problem(self, problem) -> None:
         check_model(self.policy, problem)
@@ -93,49 +101,57 @@ class PolicySearchPlanner(Planner):
         return np.arctan2(cr, np.sum(u * v, axis=-1))
 
     def _policy_arm(self, problem):
+        """The deterministic policy's arm, each new link checked as it is placed (its clearance is also
+        what the next observation holds, so no query is repeated). Returns (J or None, ok)."""
         J = problem.start()
+        lc = None
         for section in problem.sections:
-            pl = problem.place(section, J, self.policy.act(self.observe(problem, section, J)))
+            pl = problem.place(section, J, self.policy.act(self.observe(problem, section, J, lc)))
             if not pl.ok:
-                return None
+                return None, False
             J = problem.with_joint(J, section, pl.joint)
-        return J
+            lc = float(Walk.candidate_clearance(problem, section, np.asarray(pl.joint, float)[None], J)[0])
+            if lc <= 0:
+                return None, False
+        return J, bool(Walk.within_limits_many(problem, J[None])[0])
 
     # ------------------------------------------------------------------ plan
     def plan(self, problem, rng: np.random.Generator) -> Proposal:
         info = {"policy_arm": False, "rounds": 0, "candidates": 0}
         if self.policy_first:
-            J = self._policy_arm(problem)
-            if J is not None:
-                chk = problem.check(J)
-                within = bool(Walk.within_limits_many(problem, J[None])[0])
-                if not chk.collides and within:
-                    info["policy_arm"] = True
-                    return Proposal(J, attempts=1, info=info)
+            J, ok = self._policy_arm(problem)
+            if ok:
+                info["policy_arm"] = True
+                return Proposal(J, attempts=1, info=info)
+        if self.strategy == "dfs":
+            return self._dfs_plan(problem, rng, info)
         best_fail = None
-        samples = self.samples
         for r in range(self.rounds):
             info["rounds"] = r + 1
-            found, fail = self._beam(problem, rng, samples, info)
+            grow = 2 ** r
+            found, fail = self._beam(problem, rng, max(1, self.samples * grow), info, width=self.beam * grow,
+                                     spread=self.spread * (1 + r), uniform=(self.samples * grow) // 2 if r else 0)
             if found is not None:
                 return Proposal(found, attempts=r + 1, info=info)
             best_fail = fail if fail is not None else best_fail
-            samples = max(1, 2 * samples)
         return Proposal(best_fail, reason="beam found no collision-free arm within the joint box",
                         dead_end=best_fail is None, attempts=self.rounds, info=info)
 
-    def _proposals(self, obs, rng, samples):
-        """(B, M, 3) actions: mean, mean with the branch flipped, ``samples`` Gaussian draws."""
+    def _proposals(self, obs, rng, samples, spread, uniform=0):
+        """(B, M, 3) actions: mean, mean with the branch flipped, ``samples`` Gaussian draws (std
+        ``exp(log_std) * spread``, at least ``min_std``) and ``uniform`` uniform draws in [-1, 1]^3."""
         pol = self.policy
         mean = pol.mean(obs)                       # (B, 3)
-        std = np.maximum(pol.std * self.spread, self.min_std)
+        std = np.maximum(pol.std * spread, self.min_std)
         flip = mean.copy()
         flip[:, 2] = -np.sign(mean[:, 2]) * np.maximum(np.abs(mean[:, 2]), 0.5)
-        draws = mean[:, None, :] + std * rng.standard_normal((mean.shape[0], samples, mean.shape[1]))
-        acts = np.concatenate([mean[:, None], flip[:, None], draws], axis=1)
-        return np.clip(acts, -1.0, 1.0)
+        B, d = mean.shape
+        parts = [mean[:, None], flip[:, None], mean[:, None, :] + std * rng.standard_normal((B, samples, d))]
+        if uniform:
+            parts.append(rng.uniform(-1.0, 1.0, size=(B, uniform, d)))
+        return np.clip(np.concatenate(parts, axis=1), -1.0, 1.0)
 
-    def _beam(self, problem, rng, samples, info):
+    def _beam(self, problem, rng, samples, info, width, spread, uniform=0):
         chain = problem.chain
         inscribed = self._inscribed(chain)
         span = np.maximum(chain.max_bend - inscribed, 1e-9)
@@ -147,7 +163,7 @@ class PolicySearchPlanner(Planner):
             nxt = sections[si + 1] if si + 1 < len(sections) else None
             Js = np.stack([b[0] for b in beam])
             obs = self._observe_many(problem, section, Js, [b[3] for b in beam])
-            acts = self._proposals(obs, rng, samples)
+            acts = self._proposals(obs, rng, samples, spread, uniform)
             children = []                             # (score, J, clearance, excess)
             for k, (J, clr, exc, _) in enumerate(beam):
                 pls = problem.place_many(section, J, acts[k])
@@ -181,19 +197,77 @@ class PolicySearchPlanner(Planner):
                     return None, children[0][2]
                 return max(good, key=lambda ch: ch[0])[2], None
             scores = np.array([min(ch[0], self.cap) - self.limit_weight * ch[1] for ch in children])
-            if self.value_weight > 0 and len(children) > self.beam:
+            if self.value_weight > 0 and len(children) > width:
                 v = self.policy.value(self._observe_many(problem, nxt, [ch[2] for ch in children],
                                                          [ch[3] for ch in children]))
                 scores = scores + self.value_weight * v
-            order = np.argsort(-scores, kind="stable")[: self.beam]
+            order = np.argsort(-scores, kind="stable")[:width]
             beam = [(children[j][2], children[j][0], children[j][1], children[j][3]) for j in order]
         return None, best_fail
 
 
+    # ------------------------------------------------------------------ depth-first variant
+    def _dfs_plan(self, problem, rng, info):
+        """``strategy=dfs``: depth-first over the policy's proposals. Per node the proposals (mean, flipped
+        branch, ``samples`` draws; uniform draws too after the first visit of a depth) are checked in
+        batches of ``beam``, children in decreasing clearance; backtrack on a collision, a dead end or the
+        joint box at the last section; stop after ``budget`` collision queries."""
+        sections = tuple(problem.sections)
+        q0 = problem.query_count
+        best_fail = [None]
+
+        def visit(J, si, lc, depth_visits):
+            section = sections[si]
+            nxt = sections[si + 1] if si + 1 < len(sections) else None
+            obs = self.observe(problem, section, J, lc)[None]
+            depth_visits[si] += 1
+            uniform = self.samples // 2 if depth_visits[si] > 1 else 0
+            acts = self._proposals(obs, rng, self.samples, self.spread * min(depth_visits[si], 3), uniform)[0]
+            pls = problem.place_many(section, J, acts)
+            ok = np.asarray(pls.ok, bool)
+            cand = np.unique(np.round(Walk.joints_of(pls)[ok], 12), axis=0) if ok.any() else np.zeros((0, 3))
+            # keep the policy's order (mean first): np.unique sorted them, so re-rank by distance to the mean
+            if len(cand):
+                mean_joint = Walk.joints_of(problem.place_many(section, J, acts[:1]))[0]
+                cand = cand[np.argsort(np.linalg.norm(cand - mean_joint, axis=1), kind="stable")]
+            for start in range(0, len(cand), self.beam):
+                if problem.query_count - q0 >= self.budget:
+                    return None
+                batch = cand[start:start + self.beam]
+                info["candidates"] += len(batch)
+                c = Walk.candidate_clearance(problem, section, batch, J)
+                for m in np.argsort(-c, kind="stable"):
+                    if c[m] <= 0:
+                        continue
+                    Jm = problem.with_joint(J, section, batch[m])
+                    if nxt is None:
+                        if bool(Walk.within_limits_many(problem, Jm[None])[0]):
+                            return Jm
+                        best_fail[0] = Jm if best_fail[0] is None else best_fail[0]
+                        continue
+                    if not problem.interval(nxt, Jm).ok:
+                        continue
+                    found = visit(Jm, si + 1, float(c[m]), depth_visits)
+                    if found is not None:
+                        return found
+                    if problem.query_count - q0 >= self.budget:
+                        return None
+            return None
+
+        visits = [0] * len(sections)
+        found = visit(problem.start(), 0, None, visits)
+        info["rounds"] = 1
+        info["nodes"] = sum(visits)
+        if found is not None:
+            return Proposal(found, attempts=sum(visits), info=info)
+        return Proposal(best_fail[0], reason=f"depth-first search found no arm within {self.budget} queries",
+                        dead_end=best_fail[0] is None, attempts=sum(visits), info=info)
+
+
 def make(model: str | None = None, beam: int = 4, samples: int = 8, spread: float = 1.0, min_std: float = 0.15,
          rounds: int = 3, cap: float = 0.1, limit_weight: float = 0.5, value_weight: float = 0.01,
-         policy_first: bool = True) -> PolicySearchPlanner:
+         policy_first: bool = True, strategy: str = "beam", budget: int = 2000) -> PolicySearchPlanner:
     """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``)."""
     return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
                                rounds=rounds, cap=cap, limit_weight=limit_weight, value_weight=value_weight,
-                               policy_first=policy_first)
+                               policy_first=policy_first, strategy=strategy, budget=budget)

@@ -33,8 +33,9 @@ from ..sim import Sim
 
 __all__ = ["TunnelEnvBase", "chain_constants"]
 
-#: the env's default query margin (clearances are exact below it; see gsj_env.sim)
-ENV_MARGIN = 0.1
+#: the env's default query margin: the reward needs clearances up to its clearance_ref (0.05) only, and
+#: the query cost grows with the margin (gsj_env.sim)
+ENV_MARGIN = 0.05
 
 
 @functools.lru_cache(maxsize=16)

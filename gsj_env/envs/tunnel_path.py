@@ -14,6 +14,7 @@ from gymnasium import spaces
 
 from .. import geometry as geo
 from ..observation import fan_directions
+from ..sim import COLLISION_TOL
 from ._base import ENV_MARGIN, TunnelEnvBase
 
 __all__ = ["TunnelPathEnv", "DEFAULT_PATH_REWARD"]
@@ -241,7 +242,7 @@ class TunnelPathEnv(TunnelEnvBase):
         clear = [math.nan] * n
         clear[n - 1] = prob.tip_clearance
         reason = ""
-        if clear[n - 1] <= 0.0:
+        if clear[n - 1] <= COLLISION_TOL:
             reason = "collision"
         for k, i in enumerate(range(n - 2, 0, -1)):
             if reason:
@@ -262,12 +263,12 @@ class TunnelPathEnv(TunnelEnvBase):
             rows[i] = joint
             if i == 1:
                 clear[1] = prob._seg(joint, rows[2], 2)
-                clear[0] = prob._seg(rows[0], joint, 1) if clear[1] > 0 else math.nan
-                if clear[1] <= 0 or clear[0] <= 0:
+                clear[0] = prob._seg(rows[0], joint, 1) if clear[1] > COLLISION_TOL else math.nan
+                if clear[1] <= COLLISION_TOL or clear[0] <= COLLISION_TOL:
                     reason = "collision"
             else:
                 clear[i] = prob._seg(joint, rows[i + 1], i + 1)
-                if clear[i] <= 0:
+                if clear[i] <= COLLISION_TOL:
                     reason = "collision"
         terms = {}
         if reason:

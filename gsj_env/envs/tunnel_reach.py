@@ -15,6 +15,7 @@ from gymnasium import spaces
 
 from .. import geometry as geo
 from ..observation import ReachObservation
+from ..sim import COLLISION_TOL
 from ._base import ENV_MARGIN, TunnelEnvBase
 
 __all__ = ["TunnelReachEnv", "DEFAULT_REWARD"]
@@ -56,7 +57,7 @@ class TunnelReachEnv(TunnelEnvBase):
       new joint(s) beyond the inscribed cone of the joint box, as a fraction of the way to the bend cone
       (a bend inside the inscribed cone can never violate the box; the l_v bound keeps every bend inside
       the cone, the base joint's excepted);
-    - a collision (c <= 0): ``-collision`` instead, and the episode ends;
+    - a collision (c <= 0.001, gsj_env.sim.COLLISION_TOL): ``-collision`` instead, and the episode ends;
     - a dead end after the placement: ``-dead_end`` added, and the episode ends;
     - the arm complete: ``+success`` if it is within the joint box (and collision-free), else
       ``-limits * (1 + min(1, x / limits_ref)) / 2`` with x the largest excess over the box (rad).
@@ -75,7 +76,7 @@ class TunnelReachEnv(TunnelEnvBase):
 
     **Arguments**: chain (any n >= 3, default the paper's arm), world / target / suite / family,
     render_mode ("rgb_array": TinyRenderer, headless; "human": pybullet GUI), margin (query margin,
-    default 0.1), pool_size, refresh_every, suite_order, reward (dict of weights), render_size.
+    default 0.05), pool_size, refresh_every, suite_order, reward (dict of weights), render_size.
     """
 
     def __init__(self, chain=None, world=None, target=None, suite=None, family="train", render_mode=None,
@@ -133,7 +134,7 @@ class TunnelReachEnv(TunnelEnvBase):
         else:
             info.update(beta=None, gamma=None, distances=self._partial_distances(),
                         branches=self._partial_branches(), roll_error=None, within_limits=None,
-                        collision_free=None if not known or min(known) > 0 else False,
+                        collision_free=None if not known or min(known) > COLLISION_TOL else False,
                         position_error=None, approach_error=None, limit_excess=None)
         return info
 
@@ -177,7 +178,7 @@ class TunnelReachEnv(TunnelEnvBase):
         self._section = n - 2
         self._done = False
         self._iv = self.consts.interval(n - 2, rows[n - 1], rows[n])
-        self._pending_dead = not self._iv.ok or tip <= 0.0
+        self._pending_dead = not self._iv.ok or tip <= COLLISION_TOL
         cache = prob._tip_cache            # the first observation depends on the world and target only
         if len(cache) < 2:
             cache.append(self.obs_spec.build(prob, n - 2, rows, self._iv, tip))
@@ -228,10 +229,10 @@ class TunnelReachEnv(TunnelEnvBase):
         bend = c.bend_excess(i + 1, theta)
         if i == 1:
             c2 = prob._seg(joint, rows[2], 2)
-            c1 = prob._seg(rows[0], joint, 1) if c2 > 0.0 else math.nan
+            c1 = prob._seg(rows[0], joint, 1) if c2 > COLLISION_TOL else math.nan
             self._clear[1] = c2
             self._clear[0] = c1
-            cnew = c2 if c2 <= 0.0 else min(c1, c2)
+            cnew = c2 if c2 <= COLLISION_TOL else min(c1, c2)
             # bends at UJ 2 (O_1) and UJ 1 (O_0, from the base z axis)
             bend = max(bend, c.bend_excess(1, geo.bend_angle(rows[0], joint, rows[2])),
                        c.bend_excess(0, geo.bend_angle((0.0, 0.0, -1.0), rows[0], joint)))
@@ -239,7 +240,7 @@ class TunnelReachEnv(TunnelEnvBase):
             cnew = prob._seg(joint, rows[i + 1], i + 1)
             self._clear[i] = cnew
         terms = {}
-        if cnew <= 0.0:
+        if cnew <= COLLISION_TOL:
             self._done = True
             terms["collision"] = -w["collision"]
             reward = -w["collision"]

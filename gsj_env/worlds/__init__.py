@@ -191,11 +191,12 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
     _check_reach(chain, tgt)
     prob = Problem(world, chain)
     try:
-        if prob.tip_clearance <= 0.0:
+        from ..sim import COLLISION_TOL
+        if prob.tip_clearance <= COLLISION_TOL:
             raise ValueError("target: inside a wall (the last link, fixed by the target pose, touches the walls; "
                              f"clearance {prob.tip_clearance:.4g})")
         base_c = prob.sim.segment_clearance((0.0, 0.0, 0.0), (0.0, 0.0, 1e-6), 1e-6)
-        if base_c <= 0.0:
+        if base_c <= COLLISION_TOL:
             raise ValueError("world: the arm's base O_0 (the origin) touches or lies inside a wall")
         if world.meshes:
             v, f = world.meshes[0]
@@ -245,7 +246,7 @@ def _camera_from_points(pts):
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     mid = 0.5 * (lo + hi)
     extent = float(np.linalg.norm(hi - lo)) + 1.0
-    return {"eye": mid + np.array([0.0, -1.0, 0.2]) * (1.3 * extent + 1.0), "look_at": mid,
+    return {"eye": mid + np.array([0.0, -1.0, 0.2]) * (0.85 * extent + 0.8), "look_at": mid,
             "up": np.array([0.0, 0.0, 1.0])}
 
 

@@ -36,26 +36,34 @@ def quat_to_matrix(q) -> np.ndarray:
 
 
 def matrix_to_quat(m) -> np.ndarray:
-    """(..., 3, 3) rotation matrices -> (..., 4) quaternions (x, y, z, w), robust branch per element."""
+    """(..., 3, 3) rotation matrices -> (..., 4) quaternions (x, y, z, w), the numerically robust branch
+    per element (Shepperd's method), vectorised."""
     m = np.asarray(m, float)
     lead = m.shape[:-2]
-    m = m.reshape(-1, 3, 3)
-    out = np.empty((m.shape[0], 4))
-    tr = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
-    for k in range(m.shape[0]):
-        a = m[k]
-        if tr[k] > 0:
-            s = np.sqrt(tr[k] + 1.0) * 2
-            out[k] = [(a[2, 1] - a[1, 2]) / s, (a[0, 2] - a[2, 0]) / s, (a[1, 0] - a[0, 1]) / s, 0.25 * s]
-        elif a[0, 0] > a[1, 1] and a[0, 0] > a[2, 2]:
-            s = np.sqrt(1.0 + a[0, 0] - a[1, 1] - a[2, 2]) * 2
-            out[k] = [0.25 * s, (a[0, 1] + a[1, 0]) / s, (a[0, 2] + a[2, 0]) / s, (a[2, 1] - a[1, 2]) / s]
-        elif a[1, 1] > a[2, 2]:
-            s = np.sqrt(1.0 + a[1, 1] - a[0, 0] - a[2, 2]) * 2
-            out[k] = [(a[0, 1] + a[1, 0]) / s, 0.25 * s, (a[1, 2] + a[2, 1]) / s, (a[0, 2] - a[2, 0]) / s]
+    a = m.reshape(-1, 3, 3)
+    m00, m11, m22 = a[:, 0, 0], a[:, 1, 1], a[:, 2, 2]
+    tr = m00 + m11 + m22
+    cand = np.stack([tr, m00, m11, m22], axis=1)
+    k = np.argmax(cand, axis=1)
+    out = np.empty((a.shape[0], 4))
+    for case in range(4):
+        sel = k == case
+        if not np.any(sel):
+            continue
+        b = a[sel]
+        if case == 0:
+            s = np.sqrt(tr[sel] + 1.0) * 2
+            q = [(b[:, 2, 1] - b[:, 1, 2]) / s, (b[:, 0, 2] - b[:, 2, 0]) / s, (b[:, 1, 0] - b[:, 0, 1]) / s, 0.25 * s]
+        elif case == 1:
+            s = np.sqrt(1.0 + b[:, 0, 0] - b[:, 1, 1] - b[:, 2, 2]) * 2
+            q = [0.25 * s, (b[:, 0, 1] + b[:, 1, 0]) / s, (b[:, 0, 2] + b[:, 2, 0]) / s, (b[:, 2, 1] - b[:, 1, 2]) / s]
+        elif case == 2:
+            s = np.sqrt(1.0 + b[:, 1, 1] - b[:, 0, 0] - b[:, 2, 2]) * 2
+            q = [(b[:, 0, 1] + b[:, 1, 0]) / s, 0.25 * s, (b[:, 1, 2] + b[:, 2, 1]) / s, (b[:, 0, 2] - b[:, 2, 0]) / s]
         else:
-            s = np.sqrt(1.0 + a[2, 2] - a[0, 0] - a[1, 1]) * 2
-            out[k] = [(a[0, 2] + a[2, 0]) / s, (a[1, 2] + a[2, 1]) / s, 0.25 * s, (a[1, 0] - a[0, 1]) / s]
+            s = np.sqrt(1.0 + b[:, 2, 2] - b[:, 0, 0] - b[:, 1, 1]) * 2
+            q = [(b[:, 0, 2] + b[:, 2, 0]) / s, (b[:, 1, 2] + b[:, 2, 1]) / s, 0.25 * s, (b[:, 1, 0] - b[:, 0, 1]) / s]
+        out[sel] = np.stack(q, axis=1)
     return out.reshape(lead + (4,))
 
 
@@ -77,7 +85,7 @@ def point_box_distance(points, boxes) -> np.ndarray:
     return outside + inside
 
 
-def segment_box_distance(a, b, boxes, iters: int = 45) -> np.ndarray:
+def segment_box_distance(a, b, boxes, iters: int = 36) -> np.ndarray:
     """Signed distance (S, K) from each segment a[s] -> b[s] ((S, 3) each) to each box (golden section)."""
     a = np.asarray(a, float)
     b = np.asarray(b, float)
@@ -111,7 +119,8 @@ def segment_box_distance(a, b, boxes, iters: int = 45) -> np.ndarray:
 
 def capsule_clearance(joints, boxes, radius: float, chunk: int = 512) -> np.ndarray:
     """Clearance (n,) of the links of a configuration (joints (n+1, 3)) against boxes: min over boxes of
-    the segment-box distance, minus the capsule radius (no margin: exact)."""
+    the segment-box distance, minus the capsule radius (no margin: exact). Boxes whose bounding sphere
+    is farther than 0.5 from the segment's are skipped (inf when none is nearer)."""
     j = np.asarray(joints, float)
     boxes = np.asarray(boxes, float)
     out = np.full(len(j) - 1, np.inf)
@@ -121,7 +130,7 @@ def capsule_clearance(joints, boxes, radius: float, chunk: int = 512) -> np.ndar
     box_r = np.linalg.norm(boxes[:, 0:3], axis=1)
     for k in range(len(j) - 1):
         dc = np.linalg.norm(boxes[:, 3:6] - mid[k], axis=1) - box_r - seg_r[k]
-        near = np.flatnonzero(dc < 2.0)
+        near = np.flatnonzero(dc < 0.5)
         if near.size == 0:
             continue
         best = np.inf

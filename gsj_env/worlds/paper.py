@@ -13,7 +13,8 @@ Paths (Section 4.2-4.3): the tip moves from the 4.1 pose along -x, +y and -z (th
 paper's constant distances stay within the limits, MATH.md; -z with l_v4 = 1.9633 as in Figure 12), and
 along the circle of Section 4.3 (centred on the base z axis in the xy projection, through p_5, at constant
 z and orientation). Each path goes as far as the constant-distance solution stays within the limits and
-collision-free (at most 0.3 for the lines, 0.3 of arc for the circle), in ``PATH_POINTS`` waypoints.
+collision-free (at most 0.3 for the lines, 0.3 rad of arc for the circle), from the within-limits branch
+combination that goes furthest, branches tracked by continuity, in ``PATH_POINTS`` waypoints.
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ def _camera_for(start, end, t):
         side = -side
     extent = float(np.linalg.norm(end - start))
     up = np.cross(side, t)
-    return {"eye": mid + side * (1.3 * extent + 1.0), "look_at": mid, "up": up / np.linalg.norm(up)}, side
+    return {"eye": mid + side * (0.85 * extent + 0.8), "look_at": mid, "up": up / np.linalg.norm(up)}, side
 
 
 def _colours(normals, kind, view):
@@ -154,11 +155,7 @@ def paper_path_worlds(chain: Chain | None = None) -> list:
         steps = np.linspace(0.0, 0.3, fine)
         poses = np.repeat(pose0[None], fine, axis=0)
         poses[:, :3, 3] = pose0[:3, 3] + steps[:, None] * d
-        if name == "paper-z":
-            br0 = _best_branches(chain, poses[0], dist, base.boxes)[1]
-        else:
-            br0 = base.witness_branches
-        out.append((name, poses, dist, br0))
+        out.append((name, poses, dist, None))
     # circle through p5 around the z axis (xy projection), constant z and orientation
     p5 = pose0[:3, 3]
     rho, phi0 = math.hypot(p5[0], p5[1]), math.atan2(p5[1], p5[0])
@@ -167,12 +164,16 @@ def paper_path_worlds(chain: Chain | None = None) -> list:
         poses = np.repeat(pose0[None], fine, axis=0)
         poses[:, 0, 3] = rho * np.cos(ang)
         poses[:, 1, 3] = rho * np.sin(ang)
-        out.append(("paper-circle", poses, gp.DISTANCES, base.witness_branches))
+        out.append(("paper-circle", poses, gp.DISTANCES, None))
     worlds, seen = [], set()
     for name, poses, dist, br0 in out:
         if name in seen:
             continue
-        joints = _follow(chain, poses, dist, br0, base.boxes)
+        joints = []
+        for br0 in itertools.product([True, False], repeat=chain.n_sections):   # the start that goes furthest
+            js = _follow(chain, poses, dist, np.array(br0), base.boxes)
+            if len(js) > len(joints):
+                joints = js
         if len(joints) < 6:
             continue
         m = len(joints)
@@ -184,7 +185,9 @@ def paper_path_worlds(chain: Chain | None = None) -> list:
                             witness_distances=np.asarray(dist, float), witness_branches=None,
                             centreline=base.centreline, radius=base.radius, path=poses[idx],
                             witness_path=np.stack(wp), split="paper", index=len(worlds),
-                            difficulty=dict(base.difficulty, path_length=float(
+                            difficulty=dict(base.difficulty, witness_clearance=float(min(
+                                capsule_clearance(j, base.boxes, chain.link_radius).min() for j in wp)),
+                                path_length=float(
                                 np.linalg.norm(poses[idx[-1], :3, 3] - poses[idx[0], :3, 3]))),
                             camera=base.camera))
     return worlds

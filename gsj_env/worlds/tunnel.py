@@ -6,11 +6,11 @@ Recipe (:func:`build_tunnel`):
    magnitudes at least ``angle_min_frac`` of it), forward kinematics (Eq. 1-3): the joint centres and
    the target ^0T_n. The witness is within the limits by construction.
 2. **Centreline.** The polyline (0.5 behind the base along -z) -> O_0 -> ... -> O_n -> (beyond the tip
-   along a_n) smoothed by Chaikin corner cutting (a quadratic B-spline) and resampled every 1 cm.
+   along a_n) smoothed by Chaikin corner cutting (a quadratic B-spline) and resampled every 2 cm.
 3. **Radius.** For each centreline sample, the largest distance of the witness's link axes that map to
    it (nearest sample), spread over the link envelope, plus delta and the design clearance
    c(s) = c_min + spread * u(s) (u a smooth random profile in [0, 1]): the tunnel is swept around the
-   arm's centreline with clearance c(s) beyond the link envelope.
+   arm's centreline with clearance c(s) beyond the link envelope (samples every 2 cm, padded by 1 cm).
 4. **Walls.** Rings of ``sides`` boxes (a polygonal pipe whose inscribed circle has the radius) at
    stations chosen along the centreline: a new station every ``max_ds`` or every ``max_turn`` of
    tangent rotation (bends get more rings); rotation-minimising frames; tiles overlap at the joints of
@@ -51,9 +51,9 @@ class Family:
     baffles: tuple = (0, 2)
     pillars: tuple = (0, 1)
     obstacle_clearance: tuple = (0.05, 0.15)
-    sides: int = 12
-    max_turn: float = 0.12
-    max_ds: float = 0.5
+    sides: int = 10
+    max_turn: float = 0.2
+    max_ds: float = 0.8
     thickness: float = 0.08
     back: float = 0.5
     beyond: float = 0.35
@@ -62,9 +62,9 @@ class Family:
 #: the training family and the harder held-out family (docs/env.md)
 FAMILIES = {
     "train": Family("train"),
-    "hard": Family("hard", angle_scale=(0.85, 1.0), angle_min_frac=0.45, clearance=(0.03, 0.05),
+    "hard": Family("hard", angle_scale=(0.85, 1.0), angle_min_frac=0.45, clearance=(0.02, 0.04),
                    spread=(0.0, 0.03), bump=(0.05, 0.15), baffles=(1, 3), pillars=(1, 2),
-                   obstacle_clearance=(0.03, 0.05)),
+                   obstacle_clearance=(0.02, 0.035)),
 }
 
 _FAMILY_IDS = {"train": 11, "hard": 12}
@@ -109,7 +109,9 @@ def _tangents(c: np.ndarray) -> np.ndarray:
 
 
 def _transport_frames(t: np.ndarray):
-    """Rotation-minimising (parallel transport) frames U, V along unit tangents t (M, 3)."""
+    """Rotation-minimising frames U, V along unit tangents t (M, 3): each frame is the previous one turned
+    by the smallest rotation taking the previous tangent onto the next (parallel transport; exact for
+    the discrete curve)."""
     m = len(t)
     u = np.empty((m, 3))
     a = np.array([1.0, 0.0, 0.0]) if abs(t[0, 0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -142,20 +144,23 @@ def _box_row(half, centre, axes) -> np.ndarray:
 def tube_boxes(centres, tangents, u, v, radius, half_len, sides: int, thickness: float, phase: float = 0.0):
     """Rings of ``sides`` boxes around stations: inner faces at distance radius[k] (inscribed circle),
     axial half length half_len[k]. Returns (boxes (K, 10), groups (K,), normals (K, 3))."""
-    rows, groups, normals = [], [], []
-    tan_half = math.tan(math.pi / sides)
-    for k in range(len(centres)):
-        r = float(radius[k])
-        hw = (r + thickness) * tan_half + 0.002
-        for j in range(sides):
-            th = phase + 2 * math.pi * j / sides
-            n = math.cos(th) * u[k] + math.sin(th) * v[k]
-            b = np.cross(n, tangents[k])
-            axes = np.column_stack([b, n, tangents[k]])
-            rows.append(_box_row([hw, thickness / 2, half_len[k]], centres[k] + (r + thickness / 2) * n, axes))
-            groups.append(k)
-            normals.append(n)
-    return np.array(rows), np.array(groups), np.array(normals)
+    centres, tangents, u, v = (np.asarray(x, float) for x in (centres, tangents, u, v))
+    radius = np.asarray(radius, float)
+    half_len = np.asarray(half_len, float)
+    M = len(centres)
+    th = phase + 2 * math.pi * np.arange(sides) / sides
+    n = np.cos(th)[None, :, None] * u[:, None, :] + np.sin(th)[None, :, None] * v[:, None, :]   # (M, S, 3)
+    t = np.broadcast_to(tangents[:, None, :], n.shape)
+    b = np.cross(n, t)
+    axes = np.stack([b, n, t], axis=-1)                                                        # columns
+    hw = (radius + thickness) * math.tan(math.pi / sides) + 0.002
+    half = np.stack([np.broadcast_to(hw[:, None], (M, sides)), np.full((M, sides), thickness / 2),
+                     np.broadcast_to(half_len[:, None], (M, sides))], axis=-1)
+    centre = centres[:, None, :] + (radius + thickness / 2)[:, None, None] * n
+    quat = matrix_to_quat(axes.reshape(-1, 3, 3))
+    boxes = np.concatenate([half.reshape(-1, 3), centre.reshape(-1, 3), quat], axis=1)
+    groups = np.repeat(np.arange(M), sides)
+    return boxes, groups, n.reshape(-1, 3)
 
 
 def _cap(centre, tangent, u, v, radius, sides, thickness, sign):
@@ -186,14 +191,12 @@ def _axis_samples(joints_list, h: float = 0.01):
     return np.concatenate(pts)
 
 
-def _nearest(points, curve, chunk: int = 2048):
-    idx = np.empty(len(points), np.int64)
-    dist = np.empty(len(points))
-    for s in range(0, len(points), chunk):
-        d = np.linalg.norm(points[s:s + chunk, None, :] - curve[None, :, :], axis=2)
-        k = np.argmin(d, axis=1)
-        idx[s:s + chunk] = k
-        dist[s:s + chunk] = d[np.arange(len(k)), k]
+def _nearest(points, curve):
+    """Index of and distance to the nearest curve sample for each point (squared distances by a matrix
+    product)."""
+    d2 = (points * points).sum(1)[:, None] + (curve * curve).sum(1)[None, :] - 2.0 * points @ curve.T
+    idx = np.argmin(d2, axis=1)
+    dist = np.sqrt(np.maximum(d2[np.arange(len(points)), idx], 0.0))
     return idx, dist
 
 
@@ -293,7 +296,7 @@ def _camera(centres):
     if normal[1] > 0:          # look from -y by default (a stable choice)
         normal = -normal
     extent = float(np.linalg.norm(centres.max(axis=0) - centres.min(axis=0)))
-    eye = mid + normal * (1.3 * extent + 1.0)
+    eye = mid + normal * (0.85 * extent + 0.8)
     up = np.cross(normal, main)
     up = up / np.linalg.norm(up)
     return {"eye": eye, "look_at": mid, "up": up}, normal
@@ -337,9 +340,9 @@ def _attempt(chain, fam, rng, split, index, extra_configs):
     a_n = target[:3, 2]
     poly = np.concatenate([[[0.0, 0.0, -fam.back]], joints,
                            [joints[-1] + (delta + fam.beyond) * a_n]])
-    dense, s = _resample(_chaikin(poly), 0.01)
+    dense, s = _resample(_chaikin(poly), 0.02)
     tang = _tangents(dense)
-    X = _axis_samples(configs)
+    X = _axis_samples(configs, 0.02)
     near, e = _nearest(X, dense)
     req = np.zeros(len(dense))
     np.maximum.at(req, near, e)
@@ -361,11 +364,10 @@ def _attempt(chain, fam, rng, split, index, extra_configs):
     for k, i in enumerate(st):
         lo = np.searchsorted(s, s[i] - half_span[k] - pad)
         hi = np.searchsorted(s, s[i] + half_span[k] + pad, side="right")
-        radius[k] = float(np.max(req[lo:hi] + delta + clear[lo:hi])) + 0.005
+        radius[k] = float(np.max(req[lo:hi] + delta + clear[lo:hi])) + 0.01
     centres = dense[st]
     ts = tang[st]
-    U, V = _transport_frames(tang)
-    U, V = U[st], V[st]
+    U, V = _transport_frames(ts)
     # chambers for obstacles
     n_baffles = int(rng.integers(fam.baffles[0], fam.baffles[1] + 1))
     n_pillars = int(rng.integers(fam.pillars[0], fam.pillars[1] + 1))
@@ -390,7 +392,7 @@ def _attempt(chain, fam, rng, split, index, extra_configs):
     extra_rows, extra_groups, extra_kind, extra_normals = list(caps), [0, len(st) - 1], [1, 1], [ts[0] * 0, ts[0] * 0]
     n_obst = 0
     for kind, k in zip(kinds, chosen):
-        need = delta + rng.uniform(*fam.obstacle_clearance) + 0.006
+        need = delta + rng.uniform(*fam.obstacle_clearance) + 0.011     # + the 0.02 sampling of X
         place = _place_baffle if kind == "baffle" else _place_pillar
         row = place(rng, X, need, centres[k], ts[k], U[k], V[k], radius[k], fam, fam.sides)
         if row is None:

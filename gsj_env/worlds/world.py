@@ -28,9 +28,7 @@ class World:
     box_colours : (K, 4) array or None
         Display colours; alpha 0 hides a box from the camera (cut-away view), collision unchanged.
     box_kinds : (K,) int array or None
-        0 a wall tile (its inner face is the local -y face), 1 an end cap, 2 an obstacle. Rays are cast
-        against a triangle mesh of the faces that can bound the free space (inner and end faces of the
-        tiles, every face of caps and obstacles): ~1 us per ray instead of ~4 against the boxes.
+        0 a wall tile (its inner face is the local -y face), 1 an end cap, 2 an obstacle.
     meshes : tuple of (vertices (V, 3), faces (F, 3) int)
         Concave triangle meshes (user .obj worlds).
     urdf : str or None

@@ -1,0 +1,149 @@
+"""Environment speed: steps per second under random actions, one process, CartPole-v1 as the yardstick.
+
+    .venv/bin/python benchmarks/bench_env.py [--repeats 5] [--steps 20000]
+
+Prints a markdown table (medians of ``--repeats`` runs; the machine is shared, so medians). Rows:
+
+* CartPole-v1 (gym.make, random actions): the yardstick.
+* gsj/TunnelReach-v0, random actions (default training family; most random episodes end at the first
+  collision, so episodes are short).
+* gsj/TunnelReach-v0, whole episodes: the witness's actions on the ``heldout`` suite (every episode places
+  all n-2 joints and ends with the final check): the "whole episode under 0.5 ms" goal.
+* gsj/TunnelPath-v0, random actions.
+* Problem API (planners): ``place`` + the new link's clearance, per candidate.
+
+Worlds are built before timing (the pool of the training family, the suite worlds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+import gymnasium as gym
+
+import gsj_env
+
+
+def _time_random(env, steps, seed):
+    rng = np.random.default_rng(seed)
+    if isinstance(env.action_space, gym.spaces.Discrete):
+        acts = rng.integers(0, env.action_space.n, steps)
+    else:
+        acts = rng.uniform(-1, 1, (steps,) + env.action_space.shape).astype(np.float32)
+    env.reset(seed=seed)
+    episodes = 0
+    t = time.perf_counter()
+    for k in range(steps):
+        _, _, term, trunc, _ = env.step(acts[k])
+        if term or trunc:
+            episodes += 1
+            env.reset()
+    dt = time.perf_counter() - t
+    return steps / dt, dt / max(episodes, 1)
+
+
+def _warm(env, episodes=400, seed=0):
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    done = 0
+    while done < episodes:
+        _, _, term, trunc, _ = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+        if term or trunc:
+            done += 1
+            env.reset()
+
+
+def _witness_actions(env, k):
+    prob = env.unwrapped.problem
+    w = prob.world
+    J = prob.start()
+    acts = []
+    for s in prob.sections:
+        a, ok = prob.action_for(s, J, w.witness[s])
+        acts.append(a.astype(np.float32))
+        J = prob.with_joint(J, s, w.witness[s])
+    return acts
+
+
+def _time_whole(env, worlds, episodes):
+    plans = []
+    for k in range(worlds):
+        env.reset(options={"index": k})
+        plans.append(_witness_actions(env, k))
+    succ = 0
+    steps = 0
+    t = time.perf_counter()
+    for e in range(episodes):
+        k = e % worlds
+        env.reset(options={"index": k})
+        for a in plans[k]:
+            _, _, term, _, info = env.step(a)
+            steps += 1
+        succ += info["is_success"]
+    dt = time.perf_counter() - t
+    return steps / dt, dt / episodes, succ / episodes
+
+
+def _time_problem(world, candidates):
+    with gsj_env.Problem(world, margin=0.1) as prob:
+        J = prob.start()
+        s = prob.sections[0]
+        rng = np.random.default_rng(0)
+        acts = rng.uniform(-1, 1, (candidates, 3))
+        t = time.perf_counter()
+        pls = prob.place_many(s, J, acts)
+        cl = prob.links_clearance(pls.joints, np.repeat(J[s + 1][None], candidates, axis=0))
+        dt = time.perf_counter() - t
+        assert cl.shape == (candidates,)
+        return dt / candidates
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--episodes", type=int, default=3000)
+    args = ap.parse_args(argv)
+    rows = {}
+
+    def add(name, values):
+        rows.setdefault(name, []).append(values)
+
+    cart = gym.make("CartPole-v1")
+    reach = gym.make("gsj/TunnelReach-v0")
+    _warm(reach)
+    whole = gym.make("gsj/TunnelReach-v0", suite="heldout")
+    path = gym.make("gsj/TunnelPath-v0")
+    _warm(path, 200)
+    world = gsj_env.worlds.suite("heldout")[0]
+    for r in range(args.repeats):
+        sps, _ = _time_random(cart, args.steps, r)
+        add("CartPole-v1 (random actions)", (sps, None, None))
+        sps, ep = _time_random(reach, args.steps, r)
+        add("gsj/TunnelReach-v0 (random actions)", (sps, ep, None))
+        sps, ep, succ = _time_whole(whole, 20, args.episodes)
+        add("gsj/TunnelReach-v0 (whole episodes: witness actions, heldout)", (sps, ep, succ))
+        sps, ep = _time_random(path, args.steps // 4, r)
+        add("gsj/TunnelPath-v0 (random actions)", (sps, ep, None))
+        add("Problem.place_many + links_clearance (per candidate)", (1.0 / _time_problem(world, 256), None, None))
+    cart_sps = statistics.median(v[0] for v in rows["CartPole-v1 (random actions)"])
+    print(f"\nmedians of {args.repeats} runs, one process ({args.steps} steps per run; CartPole-v1 in the same run)\n")
+    print("| what | steps/s | us/step | step vs CartPole | us/episode |")
+    print("|---|---:|---:|---:|---:|")
+    for name, vals in rows.items():
+        sps = statistics.median(v[0] for v in vals)
+        eps = [v[1] for v in vals if v[1] is not None]
+        ep = f"{statistics.median(eps) * 1e6:.0f}" if eps else ""
+        ratio = f"{cart_sps / sps:.1f}x" if not name.startswith("CartPole") else "1x"
+        succ = [v[2] for v in vals if v[2] is not None]
+        label = name + (f" (success {statistics.median(succ):.0%})" if succ else "")
+        print(f"| {label} | {sps:,.0f} | {1e6 / sps:.1f} | {ratio} | {ep} |")
+    for e in (cart, reach, whole, path):
+        e.close()
+
+
+if __name__ == "__main__":
+    main()

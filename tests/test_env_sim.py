@@ -1,0 +1,230 @@
+"""gsj_env.sim: pybullet clearances against analytic distances, rays, counters, lifecycle."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from gsj_core import Chain
+from gsj_env.sim import Sim
+from gsj_env.worlds import World
+from gsj_env.worlds.boxgeom import capsule_clearance, matrix_to_quat, segment_box_distance
+from gsj_env.worlds.tunnel import tube_boxes
+
+DELTA = 0.2
+
+
+def frame_along(d):
+    d = np.asarray(d, float) / np.linalg.norm(d)
+    a = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
+    u = np.cross(d, a)
+    u /= np.linalg.norm(u)
+    return d, u, np.cross(d, u)
+
+
+def pipe_world(axis, radius=0.45, sides=12, length=8.0, as_mesh=False):
+    """A straight polygonal pipe of box tiles (or of their triangles) around the line t * axis."""
+    t, u, v = frame_along(axis)
+    boxes, groups, normals = tube_boxes(np.zeros((1, 3)), t[None], u[None], v[None], np.array([radius]),
+                                        np.array([length / 2]), sides, 0.08)
+    tgt = np.eye(4)
+    if as_mesh:
+        w = World("pipe-mesh", tgt, boxes=boxes, groups=groups)
+        V, F = w.triangles()
+        return World("pipe-mesh", tgt, meshes=((V, F),)), normals, t
+    return World("pipe", tgt, boxes=boxes, groups=groups), normals, t
+
+
+def pipe_clearance(a, b, normals, radius):
+    """Analytic: inside a convex prism the distance to the wall is min_j (R - x . n_j), linear along a
+    segment in each j, so its minimum is at an end point."""
+    return min(radius - float(np.dot(p, n)) for p in (a, b) for n in normals) - DELTA
+
+
+@pytest.fixture(scope="module")
+def chain():
+    return Chain.paper()
+
+
+@pytest.mark.parametrize("axis", [(0, 0, 1), (1, 1, 1), (0.3, -1, 0.2)])
+@pytest.mark.parametrize("as_mesh", [False, True])
+def test_capsule_in_straight_pipe(chain, axis, as_mesh):
+    world, normals, t = pipe_world(axis, as_mesh=as_mesh)
+    sim = Sim(chain, margin=0.3)
+    try:
+        sim.load(world)
+        rng = np.random.default_rng(0)
+        _, u, v = frame_along(axis)
+        errs = []
+        for _ in range(60):
+            centre = rng.uniform(-0.22, 0.22) * u + rng.uniform(-0.22, 0.22) * v + rng.uniform(-1, 1) * t
+            d = t + rng.uniform(-0.3, 0.3) * u + rng.uniform(-0.3, 0.3) * v
+            d /= np.linalg.norm(d)
+            a, b = centre - 0.5 * d, centre + 0.5 * d
+            ref = pipe_clearance(a, b, normals, 0.45)
+            got = sim.segment_clearance(a.tolist(), b.tolist())
+            if ref >= 0.3:
+                assert got == pytest.approx(0.3)
+            elif ref > 0:
+                errs.append(abs(got - ref))
+            else:                       # penetration: negative, about the depth
+                assert got <= 0.0 and abs(got - ref) < 0.02
+        assert len(errs) > 20
+        assert max(errs) < 1e-6          # faces are exact (meshes: the Sim sets the 0.001 margin to 0)
+    finally:
+        sim.close()
+
+
+def test_capsule_near_a_box(chain):
+    """A capsule above a box face (distance = gap - delta), beside an edge and off a corner (point to
+    segment distances), against pybullet and the numpy golden-section distance."""
+    half = np.array([0.5, 0.3, 0.2])
+    rot = np.array([[math.cos(0.4), -math.sin(0.4), 0], [math.sin(0.4), math.cos(0.4), 0], [0, 0, 1]])
+    centre = np.array([0.3, -0.2, 1.0])
+    box = np.concatenate([half, centre, matrix_to_quat(rot[None])[0]])
+    world = World("box", np.eye(4), boxes=box[None], groups=np.array([0]))
+    loc = lambda p: centre + rot @ np.asarray(p, float)  # noqa: E731
+    cases = []
+    # parallel to the top face, inside its x-y extent: gap 0.35 above z = +hz (exact)
+    cases.append((loc([-0.3, 0.0, 0.2 + 0.35]), loc([0.3, 0.1, 0.2 + 0.35]), 0.35, 0.0))
+    # a segment parallel to z beside the +x face: gap 0.3 (exact)
+    cases.append((loc([0.5 + 0.3, 0.0, -0.1]), loc([0.5 + 0.3, 0.0, 0.1]), 0.3, 0.0))
+    # off the corner (+hx, +hy, +hz) along the diagonal: distance = |p - corner| for the nearest point
+    corner = np.array([0.5, 0.3, 0.2])
+    dirn = np.array([1.0, 1.0, 1.0]) / math.sqrt(3)
+    perp = np.cross(dirn, [0, 0, 1.0])
+    perp /= np.linalg.norm(perp)
+    p0 = corner + 0.45 * dirn
+    # pybullet rounds box corners by its 0.001 collision margin: (sqrt(3) - 1) * 0.001 further
+    cases.append((loc(p0 - 0.4 * perp), loc(p0 + 0.4 * perp), 0.45, (math.sqrt(3) - 1) * 1e-3))
+    sim = Sim(chain, margin=0.6)
+    try:
+        sim.load(world)
+        for a, b, gap, rounding in cases:
+            got = sim.segment_clearance(a.tolist(), b.tolist())
+            assert got == pytest.approx(gap - DELTA + rounding, abs=1e-6)
+            num = float(segment_box_distance(a[None], b[None], box[None]).min()) - DELTA
+            assert num == pytest.approx(gap - DELTA, abs=1e-9)
+        # far away: the margin
+        assert sim.segment_clearance([5, 5, 5], [5, 5, 6]) == pytest.approx(0.6)
+    finally:
+        sim.close()
+
+
+def test_check_matches_numpy_on_generated_worlds(chain):
+    """check(): per-link clearances of the witness (and perturbed configurations) equal the exact numpy
+    capsule-box clearances (independent code) up to pybullet's edge rounding."""
+    from gsj_env.worlds import generate
+    sim = Sim(chain, margin=0.25)
+    try:
+        for k in range(3):
+            w = generate("hard", k, "heldout-hard")
+            sim.clear()
+            sim.load(w)
+            chk = sim.check(w.witness)
+            ref = np.minimum(capsule_clearance(w.witness, w.boxes, DELTA), 0.25)
+            # exact but for pybullet's rounding of box edges (radius 0.001): never below the exact value,
+            # at most (sqrt 3 - 1) * 0.001 above it
+            assert np.all(chk.clearance - ref >= -1e-9) and np.all(chk.clearance - ref <= 7.4e-4)
+            assert not chk.collides and chk.min_clearance == pytest.approx(chk.clearance.min())
+            bad = w.witness.copy()
+            bad[1:] += np.array([0.3, 0.0, 0.0])      # shifted sideways into a wall (not a valid arm; just a test)
+            chk2 = sim.check(bad)
+            ref2 = np.minimum(capsule_clearance(bad, w.boxes, DELTA), 0.25)
+            ok = ref2 > 0
+            dev = chk2.clearance[ok] - ref2[ok]
+            assert np.all(dev >= -1e-9) and np.all(dev <= 7.4e-4)
+            assert np.all(chk2.clearance[~ok] <= 7.4e-4)
+            assert chk2.collides
+    finally:
+        sim.close()
+
+
+@pytest.mark.parametrize("as_mesh", [False, True])
+def test_rays_hit_the_pipe_wall(chain, as_mesh):
+    world, normals, t = pipe_world((0, 0, 1), radius=0.45, sides=12, as_mesh=as_mesh)
+    sim = Sim(chain)
+    try:
+        sim.load(world)
+        _, u, v = frame_along((0, 0, 1))
+        origins, ends, expect = [], [], []
+        for k in range(24):
+            ang = 2 * math.pi * k / 24
+            d = math.cos(ang) * u + math.sin(ang) * v
+            hit = min(0.45 / float(np.dot(d, n)) for n in normals if np.dot(d, n) > 1e-9)
+            origins.append((0.0, 0.0, 1.0))
+            ends.append(tuple(np.array([0, 0, 1.0]) + 1.0 * d))
+            expect.append(hit)
+        got = sim.rays(origins, ends)
+        assert np.allclose(got, expect, atol=1e-6)
+        assert sim.ray_count == 24
+        # a ray along the axis leaves through no wall within 1.0
+        assert sim.rays([(0, 0, 1.0)], [(0, 0, 2.0)]) == [1.0]
+    finally:
+        sim.close()
+
+
+def test_counters_and_validation(chain):
+    world, _, _ = pipe_world((0, 0, 1))
+    sim = Sim(chain)
+    try:
+        sim.load(world)
+        j = np.zeros((6, 3))
+        j[:, 2] = np.arange(6) - 2.5
+        c0 = sim.query_count
+        sim.check(j)
+        assert sim.query_count == c0 + 5
+        with pytest.raises(ValueError, match="joints"):
+            sim.check(np.zeros((5, 3)))
+        with pytest.raises(ValueError, match="joints"):
+            sim.check(np.full((6, 3), np.nan))
+    finally:
+        sim.close()
+    with pytest.raises(ValueError, match="margin"):
+        Sim(chain, margin=0.0)
+
+
+def test_close_twice_and_clear(chain):
+    import pybullet as pb
+    sim = Sim(chain)
+    world, _, _ = pipe_world((0, 0, 1))
+    sim.load(world)
+    sim.rays([(0, 0, 0)], [(0, 0, 1)])
+    cids = (sim.client,)
+    sim.clear()
+    assert sim.n_loaded == 0
+    sim.close()
+    sim.close()
+    assert sim.closed
+    for cid in cids:
+        assert not pb.getConnectionInfo(physicsClientId=cid)["isConnected"]
+
+
+def _rss_mb():
+    with open(f"/proc/{os.getpid()}/status") as fh:
+        for line in fh:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    return 0.0
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="needs /proc")
+def test_sim_cycles_do_not_leak(chain):
+    """Worlds loaded and cleared repeatedly inside one Sim (resetSimulation frees the shapes)."""
+    from gsj_env.worlds import generate
+    w = generate("train", 1, "heldout")
+    sim = Sim(chain)
+    try:
+        for _ in range(20):
+            sim.load(w)
+            sim.clear()
+        base = _rss_mb()
+        for _ in range(100):
+            sim.load(w)
+            sim.check(w.witness)
+            sim.rays([(0, 0, 0.5)], [(0, 0, 1.5)])
+            sim.clear()
+        assert _rss_mb() - base < 20.0
+    finally:
+        sim.close()
