@@ -327,16 +327,17 @@ def env_facts(env) -> dict:
 
 
 def observation_probe(chain=None) -> list:
-    """The first observation of ``heldout`` world 0 for ``chain`` (default: the paper's arm), rounded to
-    1e-4: a fingerprint of the observation layout and computation (rays included), stored in the model
-    JSON and compared by the policy planners, so that a model trained on another observation of the
-    same size is refused rather than silently misused."""
+    """The first observation of the paper's world (Section 4.1 pose in its cylinder, ``worlds.paper_world``)
+    for ``chain`` (default: the paper's arm), rounded to 1e-4: a fingerprint of the observation layout and
+    computation (rays included) that does not depend on how procedural tunnels are generated. Stored in
+    the model JSON and compared by the policy planners, so that a model trained on another observation of
+    the same size is refused rather than silently misused."""
     import gsj_env
     from gsj_env import Problem
 
     from .planners.policy import Observer
 
-    world = gsj_env.worlds.suite("heldout", chain)[0] if chain is not None else gsj_env.worlds.suite("heldout")[0]
+    world = gsj_env.worlds.paper_world()
     with Problem(world, chain) as prob:
         obs = Observer()(prob, prob.sections[0], prob.start())
     return [round(float(x), 4) for x in obs]

@@ -5,12 +5,14 @@
 Prints a markdown table (medians of ``--repeats`` runs; the machine is shared, so medians). Rows:
 
 * CartPole-v1 (gym.make, random actions): the yardstick.
-* gsj/TunnelReach-v0, random actions (default training family; most random episodes end at the first
-  collision, so episodes are short).
+* gsj/TunnelReach-v0, random actions (the default training family with its pool of 16 worlds, built
+  before timing and not refreshed during it; most random episodes end at the first collision).
 * gsj/TunnelReach-v0, whole episodes: the witness's actions on the ``heldout`` suite (every episode places
   all n-2 joints and ends with the final check): the "whole episode under 0.5 ms" goal.
 * gsj/TunnelPath-v0, random actions.
 * Problem API (planners): ``place`` + the new link's clearance, per candidate.
+* Building a world: a procedural tunnel with its witness (numpy) and loading it into pybullet, ms; the
+  training env builds ``pool_size`` of them every ``refresh_every`` episodes.
 
 Worlds are built before timing (the pool of the training family, the suite worlds).
 """
@@ -108,15 +110,16 @@ def main(argv=None):
     ap.add_argument("--episodes", type=int, default=3000)
     args = ap.parse_args(argv)
     rows = {}
+    builds = []
 
     def add(name, values):
         rows.setdefault(name, []).append(values)
 
     cart = gym.make("CartPole-v1")
-    reach = gym.make("gsj/TunnelReach-v0")
+    reach = gym.make("gsj/TunnelReach-v0", refresh_every=10 ** 9)
     _warm(reach)
     whole = gym.make("gsj/TunnelReach-v0", suite="heldout")
-    path = gym.make("gsj/TunnelPath-v0")
+    path = gym.make("gsj/TunnelPath-v0", refresh_every=10 ** 9)
     _warm(path, 200)
     world = gsj_env.worlds.suite("heldout")[0]
     for r in range(args.repeats):
@@ -129,6 +132,12 @@ def main(argv=None):
         sps, ep = _time_random(path, args.steps // 4, r)
         add("gsj/TunnelPath-v0 (random actions)", (sps, ep, None))
         add("Problem.place_many + links_clearance (per candidate)", (1.0 / _time_problem(world, 256), None, None))
+        t = time.perf_counter()
+        sim = gsj_env.Sim(gsj_env.worlds.suite("heldout")[0].chain)
+        for k in range(10):
+            sim.load(gsj_env.worlds.generate("train", 10 ** 6 + 10 * r + k, "train"))
+        sim.close()
+        builds.append((time.perf_counter() - t) / 10)
     cart_sps = statistics.median(v[0] for v in rows["CartPole-v1 (random actions)"])
     print(f"\nmedians of {args.repeats} runs, one process ({args.steps} steps per run; CartPole-v1 in the same run)\n")
     print("| what | steps/s | us/step | step vs CartPole | us/episode |")
@@ -141,6 +150,9 @@ def main(argv=None):
         succ = [v[2] for v in vals if v[2] is not None]
         label = name + (f" (success {statistics.median(succ):.0%})" if succ else "")
         print(f"| {label} | {sps:,.0f} | {1e6 / sps:.1f} | {ratio} | {ep} |")
+    print(f"\nbuilding one training world (generate + load into pybullet): {statistics.median(builds) * 1e3:.1f} ms "
+          f"(median); with the defaults (16 worlds every 4000 episodes) that is "
+          f"{16 * statistics.median(builds) / 4000 * 1e6:.0f} us per episode")
     for e in (cart, reach, whole, path):
         e.close()
 

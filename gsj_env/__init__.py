@@ -15,10 +15,12 @@ docs/env.md documents the whole API.
 import gymnasium as _gym
 
 from . import worlds
+from .observation import OBS_VERSION
 from .problem import ChainConstants, Evaluation, Placement, Placements, Problem
 from .sim import Check, Sim
 
-__all__ = ["Problem", "Placement", "Placements", "Evaluation", "ChainConstants", "Sim", "Check", "worlds", "ENV_IDS"]
+__all__ = ["Problem", "Placement", "Placements", "Evaluation", "ChainConstants", "Sim", "Check", "worlds", "ENV_IDS",
+           "OBS_VERSION"]
 
 #: the registered environment ids
 ENV_IDS = ("gsj/TunnelReach-v0", "gsj/TunnelPath-v0")

@@ -5,7 +5,9 @@ inwards, e2 points towards the base (the part of O_0 - O_{i+1} orthogonal to e1)
 joint being placed lies at bend theta from e1 and at angle phi from e2 about it (branch True is the
 e3 <= 0 side). Lengths are divided by the chain's reach R = sum l_k.
 
-Layout (float32; N = n; S = n - 2 sections; ``size`` = 5S... see :attr:`ReachObservation.blocks`):
+Layout (float32; N = n, S = n - 2 sections; size S + 4N + 22 + F = 58 for n = 5; the slices are in
+:attr:`ReachObservation.blocks`). Version :data:`OBS_VERSION`. The observation needs no collision query
+(only rays), so a policy decides without any (docs/env.md).
 
 ====================  =====  ==========================================================================
 block                 size   content (bounds)
@@ -17,20 +19,20 @@ joints_local          3N     O_1..O_n - O_{i+1} in the frame / R, 0 where not pl
 placed                N      1 where O_k is placed                                              [0, 1]
 interval              2      theta_lo, theta_hi of the admissible bend / the bend cone          [0, 1]
 reach                 2      |O_{i+1}| / (l_1 + ... + l_{i+1}),  A / pi (A = angle(e1, O_0 - O_{i+1}))  [0, 2]
-last_clearance        1      clearance of the last placed link / margin                        [-1, 1]
 target_base           6      p_n / R and a_n in the base frame                                 [-2, 2]
 frame_base            6      e1 and e2 in the base frame (relates the frame to the joint box)  [-1, 1]
 rays                  F      hit fractions (1 = nothing within the ray) of the ray fans        [0, 1]
 ====================  =====  ==========================================================================
 
-Rays (``rays`` block, F = 1 + 6 + 6 + 4 = 17): fan A from P1 along e1 and at polar angles 20 and 40
-deg from e1 (6 azimuths each, from e2), length 1.2 l_{i+1} (the link and its envelope): they cover the
-bend cone where the next link goes (34.8 deg for the paper's arm); fan B from the straight-ahead point
-P1 + l_{i+1} e1 at 90 deg (4 azimuths: e2, e3, -e2, -e3), length 0.6 l_{i+1}: the width of the passage
-one link ahead. Rays cost
-~4-5 us each (gsj_env.sim), the largest part of a step. They sense the walls around where
+Rays (``rays`` block, F = 1 + 6 + 6 = 13): from P1 along e1 and at polar angles 20 and 40 deg from e1
+(6 azimuths each, the first along e2), length 1.2 l_{i+1} (the link and its envelope): they cover the
+bend cone where the next link goes (34.8 deg for the paper's arm) and see the walls beyond it. Rays
+cost 3-12 us each against the box walls (gsj_env.sim; more when many worlds share the CPU caches), the
+largest part of a step, hence only 13. (``FAN_B``, rays from the straight-ahead point, is empty by
+default: measured too expensive for what it adds.) They sense the walls around where
 the remaining joints go, in the frame of the decision (a prototype learned faster in such a local frame:
-issue 4). After the episode has ended the rays are not cast and the block is 1.
+issue 4). When an episode ends the env returns its last observation with the section and interval
+blocks 0 and the rays 1 (``build(..., done=True)`` gives the same blocks for the final state).
 """
 
 from __future__ import annotations
@@ -40,11 +42,15 @@ import math
 import numpy as np
 from gymnasium import spaces
 
-__all__ = ["ReachObservation", "fan_directions"]
+__all__ = ["ReachObservation", "fan_directions", "OBS_VERSION"]
+
+#: version of the observation layout (and of the action mapping it goes with): a model trained on one
+#: version is not valid for another. 1: the layout below (58 values for n = 5), frozen 03:10.
+OBS_VERSION = 1
 
 #: (polar angle deg, number of azimuths) of fan A and fan B
 FAN_A = ((0.0, 1), (20.0, 6), (40.0, 6))
-FAN_B = ((90.0, 4),)
+FAN_B = ()
 RAY_A = 1.2
 RAY_B = 0.6
 
@@ -73,7 +79,7 @@ class ReachObservation:
         self.n_rays = len(self.dirs_a) + len(self.dirs_b)
         blocks = [("section", self.S, 0.0, 1.0), ("base_local", 3, -2.0, 2.0), ("approach_local", 3, -1.0, 1.0),
                   ("joints_local", 3 * n, -2.0, 2.0), ("placed", n, 0.0, 1.0), ("interval", 2, 0.0, 1.0),
-                  ("reach", 2, 0.0, 2.0), ("last_clearance", 1, -1.0, 1.0), ("target_base", 6, -2.0, 2.0),
+                  ("reach", 2, 0.0, 2.0), ("target_base", 6, -2.0, 2.0),
                   ("frame_base", 6, -1.0, 1.0), ("rays", self.n_rays, 0.0, 1.0)]
         self.blocks = {}
         low, high, k = [], [], 0
@@ -89,7 +95,7 @@ class ReachObservation:
         self._lowl = low
         self._highl = high
 
-    def build(self, problem, section: int, rows, iv=None, last_clearance=None, done: bool = False) -> np.ndarray:
+    def build(self, problem, section: int, rows, iv=None, done: bool = False) -> np.ndarray:
         """The observation before placing ``section`` (rows: n+1 (x, y, z) tuples, NaN where not placed).
         ``done``: the episode has ended (section block 0, rays 1). ``iv``: the section's Interval if
         already computed."""
@@ -134,8 +140,6 @@ class ReachObservation:
         else:
             out += (0.0, 0.0)
         out += (Q / c.prefix_reach[sec + 1], math.atan2(sinA, cosA) / math.pi)
-        lc = 1.0 if last_clearance is None else last_clearance / problem.margin
-        out.append(lc)
         pn = problem._pn
         out += (pn[0] * inv_r, pn[1] * inv_r, pn[2] * inv_r, an[0], an[1], an[2])
         out += (e1[0], e1[1], e1[2], e2[0], e2[1], e2[2])

@@ -248,6 +248,11 @@ class Problem:
     def _tip_clearance(self):
         return self._tip_cache[0]
 
+    def reset_target_cache(self) -> None:
+        """Forget the cached clearance of link n (the next ``tip_clearance`` queries it again, counted)."""
+        self._tip_cache[0] = None
+        del self._tip_cache[1:]
+
     @property
     def tip_clearance(self) -> float:
         """Clearance of link n, fixed by the target (computed once per target; counted once)."""
@@ -310,7 +315,10 @@ class Problem:
 
     @staticmethod
     def _action(action):
-        a = np.asarray(action, dtype=float)
+        try:
+            a = np.asarray(action, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"action: expected 3 numbers (l_v, l_O, branch) in [-1, 1], got {action!r}") from None
         if a.shape != (3,):
             raise ValueError(f"action: expected 3 numbers (l_v, l_O, branch) in [-1, 1], got shape {a.shape}")
         if not np.all(np.isfinite(a)):
@@ -356,7 +364,10 @@ class Problem:
 
     def place_many(self, section: int, J, actions) -> Placements:
         """``place`` for K candidate actions (K, 3) from the same joints (one interval computation)."""
-        acts = np.asarray(actions, dtype=float)
+        try:
+            acts = np.asarray(actions, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError("actions: expected an array of shape (K, 3)") from None
         if acts.ndim != 2 or acts.shape[1] != 3:
             raise ValueError(f"actions: expected shape (K, 3), got {acts.shape}")
         if not np.all(np.isfinite(acts)):
@@ -388,8 +399,11 @@ class Problem:
         False where the spheres miss; ``admissible`` says whether the point also lies inside the
         admissible intervals (bend cone, Eq. 11 l_O bounds)."""
         batched = np.ndim(l_v) > 0 or np.ndim(l_O) > 0 or np.ndim(branch) > 0
-        lv = np.atleast_1d(np.asarray(l_v, float))
-        lo = np.atleast_1d(np.asarray(l_O, float))
+        try:
+            lv = np.atleast_1d(np.asarray(l_v, float))
+            lo = np.atleast_1d(np.asarray(l_O, float))
+        except (TypeError, ValueError):
+            raise ValueError("l_v, l_O: expected numbers or 1-D arrays of distances") from None
         br = np.atleast_1d(np.asarray(branch))
         try:
             lv, lo, br = np.broadcast_arrays(lv, lo, br)
@@ -549,9 +563,15 @@ class Problem:
 
     # ------------------------------------------------------------------ sensing
     def observe(self, section: int, J, spec=None) -> np.ndarray:
-        """The TunnelReach observation of this state (gsj_env.observation; float32)."""
-        from .observation import ReachObservation
-        spec = spec if spec is not None else ReachObservation(self.consts)
+        """The TunnelReach observation of the state (section about to be placed, joints J): exactly what
+        gsj/TunnelReach-v0 returns there (gsj_env.observation, version OBS_VERSION; float32). It casts
+        rays (counted in ``ray_count``) but makes no collision query."""
+        self._check_section(section)
+        if spec is None:
+            spec = getattr(self, "_obs_spec", None)
+            if spec is None:
+                from .observation import ReachObservation
+                spec = self._obs_spec = ReachObservation(self.consts)
         arr = _rows(J, self.n)
         return spec.build(self, section, [tuple(float(x) for x in row) for row in arr])
 

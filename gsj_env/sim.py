@@ -231,6 +231,9 @@ class Sim:
             bodies.append(body)
         slot = _Slot(tuple(bodies), offset, key)
         self._slots.append(slot)
+        # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
+        # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
+        pb.performCollisionDetection(physicsClientId=c)
         if self._active is None:
             self._active = slot
         return k

@@ -88,7 +88,9 @@ def test_no_action_misses_the_spheres(a, seed):
     assert bool(ok) or lo - hi < 1e-9          # at an end of the interval: empty only by rounding
     lO = np.linalg.norm(joint)
     assert lo - 1e-9 <= lO <= hi + 1e-9
-    assert (np.dot(joint, np.cross(J[4], J[5])) >= -1e-12) == branch or abs(math.sin(phi)) < 1e-9
+    nrm = np.cross(J[4], J[5])
+    side = np.dot(joint, nrm) / np.linalg.norm(nrm)
+    assert (side >= 0) == branch or abs(side) < 1e-9      # in the plane both branches coincide
 
 
 @settings(max_examples=150, deadline=None)

@@ -268,7 +268,7 @@ def check_model(policy: NumpyPolicy, problem) -> None:
 
         now = observation_probe(chain)
         if len(now) != len(probe) or np.max(np.abs(np.asarray(now) - np.asarray(probe))) > 2e-4:
-            raise ModelMismatch(f"{where} was trained on another observation (its probe state, heldout world 0, "
+            raise ModelMismatch(f"{where} was trained on another observation (its probe state, the paper's world, "
                                 f"is observed differently by this gsj_env): retrain it (docs/training.md)")
         meta["_probe_ok"] = True       # checked once per loaded model
     if policy.act_dim != 3:
@@ -282,12 +282,12 @@ def check_model(policy: NumpyPolicy, problem) -> None:
 class Observer:
     """Builds, for a Problem, exactly the observation the environment returns in a state (section, J).
 
-    The env's observation holds the clearance of the link placed last (``last_clearance`` block of
-    ``gsj_env.observation``), which the env knows from its step and ``Problem.observe`` does not:
-    when the layout has that block, it is measured here with ``problem.link_clearance`` (one collision
-    query per section, counted; the tip link's once per target, from ``problem.tip_clearance``), so
-    that the planner feeds the network what it was trained on. tests/test_policy.py checks the equality
-    along env episodes."""
+    Normally this is ``Problem.observe(section, J)`` (with the spec built once per chain). Earlier
+    layouts of ``gsj_env.observation`` held the clearance of the link placed last (``last_clearance``),
+    which the env knows from its step and ``Problem.observe`` does not: when the layout has that block,
+    it is measured here with ``problem.link_clearance`` (one counted collision query per section; the
+    tip link's from ``problem.tip_clearance``), so that the planner feeds the network what it was
+    trained on. tests/test_policy.py checks the equality along env episodes."""
 
     def __init__(self):
         self._specs = {}
@@ -307,7 +307,10 @@ class Observer:
         section+2 (O_{section+1} - O_{section+2}) when the caller already measured it (no query then)."""
         spec = self.spec(problem)
         if "last_clearance" not in spec.blocks:
-            return np.asarray(problem.observe(section, J), float)
+            try:
+                return np.asarray(problem.observe(section, J, spec=spec), float)
+            except TypeError:            # a Problem.observe without the spec argument
+                return np.asarray(problem.observe(section, J), float)
         n = problem.n
         if last_clearance is not None:
             lc = float(last_clearance)

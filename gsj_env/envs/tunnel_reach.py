@@ -48,7 +48,8 @@ class TunnelReachEnv(TunnelEnvBase):
     (``termination_reason = "invalid_action"``, reward ``-invalid_action``), it never raises.
 
     **Observation** ``Box(float32)``: gsj_env.observation (the section, the target, the joints placed so
-    far and rays sensing the walls, in the placement frame; layout in that module and docs/env.md).
+    far and rays sensing the walls, in the placement frame; layout in that module and docs/env.md). When
+    the episode ends, the last observation with the section and interval blocks 0 and the rays 1.
 
     **Reward** (weights in ``DEFAULT_REWARD``; c = clearance of the links a step fixes, from pybullet):
 
@@ -160,6 +161,16 @@ class TunnelReachEnv(TunnelEnvBase):
             out.append(1 if a[0] * cx + a[1] * cy + a[2] * cz >= 0 else 0)
         return np.array(out, np.int8)
 
+    def _terminal_obs(self):
+        """The observation returned when the episode ends: the last one with the section block 0 and the
+        rays 1 (no rays cast), as gsj_env.observation documents for an ended episode."""
+        obs = self._last_obs.copy()
+        b = self.obs_spec.blocks
+        obs[b["section"]] = 0.0
+        obs[b["interval"]] = 0.0
+        obs[b["rays"]] = 1.0
+        return obs
+
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -181,7 +192,8 @@ class TunnelReachEnv(TunnelEnvBase):
         self._pending_dead = not self._iv.ok or tip <= COLLISION_TOL
         cache = prob._tip_cache            # the first observation depends on the world and target only
         if len(cache) < 2:
-            cache.append(self.obs_spec.build(prob, n - 2, rows, self._iv, tip))
+            cache.append(self.obs_spec.build(prob, n - 2, rows, self._iv))
+        self._last_obs = cache[1]
         return cache[1].copy(), self._info("")
 
     def step(self, action):
@@ -208,7 +220,7 @@ class TunnelReachEnv(TunnelEnvBase):
             self._done = True
             info = self._info("invalid_action", terms={"invalid_action": -w["invalid_action"]})
             info["invalid_action"] = bad
-            return self.obs_spec.build(prob, i, rows, self._iv, None, done=True), -w["invalid_action"], True, False, info
+            return self._terminal_obs(), -w["invalid_action"], True, False, info
         a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
         excess = max(abs(a0), abs(a1), abs(a2)) - 1.0
         clipped = excess > 0.0
@@ -221,7 +233,7 @@ class TunnelReachEnv(TunnelEnvBase):
         if self._pending_dead:          # only for a world whose first section has no admissible placement
             self._done = True
             info = self._info("dead_end", clipped, excess, {"dead_end": -w["dead_end"]})
-            return self.obs_spec.build(prob, i, rows, self._iv, None, done=True), -w["dead_end"], True, False, info
+            return self._terminal_obs(), -w["dead_end"], True, False, info
         # ---- place O_i
         joint, theta, phi, branch = geo.place(self._iv, a0, a1, a2)
         rows[i] = joint
@@ -245,7 +257,7 @@ class TunnelReachEnv(TunnelEnvBase):
             terms["collision"] = -w["collision"]
             reward = -w["collision"]
             info = self._info("collision", clipped, excess, terms)
-            return self.obs_spec.build(prob, i, rows, self._iv, cnew, done=True), reward, True, False, info
+            return self._terminal_obs(), reward, True, False, info
         ref = w["clearance_ref"]
         terms["clearance"] = w["clearance"] * (cnew if cnew < ref else ref) / ref
         terms["bend"] = -w["bend"] * (bend if bend < 1.0 else 1.0)
@@ -260,7 +272,7 @@ class TunnelReachEnv(TunnelEnvBase):
                 terms["limits"] = -w["limits"] * (1.0 + (x if x < 1.0 else 1.0)) / 2.0
             reward += terms.get("success", 0.0) + terms.get("limits", 0.0)
             info = self._info("complete", clipped, excess, terms, ev)
-            return self.obs_spec.build(prob, i, rows, self._iv, cnew, done=True), reward, True, False, info
+            return self._terminal_obs(), reward, True, False, info
         nxt = i - 1
         iv = c.interval(nxt, rows[nxt + 1], rows[nxt + 2])
         self._iv = iv
@@ -270,6 +282,7 @@ class TunnelReachEnv(TunnelEnvBase):
             terms["dead_end"] = -w["dead_end"]
             reward -= w["dead_end"]
             info = self._info("dead_end", clipped, excess, terms)
-            return self.obs_spec.build(prob, nxt, rows, iv, cnew, done=True), reward, True, False, info
-        obs = self.obs_spec.build(prob, nxt, rows, iv, cnew)
-        return obs, reward, False, False, self._info("", clipped, excess, terms)
+            return self._terminal_obs(), reward, True, False, info
+        obs = self.obs_spec.build(prob, nxt, rows, iv)
+        self._last_obs = obs
+        return obs.copy(), reward, False, False, self._info("", clipped, excess, terms)

@@ -1,0 +1,153 @@
+"""gsj_env.Problem: the non-Gym API of the planners (one implementation with the environments)."""
+
+import numpy as np
+import pytest
+
+from gsj_core import Chain, solve
+from gsj_env import Problem
+from gsj_env import worlds as W
+
+
+@pytest.fixture(scope="module")
+def prob():
+    p = Problem(W.suite("heldout")[3], margin=0.25)
+    yield p
+    p.close()
+
+
+def test_start_and_sections(prob):
+    J = prob.start()
+    n = prob.n
+    assert prob.sections == tuple(range(n - 2, 0, -1))
+    assert np.all(J[0] == 0) and np.all(np.isnan(J[1:n - 1]))
+    T = prob.target
+    assert np.allclose(J[n], T[:3, 3]) and np.allclose(J[n - 1], T[:3, 3] - prob.chain.lengths[-1] * T[:3, 2])
+    assert prob.new_links(3) == (4,) and prob.new_links(1) == (2, 1)
+
+
+def test_place_many_equals_place(prob):
+    J = prob.start()
+    rng = np.random.default_rng(0)
+    acts = rng.uniform(-1.2, 1.2, (32, 3))
+    pls = prob.place_many(3, J, acts)
+    assert len(pls) == 32
+    for k in range(32):
+        one = prob.place(3, J, acts[k])
+        assert np.allclose(one.joint, pls.joints[k]) and one.branch == pls.branch[k]
+        assert one.clipped == pls.clipped[k] == bool(np.any(np.abs(acts[k]) > 1))
+        assert one.l_v == pytest.approx(pls.l_v[k]) and one.l_O == pytest.approx(pls.l_O[k])
+
+
+def test_place_distances_roundtrip(prob):
+    """place -> its distances -> place_distances gives the same joint (scalar and batched), and the full
+    closed form (gsj_core.solve) agrees."""
+    rng = np.random.default_rng(1)
+    J = prob.start()
+    for s in prob.sections:
+        pls = prob.place_many(s, J, rng.uniform(-1, 1, (16, 3)))
+        back = prob.place_distances(s, J, pls.l_v, pls.l_O, pls.branch)
+        assert np.all(back.ok) and np.all(back.admissible)
+        assert np.abs(back.joints - pls.joints).max() < 1e-7
+        one = prob.place_distances(s, J, float(pls.l_v[0]), float(pls.l_O[0]), bool(pls.branch[0]))
+        assert one.ok and np.allclose(one.joint, pls.joints[0], atol=1e-7)
+        J = prob.with_joint(J, s, pls.joints[0])
+    ev = prob.evaluate(J)
+    sol = solve(prob.chain, prob.target, ev.distances, ev.branches)
+    assert np.abs(sol.joints - J).max() < 1e-7
+    assert np.allclose(sol.beta, ev.beta, atol=1e-9) and np.allclose(sol.gamma, ev.gamma, atol=1e-9)
+    assert sol.roll_error == pytest.approx(ev.roll_error, abs=1e-9)
+    assert bool(sol.within_limits) == ev.within_limits
+    ev2 = prob.solve(ev.distances, ev.branches)
+    assert np.allclose(ev2.joints, J, atol=1e-7) and ev2.success == ev.success
+
+
+def test_place_distances_that_miss(prob):
+    J = prob.start()
+    pl = prob.place_distances(3, J, 5.0, 2.9, True)           # l_v beyond l_4 + l_5: the spheres miss
+    assert not pl.ok and np.all(np.isnan(pl.joint))
+    pl = prob.place_distances(3, J, 1.99, 0.1, True)           # l_O far too small
+    assert not pl.ok
+    ev = prob.solve([5.0, 2.9, 1.97, 1.97, 1.97], [True] * 3)
+    assert not ev.complete and not ev.success
+
+
+def test_clearance_api_and_counters(prob):
+    w = prob.world
+    prob.reset_counts()
+    c = prob.check(w.witness)
+    assert prob.query_count == prob.n
+    cs = prob.links_clearance(w.witness[:-1], w.witness[1:])
+    assert prob.query_count == 2 * prob.n
+    assert np.allclose(cs, c.clearance)
+    one = prob.link_clearance(w.witness[0], w.witness[1])
+    assert one == pytest.approx(c.clearance[0]) and prob.query_count == 2 * prob.n + 1
+    ev = prob.evaluate(w.witness)
+    assert ev.success and ev.target_met and ev.collision_free and ev.within_limits
+    assert ev.limit_excess == 0.0 and ev.min_clearance == pytest.approx(c.min_clearance)
+    obs = prob.observe(3, prob.start())
+    assert obs.dtype == np.float32 and prob.ray_count > 0
+
+
+def test_evaluate_verdicts(prob):
+    """A configuration outside the joint box or into a wall is not a success, with the reason visible."""
+    from gsj_core import forward
+    chain = prob.chain
+    beta = np.full(chain.n, np.deg2rad(24.0))
+    gamma = np.full(chain.n, np.deg2rad(-24.0))   # inside the box, but the arm curls into the walls
+    frames = forward(chain, beta, gamma)
+    J = frames[:, :3, 3]
+    ev = prob.evaluate(J)
+    assert ev.within_limits and not ev.collision_free and not ev.success
+    assert not ev.target_met                     # it is not this world's target
+    beta[2] = np.deg2rad(30.0)
+    J2 = forward(chain, beta, gamma)[:, :3, 3]
+    ev2 = prob.evaluate(J2)
+    assert not ev2.within_limits and ev2.limit_excess == pytest.approx(np.deg2rad(5.0), abs=1e-9)
+
+
+def test_errors(prob):
+    J = prob.start()
+    for bad in ([np.nan, 0, 0], [0, 0], "x"):
+        with pytest.raises(ValueError, match="action"):
+            prob.place(3, J, bad)
+    with pytest.raises(ValueError, match="section"):
+        prob.place(4, J, [0, 0, 0])
+    with pytest.raises(ValueError, match="section"):
+        prob.place(True, J, [0, 0, 0])
+    with pytest.raises(ValueError, match="J"):
+        prob.place(2, J, [0, 0, 0])                 # O_3 not placed yet
+    with pytest.raises(ValueError, match="J"):
+        prob.place(3, J[:-1], [0, 0, 0])
+    with pytest.raises(ValueError, match="actions"):
+        prob.place_many(3, J, np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="J"):
+        prob.evaluate(J)                            # incomplete
+    W_ = prob.world.witness.copy()
+    W_[2] += 0.1
+    with pytest.raises(ValueError, match="link lengths"):
+        prob.evaluate(W_)
+    with pytest.raises(ValueError, match="branch"):
+        prob.place_distances(3, J, 1.95, 2.9, 0.5)
+    with pytest.raises(ValueError, match="target"):
+        prob.set_target(np.eye(3))
+    with pytest.raises(ValueError, match="margin"):
+        Problem(prob.world, sim=prob.sim, margin=0.1)
+    with pytest.raises(ValueError, match="chain"):
+        Problem(prob.world, chain="paper")
+
+
+def test_shared_sim_problems_do_not_mix():
+    """Two Problems in one Sim query their own worlds."""
+    from gsj_env.sim import Sim
+    chain = Chain.paper()
+    sim = Sim(chain, margin=0.25)
+    try:
+        a = Problem(W.suite("heldout")[0], chain, sim=sim)
+        b = Problem(W.suite("heldout-hard")[0], chain, sim=sim)
+        ca = a.check(a.world.witness).clearance
+        cb = b.check(b.world.witness).clearance
+        assert np.allclose(a.check(a.world.witness).clearance, ca)
+        assert np.allclose(cb.min(), min(b.world.difficulty["witness_clearance"], 0.25), atol=7.4e-4)
+        assert a.query_count == 2 * chain.n and b.query_count == chain.n
+    finally:
+        sim.close()
