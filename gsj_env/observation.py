@@ -114,13 +114,10 @@ class ReachObservation:
         if not done:
             out[n - 2 - section] = 1.0
         x0, y0, z0 = p1
-
-        def loc(px, py, pz):
-            dx, dy, dz = px - x0, py - y0, pz - z0
-            return ((dx * e1[0] + dy * e1[1] + dz * e1[2]) * inv_r, (dx * e2[0] + dy * e2[1] + dz * e2[2]) * inv_r,
-                    (dx * e3[0] + dy * e3[1] + dz * e3[2]) * inv_r)
-
-        out += loc(0.0, 0.0, 0.0)
+        a1, a2, a3 = e1[0] * inv_r, e1[1] * inv_r, e1[2] * inv_r
+        b1, b2, b3 = e2[0] * inv_r, e2[1] * inv_r, e2[2] * inv_r
+        c1, c2, c3 = e3[0] * inv_r, e3[1] * inv_r, e3[2] * inv_r
+        out += (-(x0 * a1 + y0 * a2 + z0 * a3), -(x0 * b1 + y0 * b2 + z0 * b3), -(x0 * c1 + y0 * c2 + z0 * c3))
         an = problem._an
         out += (an[0] * e1[0] + an[1] * e1[1] + an[2] * e1[2], an[0] * e2[0] + an[1] * e2[1] + an[2] * e2[2],
                 an[0] * e3[0] + an[1] * e3[1] + an[2] * e3[2])
@@ -128,7 +125,8 @@ class ReachObservation:
         for k in range(1, n + 1):
             r = rows[k]
             if r[0] == r[0]:          # not NaN
-                out += loc(r[0], r[1], r[2])
+                dx, dy, dz = r[0] - x0, r[1] - y0, r[2] - z0
+                out += (dx * a1 + dy * a2 + dz * a3, dx * b1 + dy * b2 + dz * b3, dx * c1 + dy * c2 + dz * c3)
                 placed.append(1.0)
             else:
                 out += (0.0, 0.0, 0.0)
@@ -162,5 +160,6 @@ class ReachObservation:
                              qb[2] + lb * (d1 * e1[2] + d2 * e2[2] + d3 * e3[2])))
             out += problem.rays(origins, ends)
         obs = np.array(out, dtype=np.float32)
-        np.clip(obs, self.low, self.high, out=obs)
+        np.maximum(obs, self.low, out=obs)
+        np.minimum(obs, self.high, out=obs)
         return obs

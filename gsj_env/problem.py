@@ -193,7 +193,6 @@ class Problem:
 
     def __init__(self, world, chain: Chain | None = None, margin: float | None = None, sim: Sim | None = None,
                  constants: ChainConstants | None = None, target=None, gui: bool = False, visual: bool = False):
-        from .worlds.user import check_pose
         if chain is None:
             chain = constants.chain if constants is not None else (world.chain or Chain.paper())
         if not isinstance(chain, Chain):

@@ -16,12 +16,14 @@ Why this query: against a static concave triangle mesh, Bullet tests every trian
 the capsule's axis-aligned box (enlarged by the margin); an oblique link inside a tube overlaps hundreds
 of triangles (measured 180-300 us per query here, margin 0). The procedural worlds are therefore built
 from convex boxes (compounds of <= 16 boxes per multibody link, pybullet's compound limit), for which
-the same query measured ~3-10 us with a margin of 0.25. User meshes (.obj) stay concave triangle meshes
+the same query measured 3-10 us in a straight pipe and 20-55 us in the generated tunnels at the
+environments' margin of 0.05 (it grows with the margin: more boxes within reach). User meshes (.obj) stay concave triangle meshes
 (correct, slower); user URDFs are loaded as given.
 
 Rays (the environments' sensing) are cast with ``rayTestBatch`` against the world only: the arm's
-capsules belong to collision group 2 and rays use the mask of group 1. They cost ~4-5 us each against
-the box compounds (Bullet casts a ray against each box it crosses as a convex shape); a triangle mesh of
+capsules belong to collision group 2 and rays use the mask of group 1. They cost 3-12 us each against
+the box compounds (Bullet casts a ray against each box it crosses as a convex shape; the more so the
+colder the caches); a triangle mesh of
 the same walls would be ~2x faster, but pybullet never frees meshes made from vertex lists (0.5 MB per
 2000 triangles, even after resetSimulation or disconnect) and caches meshes loaded from files by name,
 which rules meshes out for endless procedural worlds (measured; tests/test_env_sim.py keeps the Sim
@@ -389,8 +391,11 @@ class Sim:
     def rays(self, origins, ends) -> list:
         """Hit fractions (1.0: no hit) of rays origin -> end (lists of 3-sequences, base frame)."""
         o = self._active.offset
-        fr = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in origins]
-        to = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in ends]
+        if o[0] or o[1] or o[2]:
+            fr = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in origins]
+            to = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in ends]
+        else:
+            fr, to = origins, ends
         self.ray_count += len(fr)
         out = pb.rayTestBatch(fr, to, collisionFilterMask=_WORLD_GROUP, physicsClientId=self.client)
         return [h[2] if h[0] >= 0 else 1.0 for h in out]

@@ -315,3 +315,34 @@ def test_create_close_cycles_do_not_leak():
     assert max(ids) - min(ids) <= 2            # ids are reused: connections do not pile up
     for cid in set(ids):
         assert not pb.getConnectionInfo(physicsClientId=cid)["isConnected"]
+
+
+def test_user_world_through_gym_make(tmp_path):
+    """gym.make("gsj/TunnelReach-v0", world="pipe.obj", target=T): episodes run in the user's mesh and
+    env.unwrapped.check measures it."""
+    from gsj_core import forward
+    sides, r = 16, 0.55
+    lines = []
+    for z in (-0.5, 5.5):
+        for j in range(sides):
+            a = 2 * np.pi * j / sides
+            lines.append(f"v {r * np.cos(a):.9f} {r * np.sin(a):.9f} {z}")
+    for j in range(sides):
+        a, b = j + 1, (j + 1) % sides + 1
+        lines.append(f"f {a} {b} {b + sides} {a + sides}")
+    (tmp_path / "pipe.obj").write_text("\n".join(lines) + "\n")
+    chain = Chain.paper()
+    frames = forward(chain, np.zeros(5), np.full(5, 0.01))
+    env = gym.make("gsj/TunnelReach-v0", world=str(tmp_path / "pipe.obj"), target=frames[-1])
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs) and info["world"] == "user:pipe.obj"
+    chk = env.unwrapped.check(frames[:, :3, 3])
+    assert not chk.collides and np.all(chk.clearance == env.unwrapped.margin)   # farther than the margin
+    done = 0
+    for _ in range(60):
+        obs, r, term, _, info = env.step(env.action_space.sample())
+        if term:
+            done += 1
+            env.reset()
+    assert done > 5
+    env.close()

@@ -1,8 +1,6 @@
 """Worlds: every suite solvable by its witness, reproducible, held-out seeds disjoint from training, user
 worlds and their errors."""
 
-import os
-
 import numpy as np
 import pytest
 
@@ -288,5 +286,3 @@ def test_world_triangles_cover_the_boxes():
     lo, hi = w.bounds()
     assert np.all(lo <= w.witness.min(axis=0)) and np.all(hi >= w.witness.max(axis=0))
 
-
-del os

@@ -22,7 +22,6 @@
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Sequence
 
@@ -249,5 +248,3 @@ def _camera_from_points(pts):
     return {"eye": mid + np.array([0.0, -1.0, 0.2]) * (0.85 * extent + 0.8), "look_at": mid,
             "up": np.array([0.0, 0.0, 1.0])}
 
-
-del math
