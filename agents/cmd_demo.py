@@ -1,7 +1,7 @@
 """``gsj demo``: the main job on embedded defaults, in a few minutes on 2 cores.
 
-1. a short PPO training run on ``gsj/TunnelReach-v0`` (``--timesteps``, default 60,000: a couple of
-   minutes; the shipped policy trains ~20x longer, see docs/training.md), with a progress bar;
+1. a short PPO training run on ``gsj/TunnelReach-v0`` (``--timesteps``, default 120,000: about a minute and a half
+   on 2 cores; the shipped policy trains 5x longer, see docs/training.md), with a progress bar;
 2. evaluation on the held-out suites (``heldout``, ``heldout-hard``; ``--limit`` targets each) of the
    baselines and of the freshly trained policy (``policy``, ``policy-search``);
 3. the table printed, JSON and pictures written to ``--out`` (default ``demo_out/``).
@@ -21,7 +21,7 @@ __all__ = ["register", "run", "DEFAULTS"]
 
 #: the embedded defaults of the demo
 DEFAULTS = {
-    "timesteps": 60_000,
+    "timesteps": 120_000,
     "limit": 40,
     "suites": "heldout,heldout-hard",
     "methods": "random,greedy,grid,policy,policy-search",

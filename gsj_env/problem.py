@@ -538,11 +538,13 @@ class Problem:
         cx, cy, cz = nr[1] * nt[2] - nr[2] * nt[1], nr[2] * nt[0] - nr[0] * nt[2], nr[0] * nt[1] - nr[1] * nt[0]
         roll = math.atan2(cx * an[0] + cy * an[1] + cz * an[2], nr[0] * nt[0] + nr[1] * nt[1] + nr[2] * nt[2])
         dist, br = _distances(rows, n)
-        cl = np.asarray(clearance, float)
-        mc = float(cl.min())
-        free = bool(mc > COLLISION_TOL)
+        # the minimum in Python floats (numpy's min of n values costs ~2 us; the same value: NaN if any)
+        cl_list = clearance.tolist() if isinstance(clearance, np.ndarray) else [float(x) for x in clearance]
+        mc = math.nan if any(x != x for x in cl_list) else min(cl_list)
+        cl = np.array(cl_list)
+        free = mc > COLLISION_TOL
         met = pos_err <= POSITION_TOL * max(1.0, c.reach) and app_err <= APPROACH_TOL
-        return Evaluation(bool(met and free and within), True, bool(met), free, bool(within), np.array(beta),
+        return Evaluation(met and free and within, True, met, free, within, np.array(beta),
                           np.array(gamma), np.array(dist), np.array(br), np.array(rows), cl, mc, roll, pos_err,
                           app_err, max(0.0, excess))
 

@@ -188,11 +188,14 @@ class TunnelReachEnv(TunnelEnvBase):
         self._clear[n - 1] = tip
         self._section = n - 2
         self._done = False
-        self._iv = self.consts.interval(n - 2, rows[n - 1], rows[n])
+        # the first interval and observation depend on the world and target only: cached with the tip
+        # clearance (cache = [tip clearance, first observation, first interval]; both read-only here)
+        cache = prob._tip_cache
+        if len(cache) < 3:
+            iv = self.consts.interval(n - 2, rows[n - 1], rows[n])
+            cache[1:] = [self.obs_spec.build(prob, n - 2, rows, iv), iv]
+        self._iv = cache[2]
         self._pending_dead = not self._iv.ok or tip <= COLLISION_TOL
-        cache = prob._tip_cache            # the first observation depends on the world and target only
-        if len(cache) < 2:
-            cache.append(self.obs_spec.build(prob, n - 2, rows, self._iv))
         self._last_obs = cache[1]
         return cache[1].copy(), self._info("")
 
@@ -206,22 +209,27 @@ class TunnelReachEnv(TunnelEnvBase):
         rows = self._rows
         # ---- the action
         bad = None
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            a = None
-            bad = f"not numeric ({type(action).__name__})"
-        if a is not None:
-            if a.shape != (3,):
-                bad = f"expected shape (3,), got {a.shape}"
-            elif not (math.isfinite(a[0]) and math.isfinite(a[1]) and math.isfinite(a[2])):
-                bad = "NaN or inf"
+        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind == "f":
+            # fast path (what a policy passes): tolist() gives the same Python floats as float(float64(x))
+            a0, a1, a2 = action.tolist()
+        else:
+            try:
+                a = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                a = None
+                bad = f"not numeric ({type(action).__name__})"
+            if a is not None:
+                if a.shape != (3,):
+                    bad = f"expected shape (3,), got {a.shape}"
+                else:
+                    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+        if bad is None and not (math.isfinite(a0) and math.isfinite(a1) and math.isfinite(a2)):
+            bad = "NaN or inf"
         if bad is not None:
             self._done = True
             info = self._info("invalid_action", terms={"invalid_action": -w["invalid_action"]})
             info["invalid_action"] = bad
             return self._terminal_obs(), -w["invalid_action"], True, False, info
-        a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
         excess = max(abs(a0), abs(a1), abs(a2)) - 1.0
         clipped = excess > 0.0
         if clipped:
