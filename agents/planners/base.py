@@ -355,6 +355,74 @@ class Walk:
         return problem.chain.within_limits(beta, gamma)
 
 
+class DepthFirst:
+    """Depth-first search over the sections i = n-2 .. 1, shared by ``grid`` and ``oracle``.
+
+    At each node :meth:`candidates_at` proposes joint positions for the section (a subclass: grid points
+    or random samples); each candidate's newly fixed link(s) get a clearance query (Eq. 12-16);
+    candidates with clearance <= ``min_clearance`` are pruned and the rest visited by decreasing
+    clearance (at most ``branch`` per node; 0 = all). At the last section a candidate is a solution when
+    its links clear and the complete configuration is inside the joint box (no query). The best complete
+    attempt seen is kept for the report. ``planner`` supplies ``budget``, ``branch``, ``min_clearance``.
+    One instance per target: no state between targets.
+    """
+
+    def __init__(self, planner, problem):
+        self.p, self.problem = planner, problem
+        self.sections = tuple(problem.sections)
+        self.q0 = int(problem.query_count)
+        self.nodes = 0
+        self.candidates = 0
+        self.dead_ends = 0
+        self.root_dead = False
+        self.best, self.best_score = None, -np.inf
+
+    def spent(self) -> int:
+        """Collision queries spent by this search so far."""
+        return int(self.problem.query_count) - self.q0
+
+    def candidates_at(self, section: int, J: np.ndarray) -> np.ndarray:
+        """(K, 3) candidate positions of O_section (K = 0: a dead end)."""
+        raise NotImplementedError
+
+    def expand(self, depth: int, J: np.ndarray):
+        """A solution below this node, or None (the tree under it is exhausted or the budget spent)."""
+        if self.spent() >= self.p.budget:
+            return None
+        self.nodes += 1
+        section = self.sections[depth]
+        cand = self.candidates_at(section, J)
+        if cand.shape[0] == 0:
+            self.dead_ends += 1
+            if depth == 0:
+                self.root_dead = True
+            return None
+        self.candidates += cand.shape[0]
+        clear = Walk.candidate_clearance(self.problem, section, cand, J)          # Eq. (12)-(16)
+        if depth == len(self.sections) - 1:
+            full = Walk.complete_many(self.problem, J, cand)
+            within = Walk.within_limits_many(self.problem, full)
+            good = within & (clear > self.p.min_clearance)
+            if good.any():
+                return full[int(np.argmax(np.where(good, clear, -np.inf)))]
+            score = np.where(within, clear, clear - 1e3)      # within-limits attempts rank first
+            j = int(np.argmax(score))
+            if score[j] > self.best_score:
+                self.best, self.best_score = full[j], float(score[j])
+            return None
+        order = np.argsort(-clear, kind="stable")
+        order = order[clear[order] > self.p.min_clearance]
+        if self.p.branch:
+            order = order[: self.p.branch]
+        for j in order:
+            found = self.expand(depth + 1, self.problem.with_joint(J, section, cand[j]))
+            if found is not None:
+                return found
+            if self.spent() >= self.p.budget:
+                return None
+        return None
+
+
 def int_option(name: str, value, minimum: int = 1) -> int:
     """An integer option >= ``minimum`` (ValueError naming the option otherwise)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum:

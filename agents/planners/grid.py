@@ -37,7 +37,7 @@ import numpy as np
 
 from gsj_core import distance_bounds, lO_interval, lv2_interval
 
-from .base import Planner, Proposal, Walk, float_option, int_option
+from .base import DepthFirst, Planner, Proposal, Walk, float_option, int_option
 
 __all__ = ["GridPlanner", "make", "grid_points"]
 
@@ -73,19 +73,13 @@ def place_distances_batch(problem, section: int, J: np.ndarray, lv, lO, br):
     return ok, joints
 
 
-class _Search:
-    def __init__(self, planner, problem, bounds):
-        self.p, self.problem, self.bounds = planner, problem, bounds
-        self.chain = problem.chain
-        self.sections = tuple(problem.sections)
-        self.q0 = int(problem.query_count)
-        self.nodes = 0
-        self.candidates = 0
-        self.dead_ends = 0
-        self.best, self.best_score = None, -np.inf
+class _Search(DepthFirst):
+    """One grid search (DepthFirst over the grid candidates of Figure 7)."""
 
-    def spent(self) -> int:
-        return int(self.problem.query_count) - self.q0
+    def __init__(self, planner, problem, bounds):
+        super().__init__(planner, problem)
+        self.bounds = bounds
+        self.chain = problem.chain
 
     def grid(self, section: int, J: np.ndarray):
         """Steps 1-3: the grid candidates (l_v, l_O, branch) of ``section`` whose spheres meet."""
@@ -107,44 +101,13 @@ class _Search:
         m = lv.size
         return np.concatenate([lv, lv]), np.concatenate([lO, lO]), np.concatenate([np.ones(m, bool), np.zeros(m, bool)])
 
-    def expand(self, depth: int, J: np.ndarray):
-        if self.spent() >= self.p.budget:
-            return None
-        self.nodes += 1
-        section = self.sections[depth]
+    def candidates_at(self, section: int, J: np.ndarray) -> np.ndarray:
+        """Steps 1-3 on the grid, then the placements of the points whose spheres meet."""
         lv, lO, br = self.grid(section, J)
         if lv.size == 0:
-            self.dead_ends += 1
-            return None
+            return np.zeros((0, 3))
         ok, joints = place_distances_batch(self.problem, section, J, lv, lO, br)
-        cand = joints[ok]
-        if cand.shape[0] == 0:
-            self.dead_ends += 1
-            return None
-        self.candidates += cand.shape[0]
-        clear = Walk.candidate_clearance(self.problem, section, cand, J)          # Eq. (12)-(16)
-        if depth == len(self.sections) - 1:
-            full = Walk.complete_many(self.problem, J, cand)
-            within = Walk.within_limits_many(self.problem, full)
-            good = within & (clear > self.p.min_clearance)
-            if good.any():
-                return full[int(np.argmax(np.where(good, clear, -np.inf)))]
-            score = np.where(within, clear, clear - 1e3)
-            j = int(np.argmax(score))
-            if score[j] > self.best_score:
-                self.best, self.best_score = full[j], float(score[j])
-            return None
-        order = np.argsort(-clear, kind="stable")
-        order = order[clear[order] > self.p.min_clearance]
-        if self.p.branch:
-            order = order[: self.p.branch]
-        for j in order:
-            found = self.expand(depth + 1, self.problem.with_joint(J, section, cand[j]))
-            if found is not None:
-                return found
-            if self.spent() >= self.p.budget:
-                return None
-        return None
+        return joints[ok]
 
 
 class GridPlanner(Planner):

@@ -15,61 +15,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Planner, Proposal, Walk, float_option, int_option
+from .base import DepthFirst, Planner, Proposal, Walk, float_option, int_option
 
 __all__ = ["OraclePlanner", "make"]
 
 
-class _Search:
-    """State of one oracle run (kept out of the planner object: no state between targets)."""
+class _Search(DepthFirst):
+    """One oracle run (DepthFirst over uniform samples; kept out of the planner: no state between targets)."""
 
     def __init__(self, planner, problem, rng):
-        self.p, self.problem, self.rng = planner, problem, rng
-        self.q0 = int(problem.query_count)
-        self.sections = tuple(problem.sections)
-        self.nodes = 0
-        self.dead_ends = 0
-        self.root_dead = False
-        self.best, self.best_score = None, -np.inf      # best complete attempt (for the report)
+        super().__init__(planner, problem)
+        self.rng = rng
 
-    def spent(self) -> int:
-        return int(self.problem.query_count) - self.q0
-
-    def expand(self, depth: int, J: np.ndarray):
-        """A solution below this node, or None (the tree under it is exhausted or the budget spent)."""
-        if self.spent() >= self.p.budget:
-            return None
-        self.nodes += 1
-        section = self.sections[depth]
+    def candidates_at(self, section: int, J: np.ndarray) -> np.ndarray:
+        """``k`` uniform actions in [-1, 1]^3 mapped into admissible placements (one ``place_many``)."""
         pls = self.problem.place_many(section, J, self.rng.uniform(-1.0, 1.0, size=(self.p.k, 3)))
         ok = np.asarray(pls.ok, bool)
-        if not ok.any():
-            self.dead_ends += 1
-            if depth == 0:
-                self.root_dead = True
-            return None
-        cand = Walk.joints_of(pls)[ok]
-        clear = Walk.candidate_clearance(self.problem, section, cand, J)
-        if depth == len(self.sections) - 1:
-            full = Walk.complete_many(self.problem, J, cand)
-            within = Walk.within_limits_many(self.problem, full)
-            good = within & (clear > self.p.min_clearance)
-            if good.any():
-                return full[int(np.argmax(np.where(good, clear, -np.inf)))]
-            score = np.where(within, clear, clear - 1e3)      # within-limits attempts rank first
-            j = int(np.argmax(score))
-            if score[j] > self.best_score:
-                self.best, self.best_score = full[j], float(score[j])
-            return None
-        order = np.argsort(-clear, kind="stable")
-        order = order[clear[order] > self.p.min_clearance][: self.p.branch]
-        for j in order:
-            found = self.expand(depth + 1, self.problem.with_joint(J, section, cand[j]))
-            if found is not None:
-                return found
-            if self.spent() >= self.p.budget:
-                return None
-        return None
+        return Walk.joints_of(pls)[ok]
 
 
 class OraclePlanner(Planner):
