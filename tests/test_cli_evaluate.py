@@ -13,6 +13,7 @@ from agents.evaluate import RECORD_KEYS, load_suite, target_seed
 pytest.importorskip("gsj_env")
 
 from test_cli_solve import pipe_obj, pipe_target, witness_joints  # noqa: E402
+from _cli_helpers import assert_one_line_error
 
 TARGET_KEYS = {"index", "world", "difficulty", "seed", "success", "complete", "collision_free", "within_limits",
                "reason", "min_clearance", "roll_error", "solve_ms", "queries"}
@@ -94,15 +95,7 @@ def test_paper_suite_loads():
 
 
 # ------------------------------------------------------------------------------------------ bad input
-def _bad(capsys, argv, *words):
-    code = main(argv)
-    err = capsys.readouterr().err
-    assert code != 0
-    assert "Traceback" not in err
-    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    for w in words:
-        assert w in lines[0], (w, lines[0])
+_bad = assert_one_line_error
 
 
 def test_unknown_suite(capsys):

@@ -13,6 +13,7 @@ import pytest
 from gsj_core import Chain, joint_centres
 
 from agents.cli import main
+from _cli_helpers import assert_one_line_error
 
 #: the witness of the pipe: joint angles (rad) well inside the paper's +/-25 deg box
 WITNESS_BETA = np.deg2rad([8.0, -6.0, 10.0, 7.0, -5.0])
@@ -145,16 +146,7 @@ def test_solve_no_solution_json_has_empty_angles(pipe, capsys):
 
 
 # ------------------------------------------------------------------------------------------ bad input
-def _bad(capsys, argv, *words):
-    code = main(argv)
-    err = capsys.readouterr().err
-    assert code != 0
-    assert "Traceback" not in err
-    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    for w in words:
-        assert w in lines[0], (w, lines[0])
-    return lines[0]
+_bad = assert_one_line_error
 
 
 def test_missing_world(capsys, tmp_path):

@@ -204,6 +204,27 @@ def test_any_finite_action_is_handled(a):
     assert info["action_clipped"] == (max(abs(x) for x in np.array(a, np.float32)) > 1.0)
 
 
+
+def test_action_forms_give_identical_steps():
+    """TunnelReachEnv.step reads float32/float64 arrays of shape (3,) through a fast path (tolist):
+    every other form of the same numbers (lists, other dtypes, NaN arrays) must give the same step."""
+    env = _shared_env()
+    rng = np.random.default_rng(5)
+    for _ in range(30):
+        a = rng.uniform(-1.5, 1.5, 3).astype(np.float32)
+        outs = []
+        for form in (a, a.astype(np.float64), a.tolist(), tuple(float(x) for x in a), a.astype(np.float16)
+                     if np.array_equal(a.astype(np.float16), a) else a.astype(np.longdouble)):
+            env.reset(seed=1)
+            outs.append(env.step(form))
+        for o in outs[1:]:
+            assert data_equivalence(o, outs[0])
+    for bad in (np.array([np.nan, 0.0, 0.0], np.float32), np.array([0.0, np.inf, 0.0]), [0.0, -np.inf, 0.0]):
+        env.reset(seed=1)
+        _, r, term, _, info = env.step(bad)
+        assert term and info["termination_reason"] == "invalid_action" and info["invalid_action"] == "NaN or inf"
+
+
 _ENV = {}
 
 
