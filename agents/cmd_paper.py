@@ -310,31 +310,46 @@ def plot_figure8(f8, f8_printed, summary):
 
 
 def plot_figure9(f9, space, summary):
+    """One row per shown configuration family: the gsj_core branch combinations that stay within the
+    limits at every solvable l_v4 (continuous), then a fixed all-'+' sign of Eq. (9) as printed (what a
+    direct implementation of Eq. 9 draws: it switches configuration where the Eq. 8 denominator changes
+    sign)."""
     import matplotlib.pyplot as plt
-    shown = f9.whole_sweep or [f9.names[int(np.argmax(f9.within_limits.sum(axis=0)))]]
-    fig = plt.figure(figsize=(15, 5.2 * len(shown)), layout="constrained")
+    shown = [(nm, np.full(len(f9.values), f9.names.index(nm)), f"branch {nm} (Eq. 9 signs "
+              f"{summary['figure9']['paper_signs_at_start'][nm]} at the start)") for nm in f9.whole_sweep]
+    plus = "+" * f9.branches.shape[1]
+    choice = f9.paper_choice[plus]
+    shown.append((plus, choice["index"], f"fixed Eq. (9) signs {plus} (switches branch {len(choice['jumps'])} times)"))
+    fig = plt.figure(figsize=(15, 5.0 * len(shown)), layout="constrained")
     cmap = plt.get_cmap("viridis")
     vals = f9.values
     colors = cmap((vals - vals.min()) / max(np.ptp(vals), 1e-12))
     limit = summary["arm"]["limit_deg"]
-    signs = summary["figure9"]["paper_signs_at_start"]
-    for r, nm in enumerate(shown):
-        k = f9.names.index(nm)
+    rows = np.arange(len(vals))
+    for r, (nm, idx, label) in enumerate(shown):
+        ok_idx = idx >= 0
+        k = np.where(ok_idx, idx, 0)
+        joints = np.where(ok_idx[:, None, None], f9.joints[rows, k], np.nan)
+        beta = np.where(ok_idx[:, None], f9.beta[rows, k], np.nan)
+        gamma = np.where(ok_idx[:, None], f9.gamma[rows, k], np.nan)
+        within = f9.within_limits[rows, k] & ok_idx
         ax = fig.add_subplot(len(shown), 3, 3 * r + 1, projection="3d")
-        _arms_3d(ax, f9.joints[:, k], colors, space,
-                 title=f"(a) branch {nm} (Eq. 9 signs {signs[nm]} at the start)\n"
-                       f"l_v4 = {vals[0]:.4f} (purple) to {vals[f9.solvable][-1]:.4f} (yellow)")
+        _arms_3d(ax, joints, colors, space, title=f"(a) {label}\nl_v4 = {vals[0]:.4f} (purple) to "
+                                                  f"{vals[f9.solvable][-1]:.4f} (yellow)")
         ax2 = fig.add_subplot(len(shown), 3, 3 * r + 2)
-        _radial(ax2, f9.joints[:, k], colors, space, summary["arm"]["delta"],
+        _radial(ax2, joints, colors, space, summary["arm"]["delta"],
                 title="link axes in the narrow space\n(the Section 4.1 cylinder as placed here)")
         ax3 = fig.add_subplot(len(shown), 3, 3 * r + 3)
-        ok = f9.within_limits[:, k]
-        _angles(ax3, vals, f9.beta[:, k], f9.gamma[:, k], limit, "l_v4", ok=ok | ~f9.solvable,
-                title=f"(b) joint angles, branch {nm}")
-        free = f9.collision_free_range.get(nm)
-        if free:
-            ax3.axvspan(free[0], free[1], color="tab:green", alpha=0.12, label="collision-free (d_min > delta)")
-            _angle_legend(ax3)
+        _angles(ax3, vals, beta, gamma, limit, "l_v4", ok=within | ~f9.solvable, title=f"(b) joint angles, {label}")
+        if nm in f9.collision_free_range and idx is not choice["index"]:
+            free = f9.collision_free_range[nm]
+            if free:
+                ax3.axvspan(free[0], free[1], color="tab:green", alpha=0.12, label="collision-free (d_min > delta)")
+        for a, b, _ in (choice["jumps"] if idx is choice["index"] else []):
+            ax3.axvline(0.5 * (a + b), color="k", ls="--", lw=1)
+        if idx is choice["index"]:
+            ax3.plot([], [], color="k", ls="--", lw=1, label="switches configuration")
+        _angle_legend(ax3)
         if (~f9.solvable).any():
             for v in vals[~f9.solvable]:
                 ax3.axvline(v, color="tab:red", lw=1)
@@ -342,8 +357,9 @@ def plot_figure9(f9, space, summary):
                      ha="right" if vals[~f9.solvable][0] >= vals[-1] else "left")
     d = summary["distances"]
     fig.suptitle(f"Figure 9: l_v4 swept from {vals[0]:.4f} to {vals[-1]:.4f}, l_O3, l_v3, l_O2, l_v2 held at "
-                 f"{d[1]:.4f}, {d[2]:.4f}, {d[3]:.4f}, {d[4]:.4f}; the branch combinations within the joint limits "
-                 "at every solvable l_v4", fontsize=10)
+                 f"{d[1]:.4f}, {d[2]:.4f}, {d[3]:.4f}, {d[4]:.4f}\nrows: the branch combinations within the joint "
+                 "limits at every solvable l_v4 (continuous), then the all-'+' choice of Eq. (9) as printed",
+                 fontsize=10)
     return fig
 
 

@@ -585,6 +585,10 @@ class Fig9Result:
         text says its figure shows); collision_free_range : per name, the (first, last) value of the
         longest run of values that are within the limits and collision-free, or None.
     last_link_motion : largest displacement of O_{n-1} and O_n over the sweep ("link 5 unchanged").
+    paper_choice : per combination of Eq. (9) signs as printed (a fixed "+"/"-" per section, what a
+        direct implementation of Eq. 9 returns), {'index': (S,) the gsj_core combination it picks at each
+        value (-1: none), 'within_limits': how many solvable values are inside the box, 'jumps': [(value
+        before, value after, largest joint displacement)] where it switches configuration}.
     """
 
     values: np.ndarray
@@ -605,6 +609,7 @@ class Fig9Result:
     whole_sweep: list
     collision_free_range: dict
     last_link_motion: float
+    paper_choice: dict
 
 
 def _longest_run(mask: np.ndarray):
@@ -658,9 +663,22 @@ def figure9(chain: Chain, tip_pose, space: Cylinder, values, others, index: int 
         rng[nm] = None if run is None else (float(vals[run[0]]), float(vals[run[1]]))
     j = s.joints[:, :, -2:, :]
     motion = float(np.nanmax(np.linalg.norm(j - j[:1], axis=-1))) if np.isfinite(j).any() else float("nan")
+    labels = _branch_code(paper_labels(s.joints))                      # (S, K) the Eq. (9) signs as printed
+    choice = {}
+    for c, b in enumerate(br):
+        hit = (labels == c) & s.feasible
+        idx = np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)
+        rows = np.flatnonzero(idx >= 0)
+        inside = int(sum(s.within_limits[r, idx[r]] for r in rows))
+        jumps = []
+        for r0, r1 in zip(rows[:-1], rows[1:]):
+            if idx[r0] != idx[r1]:
+                disp = np.linalg.norm(s.joints[r1, idx[r1]] - s.joints[r0, idx[r0]], axis=-1).max()
+                jumps.append((float(vals[r0]), float(vals[r1]), float(disp)))
+        choice[branch_name(b)] = {"index": idx, "within_limits": inside, "jumps": jumps}
     return Fig9Result(vals, dist, br, names, s.joints, s.beta, s.gamma, s.feasible, s.within_limits, free, clear,
                       s.roll_error, np.maximum(s.position_error, s.approach_error), solvable, edges, whole, rng,
-                      motion)
+                      motion, choice)
 
 
 # ---------------------------------------------------------------------------------- Figures 10-13
@@ -1250,6 +1268,9 @@ def reproduce(step: float = DEFAULT_STEP, path_step: float = 0.001, max_travel: 
         "figure8_printed_eq16": fig8_printed.summary(),
         "figure9": {"values": [float(fig9.values[0]), float(fig9.values[-1]), len(fig9.values)],
                     "shown": fig9.whole_sweep,
+                    "paper_sign_choices": {nm: {"within_limits": v["within_limits"], "jumps": v["jumps"],
+                                                "picks": sorted({fig9.names[i] for i in v["index"] if i >= 0})}
+                                           for nm, v in fig9.paper_choice.items()},
                     "solvable_values": int(fig9.solvable.sum()), "unsolvable_values":
                         [float(v) for v in fig9.values[~fig9.solvable]], "solvability_edges": fig9.edges,
                     "paper_signs_at_start": {nm: pc.paper_names[k] for k, nm in enumerate(pc.names)},
@@ -1348,6 +1369,13 @@ def claims(summary: dict) -> list[dict]:
                  "paper": "all", "measured": f"{len(f9['whole_sweep_within_limits'])} of 8 branch combinations ("
                  + ", ".join(f9["whole_sweep_within_limits"]) + ")" + edge + "; collision-free (d_min > delta) only "
                  "for " + "; ".join(free), "verdict": "partly"})
+    allp = f9["paper_sign_choices"]["+" * len(next(iter(f9["paper_sign_choices"])))]
+    rows.append({"claim": "Figure 9, if drawn with a fixed sign of Eq. (9) (all '+'): continuous and within limits",
+                 "paper": "continuous (\"changes in law\"), within limits",
+                 "measured": f"within the limits at {allp['within_limits']} of {f9['solvable_values']} solvable values, "
+                 f"but it is not one configuration: it switches {len(allp['jumps'])} times ("
+                 + ", ".join(f"between l_v4 {a:.4f} and {b:.4f}, joints move {d:.2f}" for a, b, d in allp["jumps"])
+                 + ") where the Eq. (8) denominator changes sign", "verdict": "partly"})
     rolls = [f9["roll_deg_range"][nm] for nm in f9["whole_sweep_within_limits"]]
     rows.append({"claim": "Discussion: the end-effector poses of the Figure 9 configurations remain unchanged",
                  "paper": "unchanged", "measured": f"position and approach met to {f9['tip_error']:.1e} (forward kinematics), but the "
@@ -1395,6 +1423,7 @@ def claims(summary: dict) -> list[dict]:
 def claims_markdown(rows: list[dict]) -> str:
     """The claims as a markdown table."""
     out = ["| claim | paper | measured here | verdict |", "|---|---|---|---|"]
+    cell = lambda v: str(v).replace("|", "\\|")                                     # noqa: E731
     for r in rows:
-        out.append(f"| {r['claim']} | {r['paper']} | {r['measured']} | {r['verdict']} |")
+        out.append(f"| {cell(r['claim'])} | {cell(r['paper'])} | {cell(r['measured'])} | {cell(r['verdict'])} |")
     return "\n".join(out) + "\n"

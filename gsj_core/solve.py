@@ -36,7 +36,8 @@ class Solution:
         the closed form meets position and approach only (MATH.md); 6-DOF needs this to be 0.
     position_error, approach_error : (...) |p_n - p_target| and |a_n - a_target| of the forward
         kinematics of the solved angles (independent check of the solve).
-    section_feasible : (..., n-2) which sections (order i = n-2 .. 1) found their intersection.
+    section_feasible : (..., n-2) which sections (order i = n-2 .. 1) found their intersection; once one
+        fails, every later section is False too (its centres are unknown).
     """
 
     beta: np.ndarray
@@ -169,7 +170,8 @@ def _solve_chunk(chain: Chain, tip, dist, br):
                                                    chain.lengths[i], dist[iv])
         sz = np.where(br[n - 2 - i], z, -z)                                      # the branch's root
         p[i] = (base[0] + sz * ez[0], base[1] + sz * ez[1], base[2] + sz * ez[2])
-        sec_ok[n - 2 - i] = exists & ~degen
+        alive = exists & ~degen if i == n - 2 else alive & exists & ~degen   # a failed section fails the rest
+        sec_ok[n - 2 - i] = alive
         degenerate |= degen
     feasible = np.logical_and.reduce(sec_ok, axis=0)
     if not np.all(feasible):

@@ -146,12 +146,14 @@ class ReachObservation:
         else:
             L = c.lengths[sec]
             la, lb = RAY_A * L, RAY_B * L
-            origins, ends = [], []
-            for d1, d2, d3 in self.dirs_a:
-                origins.append(p1)
-                ends.append((x0 + la * (d1 * e1[0] + d2 * e2[0] + d3 * e3[0]),
-                             y0 + la * (d1 * e1[1] + d2 * e2[1] + d3 * e3[1]),
-                             z0 + la * (d1 * e1[2] + d2 * e2[2] + d3 * e3[2])))
+            # (frame components in locals: the same arithmetic, in the same order, as written out below)
+            e1x, e1y, e1z = e1
+            e2x, e2y, e2z = e2
+            e3x, e3y, e3z = e3
+            origins = [p1] * len(self.dirs_a)
+            ends = [(x0 + la * (d1 * e1x + d2 * e2x + d3 * e3x),
+                     y0 + la * (d1 * e1y + d2 * e2y + d3 * e3y),
+                     z0 + la * (d1 * e1z + d2 * e2z + d3 * e3z)) for d1, d2, d3 in self.dirs_a]
             qb = (x0 + L * e1[0], y0 + L * e1[1], z0 + L * e1[2])
             for d1, d2, d3 in self.dirs_b:
                 origins.append(qb)

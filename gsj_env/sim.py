@@ -172,12 +172,14 @@ class Sim:
         c = self.client
         r = float(self.chain.link_radius)
         self._caps = {}
+        self._caps_exact = {}        # the chain's capsules by exact float length (segment_clearance: no rounding per query)
         self.link_body = []
         colour = [0.95, 0.55, 0.1, 1.0]
         for length in self.chain.lengths:
             key = round(float(length), 12)
             if key not in self._caps:
                 self._caps[key] = self._make_capsule(float(length), r, colour)
+            self._caps_exact[float(length)] = self._caps[key]
             # one body per link (links of equal length still get their own, for rendering)
             self.link_body.append(self._make_capsule(float(length), r, colour) if self.visual else self._caps[key])
         self._marker = None
@@ -351,7 +353,7 @@ class Sim:
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
         if length is None:
             length = d
-        body = self._caps.get(round(float(length), 12))
+        body = self._caps_exact.get(length)
         if body is None:
             body = self._capsule_for(length)
         if d > 0.0:

@@ -150,7 +150,7 @@ def test_batched_equals_looped_and_infeasible_elements_do_not_spoil_others():
     sol = solve(c, T.reshape(2, 3, 4, 4), d.reshape(2, 3, 5), br.reshape(2, 3, 3))
     assert sol.beta.shape == (2, 3, 5) and sol.joints.shape == (2, 3, 6, 3) and sol.feasible.shape == (2, 3)
     assert sol.feasible.reshape(-1).tolist() == [True, True, False, True, True, True]
-    assert not sol.section_feasible.reshape(6, 3)[2, 0]
+    assert sol.section_feasible.reshape(6, 3)[2].tolist() == [False, False, False]   # later sections unknown
     for k in range(6):
         one = solve(c, T[k], d[k], br[k])
         np.testing.assert_allclose(one.beta, sol.beta.reshape(6, 5)[k], atol=1e-15)

@@ -24,6 +24,13 @@ __all__ = ["TunnelReachEnv", "DEFAULT_REWARD"]
 DEFAULT_REWARD = {"clearance": 0.1, "clearance_ref": 0.05, "bend": 0.1, "collision": 1.0, "dead_end": 1.0,
                   "success": 1.0, "limits": 0.5, "limits_ref": 0.1, "invalid_action": 1.0}
 
+#: the keys of info, in order (TunnelReachEnv._info)
+_INFO_KEYS = ("is_success", "termination_reason", "section", "min_clearance", "clearance", "joints", "placed",
+              "action_clipped", "action_excess", "reward_terms", "world", "queries", "beta", "gamma", "distances",
+              "branches", "roll_error", "within_limits", "collision_free", "position_error", "approach_error",
+              "limit_excess")
+_ZERO3 = (0.0, 0.0, 0.0)
+
 
 class TunnelReachEnv(TunnelEnvBase):
     """Place the joints of an n-UJ arm, tip first, so that it reaches the target without touching walls.
@@ -113,53 +120,50 @@ class TunnelReachEnv(TunnelEnvBase):
     def _info(self, reason, clipped=False, excess=0.0, terms=None, ev=None):
         """The info dict (class doc). No NaN anywhere (seeded replays must compare equal): unknown
         scalars are None, unmeasured clearances inf, unplaced joints 0 (see ``placed``), unknown
-        distances 0 and branches -1."""
-        cl = self._clear
-        known = [c for c in cl if c == c]
+        distances 0 and branches -1. (Built in one dict literal with one pass over the clearances:
+        it runs at every reset and step.)"""
+        known = []
+        clear = []
+        for c in self._clear:
+            if c == c:
+                known.append(c)
+                clear.append(c)
+            else:
+                clear.append(math.inf)
+        mc = min(known) if known else None
         rows = self._rows
         placed = [r[0] == r[0] for r in rows]
-        info = {"is_success": bool(ev is not None and ev.success), "termination_reason": reason,
-                "section": self._section if not self._done else 0,
-                "min_clearance": float(min(known)) if known else None,
-                "clearance": np.array([c if c == c else math.inf for c in cl]),
-                "joints": np.array([r if p else (0.0, 0.0, 0.0) for r, p in zip(rows, placed)]),
-                "placed": np.array(placed), "action_clipped": bool(clipped), "action_excess": float(excess),
-                "reward_terms": terms or {}, "world": self.problem.world.name,
-                "queries": len(known)}
+        head = (ev is not None and ev.success, reason, self._section if not self._done else 0, mc,
+                np.array(clear), np.array([r if p else _ZERO3 for r, p in zip(rows, placed)]), np.array(placed),
+                bool(clipped), float(excess), terms or {}, self.problem.world.name, len(known))
         if ev is not None:
-            info.update(beta=ev.beta, gamma=ev.gamma, distances=ev.distances,
-                        branches=ev.branches.astype(np.int8), roll_error=float(ev.roll_error),
-                        within_limits=bool(ev.within_limits), collision_free=bool(ev.collision_free),
-                        position_error=float(ev.position_error), approach_error=float(ev.approach_error),
-                        limit_excess=float(ev.limit_excess))
+            tail = (ev.beta, ev.gamma, ev.distances, ev.branches.astype(np.int8), float(ev.roll_error),
+                    bool(ev.within_limits), bool(ev.collision_free), float(ev.position_error),
+                    float(ev.approach_error), float(ev.limit_excess))
         else:
-            info.update(beta=None, gamma=None, distances=self._partial_distances(),
-                        branches=self._partial_branches(), roll_error=None, within_limits=None,
-                        collision_free=None if not known or min(known) > COLLISION_TOL else False,
-                        position_error=None, approach_error=None, limit_excess=None)
-        return info
+            dist, br = self._partial_distances_branches()
+            tail = (None, None, dist, br, None, None, None if mc is None or mc > COLLISION_TOL else False,
+                    None, None, None)
+        return dict(zip(_INFO_KEYS, head + tail))
 
-    def _partial_distances(self):
+    def _partial_distances_branches(self):
+        """distances (2n-5,) (0: unknown) and branches (n-2,) int8 (-1: unknown) of the joints so far."""
         n, r = self._n, self._rows
-        out = []
-        for i in range(n - 2, 0, -1):
-            a, c = r[i], r[i + 2]
-            out.append(math.dist(a, c) if a[0] == a[0] else 0.0)
-            if i > 1:
-                out.append(math.hypot(*a) if a[0] == a[0] else 0.0)
-        return np.array(out)
-
-    def _partial_branches(self):
-        n, r = self._n, self._rows
-        out = []
+        dist, br = [], []
         for i in range(n - 2, 0, -1):
             a, b, c = r[i], r[i + 1], r[i + 2]
             if a[0] != a[0]:
-                out.append(-1)
+                dist.append(0.0)
+                if i > 1:
+                    dist.append(0.0)
+                br.append(-1)
                 continue
+            dist.append(math.dist(a, c))
+            if i > 1:
+                dist.append(math.hypot(*a))
             cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
-            out.append(1 if a[0] * cx + a[1] * cy + a[2] * cz >= 0 else 0)
-        return np.array(out, np.int8)
+            br.append(1 if a[0] * cx + a[1] * cy + a[2] * cz >= 0 else 0)
+        return np.array(dist), np.array(br, np.int8)
 
     def _terminal_obs(self):
         """The observation returned when the episode ends: the last one with the section block 0 and the
@@ -209,7 +213,7 @@ class TunnelReachEnv(TunnelEnvBase):
         rows = self._rows
         # ---- the action
         bad = None
-        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind == "f":
+        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.char in "fd":
             # fast path (what a policy passes): tolist() gives the same Python floats as float(float64(x))
             a0, a1, a2 = action.tolist()
         else:
