@@ -20,6 +20,7 @@ Randomness comes only from ``np_random`` (seeded by ``reset(seed=...)``) and exp
 from __future__ import annotations
 
 import functools
+import math
 import os
 
 import numpy as np
@@ -50,6 +51,25 @@ def chain_constants(chain: Chain) -> ChainConstants:
     n = 5, too slow to redo for every environment)."""
     return _constants_for_key(chain_key(chain))
 
+
+
+def reward_weights(defaults: dict, reward, positive=()) -> dict:
+    """``defaults`` updated by the user's ``reward`` dict (the ``reward=`` kwarg of both envs): unknown
+    terms, non-finite values and non-positive reference scales (``positive``) raise ValueError."""
+    weights = dict(defaults)
+    if reward is not None:
+        if not isinstance(reward, dict):
+            raise ValueError(f"reward: expected a dict of weights, got {type(reward).__name__}")
+        for k, v in reward.items():
+            if k not in defaults:
+                raise ValueError(f"reward: unknown term {k!r} (expected some of {sorted(defaults)})")
+            if not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"reward[{k!r}]: expected a finite number, got {v!r}")
+        weights.update(reward)
+    for k in positive:
+        if weights[k] <= 0:
+            raise ValueError(f"reward[{k!r}]: expected > 0")
+    return weights
 
 class TunnelEnvBase(gym.Env):
     """Base of TunnelReach / TunnelPath (not registered)."""

@@ -15,7 +15,7 @@ from gymnasium import spaces
 from .. import geometry as geo
 from ..observation import fan_directions
 from ..sim import COLLISION_TOL
-from ._base import ENV_MARGIN, TunnelEnvBase
+from ._base import ENV_MARGIN, TunnelEnvBase, reward_weights
 
 __all__ = ["TunnelPathEnv", "DEFAULT_PATH_REWARD"]
 
@@ -75,19 +75,7 @@ class TunnelPathEnv(TunnelEnvBase):
             raise ValueError("target: TunnelPath takes its targets from the world's path (use world=)")
         super().__init__(chain, world, target, suite, family, render_mode, margin, pool_size, refresh_every,
                          suite_order, render_size)
-        self.reward_weights = dict(DEFAULT_PATH_REWARD)
-        if reward is not None:
-            if not isinstance(reward, dict):
-                raise ValueError(f"reward: expected a dict of weights, got {type(reward).__name__}")
-            for k, v in reward.items():
-                if k not in DEFAULT_PATH_REWARD:
-                    raise ValueError(f"reward: unknown term {k!r} (expected some of {sorted(DEFAULT_PATH_REWARD)})")
-                if not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise ValueError(f"reward[{k!r}]: expected a finite number, got {v!r}")
-            self.reward_weights.update(reward)
-        for k in ("clearance_ref", "continuity_ref"):
-            if self.reward_weights[k] <= 0:
-                raise ValueError(f"reward[{k!r}]: expected > 0")
+        self.reward_weights = reward_weights(DEFAULT_PATH_REWARD, reward, positive=("clearance_ref", "continuity_ref"))
         n = self.chain.n
         self._n = n
         S = n - 2

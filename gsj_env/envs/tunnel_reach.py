@@ -16,7 +16,7 @@ from gymnasium import spaces
 from .. import geometry as geo
 from ..observation import ReachObservation
 from ..sim import COLLISION_TOL
-from ._base import ENV_MARGIN, TunnelEnvBase
+from ._base import ENV_MARGIN, TunnelEnvBase, reward_weights
 
 __all__ = ["TunnelReachEnv", "DEFAULT_REWARD"]
 
@@ -92,19 +92,7 @@ class TunnelReachEnv(TunnelEnvBase):
                  render_size=(480, 360)):
         super().__init__(chain, world, target, suite, family, render_mode, margin, pool_size, refresh_every,
                          suite_order, render_size)
-        self.reward_weights = dict(DEFAULT_REWARD)
-        if reward is not None:
-            if not isinstance(reward, dict):
-                raise ValueError(f"reward: expected a dict of weights, got {type(reward).__name__}")
-            for k, v in reward.items():
-                if k not in DEFAULT_REWARD:
-                    raise ValueError(f"reward: unknown term {k!r} (expected some of {sorted(DEFAULT_REWARD)})")
-                if not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise ValueError(f"reward[{k!r}]: expected a finite number, got {v!r}")
-            self.reward_weights.update(reward)
-        for k in ("clearance_ref", "limits_ref"):
-            if self.reward_weights[k] <= 0:
-                raise ValueError(f"reward[{k!r}]: expected > 0")
+        self.reward_weights = reward_weights(DEFAULT_REWARD, reward, positive=("clearance_ref", "limits_ref"))
         self.obs_spec = ReachObservation(self.consts)
         self.observation_space = self.obs_spec.space
         self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
