@@ -28,7 +28,14 @@ def test_roots_lie_on_all_three_spheres(c1, c2, p):
     side = (p @ cr) >= 0
     err = np.linalg.norm(hit.select(side) - p)
     z = abs(p @ cr) / np.linalg.norm(cr)
-    assert err <= 1e-7 + 1e-12 / max(z, 1e-300)
+    if hit.tangent:
+        # taken as touching: allowed only when p is off the centres' plane by rounding-level amounts,
+        # and then the returned point (on the plane) is off by about that much
+        scale = max(1.0, np.linalg.norm(c1), np.linalg.norm(c2), np.linalg.norm(p))
+        assert z <= 1e-5 * scale
+        assert err <= z + 1e-7
+    else:
+        assert err <= 1e-7 + 1e-12 / max(z, 1e-300)
     # the plus root is on the positive side
     assert hit.plus @ cr >= -1e-9
 
