@@ -38,6 +38,7 @@ import numpy as np
 import yaml
 
 from .errors import UserError
+from .metadata import metadata_path, read_metadata
 
 __all__ = ["DEFAULT_ENV", "ENV_IDS", "DEFAULT_CONF", "TrainSettings", "TrainResult", "load_hyperparams",
            "split_hyperparams", "parse_policy_kwargs", "make_schedule", "make_env", "make_vec_env", "train",
@@ -352,12 +353,6 @@ def chain_dict(chain) -> dict:
 
 
 # ----------------------------------------------------------------------------------------- metadata
-def metadata_path(model_path: str) -> str:
-    """``model.zip`` -> ``model.json`` (the metadata beside an SB3 zip)."""
-    root, ext = os.path.splitext(model_path)
-    return (root if ext == ".zip" else model_path) + ".json"
-
-
 def model_metadata(env_id: str, env_kwargs: dict, facts: dict, hyperparams: dict, seed: int, timesteps: int,
                    train_seconds: float, extra: dict | None = None) -> dict:
     """The JSON stored beside a model: everything a planner checks before using it."""
@@ -403,19 +398,6 @@ def write_metadata(model_path: str, meta: dict) -> str:
     return path
 
 
-def read_metadata(model_path: str) -> dict | None:
-    """The metadata beside ``model_path`` or None when there is none (e.g. a zoo-trained zip)."""
-    path = metadata_path(model_path)
-    if not os.path.isfile(path):
-        return None
-    try:
-        with open(path, encoding="utf-8") as fh:
-            meta = json.load(fh)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise UserError(f"model metadata {path}: unreadable ({exc})") from None
-    if not isinstance(meta, dict):
-        raise UserError(f"model metadata {path}: expected a JSON object")
-    return meta
 
 
 # ---------------------------------------------------------------------------------------- callbacks

@@ -16,12 +16,13 @@ another chain, another observation layout (``gsj_env.OBS_VERSION``) or another o
 
 from __future__ import annotations
 
-import json
 import os
 from importlib import resources
 
 import numpy as np
 
+from ..errors import UserError
+from ..metadata import read_metadata
 from .base import ModelMismatch, Planner, Proposal
 
 __all__ = ["NumpyPolicy", "PolicyPlanner", "make", "default_model_path", "export_numpy", "load_policy",
@@ -50,11 +51,6 @@ def default_model_path() -> str:
 def _npz_path(model_path: str) -> str:
     root, ext = os.path.splitext(model_path)
     return (root if ext == ".zip" else model_path) + ".npz"
-
-
-def _json_path(model_path: str) -> str:
-    root, ext = os.path.splitext(model_path)
-    return (root if ext == ".zip" else model_path) + ".json"
 
 
 class NumpyPolicy:
@@ -202,18 +198,13 @@ def load_policy(model_path: str | None = None) -> NumpyPolicy:
     FileNotFoundError when the zip (or npz) is missing; ModelMismatch for a file that is not a policy."""
     path = model_path or default_model_path()
     path = os.fspath(path)
-    npz, js = _npz_path(path), _json_path(path)
+    npz = _npz_path(path)
     if not os.path.isfile(path) and not os.path.isfile(npz):
         raise FileNotFoundError(2, "no such model file", path)
-    meta = {}
-    if os.path.isfile(js):
-        try:
-            with open(js, encoding="utf-8") as fh:
-                meta = json.load(fh)
-        except (OSError, json.JSONDecodeError) as exc:
-            raise ModelMismatch(f"{js}: unreadable model metadata ({exc})") from None
-        if not isinstance(meta, dict):
-            raise ModelMismatch(f"{js}: expected a JSON object")
+    try:
+        meta = read_metadata(path) or {}          # the JSON beside the zip, as gsj train writes it
+    except UserError as exc:
+        raise ModelMismatch(str(exc)) from None
     if os.path.isfile(npz):
         pol = NumpyPolicy.load_npz(npz, meta)
     else:
