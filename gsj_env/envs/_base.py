@@ -53,6 +53,37 @@ def chain_constants(chain: Chain) -> ChainConstants:
 
 
 
+def parse_action(action, size: int):
+    """The ``size`` components of ``action`` as Python floats, or why it is invalid.
+
+    Returns ``(values, None)`` for a finite numeric action of shape ``(size,)``, else ``(None, reason)``
+    (not numeric / wrong shape / NaN or inf). A float32/float64 ndarray of the right shape takes a fast
+    path; ``tolist()`` gives the same floats as ``float(np.float64(x))``."""
+    if type(action) is np.ndarray and action.shape == (size,) and action.dtype.char in "fd":
+        values = action.tolist()
+    else:
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            return None, f"not numeric ({type(action).__name__})"
+        if a.shape != (size,):
+            return None, f"expected shape ({size},), got {a.shape}"
+        values = a.tolist()
+    for v in values:
+        if not math.isfinite(v):
+            return None, "NaN or inf"
+    return values, None
+
+
+def clip_action(values):
+    """``values`` clipped to [-1, 1], whether anything was clipped, and the largest excess (0 if none):
+    the env reports clipping in ``info``, it never clips silently."""
+    excess = max(abs(v) for v in values) - 1.0
+    if excess > 0.0:
+        return [-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in values], True, excess
+    return values, False, 0.0
+
+
 def reward_weights(defaults: dict, reward, positive=()) -> dict:
     """``defaults`` updated by the user's ``reward`` dict (the ``reward=`` kwarg of both envs): unknown
     terms, non-finite values and non-positive reference scales (``positive``) raise ValueError."""

@@ -15,7 +15,7 @@ from gymnasium import spaces
 from .. import geometry as geo
 from ..observation import fan_directions
 from ..sim import COLLISION_TOL
-from ._base import ENV_MARGIN, TunnelEnvBase, reward_weights
+from ._base import ENV_MARGIN, TunnelEnvBase, clip_action, parse_action, reward_weights
 
 __all__ = ["TunnelPathEnv", "DEFAULT_PATH_REWARD"]
 
@@ -197,26 +197,13 @@ class TunnelPathEnv(TunnelEnvBase):
         prob = self.problem
         n = self._n
         S = n - 2
-        bad = None
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            a = None
-            bad = f"not numeric ({type(action).__name__})"
-        if a is not None:
-            if a.shape != (3 * S,):
-                bad = f"expected shape ({3 * S},), got {a.shape}"
-            elif not np.all(np.isfinite(a)):
-                bad = "NaN or inf"
+        acts, bad = parse_action(action, 3 * S)
         if bad is not None:
             self._done = True
             info = self._base_info("invalid_action", invalid_action=bad,
                                    reward_terms={"invalid_action": -w["invalid_action"]})
             return self._observe(), -w["invalid_action"], True, False, info
-        excess = float(np.abs(a).max()) - 1.0
-        clipped = excess > 0.0
-        acts = np.clip(a, -1.0, 1.0).tolist() if clipped else a.tolist()
-        excess = max(excess, 0.0)
+        acts, clipped, excess = clip_action(acts)
         t = self._t
         data = self._targets[t]
         prob._use_target(data)

@@ -16,7 +16,7 @@ from gymnasium import spaces
 from .. import geometry as geo
 from ..observation import ReachObservation
 from ..sim import COLLISION_TOL
-from ._base import ENV_MARGIN, TunnelEnvBase, reward_weights
+from ._base import ENV_MARGIN, TunnelEnvBase, clip_action, parse_action, reward_weights
 
 __all__ = ["TunnelReachEnv", "DEFAULT_REWARD"]
 
@@ -200,36 +200,13 @@ class TunnelReachEnv(TunnelEnvBase):
         i = self._section
         rows = self._rows
         # ---- the action
-        bad = None
-        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.char in "fd":
-            # fast path (what a policy passes): tolist() gives the same Python floats as float(float64(x))
-            a0, a1, a2 = action.tolist()
-        else:
-            try:
-                a = np.asarray(action, dtype=np.float64)
-            except (TypeError, ValueError):
-                a = None
-                bad = f"not numeric ({type(action).__name__})"
-            if a is not None:
-                if a.shape != (3,):
-                    bad = f"expected shape (3,), got {a.shape}"
-                else:
-                    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
-        if bad is None and not (math.isfinite(a0) and math.isfinite(a1) and math.isfinite(a2)):
-            bad = "NaN or inf"
+        acts, bad = parse_action(action, 3)
         if bad is not None:
             self._done = True
             info = self._info("invalid_action", terms={"invalid_action": -w["invalid_action"]})
             info["invalid_action"] = bad
             return self._terminal_obs(), -w["invalid_action"], True, False, info
-        excess = max(abs(a0), abs(a1), abs(a2)) - 1.0
-        clipped = excess > 0.0
-        if clipped:
-            a0 = -1.0 if a0 < -1.0 else (1.0 if a0 > 1.0 else a0)
-            a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
-            a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
-        else:
-            excess = 0.0
+        (a0, a1, a2), clipped, excess = clip_action(acts)
         if self._pending_dead:          # only for a world whose first section has no admissible placement
             self._done = True
             info = self._info("dead_end", clipped, excess, {"dead_end": -w["dead_end"]})
