@@ -215,3 +215,12 @@ def test_solve_bad_chain():
 def test_empty_batch():
     sol = solve(Chain.paper(), np.zeros((0, 4, 4)), np.zeros((0, 5)) + 1, np.zeros((0, 3), bool))
     assert sol.beta.shape == (0, 5)
+
+
+def test_roll_error_matches_roll_angle_of_the_forward_kinematics():
+    """solve's inline (structure-of-arrays) roll equals roll_angle on forward()'s tool rotation."""
+    from gsj_core import roll_angle
+    c = Chain.paper()
+    sol = solve(c, paper.tip_pose(), paper.DISTANCES, BRANCHES)
+    F = forward(c, sol.beta, sol.gamma)
+    np.testing.assert_allclose(sol.roll_error, roll_angle(F[:, -1, :3, :3], paper.tip_pose()[:3, :3]), atol=1e-12)
