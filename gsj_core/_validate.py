@@ -55,8 +55,10 @@ def rotation_error_soa(rot):
     c = [[rot[a][b] for a in range(3)] for b in range(3)]       # c[col][row]
     def dot(u, v):
         return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-    err = np.maximum.reduce([np.abs(dot(c[0], c[0]) - 1), np.abs(dot(c[1], c[1]) - 1), np.abs(dot(c[2], c[2]) - 1),
-                             np.abs(dot(c[0], c[1])), np.abs(dot(c[0], c[2])), np.abs(dot(c[1], c[2]))])
+    mx = np.maximum           # chained, not maximum.reduce over a list (that stacks a copy first)
+    err = mx(mx(mx(np.abs(dot(c[0], c[0]) - 1), np.abs(dot(c[1], c[1]) - 1)), mx(np.abs(dot(c[2], c[2]) - 1),
+                                                                                np.abs(dot(c[0], c[1])))),
+             mx(np.abs(dot(c[0], c[2])), np.abs(dot(c[1], c[2]))))
     n, s, a = c
     det = (n[1] * s[2] - n[2] * s[1]) * a[0] + (n[2] * s[0] - n[0] * s[2]) * a[1] + (n[0] * s[1] - n[1] * s[0]) * a[2]
     return err, det

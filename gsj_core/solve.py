@@ -59,7 +59,8 @@ def _angles_soa(chain: Chain, p):
     Structure-of-arrays: the rotation R_{i-1} is nine arrays. The local rotation of each GSJ (Eq. 2)
     needs cos/sin of beta and gamma, read straight off the local approach vector
     (s_beta c_gamma, -s_gamma, c_beta c_gamma) without trigonometry.
-    Returns beta, gamma (lists of n arrays), the tool rotation r[row][col] and position (x, y, z).
+    Returns beta, gamma (lists of n arrays), the tool rotation r[row][col] (columns n and a; the unused s
+    column is None) and the tool position (x, y, z).
     """
     n = chain.n
     r = None
@@ -77,11 +78,12 @@ def _angles_soa(chain: Chain, p):
             ax = r[0][0] * wx + r[1][0] * wy + r[2][0] * wz
             ay = r[0][1] * wx + r[1][1] * wy + r[2][1] * wz
             az = r[0][2] * wx + r[1][2] * wy + r[2][2] * wz
-        cg = np.hypot(ax, az)
+        h2 = ax * ax + az * az
+        cg = np.sqrt(h2)                   # not np.hypot: 20x slower here, and |a| = 1 cannot overflow
         beta.append(np.arctan2(ax, az))                                            # Eq. (6)
         gamma.append(np.arctan2(-ay, cg))
         with np.errstate(divide="ignore", invalid="ignore"):
-            inv_a = 1.0 / np.sqrt(cg * cg + ay * ay)
+            inv_a = 1.0 / np.sqrt(h2 + ay * ay)
             inv_cg = 1.0 / cg
         sb, cb = ax * inv_cg, az * inv_cg
         sg, cg = -ay * inv_a, cg * inv_a
@@ -92,8 +94,10 @@ def _angles_soa(chain: Chain, p):
              (sa * sgcb - ca * sb, sa * sb + ca * sgcb, cg * cb))
         if r is None:
             r = [list(row) for row in m]
-        else:
-            r = [[r[a][0] * m[0][b] + r[a][1] * m[1][b] + r[a][2] * m[2][b] for b in range(3)] for a in range(3)]
+        else:          # the tool frame's s column (b = 1) is never used: skipped at the last joint
+            cols = (0, 1, 2) if i < n - 1 else (0, 2)
+            r = [[r[a][0] * m[0][b] + r[a][1] * m[1][b] + r[a][2] * m[2][b] if b in cols else None
+                  for b in range(3)] for a in range(3)]
         li = chain.lengths[i]
         px, py, pz = px + li * r[0][2], py + li * r[1][2], pz + li * r[2][2]
     return beta, gamma, r, (px, py, pz)
@@ -143,9 +147,11 @@ def _broadcast(chain, tip_pose, distances, branches):
 CHUNK = 16384
 
 
-def _solve_chunk(chain: Chain, tip, dist, br):
-    """solve() on a flat chunk in structure-of-arrays layout: tip (16, B) (row-major 4x4 entries),
-    dist (2n-5, B), br (n-2, B). Eq. (4), (7)-(9) per section, then (17)-(19), (6)."""
+def _solve_chunk(chain: Chain, tip, dist, br, out):
+    """solve() on a flat chunk in structure-of-arrays layout: tip (12, B) (the first three rows of the
+    4x4 transforms, row-major), dist (2n-5, B), br (n-2, B). Eq. (4), (7)-(9) per section, then (17)-(19),
+    (6). Writes the results into ``out`` (views of solve's SoA buffers, batch last); returns the pose
+    check (max |R^T R - I|, det R)."""
     n = chain.n
     B = tip.shape[1]
     t = lambda a, b: tip[4 * a + b]                                               # noqa: E731
@@ -160,34 +166,48 @@ def _solve_chunk(chain: Chain, tip, dist, br):
     p[0] = (zero, zero, zero)
     p[n] = (tx, ty, tz)
     p[n - 1] = (tx - ln * ax, ty - ln * ay, tz - ln * az)                            # Eq. (4)
-    sec_ok = np.empty((n - 2, B), dtype=bool)
-    degenerate = np.zeros(B, dtype=bool)
+    sec_ok = out["section_feasible"]
+    degenerate = out["degenerate"]
+    degenerate[:] = False
+    sign = br * 2.0 - 1.0                            # +1 / -1: the branch's root (cheaper than np.where)
     for i in range(n - 2, 0, -1):
         iv, io = distance_index(chain, i)
         r0 = dist[io] if io is not None else np.full(B, chain.lengths[0])
         c1, c2 = p[i + 1], p[i + 2]
         base, ez, z, exists, _, degen = _intersect(c1[0], c1[1], c1[2], c2[0], c2[1], c2[2], r0,
                                                    chain.lengths[i], dist[iv])
-        sz = np.where(br[n - 2 - i], z, -z)                                      # the branch's root
+        sz = z * sign[n - 2 - i]
         p[i] = (base[0] + sz * ez[0], base[1] + sz * ez[1], base[2] + sz * ez[2])
-        alive = exists & ~degen if i == n - 2 else alive & exists & ~degen   # a failed section fails the rest
+        ok = exists & ~degen
+        alive = ok if i == n - 2 else alive & ok                                 # a failed section fails the rest
         sec_ok[n - 2 - i] = alive
         degenerate |= degen
-    feasible = np.logical_and.reduce(sec_ok, axis=0)
-    if not np.all(feasible):
+    feasible = alive
+    out["feasible"][:] = feasible
+    if not feasible.all():
         p = [tuple(np.where(feasible, c, np.nan) for c in q) for q in p]
+    P = out["joints"]
+    for k, q in enumerate(p):
+        P[k, 0], P[k, 1], P[k, 2] = q
     with np.errstate(invalid="ignore"):
         beta, gamma, r, (px, py, pz) = _angles_soa(chain, p)
-        beta, gamma = np.array(beta), np.array(gamma)
-        within = feasible & chain.within_limits(beta.T, gamma.T)
+        within = feasible.copy()
+        ob, og = out["beta"], out["gamma"]
+        tol = 1e-9                                                   # Chain.within_limits' slack
+        for k in range(n):
+            b, g = beta[k], gamma[k]
+            ob[k], og[k] = b, g
+            within &= (b >= chain.beta_lo[k] - tol) & (b <= chain.beta_hi[k] + tol)
+            within &= (g >= chain.gamma_lo[k] - tol) & (g <= chain.gamma_hi[k] + tol)
+        out["within_limits"][:] = within
         # roll: signed angle about a_target from the reached n to the target's n
         nrx, nry, nrz = r[0][0], r[1][0], r[2][0]
         ntx, nty, ntz = t(0, 0), t(1, 0), t(2, 0)
         cx, cy, cz = nry * ntz - nrz * nty, nrz * ntx - nrx * ntz, nrx * nty - nry * ntx
-        roll = np.arctan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
-        pos_err = np.sqrt((px - tx) ** 2 + (py - ty) ** 2 + (pz - tz) ** 2)
-        app_err = np.sqrt((r[0][2] - ax) ** 2 + (r[1][2] - ay) ** 2 + (r[2][2] - az) ** 2)
-    return err, det, feasible, degenerate, within, beta, gamma, p, roll, pos_err, app_err, sec_ok
+        np.arctan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz, out=out["roll_error"])
+        np.sqrt((px - tx) ** 2 + (py - ty) ** 2 + (pz - tz) ** 2, out=out["position_error"])
+        np.sqrt((r[0][2] - ax) ** 2 + (r[1][2] - ay) ** 2 + (r[2][2] - az) ** 2, out=out["approach_error"])
+    return err, det
 
 
 def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
@@ -198,6 +218,10 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
     branches : (..., n-2) booleans, sections i = n-2 .. 1; True = positive side of the plane
         (O_0, O_{i+1}, O_{i+2}) (see gsj_core.spheres).
     Distances for which the spheres miss are not an error: ``feasible`` is False there.
+
+    The arrays of the result are views of buffers with the batch axis last (the kernels' layout:
+    no transposing copy on the way out), so ``beta``, ``gamma``, ``joints`` and ``section_feasible``
+    are not C-contiguous; ``np.ascontiguousarray`` makes them so where that matters.
     """
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
@@ -208,27 +232,22 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
     dist = dist.reshape(flat, chain.n_distances)
     br = br.reshape(flat, chain.n_sections)
     e = np.empty
-    beta, gamma, p = e((flat, n)), e((flat, n)), e((flat, n + 1, 3))
-    feasible, degenerate, within = e(flat, bool), e(flat, bool), e(flat, bool)
-    roll, pos_err, app_err, sec_ok = e(flat), e(flat), e(flat), e((flat, n - 2), bool)
+    buf = {"beta": e((n, flat)), "gamma": e((n, flat)), "joints": e((n + 1, 3, flat)),
+           "feasible": e(flat, bool), "degenerate": e(flat, bool), "within_limits": e(flat, bool),
+           "roll_error": e(flat), "position_error": e(flat), "approach_error": e(flat),
+           "section_feasible": e((n - 2, flat), bool)}
     for k in range(0, flat, CHUNK):
         sl = slice(k, k + CHUNK)
-        res = _solve_chunk(chain, np.ascontiguousarray(tip[sl].T), np.ascontiguousarray(dist[sl].T),
-                           np.ascontiguousarray(br[sl].T))
-        err, det = res[:2]
+        out = {key: v[..., sl] for key, v in buf.items()}
+        err, det = _solve_chunk(chain, np.ascontiguousarray(tip[sl, :12].T), np.ascontiguousarray(dist[sl].T),
+                                np.ascontiguousarray(br[sl].T), out)
         if np.any(err > POSE_TOL):
             raise ValueError(f"tip_pose: expected an orthonormal rotation block (R^T R = I to {POSE_TOL:g}), "
                              f"worst deviation {float(np.max(err)):.3g}")
         if np.any(det < 0):
             raise ValueError("tip_pose: expected a proper rotation (det +1), found a reflection")
-        feasible[sl], degenerate[sl], within[sl] = res[2:5]
-        beta[sl], gamma[sl] = res[5].T, res[6].T
-        for i, q in enumerate(res[7]):
-            for c in range(3):
-                p[sl, i, c] = q[c]
-        roll[sl], pos_err[sl], app_err[sl], sec_ok[sl] = res[8], res[9], res[10], res[11].T
-    beta, gamma, sec_ok = (f.reshape(lead + f.shape[1:]) for f in (beta, gamma, sec_ok))
-    p = p.reshape(lead + (n + 1, 3))
-    feasible, degenerate, within, roll, pos_err, app_err = (f.reshape(lead) for f in
-                                                           (feasible, degenerate, within, roll, pos_err, app_err))
-    return Solution(beta, gamma, p, feasible, degenerate, within, roll, pos_err, app_err, sec_ok)
+    last = lambda a: np.moveaxis(a, -1, 0).reshape(lead + a.shape[:-1])          # noqa: E731
+    return Solution(last(buf["beta"]), last(buf["gamma"]), last(buf["joints"]), buf["feasible"].reshape(lead),
+                    buf["degenerate"].reshape(lead), buf["within_limits"].reshape(lead),
+                    buf["roll_error"].reshape(lead), buf["position_error"].reshape(lead),
+                    buf["approach_error"].reshape(lead), last(buf["section_feasible"]))

@@ -92,9 +92,10 @@ def _intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
         wx, wy, wz = u2x - i * exx, u2y - i * exy, u2z - i * exz
         j = np.sqrt(wx * wx + wy * wy + wz * wz)
         collinear = (j * j <= COLLINEAR_TOL ** 2 * s2) | (d2 <= COLLINEAR_TOL ** 2 * s2)
-        inv_j = 1.0 / np.where(collinear, 1.0, j)
+        any_collinear = bool(collinear.any())    # rare: the masked forms below run only then (speed)
+        inv_j = 1.0 / (np.where(collinear, 1.0, j) if any_collinear else j)
         eyx, eyy, eyz = wx * inv_j, wy * inv_j, wz * inv_j
-        if np.any(collinear):
+        if any_collinear:
             ex_safe = np.stack([np.where(d > 0, exx, 0.0), np.where(d > 0, exy, 0.0), np.where(d > 0, exz, 1.0)], -1)
             alt = any_perpendicular(ex_safe)
             eyx = np.where(collinear, alt[..., 0], eyx)
@@ -102,21 +103,26 @@ def _intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
             eyz = np.where(collinear, alt[..., 2], eyz)
         ezx, ezy, ezz = exy * eyz - exz * eyy, exz * eyx - exx * eyz, exx * eyy - exy * eyx
         x = (r02 - r12 + d2) * (0.5 * inv_d)
-        y = np.where(collinear, 0.0, (r02 - r22 + q2 - 2 * i * x) * (0.5 * inv_j))
+        y = (r02 - r22 + q2 - 2 * i * x) * (0.5 * inv_j)
+        if any_collinear:
+            y = np.where(collinear, 0.0, y)
         z2 = r02 - x * x - y * y
         s1 = np.sqrt(s2)
         err = eps * (s2 + 2 * np.abs(x) * s2 * inv_d + 2 * np.abs(y) * (s2 + np.abs(i) * s1) * inv_j)
         tol = TANGENT_FACTOR * err
-        # collinear: spheres about c0 and c1 meet in a circle of radius sqrt(z2) at x; the third sphere
-        # must pass through that same circle: (x - i)^2 + z2 = r2^2.
-        consistent = np.abs((x - i) ** 2 + z2 - r22) <= 1e-9 * s2
         miss_tol = np.maximum(tol, EXIST_TOL * s2)
-        exists = np.where(collinear, consistent & (z2 >= -miss_tol) & (d2 > COLLINEAR_TOL ** 2 * s2),
-                          z2 >= -miss_tol)
+        exists = z2 >= -miss_tol
+        if any_collinear:
+            # collinear: spheres about c0 and c1 meet in a circle of radius sqrt(z2) at x; the third sphere
+            # must pass through that same circle: (x - i)^2 + z2 = r2^2.
+            consistent = np.abs((x - i) ** 2 + z2 - r22) <= 1e-9 * s2
+            exists = np.where(collinear, consistent & exists & (d2 > COLLINEAR_TOL ** 2 * s2), exists)
         tangent = exists & (z2 <= tol)
-        degenerate = collinear & exists & ~tangent
-        z = np.sqrt(np.where(tangent, 0.0, np.maximum(z2, 0.0)))
-    if np.any(degenerate):      # put the two arbitrary roots at +/- the circle radius along e_y
+        degenerate = collinear & exists & ~tangent if any_collinear else collinear     # (all False)
+        z = np.sqrt(np.maximum(z2, 0.0))
+        if tangent.any():
+            z = np.where(tangent, 0.0, z)
+    if any_collinear and np.any(degenerate):      # put the two arbitrary roots at +/- the circle radius along e_y
         y = np.where(degenerate, z, y)
         ezx, ezy, ezz = (np.where(degenerate, e, f) for e, f in ((eyx, ezx), (eyy, ezy), (eyz, ezz)))
         eyx, eyy, eyz = (np.where(degenerate, 0.0, e) for e in (eyx, eyy, eyz))

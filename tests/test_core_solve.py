@@ -167,6 +167,29 @@ def test_large_batch_crosses_chunks():
     assert np.median(np.abs(sol.beta - beta)) < 1e-12
 
 
+def test_chunk_boundaries_do_not_change_any_field(monkeypatch):
+    """solve() writes each chunk into slices of batch-last buffers: a chunk of 7 must give the same
+    arrays, field by field, as one chunk, with infeasible elements in several chunks."""
+    import importlib
+    solve_module = importlib.import_module("gsj_core.solve")      # (gsj_core.solve is also the function)
+    c = Chain.paper()
+    rng = np.random.default_rng(16)
+    beta, gamma = rng.uniform(-LIM, LIM, (2, 30, 5))
+    F = forward(c, beta, gamma)
+    d, br = distances_from_joints(c, F[..., :3, 3])
+    d[[3, 11, 12, 25], 0] = 0.5                       # spheres miss in these elements
+    T, d, br = F[:, -1].reshape(5, 6, 4, 4), d.reshape(5, 6, 5), br.reshape(5, 6, 3)
+    whole = solve(c, T, d, br)
+    monkeypatch.setattr(solve_module, "CHUNK", 7)
+    chunked = solve(c, T, d, br)
+    for field in whole.__dataclass_fields__:
+        a, b = getattr(whole, field), getattr(chunked, field)
+        assert a.shape == b.shape, field
+        np.testing.assert_array_equal(a, b, err_msg=field)
+    assert (~whole.feasible).sum() == 4 and whole.joints.shape == (5, 6, 6, 3)
+    assert np.isnan(whole.joints.reshape(30, 6, 3)[11]).all() and np.isfinite(whole.joints.reshape(30, 6, 3)[10]).all()
+
+
 def test_broadcast_one_pose_many_distances():
     c = Chain.paper()
     d = paper.DISTANCES + np.linspace(0, 0.02, 7)[:, None] * np.array([1, 0, 0, 0, 0])

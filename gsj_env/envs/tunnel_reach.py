@@ -29,7 +29,6 @@ _INFO_KEYS = ("is_success", "termination_reason", "section", "min_clearance", "c
               "action_clipped", "action_excess", "reward_terms", "world", "queries", "beta", "gamma", "distances",
               "branches", "roll_error", "within_limits", "collision_free", "position_error", "approach_error",
               "limit_excess")
-_ZERO3 = (0.0, 0.0, 0.0)
 
 
 class TunnelReachEnv(TunnelEnvBase):
@@ -119,39 +118,33 @@ class TunnelReachEnv(TunnelEnvBase):
             else:
                 clear.append(math.inf)
         mc = min(known) if known else None
-        rows = self._rows
-        placed = [r[0] == r[0] for r in rows]
         head = (ev is not None and ev.success, reason, self._section if not self._done else 0, mc,
-                np.array(clear), np.array([r if p else _ZERO3 for r, p in zip(rows, placed)]), np.array(placed),
-                bool(clipped), float(excess), terms or {}, self.problem.world.name, len(known))
+                np.array(clear), self._joints.copy(), self._placed.copy(), bool(clipped), float(excess), terms or {},
+                self.problem.world.name, len(known))
         if ev is not None:
             tail = (ev.beta, ev.gamma, ev.distances, ev.branches.astype(np.int8), float(ev.roll_error),
                     bool(ev.within_limits), bool(ev.collision_free), float(ev.position_error),
                     float(ev.approach_error), float(ev.limit_excess))
         else:
-            dist, br = self._partial_distances_branches()
-            tail = (None, None, dist, br, None, None, None if mc is None or mc > COLLISION_TOL else False,
-                    None, None, None)
+            tail = (None, None, self._dist.copy(), self._br.copy(), None, None,
+                    None if mc is None or mc > COLLISION_TOL else False, None, None, None)
         return dict(zip(_INFO_KEYS, head + tail))
 
-    def _partial_distances_branches(self):
-        """distances (2n-5,) (0: unknown) and branches (n-2,) int8 (-1: unknown) of the joints so far."""
-        n, r = self._n, self._rows
-        dist, br = [], []
-        for i in range(n - 2, 0, -1):
-            a, b, c = r[i], r[i + 1], r[i + 2]
-            if a[0] != a[0]:
-                dist.append(0.0)
-                if i > 1:
-                    dist.append(0.0)
-                br.append(-1)
-                continue
-            dist.append(math.dist(a, c))
-            if i > 1:
-                dist.append(math.hypot(*a))
-            cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
-            br.append(1 if a[0] * cx + a[1] * cy + a[2] * cz >= 0 else 0)
-        return np.array(dist), np.array(br, np.int8)
+    def _record_joint(self, i, joint):
+        """Place O_i in the rows and in the info arrays kept up to date step by step: joints, placed, and
+        the section's distances l_{v,i+1} = |O_i - O_{i+2}|, l_{O,i} = |O_i| (i > 1) and branch
+        (gsj_core's convention, O_i . (O_{i+1} x O_{i+2}) >= 0); unknown ones stay 0 / -1."""
+        r = self._rows
+        r[i] = joint
+        self._joints[i] = joint
+        self._placed[i] = True
+        b, c = r[i + 1], r[i + 2]
+        k = self._n - 2 - i
+        self._dist[2 * k] = math.dist(joint, c)
+        if i > 1:
+            self._dist[2 * k + 1] = math.hypot(*joint)
+        cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
+        self._br[k] = 1 if joint[0] * cx + joint[1] * cy + joint[2] * cz >= 0 else 0
 
     def _terminal_obs(self):
         """The observation returned when the episode ends: the last one with the section block 0 and the
@@ -175,6 +168,12 @@ class TunnelReachEnv(TunnelEnvBase):
         rows[n - 1] = prob._pn1
         rows[n] = prob._pn
         self._rows = rows
+        self._joints = np.zeros((n + 1, 3))
+        self._joints[n - 1], self._joints[n] = rows[n - 1], rows[n]
+        self._placed = np.zeros(n + 1, bool)
+        self._placed[[0, n - 1, n]] = True
+        self._dist = np.zeros(2 * n - 5)
+        self._br = np.full(n - 2, -1, np.int8)
         tip = prob.tip_clearance            # computed once per target and reused
         self._clear = [math.nan] * n
         self._clear[n - 1] = tip
@@ -213,7 +212,7 @@ class TunnelReachEnv(TunnelEnvBase):
             return self._terminal_obs(), -w["dead_end"], True, False, info
         # ---- place O_i
         joint, theta, phi, branch = geo.place(self._iv, a0, a1, a2)
-        rows[i] = joint
+        self._record_joint(i, joint)
         c = self.consts
         bend = c.bend_excess(i + 1, theta)
         if i == 1:
