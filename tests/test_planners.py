@@ -305,3 +305,34 @@ def test_walk_segments():
     cand = np.array([[0, 0, 1.0], [0.1, 0, 1.0]])
     segs = Walk.fixed_links(None, 1, cand, J)
     assert len(segs) == 2 and np.allclose(segs[0][1], J[2]) and np.allclose(segs[1][0], 0)
+
+
+def test_reason_names_every_link_within_the_collision_tolerance(small_suite, monkeypatch):
+    """A link at clearance 0 < c <= COLLISION_TOL collides (gsj_env.sim): the reason must name it
+    (it once listed only links at c <= 0, printing "collides (link ; ...)")."""
+    import dataclasses
+
+    from gsj_env.sim import COLLISION_TOL
+
+    class Witness(Planner):
+        name = "witness"
+        stochastic = False
+
+        def plan(self, problem, rng):
+            return Proposal(np.asarray(problem.world.witness, float))
+
+    world = small_suite[0]
+    with Problem(world) as prob:
+        real = prob.evaluate
+
+        def grazing(J):
+            ev = real(J)
+            cl = np.array(ev.clearance, float)
+            cl[1] = COLLISION_TOL / 2
+            return dataclasses.replace(ev, clearance=cl, min_clearance=float(cl.min()), collision_free=False,
+                                       success=False)
+
+        monkeypatch.setattr(prob, "evaluate", grazing)
+        res = Witness().solve(prob, seed=0)
+    assert not res.success
+    assert "collides (link 2;" in res.reason, res.reason

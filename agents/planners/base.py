@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gsj_env.sim import COLLISION_TOL
+
 __all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option"]
 
 
@@ -254,7 +256,7 @@ class Planner(abc.ABC):
         else:
             why = []
             if not ev.collision_free:
-                links = [str(k + 1) for k in np.flatnonzero(np.asarray(ev.clearance) <= 0)]
+                links = [str(k + 1) for k in np.flatnonzero(np.asarray(ev.clearance) <= COLLISION_TOL)]
                 why.append(f"collides (link {', '.join(links)}; min clearance {float(ev.min_clearance):.3g})")
             if not ev.within_limits:
                 why.append(f"outside the joint box by {np.rad2deg(float(ev.limit_excess)):.2f} deg")
