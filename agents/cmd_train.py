@@ -53,7 +53,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the model, the sub-envs (seed+rank) and the eval env (default 0)")
     p.add_argument("--eval-freq", type=int, default=50_000, help="evaluate on the held-out suite every N env steps (<= 0: never; default 50000)")
     p.add_argument("--eval-episodes", type=int, default=None, help="episodes per evaluation (default: the whole suite)")
-    p.add_argument("--eval-suite", default="heldout", help="suite of the EvalCallback (default heldout; never drawn in training)")
+    p.add_argument("--eval-suite", default="validation", help="suite of the EvalCallback and of best/ (default validation: never drawn in training, disjoint from the heldout test suite)")
     p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every N env steps (<= 0: no checkpoints)")
     p.add_argument("-f", "--log-folder", default="runs", help="root of run folders when --out is not given (default runs)")
     p.add_argument("--out", default=None, help="run folder (default LOG_FOLDER/ppo/<env>_<seed>)")
@@ -90,7 +90,7 @@ def run(args) -> int:
     res = train(settings)
     print(f"trained {res.timesteps:,} steps in {res.train_seconds / 60:.1f} min ({res.steps_per_second:,.0f} steps/s)")
     if res.best_eval_success is not None:
-        print(f"held-out success ({settings.eval_suite}, deterministic): last {res.last_eval_success:.1%}, "
+        print(f"eval success ({settings.eval_suite}, deterministic): last {res.last_eval_success:.1%}, "
               f"best {res.best_eval_success:.1%}")
     print(f"model: {res.model_path}  (metadata {res.metadata_path})")
     if args.export:

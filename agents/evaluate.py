@@ -39,7 +39,7 @@ __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "loa
            "target_seed", "evaluate", "summarize", "difficulty_of", "print_table", "write_json",
            "RECORD_KEYS", "wilson"]
 
-BUILTIN_SUITES = ("heldout", "heldout-hard", "paper")
+BUILTIN_SUITES = ("heldout", "heldout-hard", "paper", "validation")
 WORLD_SUFFIXES = (".obj", ".urdf")
 
 #: keys of every per-method record of the evaluation JSON (plus ``targets``, the per-target list)

@@ -47,8 +47,9 @@ __all__ = ["DEFAULT_ENV", "ENV_IDS", "DEFAULT_CONF", "TrainSettings", "TrainResu
 
 DEFAULT_ENV = "gsj/TunnelReach-v0"
 ENV_IDS = ("gsj/TunnelReach-v0", "gsj/TunnelPath-v0")
-#: the eval suite of the EvalCallback: held-out worlds, never drawn in training
-EVAL_SUITE = "heldout"
+#: the eval suite of the EvalCallback (and so of ``best/``): the validation worlds, never drawn in training and
+#: distinct from the ``heldout`` test suite, so that choosing a checkpoint never looks at a test world
+EVAL_SUITE = "validation"
 
 #: PPO constructor arguments accepted in the YAML (besides ``policy``)
 PPO_KEYS = frozenset({

@@ -25,10 +25,10 @@ def _witness_ok(prob, world):
     return ev
 
 
-@pytest.mark.parametrize("name", ["heldout", "heldout-hard", "paper"])
+@pytest.mark.parametrize("name", ["heldout", "heldout-hard", "paper", "validation"])
 def test_every_suite_world_is_solvable(name):
     suite = W.suite(name)
-    assert len(suite) == {"heldout": 200, "heldout-hard": 200, "paper": 1}[name]
+    assert len(suite) == {"heldout": 200, "heldout-hard": 200, "paper": 1, "validation": 200}[name]
     from gsj_env.sim import Sim
     chain = Chain.paper()
     sim = Sim(chain, margin=0.25)
@@ -46,7 +46,7 @@ def test_every_suite_world_is_solvable(name):
         sim.close()
     if name == "heldout-hard":       # the harder family: clearance down to ~0.03 beyond the envelope
         assert min(clear) < 0.035 and np.median(clear) < 0.05
-    if name == "heldout":
+    if name in ("heldout", "validation"):
         assert np.median(clear) > 0.05
 
 
@@ -80,17 +80,21 @@ def test_training_never_draws_a_heldout_world():
     every suite's; no training target equals a held-out one, for any index range."""
     held = {tuple(np.round(W.suite("heldout")[k].target[:3, 3], 9)) for k in range(15)}
     held |= {tuple(np.round(W.suite("heldout-hard")[k].target[:3, 3], 9)) for k in range(15)}
+    valid = {tuple(np.round(W.suite("validation")[k].target[:3, 3], 9)) for k in range(15)}
+    assert not valid & held                  # model selection never sees a test world either
+    held |= valid
     rng = np.random.default_rng(0)
     for k in list(range(15)) + [int(x) for x in rng.integers(0, W.TRAIN_INDEX_RANGE, 5)]:
         for fam in ("train", "hard"):
             w = W.generate(fam, k, "train")
             assert w.split == "train"
             assert tuple(np.round(w.target[:3, 3], 9)) not in held
-    seeds = {tuple(W.world_seed(f, s, k).entropy) for f in ("train", "hard") for s in ("heldout", "heldout-hard")
-             for k in range(3)}
+    seeds = {tuple(W.world_seed(f, s, k).entropy) for f in ("train", "hard")
+             for s in ("heldout", "heldout-hard", "validation") for k in range(3)}
+    assert len(seeds) == 2 * 3 * 3
     assert not seeds & {tuple(W.world_seed(f, "train", k).entropy) for f in ("train", "hard") for k in range(3)}
     with pytest.raises(ValueError, match="split"):
-        W.world_seed("train", "validation", 0)
+        W.world_seed("train", "valid", 0)
 
 
 def test_training_world_split():

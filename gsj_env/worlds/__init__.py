@@ -11,10 +11,13 @@
   heldout-hard    family "hard" (clearance 0.03-0.05, bends near the limits, 2-5           200
                   obstacles), split "heldout-hard"
   paper           the Section 4.1 pose in the 0.55 cylinder (gsj_env.worlds.paper)           1
+  validation      family "train", split "validation": for choosing checkpoints and         200
+                  hyperparameters (training's EvalCallback), so that ``heldout`` stays a test
   ==============  =====================================================================  ====
 
 * ``path_suite(name, chain=None)``: worlds with a path of targets (TunnelPath): "paper" (the paper's
-  lines and circle), "heldout" / "heldout-hard" (insertion paths, 50 each).
+  lines and circle), "heldout" / "heldout-hard" (insertion paths, 50 each), "validation" (50, for
+  checkpoint selection, like the reach suite of that name).
 * ``training_world(rng, family="train", chain=None)``: a training world; its index is drawn from ``rng``
   and its split is always "train", whose seed stream is disjoint from every suite's.
 * ``load_world(path, target, chain=None)``: a user .obj / .urdf (gsj_env.worlds.user for the checks).
@@ -38,10 +41,11 @@ __all__ = ["World", "Family", "FAMILIES", "SUITES", "PATH_SUITES", "generate", "
            "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "world_seed"]
 
 #: name -> (family, split, size)
-SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldout-hard", 200), "paper": None}
+SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldout-hard", 200), "paper": None,
+          "validation": ("train", "validation", 200)}
 #: path suites: name -> (family, split, size) (None: the paper's paths)
 PATH_SUITES = {"heldout": ("train", "path-heldout", 50), "heldout-hard": ("hard", "path-heldout-hard", 50),
-               "paper": None}
+               "paper": None, "validation": ("train", "path-validation", 50)}
 #: waypoints of an insertion path
 INSERTION_POINTS = 10
 #: the index range training draws from (any index is outside every suite because the split differs)

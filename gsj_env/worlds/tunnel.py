@@ -68,7 +68,8 @@ FAMILIES = {
 }
 
 _FAMILY_IDS = {"train": 11, "hard": 12}
-_SPLIT_IDS = {"train": 0, "heldout": 1, "heldout-hard": 2, "path": 3, "path-heldout": 4, "path-heldout-hard": 5}
+_SPLIT_IDS = {"train": 0, "heldout": 1, "heldout-hard": 2, "path": 3, "path-heldout": 4, "path-heldout-hard": 5,
+              "validation": 6, "path-validation": 7}
 
 
 def world_seed(family: str, split: str, index: int, attempt: int = 0) -> np.random.SeedSequence:
