@@ -11,6 +11,8 @@ Prints a markdown table (medians of ``--repeats`` runs; the machine is shared, s
   all n-2 joints and ends with the final check): the "whole episode under 0.5 ms" goal.
 * gsj/TunnelPath-v0, random actions.
 * Problem API (planners): ``place`` + the new link's clearance, per candidate.
+* pybullet's share (one extra run of each TunnelReach row with pybullet's calls timed): the floor of a
+  step's cost that no Python change can lower, against the "step within 5x CartPole" goal.
 * Building a world: a procedural tunnel with its witness (numpy) and loading it into pybullet, ms; the
   training env builds ``pool_size`` of them every ``refresh_every`` episodes.
 
@@ -89,6 +91,46 @@ def _time_whole(env, worlds, episodes):
     return steps / dt, dt / episodes, succ / episodes
 
 
+class _PybulletClock:
+    """Times every pybullet call the environments make per step (rayTestBatch, getClosestPoints,
+    resetBasePositionAndOrientation), by wrapping those module functions for one extra run (gsj_env.sim
+    looks them up at call time). The floor no Python change can lower: if it alone exceeds a budget,
+    the budget cannot be met with pybullet as the collision engine."""
+
+    NAMES = ("rayTestBatch", "getClosestPoints", "resetBasePositionAndOrientation")
+
+    def __init__(self):
+        import pybullet
+        self.pb = pybullet
+        self.seconds = {k: 0.0 for k in self.NAMES}
+        self.calls = {k: 0 for k in self.NAMES}
+        self._orig = {}
+
+    def __enter__(self):
+        clock = time.perf_counter
+        for name in self.NAMES:
+            f = getattr(self.pb, name)
+            self._orig[name] = f
+
+            def timed(*a, _f=f, _n=name, **kw):
+                t = clock()
+                try:
+                    return _f(*a, **kw)
+                finally:
+                    self.seconds[_n] += clock() - t
+                    self.calls[_n] += 1
+            setattr(self.pb, name, timed)
+        return self
+
+    def __exit__(self, *exc):
+        for name, f in self._orig.items():
+            setattr(self.pb, name, f)
+
+    @property
+    def total(self):
+        return sum(self.seconds.values())
+
+
 def _time_problem(world, candidates):
     with gsj_env.Problem(world, margin=0.1) as prob:
         J = prob.start()
@@ -138,6 +180,16 @@ def main(argv=None):
             sim.load(gsj_env.worlds.generate("train", 10 ** 6 + 10 * r + k, "train"))
         sim.close()
         builds.append((time.perf_counter() - t) / 10)
+    floor = []
+    for name, run in (("random actions", lambda: _time_random(reach, args.steps, 99)),
+                      ("whole episodes", lambda: _time_whole(whole, 20, args.episodes))):
+        clock = _PybulletClock()
+        t = time.perf_counter()
+        with clock:
+            first = run()
+        dt = time.perf_counter() - t
+        steps = first[0] * dt
+        floor.append((name, clock, steps, dt))
     cart_sps = statistics.median(v[0] for v in rows["CartPole-v1 (random actions)"])
     print(f"\nmedians of {args.repeats} runs, one process ({args.steps} steps per run; CartPole-v1 in the same run)\n")
     print("| what | steps/s | us/step | step vs CartPole | us/episode |")
@@ -150,6 +202,19 @@ def main(argv=None):
         succ = [v[2] for v in vals if v[2] is not None]
         label = name + (f" (success {statistics.median(succ):.0%})" if succ else "")
         print(f"| {label} | {sps:,.0f} | {1e6 / sps:.1f} | {ratio} | {ep} |")
+    cart_us = 1e6 / cart_sps
+    print("\npybullet's share of gsj/TunnelReach-v0 (one more run with pybullet's calls timed; a floor: what no "
+          "Python change can remove)\n")
+    print("| run | us/step in all | pybullet us/step | pybullet vs CartPole | rays per step | queries per step |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for name, clock, steps, dt in floor:
+        pb_us = clock.total / steps * 1e6
+        print(f"| {name} | {dt / steps * 1e6:.1f} | {pb_us:.1f} | {pb_us / cart_us:.1f}x | "
+              f"{clock.calls['rayTestBatch'] / steps:.2f} fans | {clock.calls['getClosestPoints'] / steps:.2f} |")
+        for k in clock.NAMES:
+            if clock.calls[k]:
+                print(f"|   {k} | | {clock.seconds[k] / steps * 1e6:.1f} | | "
+                      f"{clock.seconds[k] / clock.calls[k] * 1e6:.1f} us per call | |")
     print(f"\nbuilding one training world (generate + load into pybullet): {statistics.median(builds) * 1e3:.1f} ms "
           f"(median); with the defaults (16 worlds every 4000 episodes) that is "
           f"{16 * statistics.median(builds) / 4000 * 1e6:.0f} us per episode")
