@@ -120,7 +120,8 @@ def test_warm_start_from_a_trained_agent(tmp_path):
     w1 = PPO.load(second.model_path, device="cpu").policy.action_net.weight.detach()
     assert float((w1 - w0).abs().max()) < 1e-5          # started from the first model's weights
     assert second.metadata["trained_agent"]["path"] == first.model_path
-    assert second.metadata["env_kwargs"] == {"family": "hard"}
+    # the YAML's env_kwargs (agents/hyperparams/ppo.yml: refresh_every) with the command line's on top
+    assert second.metadata["env_kwargs"] == {"refresh_every": 1000, "family": "hard"}
     with pytest.raises(UserError, match="trained-agent"):
         T.train(T.TrainSettings(timesteps=64, out=str(tmp_path / "c"), hyperparams=hp, eval_freq=0, tensorboard=False,
                                 progress=False, trained_agent=str(tmp_path / "missing.zip")))

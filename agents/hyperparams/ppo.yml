@@ -4,10 +4,14 @@
 # Episodes are n-2 = 3 steps, so n_steps 256 x 8 envs = 2048 steps (~700 episodes) per update; log_std_init
 # -0.5 (std 0.6 on actions in [-1, 1]) explores the admissible intervals without saturating them; the
 # linear learning-rate decay steadies the deterministic policy at the end (what the planners use).
-# 600k steps: ~12 min at ~900 steps/s on this machine, shared (the shipped policy).
+# refresh_every 1000: each sub-env rebuilds its pool of 16 worlds every 1,000 episodes (default 4,000),
+# ~12,000 distinct training worlds in 1.5M steps: +2-3 points on unseen worlds (docs/training.md #11-#13);
+# 256x256 and 1.5M steps: the shipped policy (18 min on the 2 cores, shared with a second run).
 gsj/TunnelReach-v0:
   n_envs: 8
-  n_timesteps: !!float 6e5
+  n_timesteps: !!float 1.5e6
+  env_kwargs:
+    refresh_every: 1000
   policy: 'MlpPolicy'
   n_steps: 256
   batch_size: 256
@@ -19,7 +23,7 @@ gsj/TunnelReach-v0:
   ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
-  policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]), activation_fn=nn.Tanh, log_std_init=-0.5)"
+  policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]), activation_fn=nn.Tanh, log_std_init=-0.5)"
 
 gsj/TunnelPath-v0:
   n_envs: 8
