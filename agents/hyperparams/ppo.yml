@@ -6,7 +6,8 @@
 # linear learning-rate decay steadies the deterministic policy at the end (what the planners use).
 # refresh_every 1000: each sub-env rebuilds its pool of 16 worlds every 1,000 episodes (default 4,000),
 # ~12,000 distinct training worlds in 1.5M steps: +2-3 points on unseen worlds (docs/training.md #11-#13);
-# 256x256 and 1.5M steps: the shipped policy (18 min on the 2 cores, shared with a second run).
+# 256x256 and 1.5M steps: stage 1 of the shipped policy (18 min on the 2 cores, shared with a second run;
+# stage 2, 500k steps with 2 sub-envs on family hard, is a command line: docs/training.md).
 gsj/TunnelReach-v0:
   n_envs: 8
   n_timesteps: !!float 1.5e6
