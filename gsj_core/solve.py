@@ -151,9 +151,14 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
     """solve() on a flat chunk in structure-of-arrays layout: tip (12, B) (the first three rows of the
     4x4 transforms, row-major), dist (2n-5, B), br (n-2, B). Eq. (4), (7)-(9) per section, then (17)-(19),
     (6). Writes the results into ``out`` (views of solve's SoA buffers, batch last); returns the pose
-    check (max |R^T R - I|, det R)."""
+    check (max |R^T R - I|, det R).
+
+    A single target may come as 1-D inputs (tip (12,), dist (2n-5,), br (n-2,)): the same code then runs
+    on numpy float64 scalars, whose operators cost ~0.1 us against ~0.5 us for a 1-element array (a
+    single ``solve`` call ~3x faster; same arithmetic: the decisions of the tangent and exists tests are
+    the same, sqrt is exact in both, arctan2 may differ in the last bit)."""
     n = chain.n
-    B = tip.shape[1]
+    B = tip.shape[1] if tip.ndim == 2 else None
     t = lambda a, b: tip[4 * a + b]                                               # noqa: E731
     err, det = rotation_error_soa([[t(a, b) for b in range(3)] for a in range(3)])
     ax, ay, az = t(0, 2), t(1, 2), t(2, 2)
@@ -161,7 +166,7 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
     ax, ay, az = ax * inv_a, ay * inv_a, az * inv_a
     tx, ty, tz = t(0, 3), t(1, 3), t(2, 3)
     ln = chain.lengths[n - 1]
-    zero = np.zeros(B)
+    zero = np.zeros(B) if B is not None else np.float64(0.0)
     p = [None] * (n + 1)
     p[0] = (zero, zero, zero)
     p[n] = (tx, ty, tz)
@@ -172,7 +177,8 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
     sign = br * 2.0 - 1.0                            # +1 / -1: the branch's root (cheaper than np.where)
     for i in range(n - 2, 0, -1):
         iv, io = distance_index(chain, i)
-        r0 = dist[io] if io is not None else np.full(B, chain.lengths[0])
+        r0 = dist[io] if io is not None else (np.full(B, chain.lengths[0]) if B is not None
+                                              else np.float64(chain.lengths[0]))
         c1, c2 = p[i + 1], p[i + 2]
         base, ez, z, exists, _, degen = _intersect(c1[0], c1[1], c1[2], c2[0], c2[1], c2[2], r0,
                                                    chain.lengths[i], dist[iv])
@@ -239,8 +245,11 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
     for k in range(0, flat, CHUNK):
         sl = slice(k, k + CHUNK)
         out = {key: v[..., sl] for key, v in buf.items()}
-        err, det = _solve_chunk(chain, np.ascontiguousarray(tip[sl, :12].T), np.ascontiguousarray(dist[sl].T),
-                                np.ascontiguousarray(br[sl].T), out)
+        if flat == 1:            # one target: scalar inputs (see _solve_chunk)
+            err, det = _solve_chunk(chain, tip[0, :12].copy(), dist[0].copy(), br[0].copy(), out)
+        else:
+            err, det = _solve_chunk(chain, np.ascontiguousarray(tip[sl, :12].T), np.ascontiguousarray(dist[sl].T),
+                                    np.ascontiguousarray(br[sl].T), out)
         if np.any(err > POSE_TOL):
             raise ValueError(f"tip_pose: expected an orthonormal rotation block (R^T R = I to {POSE_TOL:g}), "
                              f"worst deviation {float(np.max(err)):.3g}")

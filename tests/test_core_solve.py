@@ -190,6 +190,29 @@ def test_chunk_boundaries_do_not_change_any_field(monkeypatch):
     assert np.isnan(whole.joints.reshape(30, 6, 3)[11]).all() and np.isfinite(whole.joints.reshape(30, 6, 3)[10]).all()
 
 
+@pytest.mark.parametrize("n", [3, 5, 12])
+def test_single_target_path_equals_the_batched_one(n):
+    """One target runs the kernels on numpy scalars (solve's single-target path); every field must equal
+    the batched result for that element, feasible or not."""
+    c = Chain.paper() if n == 5 else Chain.uniform(n)
+    rng = np.random.default_rng(40 + n)
+    beta, gamma = rng.uniform(-LIM, LIM, (2, 60, n))
+    F = forward(c, beta, gamma)
+    d, br = distances_from_joints(c, F[..., :3, 3])
+    d[::7, 0] *= 0.3                                   # spheres miss for these
+    whole = solve(c, F[:, -1], d, br)
+    assert (~whole.feasible).sum() == 9
+    for k in range(60):
+        one = solve(c, F[k, -1], d[k], br[k])
+        for field in whole.__dataclass_fields__:
+            a, b = getattr(one, field), getattr(whole, field)[k]
+            assert a.shape == b.shape, field
+            if a.dtype == bool:
+                assert np.array_equal(a, b), (k, field)
+            else:
+                np.testing.assert_allclose(a, b, rtol=0, atol=1e-15, err_msg=f"{k} {field}")
+
+
 def test_broadcast_one_pose_many_distances():
     c = Chain.paper()
     d = paper.DISTANCES + np.linspace(0, 0.02, 7)[:, None] * np.array([1, 0, 0, 0, 0])
