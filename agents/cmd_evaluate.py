@@ -22,7 +22,7 @@ def register(subparsers) -> None:
                               description="Solve every target of a suite with each method; print a table, "
                               "write the per-method records (JSON) and pictures.")
     p.add_argument("--suite", default="heldout",
-                   help="heldout | heldout-hard | paper | a .json suite file | a .obj/.urdf world (with --target)")
+                   help="heldout | heldout-hard | paper | validation | a .json suite file | a .obj/.urdf world (with --target)")
     p.add_argument("--methods", default=DEFAULT_METHODS,
                    help="comma-separated methods, each NAME or NAME:key=value[:key=value] "
                         f"(default {DEFAULT_METHODS}; also policy, policy-search)")

@@ -238,7 +238,7 @@ def _rename(world, name: str):
 
 
 def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
-    """``heldout`` | ``heldout-hard`` | ``paper`` | a .json suite file | a .obj/.urdf world (then
+    """``heldout`` | ``heldout-hard`` | ``paper`` | ``validation`` | a .json suite file | a .obj/.urdf world (then
     ``target``, a 4x4 pose, is required). ``limit`` keeps the first N worlds."""
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise UserError(f"--limit: expected a positive integer, got {limit!r}")
