@@ -155,8 +155,9 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
 
     A single target may come as 1-D inputs (tip (12,), dist (2n-5,), br (n-2,)): the same code then runs
     on numpy float64 scalars, whose operators cost ~0.1 us against ~0.5 us for a 1-element array (a
-    single ``solve`` call 2.3x faster for n = 5, 3.4x for n = 12; same arithmetic: the tangent and exists tests decide
-    alike, sqrt is exact in both, arctan2 could differ in the last bit; tests compare every field)."""
+    single ``solve`` call 2.3x faster for n = 5, 3.4x for n = 12). Same arithmetic: the tangent and
+    exists tests decide alike, sqrt is exact in both, arctan2 could differ in the last bit (the tests
+    compare every field with the batched result)."""
     n = chain.n
     B = tip.shape[1] if tip.ndim == 2 else None
     t = lambda a, b: tip[4 * a + b]                                               # noqa: E731
