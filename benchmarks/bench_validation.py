@@ -13,23 +13,11 @@ decision ms per target).
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95% Wilson score interval of k successes in n trials."""
-    if n == 0:
-        return 0.0, 1.0
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return max(0.0, c - h), min(1.0, c + h)
 
 
 def main(argv=None) -> int:
@@ -48,6 +36,7 @@ def main(argv=None) -> int:
     from gsj_env import Problem, Sim, worlds
 
     from agents.errors import UserError
+    from agents.evaluate import wilson
     from agents.planners import make_planner
 
     try:
