@@ -253,6 +253,16 @@ def bend_angle(a, b, c) -> float:
     return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz)
 
 
+def section_distances(a, b, c):
+    """Section i's distances and branch from its joints a = O_i, b = O_{i+1}, c = O_{i+2} (floats):
+    (l_{v,i+1} = |O_i - O_{i+2}|, l_{O,i} = |O_i|, branch), branch in gsj_core's convention
+    O_i . (O_{i+1} x O_{i+2}) >= 0 (gsj_core.distances_from_joints, float port). For section 1 l_{O,1}
+    is the link length l_1, not a free distance: callers drop it."""
+    cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
+    return (math.sqrt((c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2 + (c[2] - a[2]) ** 2),
+            math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2), a[0] * cx + a[1] * cy + a[2] * cz >= 0)
+
+
 def angles_and_tool(lengths, twists_cs, joints):
     """beta, gamma (lists of n floats) and the tool rotation (3x3 nested tuples, columns n, s, a) and
     position of the configuration with centres ``joints`` (n+1 (x, y, z)), Eq. (17)-(19), (6), (2).

@@ -592,10 +592,9 @@ def _distances(rows, n):
     """distances (paper order) and branches of complete joint rows (floats)."""
     dist, br = [], []
     for i in range(n - 2, 0, -1):
-        a, b, c = rows[i], rows[i + 1], rows[i + 2]
-        dist.append(math.sqrt((c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2 + (c[2] - a[2]) ** 2))
+        l_v, l_O, branch = geo.section_distances(rows[i], rows[i + 1], rows[i + 2])
+        dist.append(l_v)
         if i > 1:
-            dist.append(math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2))
-        cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
-        br.append(a[0] * cx + a[1] * cy + a[2] * cz >= 0)
+            dist.append(l_O)
+        br.append(branch)
     return dist, br

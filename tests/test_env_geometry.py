@@ -195,3 +195,22 @@ def test_link_quaternion_turns_z_onto_u():
         u = u / np.linalg.norm(u)
         m = quat_to_matrix(np.array(geo.link_quaternion(*u)))
         assert np.allclose(m[:, 2], u, atol=1e-9)
+
+
+def test_section_distances_match_gsj_core():
+    """The float port used by the env's info and Problem's evaluation: same distances (paper order) and
+    branches as gsj_core.distances_from_joints."""
+    c = Chain.uniform(7)
+    rng = np.random.default_rng(21)
+    beta, gamma = rng.uniform(-0.4, 0.4, (2, 40, 7))
+    J = forward(c, beta, gamma)[..., :3, 3]
+    want_d, want_b = distances_from_joints(c, J)
+    for k in range(40):
+        rows = J[k].tolist()
+        dist, br = [], []
+        for i in range(c.n - 2, 0, -1):
+            l_v, l_O, branch = geo.section_distances(rows[i], rows[i + 1], rows[i + 2])
+            dist += [l_v] if i == 1 else [l_v, l_O]
+            br.append(branch)
+        np.testing.assert_allclose(dist, want_d[k], rtol=0, atol=1e-12)
+        assert br == want_b[k].tolist()

@@ -132,19 +132,17 @@ class TunnelReachEnv(TunnelEnvBase):
 
     def _record_joint(self, i, joint):
         """Place O_i in the rows and in the info arrays kept up to date step by step: joints, placed, and
-        the section's distances l_{v,i+1} = |O_i - O_{i+2}|, l_{O,i} = |O_i| (i > 1) and branch
-        (gsj_core's convention, O_i . (O_{i+1} x O_{i+2}) >= 0); unknown ones stay 0 / -1."""
+        the section's distances and branch (gsj_env.geometry.section_distances); unknown ones stay 0 / -1."""
         r = self._rows
         r[i] = joint
         self._joints[i] = joint
         self._placed[i] = True
-        b, c = r[i + 1], r[i + 2]
         k = self._n - 2 - i
-        self._dist[2 * k] = math.dist(joint, c)
+        l_v, l_O, branch = geo.section_distances(joint, r[i + 1], r[i + 2])
+        self._dist[2 * k] = l_v
         if i > 1:
-            self._dist[2 * k + 1] = math.hypot(*joint)
-        cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
-        self._br[k] = 1 if joint[0] * cx + joint[1] * cy + joint[2] * cz >= 0 else 0
+            self._dist[2 * k + 1] = l_O
+        self._br[k] = branch
 
     def _terminal_obs(self):
         """The observation returned when the episode ends: the last one with the section block 0 and the
