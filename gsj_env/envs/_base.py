@@ -102,6 +102,7 @@ def reward_weights(defaults: dict, reward, positive=()) -> dict:
             raise ValueError(f"reward[{k!r}]: expected > 0")
     return weights
 
+
 class TunnelEnvBase(gym.Env):
     """Base of TunnelReach / TunnelPath (not registered)."""
 
@@ -181,6 +182,13 @@ class TunnelEnvBase(gym.Env):
             prob = Problem(world, self.chain, sim=self.sim, constants=self.consts)
             self._problems[key] = prob
         return prob
+
+    def _start_episode(self, seed, options):
+        """The start of both envs' ``reset``: gymnasium's (seeds ``np_random``), then this episode's
+        Problem (:meth:`_choose`), kept as ``problem`` and returned."""
+        super().reset(seed=seed)
+        self.problem = self._choose(seed, options)
+        return self.problem
 
     def _choose(self, seed, options):
         """The Problem of this episode (see the module doc)."""

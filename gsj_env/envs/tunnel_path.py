@@ -158,9 +158,7 @@ class TunnelPathEnv(TunnelEnvBase):
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        prob = self._choose(seed, options)
-        self.problem = prob
+        prob = self._start_episode(seed, options)
         world = prob.world
         if world.path is None:
             raise ValueError(f"world: {world.name!r} has no path of targets")

@@ -156,9 +156,7 @@ class TunnelReachEnv(TunnelEnvBase):
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        prob = self._choose(seed, options)
-        self.problem = prob
+        prob = self._start_episode(seed, options)
         n = self._n
         nan = (math.nan, math.nan, math.nan)
         rows = [nan] * (n + 1)
