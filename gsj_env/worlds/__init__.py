@@ -118,7 +118,7 @@ def suite(name: str, chain: Chain | None = None) -> Suite:
 
 
 def path_suite(name: str, chain: Chain | None = None) -> Suite:
-    """Worlds with target paths (TunnelPath): "paper", "heldout", "heldout-hard"."""
+    """Worlds with target paths (TunnelPath): "paper", "heldout", "heldout-hard", "validation"."""
     if name not in PATH_SUITES:
         raise ValueError(f"suite: expected one of {sorted(PATH_SUITES)}, got {name!r}")
     chain = _chain(chain)
