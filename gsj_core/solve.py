@@ -160,6 +160,7 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
     compare every field with the batched result)."""
     n = chain.n
     B = tip.shape[1] if tip.ndim == 2 else None
+    fill = (lambda v: np.full(B, v)) if B is not None else np.float64      # noqa: E731  (a constant per target)
     t = lambda a, b: tip[4 * a + b]                                               # noqa: E731
     err, det = rotation_error_soa([[t(a, b) for b in range(3)] for a in range(3)])
     ax, ay, az = t(0, 2), t(1, 2), t(2, 2)
@@ -167,7 +168,7 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
     ax, ay, az = ax * inv_a, ay * inv_a, az * inv_a
     tx, ty, tz = t(0, 3), t(1, 3), t(2, 3)
     ln = chain.lengths[n - 1]
-    zero = np.zeros(B) if B is not None else np.float64(0.0)
+    zero = fill(0.0)
     p = [None] * (n + 1)
     p[0] = (zero, zero, zero)
     p[n] = (tx, ty, tz)
@@ -178,8 +179,7 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
     sign = br * 2.0 - 1.0                            # +1 / -1: the branch's root (cheaper than np.where)
     for i in range(n - 2, 0, -1):
         iv, io = distance_index(chain, i)
-        r0 = dist[io] if io is not None else (np.full(B, chain.lengths[0]) if B is not None
-                                              else np.float64(chain.lengths[0]))
+        r0 = dist[io] if io is not None else fill(chain.lengths[0])
         c1, c2 = p[i + 1], p[i + 2]
         base, ez, z, exists, _, degen = _intersect(c1[0], c1[1], c1[2], c2[0], c2[1], c2[2], r0,
                                                    chain.lengths[i], dist[iv])
@@ -198,15 +198,10 @@ def _solve_chunk(chain: Chain, tip, dist, br, out):
         P[k, 0], P[k, 1], P[k, 2] = q
     with np.errstate(invalid="ignore"):
         beta, gamma, r, (px, py, pz) = _angles_soa(chain, p)
-        within = feasible.copy()
         ob, og = out["beta"], out["gamma"]
-        tol = 1e-9                                                   # Chain.within_limits' slack
         for k in range(n):
-            b, g = beta[k], gamma[k]
-            ob[k], og[k] = b, g
-            within &= (b >= chain.beta_lo[k] - tol) & (b <= chain.beta_hi[k] + tol)
-            within &= (g >= chain.gamma_lo[k] - tol) & (g <= chain.gamma_hi[k] + tol)
-        out["within_limits"][:] = within
+            ob[k], og[k] = beta[k], gamma[k]
+        out["within_limits"][:] = feasible & chain.within_limits(ob.T, og.T)
         # roll: signed angle about a_target from the reached n to the target's n
         nrx, nry, nrz = r[0][0], r[1][0], r[2][0]
         ntx, nty, ntz = t(0, 0), t(1, 0), t(2, 0)
