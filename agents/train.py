@@ -31,7 +31,7 @@ import json
 import math
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from importlib import resources
 
 import numpy as np
@@ -662,7 +662,3 @@ def _eval_summary(eval_cb):
     if not rates:
         return None, None, log
     return max(rates), rates[-1], log
-
-
-def settings_dict(s: TrainSettings) -> dict:
-    return asdict(s)

@@ -243,10 +243,6 @@ class Problem:
     def _use_target(self, data) -> None:
         self.target, self._pn, self._an, self._nn, self._pn1, self._tip_cache = data
 
-    @property
-    def _tip_clearance(self):
-        return self._tip_cache[0]
-
     def reset_target_cache(self) -> None:
         """Forget the cached clearance of link n (the next ``tip_clearance`` queries it again, counted)."""
         self._tip_cache[0] = None

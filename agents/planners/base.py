@@ -80,10 +80,6 @@ class Proposal:
     info: dict = field(default_factory=dict)
 
 
-def _nan_array(shape):
-    return np.full(shape, np.nan)
-
-
 @dataclass
 class PlanResult:
     """One planner on one target.
