@@ -79,7 +79,7 @@ def _angles_soa(chain: Chain, p):
             ay = r[0][1] * wx + r[1][1] * wy + r[2][1] * wz
             az = r[0][2] * wx + r[1][2] * wy + r[2][2] * wz
         h2 = ax * ax + az * az
-        cg = np.sqrt(h2)                   # not np.hypot: 20x slower here, and |a| = 1 cannot overflow
+        cg = np.sqrt(h2)                   # not np.hypot: ~6x slower, and |a| = 1 cannot overflow
         beta.append(np.arctan2(ax, az))                                            # Eq. (6)
         gamma.append(np.arctan2(-ay, cg))
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -1,0 +1,112 @@
+"""Record a fixed TunnelReach replay, or compare two recordings: the check that a change to the
+environment's hot path left its behaviour as it was (not a test: run it before and after the change).
+
+    .venv/bin/python benchmarks/replay.py record before.pkl     # on the old code
+    .venv/bin/python benchmarks/replay.py record after.pkl      # on the new code
+    .venv/bin/python benchmarks/replay.py compare before.pkl after.pkl
+
+A recording: 3,000 steps of seeded uniform actions in [-1.2, 1.2]^3 (so some are clipped; every 97th
+has a NaN, an invalid action) in each of the default training family, ``heldout`` and ``heldout-hard``,
+with every reset and step's observation, reward, flags and info. ``compare`` reports the first record
+and key that differ (exact equality; NaN equals NaN) and, for float arrays, the largest difference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pickle
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np  # noqa: E402
+
+
+def record(path: str, steps: int = 3000) -> int:
+    import gymnasium as gym
+
+    import gsj_env  # noqa: F401  (registers the envs)
+
+    rec = []
+    for kw in ({}, {"suite": "heldout"}, {"suite": "heldout-hard"}):
+        env = gym.make("gsj/TunnelReach-v0", **kw)
+        rng = np.random.default_rng(1)
+        rec.append(env.reset(seed=3))
+        for t in range(steps):
+            a = rng.uniform(-1.2, 1.2, 3).astype(np.float32)
+            if t % 97 == 5:
+                a[1] = np.nan
+            out = env.step(a)
+            rec.append(out)
+            if out[2] or out[3]:
+                rec.append(env.reset())
+        env.close()
+    with open(path, "wb") as fh:
+        pickle.dump(rec, fh)
+    print(f"{len(rec)} records -> {path}")
+    return 0
+
+
+def _diff(x, y, where):
+    """None if equal, else (where, largest float difference or None)."""
+    if isinstance(x, dict):
+        if not isinstance(y, dict) or list(x) != list(y):
+            return where + " (keys)", None
+        for k in x:
+            d = _diff(x[k], y[k], f"{where}/{k}")
+            if d:
+                return d
+        return None
+    if isinstance(x, (tuple, list)):
+        if not isinstance(y, (tuple, list)) or len(x) != len(y):
+            return where + " (length)", None
+        for i, (u, v) in enumerate(zip(x, y)):
+            d = _diff(u, v, f"{where}[{i}]")
+            if d:
+                return d
+        return None
+    if isinstance(x, np.ndarray):
+        if not isinstance(y, np.ndarray) or x.dtype != y.dtype or x.shape != y.shape:
+            return where + " (type)", None
+        if np.array_equal(x, y, equal_nan=x.dtype.kind == "f"):
+            return None
+        big = float(np.nanmax(np.abs(x - y))) if x.dtype.kind == "f" else None
+        return where, big
+    same = type(x) is type(y) and (x == y or (x != x and y != y))
+    return None if same else (where, None)
+
+
+def compare(a_path: str, b_path: str) -> int:
+    with open(a_path, "rb") as fh:
+        a = pickle.load(fh)
+    with open(b_path, "rb") as fh:
+        b = pickle.load(fh)
+    if len(a) != len(b):
+        print(f"different lengths: {len(a)} and {len(b)} records")
+        return 1
+    for i, (x, y) in enumerate(zip(a, b)):
+        d = _diff(x, y, f"record {i}")
+        if d:
+            where, big = d
+            print(f"first difference: {where}" + (f" (largest {big:.3g})" if big is not None else ""))
+            return 1
+    print(f"identical: {len(a)} records")
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("record")
+    r.add_argument("out")
+    r.add_argument("--steps", type=int, default=3000)
+    c = sub.add_parser("compare")
+    c.add_argument("a")
+    c.add_argument("b")
+    args = ap.parse_args(argv)
+    return record(args.out, args.steps) if args.cmd == "record" else compare(args.a, args.b)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
