@@ -147,6 +147,40 @@ def test_policy_search_is_seeded_and_at_least_as_good():
                 assert s1.success
 
 
+def test_policy_search_repairs_the_last_section():
+    """A policy arm that fails only at the last section (links 1-2 or the joint box) is repaired there:
+    the earlier placements are kept, O_1 moves, the answer is verified collision-free and in the box,
+    for a few queries; ``repair=0`` turns it off; a bad value is refused naming the option."""
+    pytest.importorskip("gsj_env")
+    _shipped_or_skip()
+    from gsj_env import Problem, worlds
+    from agents.planners import make_planner
+
+    pol = make_planner("policy")
+    ps = make_planner("policy-search")
+    off = make_planner("policy-search", repair=0)
+    repaired = 0
+    for w in worlds.suite("heldout")[:40]:
+        with Problem(w) as prob:
+            r = pol.solve(prob, seed=0)
+            if r.success:
+                continue
+            s = ps.solve(prob, seed=0)
+            assert s.success
+            assert off.solve(prob, seed=0).info["repaired"] is False
+            if not s.info["repaired"]:
+                continue
+            repaired += 1
+            assert np.array_equal(s.joints[2:], r.joints[2:]) and not np.array_equal(s.joints[1], r.joints[1])
+            assert prob.check(s.joints).collides is False and s.within_limits
+            assert s.queries <= prob.n - 2 + 2 * 32
+    assert repaired >= 1
+    from agents.errors import UserError
+
+    with pytest.raises(UserError, match="repair: expected an integer >= 0"):
+        make_planner("policy-search", repair=-1)
+
+
 def test_observer_reproduces_the_env_observation():
     gym_env = pytest.importorskip("gsj_env")
     import gymnasium as gym

@@ -3,6 +3,14 @@
 1. **Policy first.** The deterministic policy's arm (as ``policy``), each link checked as it is placed
    (n-1 queries for n = 5: the tip link's clearance is known) and the joint box. If it is a solution it
    is returned: most targets cost that much.
+   **Repair.** If that arm failed only at the last section (links 1-2 touch a wall, or the complete arm
+   is outside the joint box), its earlier placements are kept and the last action is replaced:
+   ``repair`` bends spread over the admissible interval of section 1, on both branches, are placed
+   (its circle is one-dimensional: the bend fixes the point), those outside the joint box are dropped
+   (no query) and the rest are checked in order of closeness to the policy's bend (its branch first),
+   ``beam`` at a time (2 queries each), the first collision-free one (clearance above gsj_env's
+   ``COLLISION_TOL``, as the verification demands) being the answer. ``repair=0``
+   turns this off.
 2. **Beam.** Otherwise, sections i = n-2 .. 1 are placed breadth-first. Every partial arm of the beam
    (``beam`` of them, starting from the empty one) is observed (no extra query: the clearance of its last
    link, which the observation holds, is known from its own check), and the
@@ -24,7 +32,11 @@
    and, from the second round on, half as many uniform actions (the policy may be wrong about a tunnel
    unlike those it was trained on: the uniform draws keep the search complete in the limit).
 
-Every random number comes from the planner's ``rng``: same seed, same answer.
+A link counts as collision-free when its clearance exceeds gsj_env's ``COLLISION_TOL`` (0.001), the
+verification's own test, everywhere in the search. The defaults (``beam=16``, ``samples=3``,
+``rounds=4``, ``repair=32``) were chosen on the first 300 worlds of the hard family's validation split,
+never on a test suite (docs/training.md, "Tuning policy-search"). Every random number comes from the
+planner's ``rng``: same seed, same answer.
 """
 
 from __future__ import annotations
@@ -33,7 +45,7 @@ import math
 
 import numpy as np
 
-from .base import Planner, Proposal, Walk, float_option, int_option
+from .base import COLLISION_TOL, Planner, Proposal, Walk, float_option, int_option
 from .policy import ModelMismatch, Observer, check_model, default_model_path, load_policy, warm_up
 
 __all__ = ["PolicySearchPlanner", "make"]
@@ -45,10 +57,10 @@ class PolicySearchPlanner(Planner):
     name = "policy-search"
     stochastic = True
 
-    def __init__(self, model: str | None = None, beam: int = 4, samples: int = 8, spread: float = 1.0,
-                 min_std: float = 0.15, rounds: int = 3, cap: float = 0.1, limit_weight: float = 0.5,
+    def __init__(self, model: str | None = None, beam: int = 16, samples: int = 3, spread: float = 1.0,
+                 min_std: float = 0.15, rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5,
                  value_weight: float = 0.01, policy_first: bool = True, strategy: str = "beam",
-                 budget: int = 2000):
+                 budget: int = 2000, repair: int = 32):
         import os
 
         self.model_path = os.fspath(model) if model is not None else default_model_path()
@@ -67,12 +79,14 @@ class PolicySearchPlanner(Planner):
             raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
         self.strategy = strategy
         self.budget = int_option("budget", budget)
+        self.repair = int_option("repair", repair, minimum=0)
 
     def options(self) -> dict:
         return {"model": self.model_path, "beam": self.beam, "samples": self.samples, "spread": self.spread,
                 "min_std": self.min_std, "rounds": self.rounds, "cap": self.cap,
                 "limit_weight": self.limit_weight, "value_weight": self.value_weight,
-                "policy_first": self.policy_first, "strategy": self.strategy, "budget": self.budget}
+                "policy_first": self.policy_first, "strategy": self.strategy, "budget": self.budget,
+                "repair": self.repair}
 
     def check_problem(self, problem) -> None:
         check_model(self.policy, problem)
@@ -102,27 +116,61 @@ class PolicySearchPlanner(Planner):
 
     def _policy_arm(self, problem):
         """The deterministic policy's arm, each new link checked as it is placed (its clearance is also
-        what the next observation holds, so no query is repeated). Returns (J or None, ok)."""
+        what the next observation holds, so no query is repeated). Returns (J or None, ok, last): ``last``
+        = (the arm without O_1, the policy's action at section 1) when every link placed before the last
+        section is collision-free and the last section is not a dead end (where a repair can start), else
+        None."""
         J = problem.start()
         lc = None
         for section in problem.sections:
-            pl = problem.place(section, J, self.policy.act(self.observe(problem, section, J, lc)))
+            action = self.policy.act(self.observe(problem, section, J, lc))
+            pl = problem.place(section, J, action)
             if not pl.ok:
-                return None, False
-            J = problem.with_joint(J, section, pl.joint)
+                return None, False, None
+            before, J = J, problem.with_joint(J, section, pl.joint)
             lc = float(Walk.candidate_clearance(problem, section, np.asarray(pl.joint, float)[None], J)[0])
-            if lc <= 0:
-                return None, False
-        return J, bool(Walk.within_limits_many(problem, J[None])[0])
+            if lc <= COLLISION_TOL:
+                return None, False, ((before, action) if section == 1 else None)
+        ok = bool(Walk.within_limits_many(problem, J[None])[0])
+        return J, ok, (None if ok else (before, action))
+
+    def _repair_last(self, problem, J, action, info):
+        """The repair of step 1 (module doc): a complete arm or None."""
+        a0 = np.linspace(-1.0, 1.0, self.repair)
+        own = 1.0 if action[2] >= 0 else -1.0
+        acts = np.concatenate([np.stack([a0, np.full_like(a0, action[1]), np.full_like(a0, b)], axis=1)
+                               for b in (own, -own)])
+        pls = problem.place_many(1, J, acts)
+        ok = np.asarray(pls.ok, bool)
+        if not ok.any():
+            return None
+        cand = Walk.joints_of(pls)[ok]
+        inside = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
+        # closeness to the policy's bend, the policy's branch first (ties: stable order)
+        cost = np.abs(acts[ok, 0] - float(np.clip(action[0], -1.0, 1.0))) + 4.0 * (acts[ok, 2] != own)
+        order = [k for k in np.argsort(cost, kind="stable") if inside[k]]
+        for start in range(0, len(order), self.beam):
+            batch = cand[order[start:start + self.beam]]
+            info["candidates"] += len(batch)
+            c = Walk.candidate_clearance(problem, 1, batch, J)
+            hit = np.flatnonzero(c > COLLISION_TOL)          # what the verification demands
+            if hit.size:
+                return problem.with_joint(J, 1, batch[hit[0]])
+        return None
 
     # ------------------------------------------------------------------ plan
     def plan(self, problem, rng: np.random.Generator) -> Proposal:
-        info = {"policy_arm": False, "rounds": 0, "candidates": 0}
+        info = {"policy_arm": False, "repaired": False, "rounds": 0, "candidates": 0}
         if self.policy_first:
-            J, ok = self._policy_arm(problem)
+            J, ok, last = self._policy_arm(problem)
             if ok:
                 info["policy_arm"] = True
                 return Proposal(J, attempts=1, info=info)
+            if last is not None and self.repair:
+                J = self._repair_last(problem, last[0], last[1], info)
+                if J is not None:
+                    info["repaired"] = True
+                    return Proposal(J, attempts=1, info=info)
         if self.strategy == "dfs":
             return self._dfs_plan(problem, rng, info)
         best_fail = None
@@ -180,7 +228,7 @@ class PolicySearchPlanner(Planner):
                 ex = exc + np.maximum(bend - inscribed[section + 1], 0.0) / span[section + 1]
                 for m in range(len(cand)):
                     Jm = problem.with_joint(J, section, cand[m])
-                    if c[m] <= 0:
+                    if c[m] <= COLLISION_TOL:
                         if best_fail is None and section == 1:
                             best_fail = Jm
                         continue
@@ -237,7 +285,7 @@ class PolicySearchPlanner(Planner):
                 info["candidates"] += len(batch)
                 c = Walk.candidate_clearance(problem, section, batch, J)
                 for m in np.argsort(-c, kind="stable"):
-                    if c[m] <= 0:
+                    if c[m] <= COLLISION_TOL:
                         continue
                     Jm = problem.with_joint(J, section, batch[m])
                     if nxt is None:
@@ -264,10 +312,11 @@ class PolicySearchPlanner(Planner):
                         dead_end=best_fail[0] is None, attempts=sum(visits), info=info)
 
 
-def make(model: str | None = None, beam: int = 4, samples: int = 8, spread: float = 1.0, min_std: float = 0.15,
-         rounds: int = 3, cap: float = 0.1, limit_weight: float = 0.5, value_weight: float = 0.01,
-         policy_first: bool = True, strategy: str = "beam", budget: int = 2000) -> PolicySearchPlanner:
+def make(model: str | None = None, beam: int = 16, samples: int = 3, spread: float = 1.0, min_std: float = 0.15,
+         rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5, value_weight: float = 0.01,
+         policy_first: bool = True, strategy: str = "beam", budget: int = 2000,
+         repair: int = 32) -> PolicySearchPlanner:
     """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``)."""
     return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
                                rounds=rounds, cap=cap, limit_weight=limit_weight, value_weight=value_weight,
-                               policy_first=policy_first, strategy=strategy, budget=budget)
+                               policy_first=policy_first, strategy=strategy, budget=budget, repair=repair)
