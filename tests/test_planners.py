@@ -336,3 +336,29 @@ def test_reason_names_every_link_within_the_collision_tolerance(small_suite, mon
         res = Witness().solve(prob, seed=0)
     assert not res.success
     assert "collides (link 2;" in res.reason, res.reason
+
+
+@pytest.mark.parametrize("spec", ["grid", "oracle", "policy-search"])
+def test_searches_never_settle_on_a_graze(small_suite, monkeypatch, spec):
+    """The verification counts a clearance <= COLLISION_TOL as a collision, so a search must not keep a
+    link there: with every queried link reported at COLLISION_TOL / 2, no search may return an arm (it
+    once did: 7 of the grid's 8 failures on heldout-hard were such grazes, rejected after the fact)."""
+    from gsj_env.sim import COLLISION_TOL
+
+    from agents.planners.base import clearance_floor
+
+    assert clearance_floor(0.0) == COLLISION_TOL and clearance_floor(0.05) == 0.05
+    if spec == "policy-search":
+        pytest.importorskip("stable_baselines3")
+    planner = make_planner(spec, **({"budget": 300} if spec != "policy-search" else {}))
+    with Problem(small_suite[0]) as prob:
+        assert planner.solve(prob, seed=0).success           # the world is solvable as it is
+        asked = []
+
+        def grazing(A, B):
+            asked.append(len(np.atleast_2d(A)))
+            return np.full(asked[-1], COLLISION_TOL / 2)
+
+        monkeypatch.setattr(prob, "links_clearance", grazing)
+        res = planner.solve(prob, seed=0)
+    assert not res.success and sum(asked) > 0, res.reason

@@ -30,7 +30,8 @@ import numpy as np
 
 from gsj_env.sim import COLLISION_TOL
 
-__all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option"]
+__all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option",
+           "clearance_floor"]
 
 
 class ModelMismatch(ValueError):
@@ -358,7 +359,8 @@ class DepthFirst:
 
     At each node :meth:`candidates_at` proposes joint positions for the section (a subclass: grid points
     or random samples); each candidate's newly fixed link(s) get a clearance query (Eq. 12-16);
-    candidates with clearance <= ``min_clearance`` are pruned and the rest visited by decreasing
+    candidates with clearance <= :func:`clearance_floor` (``min_clearance``, at least gsj_env's
+    ``COLLISION_TOL``, below which the verification counts a collision) are pruned and the rest visited by decreasing
     clearance (at most ``branch`` per node; 0 = all). At the last section a candidate is a solution when
     its links clear and the complete configuration is inside the joint box (no query). The best complete
     attempt seen is kept for the report. ``planner`` supplies ``budget``, ``branch``, ``min_clearance``.
@@ -400,7 +402,7 @@ class DepthFirst:
         if depth == len(self.sections) - 1:
             full = Walk.complete_many(self.problem, J, cand)
             within = Walk.within_limits_many(self.problem, full)
-            good = within & (clear > self.p.min_clearance)
+            good = within & (clear > clearance_floor(self.p.min_clearance))
             if good.any():
                 return full[int(np.argmax(np.where(good, clear, -np.inf)))]
             score = np.where(within, clear, clear - 1e3)      # within-limits attempts rank first
@@ -409,7 +411,7 @@ class DepthFirst:
                 self.best, self.best_score = full[j], float(score[j])
             return None
         order = np.argsort(-clear, kind="stable")
-        order = order[clear[order] > self.p.min_clearance]
+        order = order[clear[order] > clearance_floor(self.p.min_clearance)]
         if self.p.branch:
             order = order[: self.p.branch]
         for j in order:
@@ -419,6 +421,13 @@ class DepthFirst:
             if self.spent() >= self.p.budget:
                 return None
         return None
+
+
+def clearance_floor(min_clearance: float) -> float:
+    """The clearance a link must exceed to be kept by a search: ``min_clearance``, but never below
+    gsj_env's ``COLLISION_TOL`` (0.001), the verification's own test (``Problem.evaluate``), so that a
+    search never settles on a graze that the verification then rejects."""
+    return max(float(min_clearance), COLLISION_TOL)
 
 
 def int_option(name: str, value, minimum: int = 1) -> int:

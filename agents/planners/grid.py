@@ -16,7 +16,8 @@ What Figure 7 does (Section 3.3.2), per section i (placing O_i, i.e. link i+1):
    envelope (Eq. 16). Here the link is a capsule of radius delta (``chain.link_radius``) and pybullet gives
    its exact distance to the walls (``Problem.links_clearance``): a candidate passes iff
    clearance > ``min_clearance`` (default 0, i.e. axis distance > delta; the text of Eq. 16 prints 2 delta,
-   which the paper's own Section 4.1 solution does not meet, see docs/planners.md). For section 1 the
+   which the paper's own Section 4.1 solution does not meet, see docs/planners.md), and never less than
+   gsj_env's ``COLLISION_TOL`` (0.001), the verification's test (``base.clearance_floor``). For section 1 the
    candidate also fixes link 1, and both links are tested.
 5. The successive narrowing: the set kept for section i is the starting point of section i-1 (its sphere
    centres are the joints just placed), and the joint box, which can only be checked once every joint is
@@ -37,7 +38,7 @@ import numpy as np
 
 from gsj_core import distance_bounds, lO_interval, lv2_interval
 
-from .base import DepthFirst, Planner, Proposal, Walk, float_option, int_option
+from .base import DepthFirst, Planner, Proposal, Walk, clearance_floor, float_option, int_option
 
 __all__ = ["GridPlanner", "make", "grid_points"]
 
@@ -137,7 +138,7 @@ class GridPlanner(Planner):
     def plan(self, problem, rng: np.random.Generator) -> Proposal:
         search = _Search(self, problem, self.bounds(problem.chain))
         tip = Walk.tip_clearance(problem)
-        if tip <= self.min_clearance:
+        if tip <= clearance_floor(self.min_clearance):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)
         found = search.expand(0, problem.start())

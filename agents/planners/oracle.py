@@ -3,7 +3,7 @@
 Depth-first over the sections i = n-2 .. 1. At each node, ``k`` actions drawn uniformly in [-1, 1]^3
 are mapped into admissible placements (one ``Problem.place_many``) and the link each fixes is checked
 (k queries; 2k at the last section, where link 1 is fixed too). Candidates whose link touches a wall
-(clearance <= ``min_clearance``) are pruned; the others are visited in order of decreasing clearance,
+(clearance <= ``min_clearance``, and never above gsj_env's ``COLLISION_TOL``: ``base.clearance_floor``) are pruned; the others are visited in order of decreasing clearance,
 at most ``branch`` of them per node. At the last section a candidate is a solution when both links clear
 and the complete configuration is inside the joint box (gsj_core check, no query). When a whole tree is
 exhausted, the search restarts from the root with fresh samples, until ``budget`` collision queries have
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import DepthFirst, Planner, Proposal, Walk, float_option, int_option
+from .base import DepthFirst, Planner, Proposal, Walk, clearance_floor, float_option, int_option
 
 __all__ = ["OraclePlanner", "make"]
 
@@ -57,7 +57,7 @@ class OraclePlanner(Planner):
     def plan(self, problem, rng: np.random.Generator) -> Proposal:
         search = _Search(self, problem, rng)
         tip = Walk.tip_clearance(problem)
-        if tip <= self.min_clearance:
+        if tip <= clearance_floor(self.min_clearance):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)
         restarts = 0
