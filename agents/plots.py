@@ -24,8 +24,57 @@ _MARKERS = {"random": "x", "greedy": "o", "grid": "s", "oracle": "^", "policy": 
 
 
 def _colour(name: str, k: int = 0) -> str:
+    """A method's fixed colour; a variant with options (``grid:step=0.001``) gets a colour of its own, so
+    that it can be told from its base method in the same picture."""
+    if name in METHOD_COLOURS:
+        return METHOD_COLOURS[name]
     base = name.split(":")[0]
-    return METHOD_COLOURS.get(name, METHOD_COLOURS.get(base, _EXTRA[k % len(_EXTRA)]))
+    if name == base and base in METHOD_COLOURS:
+        return METHOD_COLOURS[base]
+    return _EXTRA[k % len(_EXTRA)]
+
+
+def _linestyle(name: str) -> str:
+    return "--" if ":" in name else "-"
+
+
+#: label offsets (points) and alignment around a marker, tried in turn by :func:`_label_points`
+_LABEL_SPOTS = (((7, 10), "left"), ((7, -12), "left"), ((-7, 10), "right"), ((-7, -12), "right"),
+                ((0, 22), "center"), ((0, -24), "center"))
+
+
+def _label_points(ax, points, fontsize=8):
+    """Annotate (x, y, text) points, each label at the first spot of :data:`_LABEL_SPOTS` whose box
+    (estimated from the text's size, in display pixels) overlaps neither a label already placed nor a
+    marker; the least-overlapping spot when none is free. The axes limits must be final."""
+    fig = ax.figure
+    px = fig.dpi / 72.0
+    char_w, line_h = 0.6 * fontsize * px, 1.25 * fontsize * px
+    fig.canvas.draw()                                 # the axes' final place in the figure
+    marks = [ax.transData.transform((x, y)) for x, y, _ in points]
+    boxes = [(mx - 7 * px, my - 7 * px, mx + 7 * px, my + 7 * px) for mx, my in marks]
+    bb = ax.get_window_extent()
+    frame = (bb.x0, bb.y0, bb.x1, bb.y1)
+
+    def overlap(a, b):
+        return max(0.0, min(a[2], b[2]) - max(a[0], b[0])) * max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
+
+    for (x, y, text), (mx, my) in zip(points, marks):
+        lines = text.split("\n")
+        w, h = char_w * max(len(t) for t in lines), line_h * len(lines)
+        best = None
+        for (dx, dy), ha in _LABEL_SPOTS:
+            cx, cy = mx + dx * px, my + dy * px
+            x0 = cx if ha == "left" else (cx - w if ha == "right" else cx - w / 2)
+            box = (x0, cy - h / 2, x0 + w, cy + h / 2)
+            cost = sum(overlap(box, b) for b in boxes) + (w * h - overlap(box, frame))    # + the part outside
+            if best is None or cost < best[0]:
+                best = (cost, (dx, dy), ha, box)
+            if cost == 0:
+                break
+        _, offset, ha, box = best
+        boxes.append(box)
+        ax.annotate(text, (x, y), fontsize=fontsize, va="center", ha=ha, textcoords="offset points", xytext=offset)
 
 
 def _pyplot():
@@ -212,7 +261,8 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
             succ = np.array([t["success"] for t in rec["targets"]], float)
             rate = [succ[finite & (idx == b)].mean() if counts[b] else np.nan for b in range(edges.size - 1)]
             ax.plot(centres, 100 * np.array(rate), marker=_MARKERS.get(rec["method"].split(":")[0], "o"),
-                    color=_colour(rec["method"], k), lw=2, ms=6, label=rec["method"])
+                    color=_colour(rec["method"], k), ls=_linestyle(rec["method"]), lw=2, ms=6,
+                    label=rec["method"])
         shown = np.isfinite(centres)
         ax.set_xticks(centres[shown])
         ax.set_xticklabels([f"{c:.3f}\n(n={n})" for c, n in zip(centres[shown], counts[shown])], fontsize=8)
@@ -225,6 +275,8 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
         for bar, r in zip(bars, records):
             ax.annotate(f"{100 * r['success_rate']:.0f}%", (bar.get_x() + bar.get_width() / 2, bar.get_height()),
                         textcoords="offset points", xytext=(0, 3), ha="center", fontsize=8)
+        if max(len(nm) for nm in names) > 8:
+            plt.setp(ax.get_xticklabels(), rotation=20, ha="right")
         ax.set_xlabel("method (no difficulty known for these worlds)")
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(-3, 103)
@@ -234,6 +286,7 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
         ax.set_title("success against tunnel difficulty (median of each bin)", fontsize=10)
     else:
         ax.set_title("success per method", fontsize=10)
+    points = []
     for k, rec in enumerate(records):
         lo, hi = rec["success_ci95"]
         y = 100 * rec["success_rate"]
@@ -241,8 +294,7 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
         err = None if lo is None else [[y - 100 * lo], [100 * hi - y]]
         ax2.errorbar([x], [y], yerr=err, fmt=_MARKERS.get(rec["method"].split(":")[0], "o"),
                      color=_colour(rec["method"], k), ms=9, capsize=3)
-        ax2.annotate(f"{rec['method']}\n{rec['queries']:.0f} q", (x, y), fontsize=8, va="center",
-                     textcoords="offset points", xytext=(6, 10 if k % 2 else -10))
+        points.append((x, y, f"{rec['method']}\n{rec['queries']:.0f} q"))
     ax2.set_xscale("log")
     xs = [max(r["solve_ms"], 1e-3) for r in records]
     if xs:
@@ -255,6 +307,7 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
     n = records[0]["n_targets"] if records else 0
     fig.suptitle(f"{title}  ({n} targets)" if title else f"{n} targets", fontsize=11)
     fig.tight_layout()
+    _label_points(ax2, points)
     return _save(fig, path)
 
 
