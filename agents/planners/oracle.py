@@ -3,7 +3,8 @@
 Depth-first over the sections i = n-2 .. 1. At each node, ``k`` actions drawn uniformly in [-1, 1]^3
 are mapped into admissible placements (one ``Problem.place_many``) and the link each fixes is checked
 (k queries; 2k at the last section, where link 1 is fixed too). Candidates whose link touches a wall
-(clearance <= ``min_clearance``, and never above gsj_env's ``COLLISION_TOL``: ``base.clearance_floor``) are pruned; the others are visited in order of decreasing clearance,
+(clearance <= max(``min_clearance``, gsj_env's ``COLLISION_TOL``): ``base.clearance_floor``) are
+pruned; the others are visited in order of decreasing clearance,
 at most ``branch`` of them per node. At the last section a candidate is a solution when both links clear
 and the complete configuration is inside the joint box (gsj_core check, no query). When a whole tree is
 exhausted, the search restarts from the root with fresh samples, until ``budget`` collision queries have
