@@ -181,6 +181,35 @@ def test_policy_search_repairs_the_last_section():
         make_planner("policy-search", repair=-1)
 
 
+def test_policy_search_depth_first_variant():
+    """``strategy=dfs``: its own defaults (beam 4, samples 16, budget 5000) unless given, seeded, within
+    its query budget (plus one batch, the check that crosses it), and every answer verified."""
+    pytest.importorskip("gsj_env")
+    _shipped_or_skip()
+    from gsj_env import Problem, worlds
+    from agents.planners import make_planner
+    from agents.planners.policy_search import STRATEGY_DEFAULTS
+
+    dfs = make_planner("policy-search", strategy="dfs")
+    opts = dfs.options()
+    assert (opts["beam"], opts["samples"], opts["budget"]) == (4, 16, 5000) == (
+        STRATEGY_DEFAULTS["dfs"]["beam"], STRATEGY_DEFAULTS["dfs"]["samples"], 5000)
+    assert make_planner("policy-search", strategy="dfs", beam=6).options()["beam"] == 6
+    assert make_planner("policy-search").options()["beam"] == STRATEGY_DEFAULTS["beam"]["beam"]
+    tight = make_planner("policy-search", strategy="dfs", budget=40, repair=0, policy_first=False)
+    solved = 0
+    for w in worlds.suite("heldout-hard")[:6]:
+        with Problem(w) as prob:
+            a, b = dfs.solve(prob, seed=3), dfs.solve(prob, seed=3)
+            assert a.success == b.success and (not a.success or np.array_equal(a.joints, b.joints))
+            if a.success:
+                solved += 1
+                assert prob.check(a.joints).collides is False and a.within_limits
+            t = tight.solve(prob, seed=0)
+            assert t.queries <= 40 + 2 * tight.beam
+    assert solved >= 3
+
+
 def test_observer_reproduces_the_env_observation():
     gym_env = pytest.importorskip("gsj_env")
     import gymnasium as gym

@@ -34,7 +34,8 @@
 
 A link counts as collision-free when its clearance exceeds gsj_env's ``COLLISION_TOL`` (0.001), the
 verification's own test, everywhere in the search. The defaults (``beam=16``, ``samples=3``,
-``rounds=4``, ``repair=32``) were chosen on the first 300 worlds of the hard family's validation split,
+``rounds=4``, ``repair=32``; for ``strategy=dfs`` ``beam=4``, ``samples=16``, ``budget=5000``: see
+:data:`STRATEGY_DEFAULTS`) were chosen on the first 300 worlds of the hard family's validation split,
 never on a test suite (docs/training.md, "Tuning policy-search"). Every random number comes from the
 planner's ``rng``: same seed, same answer.
 """
@@ -48,7 +49,12 @@ import numpy as np
 from .base import COLLISION_TOL, Planner, Proposal, Walk, float_option, int_option
 from .policy import ModelMismatch, Observer, check_model, default_model_path, load_policy, warm_up
 
-__all__ = ["PolicySearchPlanner", "make"]
+__all__ = ["PolicySearchPlanner", "make", "STRATEGY_DEFAULTS"]
+
+#: ``beam`` and ``samples`` when not given, per strategy (chosen on hard validation worlds,
+#: docs/training.md): the beam search wants many partial arms and few draws each; the depth-first
+#: variant checks candidates ``beam`` at a time and wants more draws per node.
+STRATEGY_DEFAULTS = {"beam": {"beam": 16, "samples": 3}, "dfs": {"beam": 4, "samples": 16}}
 
 
 class PolicySearchPlanner(Planner):
@@ -57,17 +63,20 @@ class PolicySearchPlanner(Planner):
     name = "policy-search"
     stochastic = True
 
-    def __init__(self, model: str | None = None, beam: int = 16, samples: int = 3, spread: float = 1.0,
-                 min_std: float = 0.15, rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5,
-                 value_weight: float = 0.01, policy_first: bool = True, strategy: str = "beam",
-                 budget: int = 2000, repair: int = 32):
+    def __init__(self, model: str | None = None, beam: int | None = None, samples: int | None = None,
+                 spread: float = 1.0, min_std: float = 0.15, rounds: int = 4, cap: float = 0.1,
+                 limit_weight: float = 0.5, value_weight: float = 0.01, policy_first: bool = True,
+                 strategy: str = "beam", budget: int = 5000, repair: int = 32):
         import os
 
+        if strategy not in STRATEGY_DEFAULTS:
+            raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
         self.model_path = os.fspath(model) if model is not None else default_model_path()
         self.policy = load_policy(self.model_path)
         self.observe = Observer()
-        self.beam = int_option("beam", beam)
-        self.samples = int_option("samples", samples, minimum=0)
+        defaults = STRATEGY_DEFAULTS[strategy]
+        self.beam = int_option("beam", defaults["beam"] if beam is None else beam)
+        self.samples = int_option("samples", defaults["samples"] if samples is None else samples, minimum=0)
         self.spread = float_option("spread", spread, 0.0, strict=False)
         self.min_std = float_option("min_std", min_std, 0.0, strict=False)
         self.rounds = int_option("rounds", rounds)
@@ -75,8 +84,6 @@ class PolicySearchPlanner(Planner):
         self.limit_weight = float_option("limit_weight", limit_weight, 0.0, strict=False)
         self.value_weight = float_option("value_weight", value_weight, 0.0, strict=False)
         self.policy_first = bool(policy_first)
-        if strategy not in ("beam", "dfs"):
-            raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
         self.strategy = strategy
         self.budget = int_option("budget", budget)
         self.repair = int_option("repair", repair, minimum=0)
@@ -312,9 +319,9 @@ class PolicySearchPlanner(Planner):
                         dead_end=best_fail[0] is None, attempts=sum(visits), info=info)
 
 
-def make(model: str | None = None, beam: int = 16, samples: int = 3, spread: float = 1.0, min_std: float = 0.15,
-         rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5, value_weight: float = 0.01,
-         policy_first: bool = True, strategy: str = "beam", budget: int = 2000,
+def make(model: str | None = None, beam: int | None = None, samples: int | None = None, spread: float = 1.0,
+         min_std: float = 0.15, rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5,
+         value_weight: float = 0.01, policy_first: bool = True, strategy: str = "beam", budget: int = 5000,
          repair: int = 32) -> PolicySearchPlanner:
     """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``)."""
     return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
