@@ -8,7 +8,7 @@
    ``repair`` bends spread over the admissible interval of section 1, on both branches, are placed
    (its circle is one-dimensional: the bend fixes the point), those outside the joint box are dropped
    (no query) and the rest are checked in order of closeness to the policy's bend (its branch first),
-   ``beam`` at a time (2 queries each), the first collision-free one (clearance above gsj_env's
+   :data:`REPAIR_BATCH` at a time (2 queries each), the first collision-free one (clearance above gsj_env's
    ``COLLISION_TOL``, as the verification demands) being the answer. ``repair=0``
    turns this off.
 2. **Beam.** Otherwise, sections i = n-2 .. 1 are placed breadth-first. Every partial arm of the beam
@@ -55,6 +55,10 @@ __all__ = ["PolicySearchPlanner", "make", "STRATEGY_DEFAULTS"]
 #: docs/training.md): the beam search wants many partial arms and few draws each; the depth-first
 #: variant checks candidates ``beam`` at a time and wants more draws per node.
 STRATEGY_DEFAULTS = {"beam": {"beam": 16, "samples": 3}, "dfs": {"beam": 4, "samples": 16}}
+
+#: candidates of the repair checked per batch (2 queries each): the nearest to the policy's bend come
+#: first and usually clear, so small batches waste few queries
+REPAIR_BATCH = 4
 
 
 class PolicySearchPlanner(Planner):
@@ -156,8 +160,8 @@ class PolicySearchPlanner(Planner):
         # closeness to the policy's bend, the policy's branch first (ties: stable order)
         cost = np.abs(acts[ok, 0] - float(np.clip(action[0], -1.0, 1.0))) + 4.0 * (acts[ok, 2] != own)
         order = [k for k in np.argsort(cost, kind="stable") if inside[k]]
-        for start in range(0, len(order), self.beam):
-            batch = cand[order[start:start + self.beam]]
+        for start in range(0, len(order), REPAIR_BATCH):
+            batch = cand[order[start:start + REPAIR_BATCH]]
             info["candidates"] += len(batch)
             c = Walk.candidate_clearance(problem, 1, batch, J)
             hit = np.flatnonzero(c > COLLISION_TOL)          # what the verification demands
