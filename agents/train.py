@@ -399,8 +399,6 @@ def write_metadata(model_path: str, meta: dict) -> str:
     return path
 
 
-
-
 # ---------------------------------------------------------------------------------------- callbacks
 def _callback_base():
     from stable_baselines3.common.callbacks import BaseCallback

@@ -58,6 +58,7 @@ def main(argv=None) -> int:
 
     from gsj_core import Chain
     from gsj_env import Problem, Sim, worlds
+    from gsj_env.sim import COLLISION_TOL
 
     from agents.planners.policy import Observer, load_policy
 
@@ -92,7 +93,7 @@ def main(argv=None) -> int:
                 if ev is not None and ev.success:
                     kinds["success"] += 1
                     continue
-                early = ev is not None and bool(np.any(np.asarray(ev.clearance)[2:] <= 0.001))
+                early = ev is not None and bool(np.any(np.asarray(ev.clearance)[2:] <= COLLISION_TOL))
                 wins, inside, total = scan_last_section(prob, J, args.bends)
                 lost = ("lost before the last section" if early and not wins else
                         "rescuable at the last section" if wins else "not rescuable at the last section")

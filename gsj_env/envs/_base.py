@@ -52,7 +52,6 @@ def chain_constants(chain: Chain) -> ChainConstants:
     return _constants_for_key(chain_key(chain))
 
 
-
 def parse_action(action, size: int):
     """The ``size`` components of ``action`` as Python floats, or why it is invalid.
 
