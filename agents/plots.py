@@ -50,7 +50,6 @@ def _label_points(ax, points, fontsize=8):
     fig = ax.figure
     px = fig.dpi / 72.0
     char_w, line_h = 0.6 * fontsize * px, 1.25 * fontsize * px
-    fig.canvas.draw()                                 # the axes' final place in the figure
     marks = [ax.transData.transform((x, y)) for x, y, _ in points]
     boxes = [(mx - 7 * px, my - 7 * px, mx + 7 * px, my + 7 * px) for mx, my in marks]
     bb = ax.get_window_extent()
