@@ -12,9 +12,11 @@ Where each equation lives:
   Eq. (17)-(19) solve.py     angles_from_joints, solve
   roll          roll.py      zero_roll (beyond the paper)
   baseline      numerical.py dls_ik: damped least squares, the speed yardstick (not in the paper)
+  arm files     chain.py     Chain.from_dict / to_dict / from_file / to_file (docs/arms.md)
+  URDF          urdf.py      chain_to_urdf, write_urdf (Eq. 1 as URDF joints)
 """
 
-from .chain import Chain
+from .chain import ARM_DEFAULTS, ARM_KEYS, Chain
 from .distances import (DistanceBounds, distance_bounds, distance_index, distance_names, distances_from_joints,
                         lO_bounds, lO_interval, lv2_interval, lv_bounds, placing_circle)
 from .forward import forward, joint_centres, link_transform
@@ -23,6 +25,7 @@ from .numerical import DLSResult, dls_ik, dls_seed
 from .roll import RollFix, zero_roll
 from .rotations import gsj_rotation, rot_x, rot_y, rot_z
 from .solve import Solution, angles_from_joints, roll_angle, solve
+from .urdf import chain_to_urdf, urdf_frame_names, urdf_joint_names, write_urdf
 from .spheres import (SphereCircle, SphereIntersection, circle_angle, circle_distance_range, point_on_circle,
                       sphere_circle, sphere_intersection, sphere_intersection_paper)
 
@@ -33,5 +36,5 @@ __all__ = [
     "gsj_angles", "zero_roll", "RollFix", "roll_angle", "gsj_rotation", "rot_x", "rot_y", "rot_z",
     "sphere_intersection", "sphere_intersection_paper", "SphereIntersection", "SphereCircle",
     "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle", "dls_ik", "dls_seed",
-    "DLSResult",
+    "DLSResult", "ARM_KEYS", "ARM_DEFAULTS", "chain_to_urdf", "write_urdf", "urdf_joint_names", "urdf_frame_names",
 ]
