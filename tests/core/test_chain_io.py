@@ -151,7 +151,7 @@ def arm_dicts(draw):
         if form == "none":
             want[f"{angle}_lo"], want[f"{angle}_hi"] = np.deg2rad([-lim] * n), np.deg2rad([lim] * n)
             continue
-        pair = st.tuples(deg, deg).filter(lambda p: p[0] < p[1])
+        pair = st.tuples(deg, deg).filter(lambda p: p[0] + 1e-9 < p[1])
         if form == "one":
             p = draw(pair)
             d[f"{angle}_limits_deg"] = list(p)
@@ -222,6 +222,7 @@ BAD = [
     ({"n": 5, "beta_limits": [-0.5, 0.5], "beta_limits_deg": [-5, 5]}, "'beta_limits_deg', 'beta_limits'",
      "one of them"),
     ({"n": 5, "limit_deg": 20, "beta_limits_deg": [-5, 5], "gamma_limits_deg": [-5, 5]}, "'limit_deg'", "unused"),
+    ({"n": 3, "beta_limits_deg": [0, 5e-324]}, "'beta_limits_deg'", "lo = hi in radians"),
     ({"n": 5, "link_radius": 0}, "'link_radius'", "> 0"),
     ({"n": 5, "link_radius": "2e-1"}, "'link_radius'", "write 2.0e-1"),
     ({"n": 5, "link_radius": float("-inf")}, "'link_radius'", "> 0"),

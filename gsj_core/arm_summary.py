@@ -1,0 +1,90 @@
+"""What an arm is, in numbers and as text: n, reach, the joint table and the Eq. (11) bounds of the free
+distances (the output of ``gsj arm --arm FILE``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .chain import Chain
+from .distances import distance_bounds
+
+__all__ = ["arm_summary", "format_arm_summary"]
+
+
+def arm_summary(chain: Chain) -> dict:
+    """The arm's numbers as plain Python values (JSON-serialisable).
+
+    Parameters
+    ----------
+    chain : Chain
+
+    Returns
+    -------
+    dict
+        ``n``, ``dof`` (2n), ``n_distances`` (2n - 5), ``n_sections`` (n - 2), ``reach`` (sum of the link
+        lengths), ``link_radius``, per joint ``lengths``, ``twists_deg``, ``beta_limits_deg`` and
+        ``gamma_limits_deg`` (``[lo, hi]`` pairs), ``max_bend_deg`` (the largest bend the box allows,
+        ``cos theta = cos beta cos gamma``), and ``bounds``: distance name -> ``[lower, upper]`` of Eq. (11)
+        in the paper's order (``gsj_core.distance_bounds``).
+    """
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+    bounds = distance_bounds(chain)
+    deg = np.rad2deg
+    return {
+        "n": chain.n,
+        "dof": 2 * chain.n,
+        "n_distances": chain.n_distances,
+        "n_sections": chain.n_sections,
+        "reach": chain.reach,
+        "link_radius": chain.link_radius,
+        "lengths": chain.lengths.tolist(),
+        "twists_deg": deg(chain.twists).tolist(),
+        "beta_limits_deg": np.stack([deg(chain.beta_lo), deg(chain.beta_hi)], axis=1).tolist(),
+        "gamma_limits_deg": np.stack([deg(chain.gamma_lo), deg(chain.gamma_hi)], axis=1).tolist(),
+        "max_bend_deg": deg(chain.max_bend).tolist(),
+        "bounds": {k: [float(a), float(b)] for k, a, b in zip(bounds.names, bounds.lower, bounds.upper)},
+    }
+
+
+def _g(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def _pair(p) -> str:
+    return f"[{_g(p[0])}, {_g(p[1])}]"
+
+
+def format_arm_summary(chain: Chain, source: str | None = None) -> str:
+    """The text ``gsj arm --arm FILE`` prints: a header, one row per joint, the Eq. (11) bounds.
+
+    Parameters
+    ----------
+    chain : Chain
+    source : str, optional
+        Where the arm came from (the file name), shown in the first line.
+
+    Returns
+    -------
+    str
+        Lines ending in a newline; numbers to 6 significant digits.
+    """
+    s = arm_summary(chain)
+    head = f"arm {source}" if source else "arm"
+    lines = [f"{head}: n = {s['n']} universal joints ({s['dof']} DOF), {s['n_distances']} free distances, "
+             f"{s['n_sections']} sections",
+             f"reach {_g(s['reach'])} (sum of the link lengths), link radius {_g(s['link_radius'])}",
+             "",
+             f"{'joint':>5}  {'length':>9}  {'twist':>12}  {'beta limits':>18}  {'gamma limits':>18}  "
+             f"{'max bend':>12}",
+             ]
+    for i in range(s["n"]):
+        lines.append(f"{i + 1:>5}  {_g(s['lengths'][i]):>9}  {_g(s['twists_deg'][i]) + ' deg':>12}  "
+                     f"{_pair(s['beta_limits_deg'][i]) + ' deg':>18}  {_pair(s['gamma_limits_deg'][i]) + ' deg':>18}  "
+                     f"{_g(s['max_bend_deg'][i]) + ' deg':>12}")
+    lines += ["", "Eq. (11) bounds of the free distances, in the paper's order (l_O lower bounds from section 3 on:",
+              "minima over the joint box, found numerically):"]
+    width = max(len(k) for k in s["bounds"])
+    for name, (lo, hi) in s["bounds"].items():
+        lines.append(f"  {name:<{width}}  {_g(lo):>8} .. {_g(hi)}")
+    return "\n".join(lines) + "\n"
