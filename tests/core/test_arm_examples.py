@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gsj_core import Chain, chain_to_urdf
+from gsj_core import ARM_KEYS, Chain, chain_to_urdf
 from gsj_core.arm_summary import format_arm_summary
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -40,3 +40,10 @@ def test_every_example_loads_exports_and_is_documented(path):
     assert format_arm_summary(c, str(path)).startswith(f"arm {path}: n = {c.n} ")
     docs = (ROOT / "docs" / "arms.md").read_text()
     assert path.read_text().strip() in docs, f"docs/arms.md does not show {path.name} as it is"
+
+
+def test_docs_list_every_key():
+    docs = (ROOT / "docs" / "arms.md").read_text()
+    for keys in ARM_KEYS.values():
+        for key in keys:
+            assert f"`{key}`" in docs, key

@@ -56,6 +56,16 @@ def test_radian_keys():
     np.testing.assert_array_equal(c.gamma_hi, [0.5] * 3)
 
 
+def test_numpy_values_are_numbers():
+    c = Chain.from_dict({"n": np.int64(4), "lengths": np.array([1.0, 0.5, 0.5, 0.25]), "twist": np.float32(0.25),
+                         "gamma_limits_deg": np.array([[-10.0, 10.0]] * 4)})
+    np.testing.assert_array_equal(c.lengths, [1.0, 0.5, 0.5, 0.25])
+    np.testing.assert_array_equal(c.twists, 0.25)
+    np.testing.assert_array_equal(c.gamma_hi, np.deg2rad(10.0))
+    with pytest.raises(ValueError, match="'n'"):
+        Chain.from_dict({"n": np.float64(4)})
+
+
 def test_to_dict_is_the_short_form_for_uniform_arms():
     assert Chain.uniform(8).to_dict(degrees=True) == {"n": 8, "length": 1.0, "twist_deg": 9.0, "limit_deg": 25.0,
                                                      "link_radius": 0.2}
