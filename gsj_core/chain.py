@@ -32,6 +32,19 @@ def _all_equal(arr: np.ndarray) -> bool:
     return bool(np.all(arr == arr[0]))
 
 
+def _degrees(rad: np.ndarray) -> np.ndarray:
+    """Degrees of each angle: the shortest decimal (<= 15 digits) that np.deg2rad maps back to it, else
+    np.rad2deg's value."""
+    out = np.rad2deg(rad)
+    for k, (r, x) in enumerate(zip(rad.tolist(), out.tolist())):
+        for digits in range(1, 16):
+            y = float(f"{x:.{digits}g}")
+            if float(np.deg2rad(y)) == r:
+                out[k] = y
+                break
+    return out
+
+
 def _per_joint(name: str, value, n: int) -> np.ndarray:
     arr = finite_array(name, value)
     if arr.ndim == 0:
@@ -206,9 +219,10 @@ class Chain:
         Parameters
         ----------
         degrees : bool, default False
-            Angles in degrees (``twist_deg``, ``limit_deg``, ...), the form people write. Converting
-            radians to degrees and back can change the last bit, so only the radians form
-            (``twist``, ``limit``, ...) round-trips exactly.
+            Angles in degrees (``twist_deg``, ``limit_deg``, ...), the form people write: each the
+            shortest decimal whose ``np.deg2rad`` is the angle when there is one of at most 15 digits
+            (30.0, not 29.999999999999996), else ``np.rad2deg`` of it, which may read back one bit off.
+            The radians form (``twist``, ``limit``, ...) always round-trips exactly.
 
         Returns
         -------
@@ -217,7 +231,7 @@ class Chain:
             ``limit`` for a symmetric box equal for beta and gamma, one ``[lo, hi]`` for
             ``beta_limits`` / ``gamma_limits``), else one value per joint.
         """
-        conv = (lambda a: np.rad2deg(a)) if degrees else (lambda a: a)
+        conv = _degrees if degrees else (lambda a: a)
         suffix = "_deg" if degrees else ""
         out = {"n": self.n}
         if _all_equal(self.lengths):

@@ -66,6 +66,14 @@ def test_numpy_values_are_numbers():
         Chain.from_dict({"n": np.float64(4)})
 
 
+def test_degrees_are_the_short_decimals():
+    c = Chain.from_dict({"n": 3, "limit_deg": 30, "twists_deg": [9, 0.1, -12.25], "gamma_limits_deg": [-7.5, 33]})
+    d = c.to_dict(degrees=True)
+    assert d == {"n": 3, "length": 1.0, "twists_deg": [9.0, 0.1, -12.25], "beta_limits_deg": [-30.0, 30.0],
+                 "gamma_limits_deg": [-7.5, 33.0], "link_radius": 0.2}
+    assert Chain.from_dict(d).same_as(c)
+
+
 def test_to_dict_is_the_short_form_for_uniform_arms():
     assert Chain.uniform(8).to_dict(degrees=True) == {"n": 8, "length": 1.0, "twist_deg": 9.0, "limit_deg": 25.0,
                                                      "link_radius": 0.2}
