@@ -74,7 +74,7 @@ def _numbers(key: str, value, n: int, what: str) -> np.ndarray:
         raise ArmKeyError(f"arm key '{key}': expected a list of {n} numbers (one per joint), got {_short(value)}")
     if len(value) != n:
         raise ArmKeyError(f"arm key '{key}': expected a list of {n} numbers (one per joint, n = {n}), "
-                        f"got {len(value)}")
+                          f"got {len(value)}")
     return np.array([_number(key, v, what) for v in value])
 
 
@@ -143,7 +143,7 @@ def arm_kwargs(d) -> dict:
         given = [k for k in keys if k in d]
         if len(given) > 1:
             raise ArmKeyError(f"arm keys {', '.join(repr(k) for k in given)}: expected one of them (they set the "
-                            f"same quantity)")
+                              f"same quantity)")
     if "n" not in d:
         raise ArmKeyError("arm key 'n': missing; expected the number of universal joints (an integer >= 3)")
     n = d["n"]
@@ -175,7 +175,7 @@ def arm_kwargs(d) -> dict:
     limit_key = next((k for k in ARM_KEYS["limit"] if k in d), None)
     if limit_key is not None and all(any(k in d for k in ARM_KEYS[a]) for a in ("beta", "gamma")):
         raise ArmKeyError(f"arm key '{limit_key}': unused, both the beta and the gamma limits are given; "
-                        f"expected it only where one of them is absent")
+                          f"expected it only where one of them is absent")
     if limit_key is None:
         limit_key, lim_value = "limit_deg", ARM_DEFAULTS["limit_deg"]
     else:

@@ -7,7 +7,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from gsj_core import Chain, forward
+from gsj_core import Chain, forward, joint_centres
 from gsj_core.urdf import capsule_inertia, chain_to_urdf, urdf_frame_names, urdf_joint_names, write_urdf
 
 EPS32 = float(np.finfo(np.float32).eps)
@@ -150,15 +150,16 @@ def test_pybullet_frames_equal_forward(chain, client, tmp_path):
         assert (joints[name][8], joints[name][9]) == (limits[0][k // 2], limits[1][k // 2])   # exact
     beta, gamma = random_angles(chain, 5)
     want = forward(chain, beta, gamma)
+    centres = joint_centres(chain, beta, gamma)
     tol = 16 * EPS32 * max(1.0, chain.reach)
-    for b, g, w in zip(beta, gamma, want):
+    for b, g, w, o in zip(beta, gamma, want, centres):
         for name, value in as_joint_values(chain, b, g).items():
             pb.resetJointState(body, joints[name][0], value, physicsClientId=client)
         for i, name in enumerate(urdf_frame_names(chain)[1:] + ["tool"], start=1):
             st = pb.getLinkState(body, links[name], computeForwardKinematics=True, physicsClientId=client)
             rot = np.array(pb.getMatrixFromQuaternion(st[5])).reshape(3, 3)
             i = min(i, chain.n)
-            np.testing.assert_allclose(st[4], w[i, :3, 3], rtol=0, atol=tol, err_msg=name)
+            np.testing.assert_allclose(st[4], o[i], rtol=0, atol=tol, err_msg=name)
             np.testing.assert_allclose(rot, w[i, :3, :3], rtol=0, atol=16 * EPS32, err_msg=name)
     pb.removeBody(body, physicsClientId=client)
 
