@@ -34,8 +34,9 @@ machinery a figure needs sits in a module of its own next to it.
 ``outputs``        the files of ``gsj paper``: ``write_outputs``, ``OUTPUTS``
 =================  =============================================================================
 
-Imports run one way: common <- space <- narrowing <- fig08; eq8 <- section41, fig09, paths <- fig10_13;
-all of them <- reproduction <- outputs; claims reads a summary dict only.
+Imports run one way (A <- B: B imports A): common <- space <- narrowing <- fig08; common <- eq8 <-
+section41, fig09, paths <- fig10_13; drawing <- fig09, fig10_13; all of them <- reproduction <- outputs;
+claims reads a summary dict only.
 
 Branch combinations are ordered as ``itertools.product([True, False], repeat=n-2)`` (sections
 i = n-2 .. 1, True = the positive side of the plane (O_0, O_{i+1}, O_{i+2}), gsj_core's convention)

@@ -52,10 +52,11 @@ def _section41(summary: dict) -> list:
         _row("Section 4.1: the given pose (n5, s5 as well) is reached", "implied",
              f"roll about a5 off by {min(rolls):.1f} to {max(rolls):.1f} deg on the {len(rolls)} within-limit "
              "branches: only 5 of 6 DOF are met", "wrong"),
-        _row("Section 4.1: the pose lies in a narrow space bounded by a cylinder of radius 0.55",
+        _row(f"Section 4.1: the pose lies in a narrow space bounded by a cylinder of radius "
+             f"{summary['space']['radius']:g}",
              "placement not given", "axis placed from O_0 through p5, extended 0.5 both ways "
              "(gsj_core.paper.narrow_space); every clearance below depends on that choice", "unstated"),
-        _row("Section 4.1 / Discussion: the joint angles are within +/-25 deg", "all",
+        _row(f"Section 4.1 / Discussion: the joint angles are within +/-{summary['arm']['limit_deg']:g} deg", "all",
              f"{len(inside)} of {n_rows} branch combinations (largest angle "
              f"{min(r['max_angle_deg'] for r in inside):.1f}-{max(r['max_angle_deg'] for r in inside):.1f} deg); "
              + ", ".join(f"{r['branch']}: {r['max_angle_deg']:.1f} deg" for r in outside), "partly"),
@@ -69,33 +70,36 @@ def _eq16(summary: dict) -> list:
     inside, _ = _within_rows(summary)
     inside_r = [cyl[r["branch"]]["radius"] for r in inside]
     return [_row(
-        "Eq. (16): a link is collision-free if d_min > 2 delta (= 0.4)", "d_min > 2 delta",
+        f"Eq. (16): a link is collision-free if d_min > 2 delta (= {e16['printed_threshold']:g})", "d_min > 2 delta",
         f"the paper's own distances give d_min {e16['min_clearance_within']:.3f}-"
         f"{e16['max_clearance_within']:.3f} (> delta, < 2 delta) in this cylinder; link 5, fixed by the pose, "
         f"{e16['last_link_clearance']:.3f}; with 2 delta Figure 8 is empty ({f8p['n_combinations']} "
         f"combinations). Thinnest cylinder around one configuration: radius {min(inside_r):.3f}-"
-        f"{max(inside_r):.3f} (0.55 minus that: {e16['radius'] - max(inside_r):.3f}-"
+        f"{max(inside_r):.3f} ({e16['radius']:g} minus that: {e16['radius'] - max(inside_r):.3f}-"
         f"{e16['radius'] - min(inside_r):.3f}); around all {len(inside)}: "
         f"{e16['thinnest_cylinder_all_within']['radius']:.3f}; around the Figure 9 sweep of one branch: "
         + ", ".join(f"{v:.3f}" for v in e16["thinnest_cylinder_figure9"].values()) +
-        " (so no placement of a 0.55 cylinder gives them d_min > 2 delta). d_min > delta is the envelope test",
+        f" (so no placement of a {e16['radius']:g} cylinder gives them d_min > 2 delta). d_min > delta is the "
+        "envelope test",
         "wrong")]
 
 
 def _figure8(summary: dict) -> list:
     f8 = summary["figure8"]
+    e11 = summary["eq11"]
     rng = ", ".join(f"{nm} {lo:.3f}-{hi:.3f}" for nm, lo, hi in zip(f8["names"], f8["lower"], f8["upper"])
                     if lo is not None)
     return [_row("Figure 8: the admissible ranges shrink a lot and lie close to the upper bounds",
                  "close to upper bounds",
                  f"step {f8['step']:g}: {f8['n_combinations']} distance tuples "
                  f"({f8['n_solutions']} with branches) of {f8['full_grid']}; ranges {rng} (Eq. 11 from joint "
-                 f"limits: l_v >= 1.9086): a large shrink only against the printed 0.6282", "partly")]
+                 f"limits: l_v >= {e11['computed_lower'][0]:.4f}): a large shrink only against the printed "
+                 f"{_fmt(e11['printed_lower'][0])}", "partly")]
 
 
 def _lO3(summary: dict) -> list:
     s41_lo = summary["section_4_1"]["lO3_interval_at_lv4"]
-    return [_row("Section 4.1: l_O3 = 2.9249 is a valid value", "valid",
+    return [_row(f"Section 4.1: l_O3 = {summary['distances'][1]} is a valid value", "valid",
                  f"valid, but only {summary['distances'][1] - s41_lo[0]:.5f} above the smallest l_O3 "
                  f"({s41_lo[0]:.5f}) for which section 3's spheres meet at l_v4 = {summary['distances'][0]}",
                  "holds")]
@@ -113,7 +117,7 @@ def _figure9(summary: dict) -> list:
     rolls = [f9["roll_deg_range"][nm] for nm in f9["whole_sweep_within_limits"]]
     return [
         _row(f"Figure 9 / Discussion: along l_v4 = {v0:.4f}..{v1:.4f} all joint angles are within limits", "all",
-             f"{len(f9['whole_sweep_within_limits'])} of 8 branch combinations ("
+             f"{len(f9['whole_sweep_within_limits'])} of {summary['section_4_1']['branches']} branch combinations ("
              + ", ".join(f9["whole_sweep_within_limits"]) + ")" + edge + "; collision-free (d_min > delta) only "
              "for " + "; ".join(free), "partly"),
         _row("Figure 9, if drawn with a fixed sign of Eq. (9) (all '+'): continuous and within limits",

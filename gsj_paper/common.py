@@ -9,10 +9,14 @@ Eq. 9) and written as strings such as ``"+-+"``.
 from __future__ import annotations
 
 import itertools
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gsj_core import Chain
+
+if TYPE_CHECKING:
+    from tqdm.auto import tqdm
 
 __all__ = ["PAPER_STEP", "DEFAULT_STEP", "positive", "progress_bar", "branch_combinations", "branch_name",
            "branch_code"]
@@ -47,7 +51,7 @@ def positive(name: str, value) -> float:
     return v
 
 
-def progress_bar(progress: bool, **kw):
+def progress_bar(progress: bool, **kw) -> "tqdm":
     """A tqdm progress bar (disabled unless ``progress``), not left on screen when closed.
 
     Parameters

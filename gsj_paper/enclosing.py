@@ -43,7 +43,8 @@ def _support4(q):
     sup = np.zeros((d_, 3), dtype=int)
     cands = [((i, j, j), 0.5 * (q[:, i] + q[:, j]), 0.5 * np.linalg.norm(q[:, i] - q[:, j], axis=-1))
              for i, j in itertools.combinations(range(4), 2)]
-    cands += [((i, j, k),) + circumcircles(q[:, i], q[:, j], q[:, k]) for i, j, k in itertools.combinations(range(4), 3)]
+    cands += [((i, j, k),) + circumcircles(q[:, i], q[:, j], q[:, k])
+              for i, j, k in itertools.combinations(range(4), 3)]
     for idx, cen, r in cands:
         with np.errstate(invalid="ignore"):
             inside = np.all(np.linalg.norm(q - cen[:, None], axis=-1) <= r[:, None] * (1 + 1e-12) + 1e-12, axis=-1)

@@ -7,6 +7,8 @@ histograms and a deterministic sample of the passing tuples; :func:`draw` draws 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import time
 from dataclasses import dataclass, field
 
@@ -17,6 +19,9 @@ from gsj_core import Chain, distance_bounds
 from .common import DEFAULT_STEP, branch_combinations, branch_name, positive, progress_bar
 from .narrowing import Frontier, StageCounts, distance_grid, final_stage, pair_stage, splitmix64
 from .space import Cylinder, axis_clearance, point_clearance
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["Fig8Result", "figure8", "draw"]
 
@@ -285,7 +290,7 @@ def figure8(chain: Chain, tip_pose, space: Cylinder, step: float = DEFAULT_STEP,
                       tally.hist, lower, upper, tally.sample(), time.perf_counter() - t0, time.process_time() - c0)
 
 
-def draw(f8: Fig8Result, f8_printed: Fig8Result, summary: dict):
+def draw(f8: Fig8Result, f8_printed: Fig8Result, summary: dict) -> "Figure":
     """Figure 8 drawn: parallel coordinates of the sample of passing tuples (each axis scaled to its
     Eq. (11) grid) with the Section 4.1 distances, and the histogram of each distance.
 

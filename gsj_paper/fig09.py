@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +15,9 @@ from .common import branch_code, branch_combinations, branch_name
 from .drawing import angle_legend, draw_angles, draw_arms_3d, draw_radial
 from .eq8 import paper_labels
 from .space import Cylinder, link_axis_clearances
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["FIG9_LAST", "Fig9Result", "figure9", "draw"]
 
@@ -222,7 +227,7 @@ def _draw_row(fig, f9, space, summary, colors, n_rows, r, idx, nm, label, choice
                  ha="right" if vals[~f9.solvable][0] >= vals[-1] else "left")
 
 
-def draw(f9: Fig9Result, space: Cylinder, summary: dict):
+def draw(f9: Fig9Result, space: Cylinder, summary: dict) -> "Figure":
     """Figure 9 drawn, one row per configuration family: the gsj_core branch combinations that stay within
     the limits at every solvable l_v4 (continuous), then a fixed all-'+' sign of Eq. (9) as printed (what
     a direct implementation of Eq. 9 draws: it switches configuration where the Eq. 8 denominator

@@ -4,6 +4,8 @@ the drawing of one path (:func:`draw`)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from gsj_core import Chain
@@ -12,6 +14,9 @@ from .common import positive
 from .drawing import draw_angles, draw_arms_3d, draw_radial
 from .paths import PathResult, follow_path, summarise_path
 from .space import Cylinder
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["straight_path", "circle_path", "draw"]
 
@@ -114,7 +119,7 @@ def circle_path(chain: Chain, tip_pose, distances, space: Cylinder, step_deg: fl
     return summarise_path("circle", "deg", step_deg, distances, legs, masks, prefer)
 
 
-def draw(path: PathResult, space: Cylinder, fig_no: int, limit_deg: float, delta: float):
+def draw(path: PathResult, space: Cylinder, fig_no: int, limit_deg: float, delta: float) -> "Figure":
     """One of Figures 10-13 drawn for the start combination ``path.shown``, both directions joined:
     (a) configurations in 3D with the tip's path, the link axes against the cylinder, (b) joint angles.
 
@@ -158,7 +163,8 @@ def draw(path: PathResult, space: Cylinder, fig_no: int, limit_deg: float, delta
     ax.plot(tips[:, 0], tips[:, 1], tips[:, 2], color="k", lw=1.5)
     ax2 = fig.add_subplot(1, 3, 2)
     draw_radial(ax2, joints[pick], colors[pick], space, delta,
-                title="link axes against the Section 4.1 cylinder\n(placed for the start pose; the paper claims no clearance here)")
+                title="link axes against the Section 4.1 cylinder\n"
+                      "(placed for the start pose; the paper claims no clearance here)")
     ax3 = fig.add_subplot(1, 3, 3)
     draw_angles(ax3, s, beta, gamma, limit_deg, label, ok=ok, title=f"(b) joint angles, branch {nm}")
     ax3.axvline(0, color="k", lw=0.8)

@@ -183,7 +183,7 @@ class StageCounts:
 
 
 def place_joint(chain: Chain, front: Frontier, row: np.ndarray, section: int, r0, lv, space: Cylinder,
-                min_clear: float, stage: StageCounts):
+                min_clear: float, stage: StageCounts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """O_i = three spheres (Eq. 7) about O_0 (radius r0 = l_{O,i}), O_{i+1} (l_{i+1}), O_{i+2} (lv), both
     roots (a tangent point once); keeps the roots whose new link i+1 clears the boundary (Eq. 12-16).
 

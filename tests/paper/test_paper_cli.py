@@ -7,21 +7,12 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 
 import gsj_paper as G
 from agents.cli import main
-
-
-@pytest.fixture(scope="module")
-def coarse_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
-    t = time.perf_counter()
-    code = main(["paper", "--out", str(out), "--no-progress"])
-    return out, code, time.perf_counter() - t
 
 
 def test_gsj_paper_coarse_writes_every_file(coarse_run):
