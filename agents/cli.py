@@ -18,24 +18,36 @@ SUBCOMMANDS = ["demo", "train", "evaluate", "solve", "paper"]
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``gsj`` parser with every subcommand of :data:`SUBCOMMANDS`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     parser = argparse.ArgumentParser(prog="gsj", description="Closed-form IK of hyper-redundant arms, "
                                      "narrow-space Gymnasium environments, and agents that learn the distances.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in SUBCOMMANDS:
-        try:
-            module = importlib.import_module(f"agents.cmd_{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"agents.cmd_{name}":
-                raise
-            continue
-        module.register(sub)
+        importlib.import_module(f"agents.cmd_{name}").register(sub)
     return parser
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Run ``gsj`` with ``argv`` (default ``sys.argv[1:]``).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+
+    Returns
+    -------
+    int
+        The exit code: the subcommand's (0 on success), 2 for a user error or no subcommand, 130 when
+        interrupted.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
+    if args.command is None:
         parser.print_help()
         return 2
     try:

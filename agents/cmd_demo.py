@@ -97,11 +97,8 @@ def run(args) -> int:
 
 
 def _pictures(runs, records, out, suite_name):
-    try:
-        from . import plots
-    except ImportError as exc:          # matplotlib missing: the table and JSON are still written
-        print(f"      (no pictures: {exc})")
-        return
+    from . import plots
+
     safe = suite_name.replace("/", "_")
     p1 = plots.plot_success_vs_difficulty(records, os.path.join(out, f"{safe}_success.png"), title=suite_name)
     p2 = plots.plot_arms(runs, os.path.join(out, f"{safe}_arms.png"), title=suite_name)

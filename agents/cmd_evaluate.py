@@ -12,7 +12,9 @@ from __future__ import annotations
 import os
 import sys
 
-from .errors import UserError
+from .cli_args import build_planners, check_dir, check_writable, int_arg
+
+__all__ = ["register", "run", "DEFAULT_METHODS"]
 
 DEFAULT_METHODS = "random,greedy,grid,oracle"
 
@@ -36,39 +38,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def int_arg(value, name: str, minimum: int = 0) -> int:
-    """An integer command-line value >= minimum, else UserError naming the argument."""
-    try:
-        v = int(str(value), 10)
-    except (TypeError, ValueError):
-        raise UserError(f"{name}: expected an integer, got {value!r}") from None
-    if v < minimum:
-        raise UserError(f"{name}: expected an integer >= {minimum}, got {v}")
-    return v
-
-
-def build_planners(methods: str, model: str | None = None) -> list:
-    """Planners from a comma-separated list of method specs; labels stay unique (a repeated name gets its
-    full spec as label)."""
-    from .planners import make_planner, parse_spec, uses_model
-
-    specs = [s.strip() for s in (methods or "").split(",") if s.strip()]
-    if not specs:
-        raise UserError("--methods: expected at least one method")
-    names = [parse_spec(s)[0] for s in specs]
-    planners = []
-    for spec, name in zip(specs, names):
-        extra = {"model": model} if model is not None and uses_model(name) else {}
-        planner = make_planner(spec, **extra)
-        if names.count(name) > 1:
-            planner.name = spec
-        planners.append(planner)
-    labels = [p.name for p in planners]
-    if len(set(labels)) != len(labels):
-        raise UserError(f"--methods: a method is listed twice ({methods})")
-    return planners
-
-
 def run(args) -> int:
     from .evaluate import evaluate, load_suite, parse_target, print_table, summarize, write_json
 
@@ -77,9 +46,9 @@ def run(args) -> int:
     planners = build_planners(args.methods, args.model)
     target = parse_target(args.target) if args.target is not None else None
     if args.json:
-        _check_writable(args.json, "--json")
+        check_writable(args.json, "--json")
     if args.out:
-        _check_dir(args.out)
+        check_dir(args.out, "--out")
     suite = load_suite(args.suite, target=target, limit=limit)
     runs = evaluate(suite.worlds, planners, seed=seed, progress=not args.no_progress,
                     desc=f"{suite.name}")
@@ -99,24 +68,3 @@ def run(args) -> int:
                 print(f"wrote {p}", file=sys.stderr)
     return 0
 
-
-def _check_writable(path: str, name: str) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    if os.path.isdir(path):
-        raise UserError(f"{name}: {path} is a directory")
-    if not os.path.isdir(d):
-        try:
-            os.makedirs(d, exist_ok=True)
-        except OSError as exc:
-            raise UserError(f"{name}: cannot create {d}: {exc.strerror or exc}") from None
-    if not os.access(d, os.W_OK):
-        raise UserError(f"{name}: cannot write in {d}")
-
-
-def _check_dir(path: str) -> None:
-    if os.path.exists(path) and not os.path.isdir(path):
-        raise UserError(f"--out: {path} exists and is not a directory")
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"--out: cannot create {path}: {exc.strerror or exc}") from None

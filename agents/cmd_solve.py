@@ -15,7 +15,10 @@ import sys
 
 import numpy as np
 
-from .errors import UserError
+from .cli_args import build_planners, int_arg
+from .errors import ModelMismatch, UserError
+
+__all__ = ["register", "run", "DEFAULT_METHOD"]
 
 DEFAULT_METHOD = "oracle"
 
@@ -40,9 +43,7 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from gsj_env import Problem
 
-    from .cmd_evaluate import build_planners, int_arg
     from .evaluate import load_user_world, parse_target
-    from .planners import ModelMismatch
 
     seed = int_arg(args.seed, "--seed")
     pose = parse_target(args.target)
@@ -59,7 +60,7 @@ def run(args) -> int:
     with problem:
         chain = problem.chain
         try:
-            result = planner.solve(problem, seed=seed)
+            result = planner.plan(problem, seed=seed)
         except ModelMismatch as exc:
             raise UserError(f"--method {planner.name}: the model does not match the environment: {exc}") from None
     out = result.to_dict(solution_only=True)

@@ -15,27 +15,10 @@ import argparse
 import os
 import time
 
-import yaml
-
+from .cli_args import parse_key_values
 from .errors import UserError
 
-__all__ = ["register", "run", "parse_key_values"]
-
-
-def parse_key_values(items, flag: str) -> dict:
-    """zoo-style ``key:value`` pairs; values are YAML scalars/lists/strings (``0.01``, ``lin_3e-4``,
-    ``"dict(net_arch=[64, 64])"``, ``"'hard'"``)."""
-    out = {}
-    for item in items or []:
-        key, sep, text = item.partition(":")
-        if not sep or not key:
-            raise UserError(f"{flag}: expected key:value, got {item!r}")
-        try:
-            value = yaml.safe_load(text) if text.strip() else None
-        except yaml.YAMLError:
-            value = text
-        out[key.strip()] = value
-    return out
+__all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:

@@ -33,7 +33,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import UserError
+from gsj_env import Problem
+from gsj_env import worlds as gsj_worlds
+
+from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
            "target_seed", "evaluate", "summarize", "difficulty_of", "print_table", "write_json",
@@ -54,8 +57,8 @@ def target_pose(position, approach) -> np.ndarray:
     """A 4x4 tip pose from the tip position p and the approach vector a (base frame).
 
     The closed form meets p and a only; the roll about a is not controlled (MATH.md), but a pose needs
-    n and s. Convention (the same as ``gsj_env.worlds.pose_from_approach``, which is used when present):
-    n is the base x axis made orthogonal to a (Gram-Schmidt), or the base y axis when |a_x| >= 0.9
+    n and s. ``gsj_env.worlds.pose_from_approach`` builds it: n is the base x axis made orthogonal to a
+    (Gram-Schmidt), or the base y axis when |a_x| >= 0.9
     (a within ~25 deg of x); s = a x n. The reported ``roll_error`` is measured against this n, so it
     tells how far the reached roll is from that convention, nothing more.
     """
@@ -65,19 +68,7 @@ def target_pose(position, approach) -> np.ndarray:
         raise ValueError("target: expected finite numbers")
     if float(np.linalg.norm(a)) < 1e-9:
         raise ValueError("target: the approach vector AX AY AZ must not be zero")
-    try:
-        from gsj_env.worlds import pose_from_approach
-    except ImportError:                                   # pragma: no cover - older gsj_env
-        pose_from_approach = None
-    if pose_from_approach is not None:
-        return pose_from_approach(p, a)
-    a = a / np.linalg.norm(a)
-    ref = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    nvec = ref - np.dot(ref, a) * a
-    nvec /= np.linalg.norm(nvec)
-    pose = np.eye(4)
-    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = nvec, np.cross(a, nvec), a, p
-    return pose
+    return gsj_worlds.pose_from_approach(p, a)
 
 
 def parse_target(values, name: str = "--target") -> np.ndarray:
@@ -110,14 +101,6 @@ class Suite:
     worlds: list
 
 
-def _env_worlds():
-    try:
-        from gsj_env import worlds
-    except ImportError as exc:                                        # pragma: no cover - install problem
-        raise UserError(f"gsj_env is not importable ({exc})") from None
-    return worlds
-
-
 def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
     """A user's .obj / .urdf world with a target pose; UserError (one line, naming ``name``) for a missing,
     unreadable or malformed file and a target gsj_env rejects."""
@@ -130,9 +113,8 @@ def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
         raise UserError(f"{name}: file not found: {path}")
     if not os.path.isfile(path):
         raise UserError(f"{name}: not a file: {path}")
-    worlds = _env_worlds()
     try:
-        return worlds.load_world(path, target=pose)
+        return gsj_worlds.load_world(path, target=pose)
     except FileNotFoundError as exc:
         raise UserError(f"{name}: file not found: {exc.filename or path}") from None
     except (ValueError, OSError, UnicodeDecodeError) as exc:
@@ -154,7 +136,7 @@ def _one_line(exc) -> str:
 def _builtin(name: str, limit=None) -> list:
     """A built-in suite (gsj_env builds its worlds lazily: only the first ``limit`` are built here; without a
     limit the lazy sequence itself is returned and worlds are built as the evaluation reaches them)."""
-    worlds = _env_worlds()
+    worlds = gsj_worlds
     if name not in BUILTIN_SUITES:
         raise UserError(f"--suite: unknown suite {name!r}; choose from {', '.join(BUILTIN_SUITES)} "
                         f"or a .json / .obj / .urdf file")
@@ -210,7 +192,7 @@ def _suite_file(path: str) -> Suite:
             seed = entry.get("seed", 0)
             if isinstance(seed, bool) or not isinstance(seed, int):
                 raise UserError(f"{where}.seed: expected an integer")
-            worlds = _env_worlds()
+            worlds = gsj_worlds
             try:
                 out.append(worlds.generate(str(entry["family"]), seed))
             except (KeyError, ValueError) as exc:
@@ -221,7 +203,7 @@ def _suite_file(path: str) -> Suite:
                 raise UserError(f"{where}.limit: expected a positive integer")
             out.extend(_builtin(str(entry["suite"]), limit))
         elif entry.get("paper"):
-            out.append(_env_worlds().paper_world())
+            out.append(gsj_worlds.paper_world())
         else:
             raise UserError(f"{where}: expected one of the keys \"world\", \"family\", \"suite\", \"paper\"")
     name = data.get("name") or os.path.splitext(os.path.basename(path))[0]
@@ -273,9 +255,7 @@ def target_seed(seed: int, index: int) -> int:
 def difficulty_of(world) -> float:
     """One number per world for "success against difficulty": the smallest clearance of the witness
     (smaller = tighter = harder) from ``world.difficulty``; NaN when unknown."""
-    d = getattr(world, "difficulty", None) or {}
-    if not isinstance(d, dict):
-        return float("nan")
+    d = world.difficulty
     for key in ("witness_clearance", "min_clearance", "design_clearance"):
         if key in d and d[key] is not None:
             try:
@@ -296,7 +276,7 @@ class Run:
 
     @property
     def name(self) -> str:
-        return str(getattr(self.world, "name", f"world-{self.index}"))
+        return self.world.name if self.world is not None else f"world-{self.index}"
 
     @property
     def difficulty(self) -> float:
@@ -310,10 +290,6 @@ def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True,
     targets (stderr)."""
     from tqdm.auto import tqdm
 
-    from gsj_env import Problem
-
-    from .planners import ModelMismatch
-
     runs = []
     bar = tqdm(total=len(worlds), desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
     for index in range(len(worlds)):
@@ -322,7 +298,7 @@ def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True,
         with Problem(world, chain) as problem:
             for planner in planners:
                 try:
-                    run.results[planner.name] = planner.solve(problem, seed=run.seed)
+                    run.results[planner.name] = planner.plan(problem, seed=run.seed)
                 except ModelMismatch as exc:
                     raise UserError(f"method {planner.name!r}: the model does not match the environment: {exc}") \
                         from None

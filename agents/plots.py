@@ -120,26 +120,24 @@ def wall_triangles(world, cutaway: bool = True):
     quads each; with ``cutaway`` the boxes whose display colour has alpha 0 (the side facing the camera)
     are left out. Meshes come from ``world.triangles()``. [] when the world exposes no geometry (URDF)."""
     polys = []
-    boxes = getattr(world, "boxes", None)
+    boxes = world.boxes
     if boxes is not None and len(boxes):
         boxes = np.asarray(boxes, float)
-        colours = getattr(world, "box_colours", None)
+        colours = world.box_colours
         show = np.ones(len(boxes), bool)
         if cutaway and colours is not None and len(colours) == len(boxes):
             show = np.asarray(colours, float)[:, 3] > 0
         for box in boxes[show]:
             polys.extend(_box_quads(box[3:6], box[0:3], box[6:10]))
-    for verts, faces in getattr(world, "meshes", ()) or ():
+    for verts, faces in world.meshes:
         verts, faces = np.asarray(verts, float), np.asarray(faces, int)
         if verts.ndim == 2 and faces.ndim == 2 and faces.size:
             polys.extend(verts[faces])
     if not polys and boxes is None:
-        fn = getattr(world, "triangles", None)
-        if callable(fn):
-            verts, faces = fn()
-            verts, faces = np.asarray(verts, float), np.asarray(faces, int)
-            if faces.size:
-                polys.extend(verts[faces])
+        verts, faces = world.triangles()
+        verts, faces = np.asarray(verts, float), np.asarray(faces, int)
+        if faces.size:
+            polys.extend(verts[faces])
     return polys
 
 
@@ -182,16 +180,13 @@ def _set_equal(ax, pts, pad=0.4):
     ax.set_xlim(mid[0] - half, mid[0] + half)
     ax.set_ylim(mid[1] - half, mid[1] + half)
     ax.set_zlim(mid[2] - half, mid[2] + half)
-    try:
-        ax.set_box_aspect((1, 1, 1))
-    except AttributeError:          # pragma: no cover - old matplotlib
-        pass
+    ax.set_box_aspect((1, 1, 1))
 
 
 def _side_view(ax, pts, world=None):
     """Look from the world's camera when it has one (its cut-away side faces the eye), else from the side:
     azimuth perpendicular to the arm's horizontal spread."""
-    cam = getattr(world, "camera", None) or {}
+    cam = world.camera if world is not None else {}
     if "eye" in cam and "look_at" in cam:
         d = np.asarray(cam["eye"], float) - np.asarray(cam["look_at"], float)
         if np.linalg.norm(d) > 1e-9:
@@ -223,6 +218,7 @@ def _tidy3d(ax):
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.pane.set_facecolor((1, 1, 1, 0))
         axis.pane.set_edgecolor((0.8, 0.8, 0.8, 0.6))
+        # private on purpose: matplotlib has no public setter for a 3D axis' grid colour (Axes3D.grid ignores it)
         axis._axinfo["grid"]["color"] = (0.85, 0.85, 0.85, 0.5)
     ax.set_xlabel("x", labelpad=-8)
     ax.set_ylabel("y", labelpad=-8)
@@ -336,7 +332,7 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
     for k, run in enumerate(chosen):
         ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
         pts = [np.zeros((1, 3)), np.asarray(run.world.target)[:3, 3][None]]
-        focus = getattr(run.world, "witness", None)
+        focus = run.world.witness
         for m, name in enumerate(methods):
             res = run.results[name]
             if res.success:        # earlier methods drawn thicker, so that coinciding arms stay visible
@@ -401,7 +397,7 @@ def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
         ax2.plot(joints - 0.08, b, "o", color=colour, label="beta")
         ax2.plot(joints + 0.08, g, "s", color="0.3", label="gamma")
         if chain is None:
-            chain = getattr(world, "chain", None)
+            chain = world.chain
         if chain is not None:
             lo = math.degrees(min(chain.beta_lo.min(), chain.gamma_lo.min()))
             hi = math.degrees(max(chain.beta_hi.max(), chain.gamma_hi.max()))

@@ -34,19 +34,25 @@ import time
 from dataclasses import dataclass, field
 from importlib import resources
 
+import gymnasium as gym
 import numpy as np
 import yaml
 
+import gsj_env
+from gsj_env.envs.tunnel_path import TunnelPathEnv
+
 from .errors import UserError
 from .metadata import metadata_path, read_metadata
+from .model import chain_dict, export_numpy, observation_probe
 
 __all__ = ["DEFAULT_ENV", "ENV_IDS", "DEFAULT_CONF", "TrainSettings", "TrainResult", "load_hyperparams",
-           "split_hyperparams", "parse_policy_kwargs", "make_schedule", "make_env", "make_vec_env", "train",
-           "model_metadata", "write_metadata", "read_metadata", "metadata_path", "CurriculumCallback",
-           "measure_vec_env", "env_facts", "ship", "observation_probe", "PPO_KEYS", "ZOO_KEYS"]
+           "split_hyperparams", "parse_policy_kwargs", "make_schedule", "make_env", "make_training_env", "train",
+           "model_metadata", "write_metadata", "read_metadata", "metadata_path", "measure_vec_env", "env_facts",
+           "ship", "suite_size", "PPO_KEYS", "ZOO_KEYS", "EVAL_SUITE"]
 
-DEFAULT_ENV = "gsj/TunnelReach-v0"
-ENV_IDS = ("gsj/TunnelReach-v0", "gsj/TunnelPath-v0")
+#: the env ids gsj_env registers (``gsj_env.ENV_IDS``); the first is the default
+ENV_IDS = gsj_env.ENV_IDS
+DEFAULT_ENV = ENV_IDS[0]
 #: the eval suite of the EvalCallback (and so of ``best/``): the validation worlds, never drawn in training and
 #: distinct from the ``heldout`` test suite, so that choosing a checkpoint never looks at a test world
 EVAL_SUITE = "validation"
@@ -229,18 +235,8 @@ def _import_path(path: str):
 
 
 # ------------------------------------------------------------------------------------ environments
-def _import_envs():
-    try:
-        import gsj_env  # noqa: F401  (registers the gsj/* ids)
-    except ImportError as exc:
-        raise UserError(f"the gsj environments are not importable ({exc})") from None
-
-
 def make_env(env_id: str, env_kwargs: dict | None = None):
     """``gym.make(env_id, **env_kwargs)`` after registering gsj_env; UserError for an unknown id or kwargs."""
-    import gymnasium as gym
-
-    _import_envs()
     try:
         return gym.make(env_id, **(env_kwargs or {}))
     except gym.error.Error as exc:
@@ -260,14 +256,10 @@ class _EnvFactory:
         from stable_baselines3.common.monitor import Monitor
 
         torch.set_num_threads(1)
-        return Monitor(make_env(self.env_id, self.env_kwargs), info_keywords=_monitor_keys(self.env_id))
+        return Monitor(make_env(self.env_id, self.env_kwargs), info_keywords=("is_success",))
 
 
-def _monitor_keys(env_id):
-    return ("is_success",)
-
-
-def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | None = None, vec_env: str = "dummy",
+def make_training_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | None = None, vec_env: str = "dummy",
                  mix_env_kwargs: dict | None = None, mix_envs: int = 0):
     """A VecEnv of ``n_envs`` Monitor-wrapped copies, sub-env k seeded ``seed + k`` (SB3 convention).
     ``vec_env``: "dummy" (one process) or "subproc" (one process per env, fork). The last ``mix_envs``
@@ -292,7 +284,7 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | None = 
 def measure_vec_env(env_id: str, n_envs: int, vec_env: str, steps: int = 2000, seed: int = 0,
                     env_kwargs: dict | None = None) -> float:
     """Random-action env steps per second of a VecEnv (``gsj train --vec-env auto`` and the docs)."""
-    venv = make_vec_env(env_id, n_envs, seed, env_kwargs, vec_env)
+    venv = make_training_env(env_id, n_envs, seed, env_kwargs, vec_env)
     try:
         rng = np.random.default_rng(seed)
         venv.reset()
@@ -308,49 +300,18 @@ def measure_vec_env(env_id: str, n_envs: int, vec_env: str, steps: int = 2000, s
 def env_facts(env) -> dict:
     """What a model must agree on with the env it is used in: observation size and version, action
     size, the chain. Read from ``env.unwrapped`` (and ``gsj_env``'s module constants when present)."""
-    import gsj_env
-
-    base = env.unwrapped
-    chain = getattr(base, "chain", None)
-    if chain is None and getattr(base, "problem", None) is not None:
-        chain = base.problem.chain
+    chain = env.unwrapped.chain
     facts = {
         "obs_shape": list(env.observation_space.shape),
         "action_shape": list(env.action_space.shape),
-        "obs_version": str(getattr(base, "obs_version", getattr(gsj_env, "OBS_VERSION", "unversioned"))),
+        "obs_version": str(gsj_env.OBS_VERSION),
+        "chain": chain_dict(chain),
     }
-    if chain is not None:
-        facts["chain"] = chain_dict(chain)
-        try:
-            facts["obs_probe"] = observation_probe(chain)
-        except Exception as exc:       # user chains for which no held-out suite can be built
-            facts["obs_probe_error"] = f"{type(exc).__name__}: {exc}"
+    try:
+        facts["obs_probe"] = observation_probe(chain)
+    except ValueError as exc:       # a chain the paper's world is not defined for (n != 5): said in the JSON
+        facts["obs_probe_error"] = f"{type(exc).__name__}: {exc}"
     return facts
-
-
-def observation_probe(chain=None) -> list:
-    """The first observation of the paper's world (Section 4.1 pose in its cylinder, ``worlds.paper_world``)
-    for ``chain`` (default: the paper's arm), rounded to 1e-4: a fingerprint of the observation layout and
-    computation (rays included) that does not depend on how procedural tunnels are generated. Stored in
-    the model JSON and compared by the policy planners, so that a model trained on another observation of
-    the same size is refused rather than silently misused."""
-    import gsj_env
-    from gsj_env import Problem
-
-    from .planners.policy import Observer
-
-    world = gsj_env.worlds.paper_world()
-    with Problem(world, chain) as prob:
-        obs = Observer()(prob, prob.sections[0], prob.start())
-    return [round(float(x), 4) for x in obs]
-
-
-def chain_dict(chain) -> dict:
-    """The chain as JSON (n, lengths, twists, limits, link radius)."""
-    return {"n": int(chain.n), "lengths": [float(x) for x in chain.lengths],
-            "twists": [float(x) for x in chain.twists], "beta_lo": [float(x) for x in chain.beta_lo],
-            "beta_hi": [float(x) for x in chain.beta_hi], "gamma_lo": [float(x) for x in chain.gamma_lo],
-            "gamma_hi": [float(x) for x in chain.gamma_hi], "link_radius": float(chain.link_radius)}
 
 
 # ----------------------------------------------------------------------------------------- metadata
@@ -397,51 +358,6 @@ def write_metadata(model_path: str, meta: dict) -> str:
         json.dump(meta, fh, indent=1, sort_keys=False)
         fh.write("\n")
     return path
-
-
-# ---------------------------------------------------------------------------------------- callbacks
-def _callback_base():
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    return BaseCallback
-
-
-class CurriculumCallback(_callback_base()):
-    """From wide to tight tunnels: calls ``set_difficulty(d)`` on every sub-env, d rising linearly from
-    ``start`` to ``end`` over the first ``fraction`` of the training (then held). Needs an env with a
-    ``set_difficulty`` method (``docs/planners_needs.md`` T6); usable from the zoo's ``callback:`` key."""
-
-    def __init__(self, start: float = 0.0, end: float = 1.0, fraction: float = 0.5, every: int = 10_000,
-                 verbose: int = 0):
-        super().__init__(verbose)
-        for name, v in (("start", start), ("end", end)):
-            if not (0.0 <= float(v) <= 1.0):
-                raise ValueError(f"{name}: expected a difficulty in [0, 1], got {v!r}")
-        if not (0.0 < float(fraction) <= 1.0):
-            raise ValueError(f"fraction: expected a number in (0, 1], got {fraction!r}")
-        self.start, self.end, self.fraction, self.every = float(start), float(end), float(fraction), int(every)
-        self._last = -1
-
-    def _total(self):
-        return max(1, int(getattr(self.model, "_total_timesteps", 0) or 1))
-
-    def difficulty(self, t: int) -> float:
-        p = min(1.0, t / (self.fraction * self._total()))
-        return self.start + p * (self.end - self.start)
-
-    def _apply(self):
-        d = self.difficulty(self.num_timesteps)
-        self.training_env.env_method("set_difficulty", d)
-        self.logger.record("curriculum/difficulty", d)
-
-    def _on_training_start(self) -> None:
-        self._apply()
-
-    def _on_step(self) -> bool:
-        if self.num_timesteps // self.every != self._last:
-            self._last = self.num_timesteps // self.every
-            self._apply()
-        return True
 
 
 # -------------------------------------------------------------------------------------------- train
@@ -520,13 +436,13 @@ def train(s: TrainSettings) -> TrainResult:
 
     if s.mix_envs and not s.mix_env_kwargs:
         raise UserError("--mix-envs: needs --mix-env-kwargs (what the mixed sub-envs change, e.g. family:hard)")
-    venv = make_vec_env(s.env_id, parts["n_envs"], s.seed, env_kwargs, s.vec_env, s.mix_env_kwargs,
+    venv = make_training_env(s.env_id, parts["n_envs"], s.seed, env_kwargs, s.vec_env, s.mix_env_kwargs,
                         s.mix_envs if s.mix_env_kwargs else 0)
     callbacks = []
     eval_cb = None
     eval_env = None
     try:
-        facts = env_facts(venv.envs[0] if hasattr(venv, "envs") else make_env(s.env_id, env_kwargs))
+        facts = env_facts(venv.envs[0] if s.vec_env == "dummy" else make_env(s.env_id, env_kwargs))
         if s.eval_suite and s.eval_freq > 0:
             from stable_baselines3.common.monitor import Monitor
             from stable_baselines3.common.vec_env import DummyVecEnv
@@ -536,7 +452,7 @@ def train(s: TrainSettings) -> TrainResult:
             ekw["suite_order"] = "cycle"       # every world of the suite once per evaluation, in order
             eval_env = DummyVecEnv([lambda: Monitor(make_env(s.env_id, ekw), info_keywords=("is_success",))])
             eval_env.seed(s.seed + 10_000)
-            n_eval = s.eval_episodes or _suite_size(eval_env)
+            n_eval = s.eval_episodes or suite_size(eval_env.envs[0], s.eval_suite)
             eval_cb = EvalCallback(eval_env, n_eval_episodes=n_eval, eval_freq=max(1, s.eval_freq // parts["n_envs"]),
                                    best_model_save_path=os.path.join(s.out, "best"), log_path=os.path.join(s.out, "eval"),
                                    deterministic=True, verbose=s.verbose)
@@ -616,8 +532,6 @@ def _warm_start(model, path: str) -> None:
 
 def _export(model_path: str) -> str:
     """model.npz beside model.zip: the numpy weights the policy planners load without torch."""
-    from .planners.policy import export_numpy
-
     return export_numpy(model_path)
 
 
@@ -638,23 +552,38 @@ def ship(model_path: str, dest: str) -> list[str]:
     return written
 
 
-def _suite_size(eval_env) -> int:
-    base = eval_env.envs[0].unwrapped
-    for attr in ("suite_size", "n_worlds"):
-        v = getattr(base, attr, None)
-        if isinstance(v, int) and v > 0:
-            return v
-    worlds = getattr(base, "worlds", None)
-    if worlds is not None:
-        return len(worlds)
-    return 100
+def suite_size(env: gym.Env, suite: str) -> int:
+    """The number of worlds of an evaluation suite, as the env draws them.
+
+    One episode per world: an EvalCallback with this many episodes on an env made with
+    ``suite_order="cycle"`` scores every world of the suite once.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        A gsj env (wrapped or not); ``gsj/TunnelPath-v0`` draws from ``gsj_env.worlds.path_suite``, the
+        others from ``gsj_env.worlds.suite``.
+    suite : str
+        The suite name (``gsj_env.worlds.SUITES`` / ``PATH_SUITES``).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        For an unknown suite name.
+    """
+    worlds = gsj_env.worlds.path_suite if isinstance(env.unwrapped, TunnelPathEnv) else gsj_env.worlds.suite
+    return len(worlds(suite, env.unwrapped.chain))
 
 
 def _eval_summary(eval_cb):
     """(best success rate, last success rate, evaluations.npz path) of an EvalCallback."""
     if eval_cb is None:
         return None, None, None
-    succ = getattr(eval_cb, "evaluations_successes", None) or []
+    succ = eval_cb.evaluations_successes
     rates = [float(np.mean(x)) for x in succ if len(x)]
     log = os.path.join(eval_cb.log_path + ".npz") if eval_cb.log_path else None
     if not rates:

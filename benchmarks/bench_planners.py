@@ -24,7 +24,7 @@ import time  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from agents.cmd_evaluate import build_planners  # noqa: E402
+from agents.cli_args import build_planners  # noqa: E402
 from agents.evaluate import evaluate, load_suite, print_table, summarize  # noqa: E402
 
 

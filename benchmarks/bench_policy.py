@@ -23,7 +23,7 @@ def main(argv=None) -> int:
     import torch
     from stable_baselines3 import PPO
 
-    from agents.planners.policy import default_model_path, load_policy
+    from agents.model import default_model_path, load_policy
 
     torch.set_num_threads(1)
     path = args.model or default_model_path()
@@ -56,8 +56,8 @@ def main(argv=None) -> int:
     ms, ok = [], 0
     for w in worlds.suite("heldout")[: args.targets]:
         with Problem(w) as prob:
-            planner.solve(prob, seed=0)            # warm (tip clearance, probe)
-            r = planner.solve(prob, seed=0)
+            planner.plan(prob, seed=0)            # warm (tip clearance, probe)
+            r = planner.plan(prob, seed=0)
             ms.append(r.solve_ms)
             ok += r.success
     ms = np.array(ms)

@@ -53,7 +53,7 @@ def main(argv=None) -> int:
                 sim.clear()                      # pybullet frees shapes only on reset (gsj_env.sim)
             prob = Problem(worlds.generate(args.family, k, "validation"), sim=sim)
             for planner, st in zip(planners, stats):
-                r = planner.solve(prob, seed=args.seed)
+                r = planner.plan(prob, seed=args.seed)
                 st["ok"] += bool(r.success)
                 st["queries"] += r.queries
                 st["ms"] += r.solve_ms

@@ -3,7 +3,7 @@
 
     from agents.planners import make_planner
     planner = make_planner("greedy", k=32)           # or make_planner("greedy:k=32")
-    result = planner.solve(problem, seed=0)          # a PlanResult
+    result = planner.plan(problem, seed=0)           # a PlanResult
 
 Built-in methods: ``random``, ``greedy``, ``grid``, ``oracle``. The learned methods ``policy`` and
 ``policy-search`` are registered lazily by module path: ``agents/planners/policy.py`` and

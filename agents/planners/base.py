@@ -3,19 +3,19 @@ returns a :class:`PlanResult`: the solution, or the best attempt and why it is n
 
 A planner only *chooses* the closed form's free inputs, section by section (i = n-2 .. 1): the distances
 l_{v,i+1}, l_{O,i} and the branch, through the Problem (``place``, ``place_many``, ``place_distances``).
-The Problem owns the kinematics and the walls; the planner owns the search. :meth:`Planner.solve` is
+The Problem owns the kinematics and the walls; the planner owns the search. :meth:`Planner.plan` is
 the same for every method:
 
 1. ``self.check_problem(problem)`` (a learned planner raises :class:`ModelMismatch` here when its model
    was trained for another chain or observation);
 2. the collision-query counter of the Problem is read, the clock started;
-3. ``self.plan(problem, rng)`` runs the method and returns a :class:`Proposal` (a complete joint array
+3. ``self.propose(problem, rng)`` runs the method and returns a :class:`Proposal` (a complete joint array
    J (n+1, 3), or None and the reason);
 4. clock stopped, counter read again: ``solve_ms`` and ``queries`` are the decision's cost;
 5. the proposal is verified independently by ``problem.evaluate(J)`` (pybullet check of every link and
    the joint box; not counted in ``solve_ms`` / ``queries``, it is the same for every method).
 
-To add a method: subclass :class:`Planner`, set ``name``, implement ``plan``; register it in
+To add a method: subclass :class:`Planner`, set ``name``, implement ``propose``; register it in
 :mod:`agents.planners` (see there for the lazy ``policy`` / ``policy-search`` entries).
 """
 
@@ -28,17 +28,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gsj_env import Problem
 from gsj_env.sim import COLLISION_TOL
+
+from ..errors import ModelMismatch
 
 __all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option",
            "clearance_floor"]
-
-
-class ModelMismatch(ValueError):
-    """A learned planner's model does not fit the problem (other n, observation or action layout).
-
-    Raised by :meth:`Planner.check_problem` or by a planner's constructor; the command line turns it into
-    a one-line error."""
 
 
 def make_rng(seed) -> np.random.Generator:
@@ -61,7 +57,7 @@ def make_rng(seed) -> np.random.Generator:
 
 @dataclass
 class Proposal:
-    """What :meth:`Planner.plan` returns.
+    """What :meth:`Planner.propose` returns.
 
     joints : (n+1, 3) complete configuration (the planner's answer, or its best failed attempt), or None
         when it never completed one (dead end / budget spent before any complete configuration).
@@ -94,7 +90,7 @@ class PlanResult:
     min_clearance : smallest link clearance (NaN if none); clearance : (n,) per link.
     roll_error : rad, about the tool axis, not controlled by the closed form (NaN if none).
     position_error, approach_error, limit_excess : from evaluate (NaN if none).
-    solve_ms : wall-clock time of the decision (plan), ms. queries : collision queries of the decision.
+    solve_ms : wall-clock time of the decision (``propose``), ms. queries : collision queries of the decision.
     rays : ray casts of the decision (learned planners' observations), 0 when the Problem has no counter.
     dead_end : no complete configuration was produced (= not complete); ``reason`` says where it stopped.
     reason : '' on success, else why not (one line).
@@ -179,12 +175,8 @@ def _jsonable(v):
     return v
 
 
-def _count(problem, attr: str) -> int:
-    return int(getattr(problem, attr, 0) or 0)
-
-
 class Planner(abc.ABC):
-    """Base class of every method. Subclasses set :attr:`name` and implement :meth:`plan`.
+    """Base class of every method. Subclasses set :attr:`name` and implement :meth:`propose`.
 
     A planner object holds only its options (and, for learned planners, the loaded model): it keeps no
     state between targets, so one object can solve many problems and the answer depends only on the
@@ -193,7 +185,7 @@ class Planner(abc.ABC):
 
     #: registry name ('random', 'greedy', ...)
     name: str = "planner"
-    #: whether the method draws random numbers (then ``solve`` needs a seed)
+    #: whether the method draws random numbers (then ``plan`` needs a seed)
     stochastic: bool = True
 
     def options(self) -> dict:
@@ -205,26 +197,64 @@ class Planner(abc.ABC):
         opts = ", ".join(f"{k}={v}" for k, v in self.options().items())
         return f"{self.name}({opts})" if opts else self.name
 
-    def check_problem(self, problem) -> None:
-        """Raise :class:`ModelMismatch` when this planner cannot handle ``problem`` (default: any)."""
+    def check_problem(self, problem: Problem) -> None:
+        """Refuse a problem this planner cannot handle (default: any).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Raises
+        ------
+        ModelMismatch
+            (learned planners) when the model was trained for another chain or observation.
+        """
 
     @abc.abstractmethod
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
-        """Choose the placements for ``problem`` (a fresh ``problem.start()`` is the starting point).
-        Every random number must come from ``rng``."""
+    def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:
+        """The method itself: choose the placements for ``problem``.
 
-    def solve(self, problem, seed=0) -> PlanResult:
-        """Run the method on ``problem`` with an explicit ``seed`` (int, SeedSequence or Generator) and
-        verify its answer: see the module docstring for what is timed and counted."""
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+            A fresh ``problem.start()`` is the starting point.
+        rng : numpy.random.Generator
+            The source of every random number the method draws.
+
+        Returns
+        -------
+        Proposal
+        """
+
+    def plan(self, problem: Problem, seed=0) -> PlanResult:
+        """Run the method on ``problem`` and verify its answer (module doc: what is timed and counted).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        seed : int, numpy.random.SeedSequence or numpy.random.Generator
+            The explicit seed of the method's randomness (:func:`make_rng`).
+
+        Returns
+        -------
+        PlanResult
+
+        Raises
+        ------
+        ModelMismatch
+            From :meth:`check_problem`.
+        ValueError
+            For a bad ``seed``.
+        """
         self.check_problem(problem)
         rng = make_rng(seed)
         seed_value = int(seed) if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) else None
-        q0, r0 = _count(problem, "query_count"), _count(problem, "ray_count")
+        q0, r0 = problem.query_count, problem.ray_count
         t0 = time.perf_counter()
-        prop = self.plan(problem, rng)
+        prop = self.propose(problem, rng)
         solve_ms = (time.perf_counter() - t0) * 1e3
-        queries = _count(problem, "query_count") - q0
-        rays = _count(problem, "ray_count") - r0
+        queries = problem.query_count - q0
+        rays = problem.ray_count - r0
         result = self._verify(problem, prop, solve_ms, queries, rays)
         result.seed = seed_value
         return result
@@ -243,10 +273,10 @@ class Planner(abc.ABC):
                 reason=prop.reason or "no complete configuration", attempts=prop.attempts, info=dict(prop.info))
         J = np.asarray(prop.joints, dtype=float)
         if J.shape != (n + 1, 3) or not np.all(np.isfinite(J)):
-            raise RuntimeError(f"{self.name}: plan() returned joints of shape {J.shape} with NaN rows; "
+            raise RuntimeError(f"{self.name}: propose() returned joints of shape {J.shape} with NaN rows; "
                                f"expected a complete (n+1, 3) = ({n + 1}, 3) configuration or None")
         ev = problem.evaluate(J)
-        target_met = _target_met(ev, problem.chain)
+        target_met = bool(ev.target_met)
         success = bool(ev.success)
         if success:
             reason = ""
@@ -273,21 +303,6 @@ class Planner(abc.ABC):
             approach_error=float(ev.approach_error), limit_excess=float(ev.limit_excess), solve_ms=solve_ms,
             queries=queries, rays=rays, dead_end=False, reason=reason, attempts=prop.attempts,
             info=dict(prop.info))
-
-
-#: tolerances for "target met" when the Evaluation does not say it directly
-POSITION_TOL = 1e-6
-APPROACH_TOL = 1e-6
-
-
-def _target_met(ev, chain) -> bool:
-    """The Evaluation's own verdict when it has one, else position (relative to the reach) and approach
-    errors below the tolerances."""
-    met = getattr(ev, "target_met", None)
-    if met is not None:
-        return bool(met)
-    return bool(float(ev.position_error) <= POSITION_TOL * max(1.0, chain.reach)
-                and float(ev.approach_error) <= APPROACH_TOL)
 
 
 class Walk:
@@ -319,14 +334,6 @@ class Walk:
             c = np.asarray(problem.links_clearance(np.ascontiguousarray(a), np.ascontiguousarray(b)), float)
             out = c if out is None else np.minimum(out, c)
         return out
-
-    @staticmethod
-    def joints_of(placements) -> np.ndarray:
-        """(K, 3) candidate joints of a ``Placements`` (``joints``; ``joint`` in the first draft of the API)."""
-        j = getattr(placements, "joints", None)
-        if j is None:
-            j = placements.joint
-        return np.asarray(j, float).reshape(-1, 3)
 
     @staticmethod
     def tip_clearance(problem) -> float:

@@ -29,7 +29,7 @@ class GreedyPlanner(Planner):
     def options(self) -> dict:
         return {"k": self.k, "prefer_limits": self.prefer_limits}
 
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+    def propose(self, problem, rng: np.random.Generator) -> Proposal:
         J = problem.start()
         for section in problem.sections:
             actions = rng.uniform(-1.0, 1.0, size=(self.k, 3))
@@ -37,7 +37,7 @@ class GreedyPlanner(Planner):
             ok = np.asarray(pls.ok, bool)
             if not ok.any():
                 return Proposal(None, reason=f"dead end at section {section}", dead_end=True)
-            cand = Walk.joints_of(pls)[ok]
+            cand = pls.joints[ok]
             score = Walk.candidate_clearance(problem, section, cand, J)
             if section == 1 and self.prefer_limits:
                 within = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))

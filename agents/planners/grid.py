@@ -53,25 +53,29 @@ def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
 
 
 def place_distances_batch(problem, section: int, J: np.ndarray, lv, lO, br):
-    """``Problem.place_distances`` over K grid points: (ok (K,), joints (K, 3)). Uses one batched call
-    when the Problem accepts arrays, else one call per point (docs/planners_needs.md, item 1)."""
-    lv, lO, br = np.asarray(lv, float), np.asarray(lO, float), np.asarray(br, bool)
-    K = lv.size
-    try:
-        pls = problem.place_distances(section, J, lv, lO, br)
-        ok = np.asarray(pls.ok, bool).reshape(-1)
-        joints = Walk.joints_of(pls)
-        if ok.shape == (K,) and joints.shape == (K, 3):
-            return ok, joints
-    except (TypeError, ValueError):
-        pass
-    ok, joints = np.zeros(K, bool), np.full((K, 3), np.nan)
-    for k in range(K):
-        pl = problem.place_distances(section, J, float(lv[k]), float(lO[k]), bool(br[k]))
-        ok[k] = bool(pl.ok)
-        if ok[k]:
-            joints[k] = pl.joint
-    return ok, joints
+    """``Problem.place_distances`` over K grid points in one batched call (Eq. 7-9).
+
+    Parameters
+    ----------
+    problem : gsj_env.Problem
+    section : int
+    J : numpy.ndarray
+        (n+1, 3) joints, O_section and below unplaced.
+    lv, lO : array_like
+        (K,) distances l_{v,section+1}, l_{O,section}.
+    br : array_like
+        (K,) branches.
+
+    Returns
+    -------
+    ok : numpy.ndarray
+        (K,) bool, False where the spheres miss.
+    joints : numpy.ndarray
+        (K, 3) placed O_section (NaN where not ok).
+    """
+    pls = problem.place_distances(section, J, np.asarray(lv, float).reshape(-1), np.asarray(lO, float).reshape(-1),
+                                  np.asarray(br, bool).reshape(-1))
+    return np.asarray(pls.ok, bool), pls.joints
 
 
 class _Search(DepthFirst):
@@ -135,7 +139,7 @@ class GridPlanner(Planner):
             self._bounds[key] = distance_bounds(chain)
         return self._bounds[key]
 
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+    def propose(self, problem, rng: np.random.Generator) -> Proposal:
         search = _Search(self, problem, self.bounds(problem.chain))
         tip = Walk.tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):

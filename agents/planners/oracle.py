@@ -32,7 +32,7 @@ class _Search(DepthFirst):
         """``k`` uniform actions in [-1, 1]^3 mapped into admissible placements (one ``place_many``)."""
         pls = self.problem.place_many(section, J, self.rng.uniform(-1.0, 1.0, size=(self.p.k, 3)))
         ok = np.asarray(pls.ok, bool)
-        return Walk.joints_of(pls)[ok]
+        return pls.joints[ok]
 
 
 class OraclePlanner(Planner):
@@ -55,7 +55,7 @@ class OraclePlanner(Planner):
     def sections_first(problem) -> int:
         return tuple(problem.sections)[0]
 
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+    def propose(self, problem, rng: np.random.Generator) -> Proposal:
         search = _Search(self, problem, rng)
         tip = Walk.tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):

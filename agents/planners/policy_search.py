@@ -12,8 +12,7 @@
    ``COLLISION_TOL``, as the verification demands) being the answer. ``repair=0``
    turns this off.
 2. **Beam.** Otherwise, sections i = n-2 .. 1 are placed breadth-first. Every partial arm of the beam
-   (``beam`` of them, starting from the empty one) is observed (no extra query: the clearance of its last
-   link, which the observation holds, is known from its own check), and the
+   (``beam`` of them, starting from the empty one) is observed (rays only, no collision query), and the
    policy proposes ``samples + 1`` actions: its mean and draws from its own Gaussian (standard deviation
    ``exp(log_std) * spread``, at least ``min_std``), plus the mean with the branch flipped. The
    candidates are placed in one ``place_many`` per partial arm and the link(s) each fixes are checked
@@ -46,8 +45,11 @@ import math
 
 import numpy as np
 
-from .base import COLLISION_TOL, Planner, Proposal, Walk, float_option, int_option
-from .policy import ModelMismatch, Observer, check_model, default_model_path, load_policy, warm_up
+from gsj_env.sim import COLLISION_TOL
+
+from ..errors import ModelMismatch
+from ..model import Observer, check_model, default_model_path, load_policy, warm_up
+from .base import Planner, Proposal, Walk, float_option, int_option
 
 __all__ = ["PolicySearchPlanner", "make", "STRATEGY_DEFAULTS"]
 
@@ -108,10 +110,8 @@ class PolicySearchPlanner(Planner):
         warm_up(problem, self.observe)
 
     # ------------------------------------------------------------------ helpers
-    def _observe_many(self, problem, section, Js, clearances=None):
-        if clearances is None:
-            clearances = [None] * len(Js)
-        return np.stack([self.observe(problem, section, J, c) for J, c in zip(Js, clearances)])
+    def _observe_many(self, problem, section, Js):
+        return np.stack([self.observe(problem, section, J) for J in Js])
 
     @staticmethod
     def _inscribed(chain) -> np.ndarray:
@@ -126,15 +126,14 @@ class PolicySearchPlanner(Planner):
         return np.arctan2(cr, np.sum(u * v, axis=-1))
 
     def _policy_arm(self, problem):
-        """The deterministic policy's arm, each new link checked as it is placed (its clearance is also
-        what the next observation holds, so no query is repeated). Returns (J or None, ok, last): ``last``
+        """The deterministic policy's arm, each new link checked as it is placed (one query per link). Returns (J or None, ok, last): ``last``
         = (the arm without O_1, the policy's action at section 1) when every link placed before the last
         section is collision-free and the last section is not a dead end (where a repair can start), else
         None."""
         J = problem.start()
         lc = None
         for section in problem.sections:
-            action = self.policy.act(self.observe(problem, section, J, lc))
+            action = self.policy.act(self.observe(problem, section, J))
             pl = problem.place(section, J, action)
             if not pl.ok:
                 return None, False, None
@@ -155,7 +154,7 @@ class PolicySearchPlanner(Planner):
         ok = np.asarray(pls.ok, bool)
         if not ok.any():
             return None
-        cand = Walk.joints_of(pls)[ok]
+        cand = pls.joints[ok]
         inside = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
         # closeness to the policy's bend, the policy's branch first (ties: stable order)
         cost = np.abs(acts[ok, 0] - float(np.clip(action[0], -1.0, 1.0))) + 4.0 * (acts[ok, 2] != own)
@@ -170,7 +169,7 @@ class PolicySearchPlanner(Planner):
         return None
 
     # ------------------------------------------------------------------ plan
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+    def propose(self, problem, rng: np.random.Generator) -> Proposal:
         info = {"policy_arm": False, "repaired": False, "rounds": 0, "candidates": 0}
         if self.policy_first:
             J, ok, last = self._policy_arm(problem)
@@ -221,7 +220,7 @@ class PolicySearchPlanner(Planner):
         for si, section in enumerate(sections):
             nxt = sections[si + 1] if si + 1 < len(sections) else None
             Js = np.stack([b[0] for b in beam])
-            obs = self._observe_many(problem, section, Js, [b[3] for b in beam])
+            obs = self._observe_many(problem, section, Js)
             acts = self._proposals(obs, rng, samples, spread, uniform)
             children = []                             # (score, J, clearance, excess)
             for k, (J, clr, exc, _) in enumerate(beam):
@@ -229,7 +228,7 @@ class PolicySearchPlanner(Planner):
                 ok = np.asarray(pls.ok, bool)
                 if not ok.any():
                     continue
-                cand = Walk.joints_of(pls)[ok]
+                cand = pls.joints[ok]
                 # de-duplicate identical placements (clipped actions, flipped branch at phi = 0)
                 cand = np.unique(np.round(cand, 12), axis=0)
                 info["candidates"] += len(cand)
@@ -257,8 +256,7 @@ class PolicySearchPlanner(Planner):
                 return max(good, key=lambda ch: ch[0])[2], None
             scores = np.array([min(ch[0], self.cap) - self.limit_weight * ch[1] for ch in children])
             if self.value_weight > 0 and len(children) > width:
-                v = self.policy.value(self._observe_many(problem, nxt, [ch[2] for ch in children],
-                                                         [ch[3] for ch in children]))
+                v = self.policy.value(self._observe_many(problem, nxt, [ch[2] for ch in children]))
                 scores = scores + self.value_weight * v
             order = np.argsort(-scores, kind="stable")[:width]
             beam = [(children[j][2], children[j][0], children[j][1], children[j][3]) for j in order]
@@ -275,19 +273,19 @@ class PolicySearchPlanner(Planner):
         q0 = problem.query_count
         best_fail = [None]
 
-        def visit(J, si, lc, depth_visits):
+        def visit(J, si, depth_visits):
             section = sections[si]
             nxt = sections[si + 1] if si + 1 < len(sections) else None
-            obs = self.observe(problem, section, J, lc)[None]
+            obs = self.observe(problem, section, J)[None]
             depth_visits[si] += 1
             uniform = self.samples // 2 if depth_visits[si] > 1 else 0
             acts = self._proposals(obs, rng, self.samples, self.spread * min(depth_visits[si], 3), uniform)[0]
             pls = problem.place_many(section, J, acts)
             ok = np.asarray(pls.ok, bool)
-            cand = np.unique(np.round(Walk.joints_of(pls)[ok], 12), axis=0) if ok.any() else np.zeros((0, 3))
+            cand = np.unique(np.round(pls.joints[ok], 12), axis=0) if ok.any() else np.zeros((0, 3))
             # keep the policy's order (mean first): np.unique sorted them, so re-rank by distance to the mean
             if len(cand):
-                mean_joint = Walk.joints_of(problem.place_many(section, J, acts[:1]))[0]
+                mean_joint = problem.place_many(section, J, acts[:1]).joints[0]
                 cand = cand[np.argsort(np.linalg.norm(cand - mean_joint, axis=1), kind="stable")]
             for start in range(0, len(cand), self.beam):
                 if problem.query_count - q0 >= self.budget:
@@ -306,7 +304,7 @@ class PolicySearchPlanner(Planner):
                         continue
                     if not problem.interval(nxt, Jm).ok:
                         continue
-                    found = visit(Jm, si + 1, float(c[m]), depth_visits)
+                    found = visit(Jm, si + 1, depth_visits)
                     if found is not None:
                         return found
                     if problem.query_count - q0 >= self.budget:
@@ -314,7 +312,7 @@ class PolicySearchPlanner(Planner):
             return None
 
         visits = [0] * len(sections)
-        found = visit(problem.start(), 0, None, visits)
+        found = visit(problem.start(), 0, visits)
         info["rounds"] = 1
         info["nodes"] = sum(visits)
         if found is not None:

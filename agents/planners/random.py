@@ -28,7 +28,7 @@ class RandomPlanner(Planner):
     def options(self) -> dict:
         return {"budget": self.budget}
 
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+    def propose(self, problem, rng: np.random.Generator) -> Proposal:
         best, best_score = None, -np.inf
         first_complete = None
         dead_ends = 0

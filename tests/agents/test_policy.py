@@ -11,8 +11,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.planners.base import ModelMismatch
-from agents.planners import policy as P
+from agents import model as P
+from agents.errors import ModelMismatch
 
 
 class _BoxEnv(gym.Env):
@@ -93,9 +93,8 @@ def test_mismatched_model_is_refused(tmp_path):
         P.check_model(pol, _fake_problem(Chain.uniform(6)))
     with pytest.raises(ModelMismatch, match="another arm"):
         P.check_model(pol, _fake_problem(Chain.uniform(5, length=1.2)))
-    if P._obs_version() is not None:
-        with pytest.raises(ModelMismatch, match="observation version"):
-            P.check_model(pol, _fake_problem(Chain.paper()))
+    with pytest.raises(ModelMismatch, match="observation version"):
+        P.check_model(pol, _fake_problem(Chain.paper()))
 
 
 def _shipped_or_skip():
@@ -116,12 +115,12 @@ def test_shipped_policy_solves_a_world_reproducibly():
     results = []
     for w in ws:
         with Problem(w) as prob:
-            results.append(planner.solve(prob, seed=0))
+            results.append(planner.plan(prob, seed=0))
     assert any(r.success for r in results), [r.reason for r in results]
     w = ws[[r.success for r in results].index(True)]
     with Problem(w) as prob:
-        a = planner.solve(prob, seed=0)
-        b = planner.solve(prob, seed=7)            # deterministic: the seed does not matter
+        a = planner.plan(prob, seed=0)
+        b = planner.plan(prob, seed=7)            # deterministic: the seed does not matter
         assert a.success and b.success and np.array_equal(a.joints, b.joints)
         assert prob.check(a.joints).collides is False
         # the policy sees rays; its only collision queries measure the last placed link, which the
@@ -139,9 +138,9 @@ def test_policy_search_is_seeded_and_at_least_as_good():
     ps = make_planner("policy-search")
     for w in worlds.suite("heldout")[:10]:
         with Problem(w) as prob:
-            r0 = pol.solve(prob, seed=0)
-            s1 = ps.solve(prob, seed=1)
-            s2 = ps.solve(prob, seed=1)
+            r0 = pol.plan(prob, seed=0)
+            s1 = ps.plan(prob, seed=1)
+            s2 = ps.plan(prob, seed=1)
             assert s1.success == s2.success and (not s1.success or np.array_equal(s1.joints, s2.joints))
             if r0.success:
                 assert s1.success
@@ -162,12 +161,12 @@ def test_policy_search_repairs_the_last_section():
     repaired = 0
     for w in worlds.suite("heldout")[:40]:
         with Problem(w) as prob:
-            r = pol.solve(prob, seed=0)
+            r = pol.plan(prob, seed=0)
             if r.success:
                 continue
-            s = ps.solve(prob, seed=0)
+            s = ps.plan(prob, seed=0)
             assert s.success
-            assert off.solve(prob, seed=0).info["repaired"] is False
+            assert off.plan(prob, seed=0).info["repaired"] is False
             if not s.info["repaired"]:
                 continue
             repaired += 1
@@ -200,12 +199,12 @@ def test_policy_search_depth_first_variant():
     solved = 0
     for w in worlds.suite("heldout-hard")[:6]:
         with Problem(w) as prob:
-            a, b = dfs.solve(prob, seed=3), dfs.solve(prob, seed=3)
+            a, b = dfs.plan(prob, seed=3), dfs.plan(prob, seed=3)
             assert a.success == b.success and (not a.success or np.array_equal(a.joints, b.joints))
             if a.success:
                 solved += 1
                 assert prob.check(a.joints).collides is False and a.within_limits
-            t = tight.solve(prob, seed=0)
+            t = tight.plan(prob, seed=0)
             assert t.queries <= 40 + 2 * tight.beam
     assert solved >= 3
 
@@ -213,7 +212,7 @@ def test_policy_search_depth_first_variant():
 def test_observer_reproduces_the_env_observation():
     gym_env = pytest.importorskip("gsj_env")
     import gymnasium as gym
-    from agents.planners.policy import Observer
+    from agents.model import Observer
 
     env = gym.make("gsj/TunnelReach-v0", suite="heldout")
     u = env.unwrapped

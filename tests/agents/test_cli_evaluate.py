@@ -12,8 +12,6 @@ from agents.evaluate import RECORD_KEYS, load_suite, target_seed
 
 pytest.importorskip("gsj_env")
 
-from test_cli_solve import pipe_obj, pipe_target, witness_joints  # noqa: E402
-from _cli_helpers import assert_one_line_error
 
 TARGET_KEYS = {"index", "world", "difficulty", "seed", "success", "complete", "collision_free", "within_limits",
                "reason", "min_clearance", "roll_error", "solve_ms", "queries"}
@@ -21,14 +19,14 @@ METHODS = "random:budget=10,greedy,grid:step=0.02,oracle:budget=3000"
 
 
 @pytest.fixture(scope="module")
-def suite_file(tmp_path_factory):
+def suite_file(tmp_path_factory, pipe_kit):
     d = tmp_path_factory.mktemp("suite")
-    pipe_obj(d / "pipe.obj", witness_joints())
+    pipe_kit.obj(d / "pipe.obj", pipe_kit.joints())
     (d / "tiny.json").write_text(json.dumps({
         "name": "tiny",
         "worlds": [{"suite": "heldout", "limit": 2},
                    {"suite": "heldout-hard", "limit": 1},
-                   {"world": "pipe.obj", "target": pipe_target(), "name": "pipe"},
+                   {"world": "pipe.obj", "target": pipe_kit.target(), "name": "pipe"},
                    {"paper": True}]}))
     return str(d / "tiny.json")
 
@@ -77,10 +75,10 @@ def test_limit_does_not_change_a_target(tmp_path, capsys):
             assert ra[m][key] == rb[m][key]
 
 
-def test_world_file_as_suite(tmp_path, capsys):
-    pipe_obj(tmp_path / "pipe.obj", witness_joints())
+def test_world_file_as_suite(tmp_path, capsys, pipe_kit):
+    pipe_kit.obj(tmp_path / "pipe.obj", pipe_kit.joints())
     out = tmp_path / "o.json"
-    code = main(["evaluate", "--suite", str(tmp_path / "pipe.obj"), "--target", *map(str, pipe_target()),
+    code = main(["evaluate", "--suite", str(tmp_path / "pipe.obj"), "--target", *map(str, pipe_kit.target()),
                  "--methods", "greedy", "--json", str(out), "--no-progress"])
     capsys.readouterr()
     assert code == 0
@@ -95,32 +93,29 @@ def test_paper_suite_loads():
 
 
 # ------------------------------------------------------------------------------------------ bad input
-_bad = assert_one_line_error
+def test_unknown_suite(capsys, bad):
+    bad(["evaluate", "--suite", "heldout-easy", "--methods", "greedy"], "--suite", "unknown suite")
 
 
-def test_unknown_suite(capsys):
-    _bad(capsys, ["evaluate", "--suite", "heldout-easy", "--methods", "greedy"], "--suite", "unknown suite")
+def test_unknown_method(capsys, bad):
+    bad(["evaluate", "--suite", "paper", "--methods", "greedy,dijkstra"], "dijkstra", "unknown method")
 
 
-def test_unknown_method(capsys):
-    _bad(capsys, ["evaluate", "--suite", "paper", "--methods", "greedy,dijkstra"], "dijkstra", "unknown method")
+def test_empty_methods(capsys, bad):
+    bad(["evaluate", "--suite", "paper", "--methods", ","], "--methods")
 
 
-def test_empty_methods(capsys):
-    _bad(capsys, ["evaluate", "--suite", "paper", "--methods", ","], "--methods")
-
-
-def test_duplicate_method(capsys):
-    _bad(capsys, ["evaluate", "--suite", "paper", "--methods", "greedy,greedy"], "--methods", "twice")
+def test_duplicate_method(capsys, bad):
+    bad(["evaluate", "--suite", "paper", "--methods", "greedy,greedy"], "--methods", "twice")
 
 
 @pytest.mark.parametrize("arg,value", [("--limit", "0"), ("--limit", "x"), ("--seed", "-1"), ("--seed", "1.5")])
-def test_bad_numbers(capsys, arg, value):
-    _bad(capsys, ["evaluate", "--suite", "paper", "--methods", "greedy", arg, value], arg)
+def test_bad_numbers(capsys, arg, value, bad):
+    bad(["evaluate", "--suite", "paper", "--methods", "greedy", arg, value], arg)
 
 
-def test_missing_suite_file(capsys, tmp_path):
-    _bad(capsys, ["evaluate", "--suite", str(tmp_path / "nope.json")], "--suite", "not found")
+def test_missing_suite_file(capsys, tmp_path, bad):
+    bad(["evaluate", "--suite", str(tmp_path / "nope.json")], "--suite", "not found")
 
 
 @pytest.mark.parametrize("text,word", [
@@ -135,28 +130,28 @@ def test_missing_suite_file(capsys, tmp_path):
     ('{"worlds": [{"suite": "nowhere"}]}', "unknown suite"),
     ('{"worlds": [{"family": "train", "seed": "a"}]}', "seed"),
 ])
-def test_malformed_suite_file(capsys, tmp_path, text, word):
+def test_malformed_suite_file(capsys, tmp_path, text, word, bad):
     p = tmp_path / "s.json"
     p.write_text(text)
     (tmp_path / "x.obj").write_text("v 0 0 0\n")
-    _bad(capsys, ["evaluate", "--suite", str(p), "--methods", "greedy", "--no-progress"], "--suite", word)
+    bad(["evaluate", "--suite", str(p), "--methods", "greedy", "--no-progress"], "--suite", word)
 
 
-def test_world_file_needs_target(capsys, tmp_path):
-    pipe_obj(tmp_path / "pipe.obj", witness_joints())
-    _bad(capsys, ["evaluate", "--suite", str(tmp_path / "pipe.obj"), "--methods", "greedy"], "--target")
+def test_world_file_needs_target(capsys, tmp_path, bad, pipe_kit):
+    pipe_kit.obj(tmp_path / "pipe.obj", pipe_kit.joints())
+    bad(["evaluate", "--suite", str(tmp_path / "pipe.obj"), "--methods", "greedy"], "--target")
 
 
-def test_malformed_target(capsys, tmp_path):
-    pipe_obj(tmp_path / "pipe.obj", witness_joints())
-    _bad(capsys, ["evaluate", "--suite", str(tmp_path / "pipe.obj"), "--target", "0", "0", "4", "0", "0", "0",
+def test_malformed_target(capsys, tmp_path, bad, pipe_kit):
+    pipe_kit.obj(tmp_path / "pipe.obj", pipe_kit.joints())
+    bad(["evaluate", "--suite", str(tmp_path / "pipe.obj"), "--target", "0", "0", "4", "0", "0", "0",
                   "--methods", "greedy"], "--target", "zero")
 
 
-def test_learned_method_without_module_or_model(capsys, tmp_path):
-    _bad(capsys, ["evaluate", "--suite", "paper", "--methods", "greedy,policy", "--model",
+def test_learned_method_without_module_or_model(capsys, tmp_path, bad):
+    bad(["evaluate", "--suite", "paper", "--methods", "greedy,policy", "--model",
                   str(tmp_path / "missing.zip")], "policy")
 
 
-def test_json_into_a_directory(capsys, tmp_path):
-    _bad(capsys, ["evaluate", "--suite", "paper", "--methods", "greedy", "--json", str(tmp_path)], "--json")
+def test_json_into_a_directory(capsys, tmp_path, bad):
+    bad(["evaluate", "--suite", "paper", "--methods", "greedy", "--json", str(tmp_path)], "--json")

@@ -91,7 +91,7 @@ def test_learned_module_contract(monkeypatch, tmp_path):
             if problem.chain.n != self.n:
                 raise ModelMismatch(f"trained for n = {self.n}, the problem has n = {problem.chain.n}")
 
-        def plan(self, problem, rng):
+        def propose(self, problem, rng):
             return Proposal(None, reason="fake")
 
     def make(model=None):
@@ -115,7 +115,7 @@ def test_learned_module_contract(monkeypatch, tmp_path):
     planner = make_planner("policy:model=n7.json")
     assert planner.name == "policy"
     with Problem(worlds.paper_world()) as prob, pytest.raises(ModelMismatch, match="n = 7"):
-        planner.solve(prob)
+        planner.plan(prob)
 
 
 def test_seed_required():
@@ -136,9 +136,9 @@ def test_same_seed_same_answer(small_suite, spec):
     world = small_suite[3]
     planner = make_planner(spec)
     with Problem(world) as prob:
-        a = planner.solve(prob, seed=11)
-        b = planner.solve(prob, seed=11)
-        c = planner.solve(prob, seed=np.random.default_rng(11))
+        a = planner.plan(prob, seed=11)
+        b = planner.plan(prob, seed=11)
+        c = planner.plan(prob, seed=np.random.default_rng(11))
     for other in (b, c):
         assert other.success == a.success and other.queries == a.queries and other.reason == a.reason
         if a.joints is None:
@@ -150,7 +150,7 @@ def test_same_seed_same_answer(small_suite, spec):
 def test_random_depends_on_seed(small_suite):
     planner = make_planner("random:budget=1")
     with Problem(small_suite[0]) as prob:
-        joints = [planner.solve(prob, seed=s).joints for s in range(4)]
+        joints = [planner.plan(prob, seed=s).joints for s in range(4)]
     done = [j for j in joints if j is not None]
     assert len(done) >= 2 and any(not np.allclose(done[0], j) for j in done[1:])
 
@@ -158,7 +158,7 @@ def test_random_depends_on_seed(small_suite):
 def test_grid_ignores_seed(small_suite):
     planner = make_planner("grid:step=0.02")
     with Problem(small_suite[1]) as prob:
-        a, b = planner.solve(prob, seed=0), planner.solve(prob, seed=99)
+        a, b = planner.plan(prob, seed=0), planner.plan(prob, seed=99)
     assert a.success == b.success and a.queries == b.queries
     if a.joints is not None:
         assert np.array_equal(a.joints, b.joints)
@@ -190,7 +190,7 @@ def test_results_verified_independently(small_suite, spec):
     solved = 0
     for t, world in enumerate(small_suite):
         with Problem(world) as prob:
-            res = planner.solve(prob, seed=t)
+            res = planner.plan(prob, seed=t)
         assert res.solve_ms > 0 and res.queries >= 0
         if res.success:
             solved += 1
@@ -211,7 +211,7 @@ def test_oracle_solves_every_witness_world(small_suite):
     for t, world in enumerate(small_suite):
         assert world.witness is not None
         with Problem(world) as prob:
-            res = planner.solve(prob, seed=t)
+            res = planner.plan(prob, seed=t)
         assert res.success, (world.name, res.reason)
         _verify_independently(world, res)
 
@@ -223,7 +223,7 @@ def test_grid_on_the_paper_world(paper_world):
 
     step = 0.01
     with Problem(paper_world) as prob:
-        res = make_planner(f"grid:step={step}").solve(prob, seed=0)
+        res = make_planner(f"grid:step={step}").plan(prob, seed=0)
     assert res.success, res.reason
     b = distance_bounds(_chain(paper_world))
     k = (res.distances - b.lower) / step
@@ -235,21 +235,21 @@ def test_oracle_budget_is_respected(small_suite):
     world = small_suite[-1]
     planner = make_planner("oracle:budget=100:k=8")
     with Problem(world) as prob:
-        res = planner.solve(prob, seed=0)
+        res = planner.plan(prob, seed=0)
     assert res.queries <= 100 + 2 * 8          # at most one node beyond the budget
 
 
 def test_grid_budget_is_respected(small_suite):
     planner = make_planner("grid:step=0.002:budget=300")
     with Problem(small_suite[-1]) as prob:
-        res = planner.solve(prob, seed=0)
+        res = planner.plan(prob, seed=0)
     assert res.success or "budget" in res.reason or res.reason
     assert res.queries <= 300 + 2 * res.info.get("candidates", 0)
 
 
 def test_result_json(small_suite):
     with Problem(small_suite[0]) as prob:
-        res = make_planner("greedy").solve(prob, seed=0)
+        res = make_planner("greedy").plan(prob, seed=0)
     d = res.to_dict()
     text = json.dumps(d, allow_nan=False)
     assert json.loads(text)["method"] == "greedy"
@@ -292,7 +292,7 @@ class _DeadProblem:
 
 @pytest.mark.parametrize("spec", ["random:budget=3", "greedy", "oracle:budget=50"])
 def test_dead_end(spec):
-    res = make_planner(spec).solve(_DeadProblem(), seed=0)
+    res = make_planner(spec).plan(_DeadProblem(), seed=0)
     assert not res.success and not res.complete and res.dead_end and res.joints is None
     assert res.reason and res.queries <= 1            # at most the check of link n (fixed by the target)
     d = res.to_dict()
@@ -318,7 +318,7 @@ def test_reason_names_every_link_within_the_collision_tolerance(small_suite, mon
         name = "witness"
         stochastic = False
 
-        def plan(self, problem, rng):
+        def propose(self, problem, rng):
             return Proposal(np.asarray(problem.world.witness, float))
 
     world = small_suite[0]
@@ -333,7 +333,7 @@ def test_reason_names_every_link_within_the_collision_tolerance(small_suite, mon
                                        success=False)
 
         monkeypatch.setattr(prob, "evaluate", grazing)
-        res = Witness().solve(prob, seed=0)
+        res = Witness().plan(prob, seed=0)
     assert not res.success
     assert "collides (link 2;" in res.reason, res.reason
 
@@ -352,7 +352,7 @@ def test_searches_never_settle_on_a_graze(small_suite, monkeypatch, spec):
         pytest.importorskip("stable_baselines3")
     planner = make_planner(spec, **({"budget": 300} if spec != "policy-search" else {}))
     with Problem(small_suite[0]) as prob:
-        assert planner.solve(prob, seed=0).success           # the world is solvable as it is
+        assert planner.plan(prob, seed=0).success           # the world is solvable as it is
         asked = []
 
         def grazing(A, B):
@@ -360,5 +360,5 @@ def test_searches_never_settle_on_a_graze(small_suite, monkeypatch, spec):
             return np.full(asked[-1], COLLISION_TOL / 2)
 
         monkeypatch.setattr(prob, "links_clearance", grazing)
-        res = planner.solve(prob, seed=0)
+        res = planner.plan(prob, seed=0)
     assert not res.success and sum(asked) > 0, res.reason

@@ -64,7 +64,7 @@ def test_schedules_and_bad_keys(tmp_path):
 
 
 def test_cli_key_values():
-    from agents.cmd_train import parse_key_values
+    from agents.cli_args import parse_key_values
     kv = parse_key_values(["n_envs:4", "learning_rate:lin_1e-3", "policy_kwargs:dict(net_arch=[8])", "family:'hard'"],
                           "--hyperparams")
     assert kv == {"n_envs": 4, "learning_rate": "lin_1e-3", "policy_kwargs": "dict(net_arch=[8])", "family": "hard"}
@@ -85,7 +85,7 @@ def test_cli_rejects_bad_arguments(capsys):
 def test_smoke_training_writes_a_loadable_model(tmp_path):
     pytest.importorskip("gsj_env")
     from stable_baselines3 import PPO
-    from agents.planners.policy import load_policy
+    from agents.model import load_policy
 
     out = tmp_path / "run"
     s = T.TrainSettings(timesteps=768, seed=3, out=str(out), hyperparams={"n_envs": 2, "n_steps": 128, "batch_size": 64,
@@ -125,3 +125,32 @@ def test_warm_start_from_a_trained_agent(tmp_path):
     with pytest.raises(UserError, match="trained-agent"):
         T.train(T.TrainSettings(timesteps=64, out=str(tmp_path / "c"), hyperparams=hp, eval_freq=0, tensorboard=False,
                                 progress=False, trained_agent=str(tmp_path / "missing.zip")))
+
+
+def test_suite_size_is_the_whole_suite():
+    """The EvalCallback's default episode count: every world of the suite, for both envs."""
+    import gymnasium as gym
+    from gsj_env.worlds import PATH_SUITES, SUITES
+
+    for env_id, sizes in ((T.ENV_IDS[0], SUITES), (T.ENV_IDS[1], PATH_SUITES)):
+        env = gym.make(env_id, suite="validation", suite_order="cycle")
+        try:
+            assert T.suite_size(env, "validation") == sizes["validation"][2]
+            assert T.suite_size(env, "heldout-hard") == sizes["heldout-hard"][2]
+        finally:
+            env.close()
+    with pytest.raises(ValueError, match="suite"):
+        T.suite_size(gym.make(T.ENV_IDS[0]), "no-such-suite")
+
+
+def test_eval_callback_scores_the_whole_validation_suite(tmp_path):
+    """``--eval-episodes`` not given: one evaluation scores all 200 validation worlds (not 100)."""
+    from gsj_env.worlds import SUITES
+
+    out = tmp_path / "run"
+    hp = {"n_envs": 1, "n_steps": 64, "batch_size": 32, "n_epochs": 1,
+          "policy_kwargs": "dict(net_arch=dict(pi=[8], vf=[8]))"}
+    T.train(T.TrainSettings(timesteps=64, seed=0, out=str(out), hyperparams=hp, eval_freq=64,
+                            tensorboard=False, progress=False))
+    with np.load(out / "eval" / "evaluations.npz") as ev:
+        assert ev["results"].shape == (1, SUITES["validation"][2])

@@ -1,0 +1,165 @@
+"""Argument helpers shared by the ``gsj`` subcommands (``agents/cmd_*.py``).
+
+The ``cmd_*`` modules import these from here and never from one another: each subcommand module holds
+only its parser and its ``run``.
+"""
+
+from __future__ import annotations
+
+import os
+
+import yaml
+
+from .errors import UserError
+
+__all__ = ["int_arg", "build_planners", "parse_key_values", "check_writable", "check_dir"]
+
+
+def int_arg(value, name: str, minimum: int = 0) -> int:
+    """An integer command-line value.
+
+    Parameters
+    ----------
+    value : str or int
+        As typed (base 10).
+    name : str
+        The flag, as the user typed it (``"--seed"``), for the error.
+    minimum : int, default 0
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    UserError
+        When ``value`` is not an integer >= ``minimum``.
+    """
+    try:
+        v = int(str(value), 10)
+    except (TypeError, ValueError):
+        raise UserError(f"{name}: expected an integer, got {value!r}") from None
+    if v < minimum:
+        raise UserError(f"{name}: expected an integer >= {minimum}, got {v}")
+    return v
+
+
+def build_planners(methods: str, model: str | None = None) -> list:
+    """Planners from a comma-separated list of method specs (``--methods`` / ``--method``).
+
+    Labels stay unique: a repeated name gets its full spec as its label.
+
+    Parameters
+    ----------
+    methods : str
+        ``NAME[:key=value...]`` specs separated by commas (:func:`agents.planners.parse_spec`).
+    model : str, optional
+        ``--model``: the model file given to the learned methods.
+
+    Returns
+    -------
+    list of agents.planners.Planner
+
+    Raises
+    ------
+    UserError
+        For an empty list, a spec listed twice, or anything :func:`agents.planners.make_planner` refuses.
+    """
+    from .planners import make_planner, parse_spec, uses_model
+
+    specs = [s.strip() for s in (methods or "").split(",") if s.strip()]
+    if not specs:
+        raise UserError("--methods: expected at least one method")
+    names = [parse_spec(s)[0] for s in specs]
+    planners = []
+    for spec, name in zip(specs, names):
+        extra = {"model": model} if model is not None and uses_model(name) else {}
+        planner = make_planner(spec, **extra)
+        if names.count(name) > 1:
+            planner.name = spec
+        planners.append(planner)
+    labels = [p.name for p in planners]
+    if len(set(labels)) != len(labels):
+        raise UserError(f"--methods: a method is listed twice ({methods})")
+    return planners
+
+
+def parse_key_values(items, flag: str) -> dict:
+    """rl-zoo style ``key:value`` pairs (``--hyperparams``, ``--env-kwargs``).
+
+    Parameters
+    ----------
+    items : list of str or None
+        ``key:value`` strings; a value is a YAML scalar, list or string (``0.01``, ``lin_3e-4``,
+        ``"dict(net_arch=[64, 64])"``, ``"'hard'"``), kept as text when it is not valid YAML.
+    flag : str
+        The flag, for the error.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    UserError
+        For an item without ``key:``.
+    """
+    out = {}
+    for item in items or []:
+        key, sep, text = item.partition(":")
+        if not sep or not key:
+            raise UserError(f"{flag}: expected key:value, got {item!r}")
+        try:
+            value = yaml.safe_load(text) if text.strip() else None
+        except yaml.YAMLError:
+            value = text
+        out[key.strip()] = value
+    return out
+
+
+def check_writable(path: str, name: str) -> None:
+    """Make sure a file can be written at ``path`` (its folder is created).
+
+    Parameters
+    ----------
+    path : str
+    name : str
+        The flag, for the error.
+
+    Raises
+    ------
+    UserError
+        When ``path`` is a folder or its folder cannot be created or written.
+    """
+    d = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        raise UserError(f"{name}: {path} is a directory")
+    if not os.path.isdir(d):
+        try:
+            os.makedirs(d, exist_ok=True)
+        except OSError as exc:
+            raise UserError(f"{name}: cannot create {d}: {exc.strerror or exc}") from None
+    if not os.access(d, os.W_OK):
+        raise UserError(f"{name}: cannot write in {d}")
+
+
+def check_dir(path: str, name: str = "--out") -> None:
+    """Make sure ``path`` is a folder (created when missing).
+
+    Parameters
+    ----------
+    path : str
+    name : str, default "--out"
+        The flag, for the error.
+
+    Raises
+    ------
+    UserError
+        When ``path`` exists and is not a folder, or cannot be created.
+    """
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise UserError(f"{name}: {path} exists and is not a directory")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"{name}: cannot create {path}: {exc.strerror or exc}") from None
