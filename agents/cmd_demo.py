@@ -1,7 +1,7 @@
-"""``gsj demo``: the main job on embedded defaults, in a few minutes on 2 cores.
+"""``gsj demo``: the main job on embedded defaults, in a few minutes (timings in benchmarks/README.md).
 
-1. a short PPO training run on ``gsj/TunnelReach-v0`` (``--timesteps``, default 120,000: about a minute and a half
-   on 2 cores; the shipped policy trains 5x longer, see docs/training.md), with a progress bar;
+1. a short PPO training run on ``gsj/TunnelReach-v0`` (``--timesteps``, default 120,000; the shipped policy
+   trains 5x longer, see docs/training.md), with a progress bar;
 2. evaluation on the held-out suites (``heldout``, ``heldout-hard``; ``--limit`` targets each) of the
    baselines and of the freshly trained policy (``policy``, ``policy-search``);
 3. the table printed, JSON and pictures written to ``--out`` (default ``demo_out/``).
@@ -31,6 +31,13 @@ DEFAULTS = {
 
 
 def register(subparsers) -> None:
+    """Add the ``demo`` subcommand to the ``gsj`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("demo", help="short training, held-out evaluation against the baselines, table and pictures",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="demo_out", help="output folder (default demo_out/)")
@@ -45,6 +52,23 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    """Short training, held-out evaluation against the baselines, table and pictures.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed flags of :func:`register`'s parser.
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    UserError
+        For bad arguments (printed as one line by :func:`agents.cli.main`).
+    """
     from . import evaluate as E
     from .planners import make_planner, parse_spec, uses_model
     from .train import TrainSettings, train

@@ -20,6 +20,13 @@ DEFAULT_METHODS = "random,greedy,grid,oracle"
 
 
 def register(subparsers) -> None:
+    """Add the ``evaluate`` subcommand to the ``gsj`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("evaluate", help="compare planners on a suite of worlds",
                               description="Solve every target of a suite with each method; print a table, "
                               "write the per-method records (JSON) and pictures.")
@@ -39,6 +46,23 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    """Compare the planners on a suite: the table, and the JSON and pictures when asked.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed flags of :func:`register`'s parser.
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    UserError
+        For bad arguments (printed as one line by :func:`agents.cli.main`).
+    """
     from .evaluate import evaluate, load_suite, parse_target, print_table, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")

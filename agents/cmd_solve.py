@@ -24,6 +24,13 @@ DEFAULT_METHOD = "oracle"
 
 
 def register(subparsers) -> None:
+    """Add the ``solve`` subcommand to the ``gsj`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("solve", help="solve one world and target",
                               description="Closed-form IK of the arm in a user's world: the chosen method picks "
                               "the distances; prints the joint angles (or why there is no solution).")
@@ -41,6 +48,23 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    """Solve one world and target; print the answer (text or JSON), draw it when asked.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed flags of :func:`register`'s parser.
+
+    Returns
+    -------
+    int
+        0 when solved, 1 when not.
+
+    Raises
+    ------
+    UserError
+        For bad arguments (printed as one line by :func:`agents.cli.main`).
+    """
     from gsj_env import Problem
 
     from .evaluate import load_user_world, parse_target

@@ -22,10 +22,17 @@ __all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:
+    """Add the ``train`` subcommand to the ``gsj`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("train", help="train PPO on a gsj environment (rl-zoo style flags)",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", default="ppo", help="only ppo (default)")
-    p.add_argument("--env", default="gsj/TunnelReach-v0", help="gsj/TunnelReach-v0 (default) or gsj/TunnelPath-v0")
+    p.add_argument("--env", default=None, help="gsj/TunnelReach-v0 (default: agents.train.DEFAULT_ENV) or gsj/TunnelPath-v0")
     p.add_argument("-n", "--n-timesteps", type=int, default=-1, help="total env steps (default: the YAML's n_timesteps)")
     p.add_argument("--conf-file", default=None, help="hyperparameters YAML, rl-zoo format (default agents/hyperparams/ppo.yml)")
     p.add_argument("--hyperparams", nargs="+", default=None, metavar="KEY:VALUE", help="override hyperparameters, e.g. n_envs:4 learning_rate:lin_3e-4")
@@ -36,7 +43,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the model, the sub-envs (seed+rank) and the eval env (default 0)")
     p.add_argument("--eval-freq", type=int, default=50_000, help="evaluate on the held-out suite every N env steps (<= 0: never; default 50000)")
     p.add_argument("--eval-episodes", type=int, default=None, help="episodes per evaluation (default: the whole suite)")
-    p.add_argument("--eval-suite", default="validation", help="suite of the EvalCallback and of best/ (default validation: never drawn in training, disjoint from the heldout test suite)")
+    p.add_argument("--eval-suite", default=None, help="suite of the EvalCallback and of best/ ('' for none; default agents.train.EVAL_SUITE, validation: never drawn in training, disjoint from the heldout test suite)")
     p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every N env steps (<= 0: no checkpoints)")
     p.add_argument("-f", "--log-folder", default="runs", help="root of run folders when --out is not given (default runs)")
     p.add_argument("--out", default=None, help="run folder (default LOG_FOLDER/ppo/<env>_<seed>)")
@@ -52,7 +59,24 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from .train import TrainSettings, ship, train
+    """Train PPO as the flags say; print the summary, copy the model when ``--export`` is given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed flags of :func:`register`'s parser.
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    UserError
+        For bad arguments (printed as one line by :func:`agents.cli.main`).
+    """
+    from .train import DEFAULT_ENV, EVAL_SUITE, TrainSettings, ship, train
 
     if args.algo.lower() != "ppo":
         raise UserError(f"--algo: only ppo is supported, got {args.algo!r}")
@@ -60,12 +84,14 @@ def run(args) -> int:
         raise UserError(f"--n-timesteps: expected a positive integer, got {args.n_timesteps}")
     if args.seed < 0:
         raise UserError(f"--seed: expected a non-negative integer, got {args.seed}")
-    out = args.out or os.path.join(args.log_folder, "ppo", f"{args.env.replace('/', '-')}_{args.seed}")
+    env_id = args.env if args.env is not None else DEFAULT_ENV
+    eval_suite = args.eval_suite if args.eval_suite is not None else EVAL_SUITE
+    out = args.out or os.path.join(args.log_folder, "ppo", f"{env_id.replace('/', '-')}_{args.seed}")
     settings = TrainSettings(
-        env_id=args.env, timesteps=None if args.n_timesteps < 0 else args.n_timesteps, seed=args.seed, out=out,
+        env_id=env_id, timesteps=None if args.n_timesteps < 0 else args.n_timesteps, seed=args.seed, out=out,
         conf_file=args.conf_file, hyperparams=parse_key_values(args.hyperparams, "--hyperparams"),
         env_kwargs=parse_key_values(args.env_kwargs, "--env-kwargs"), eval_freq=args.eval_freq,
-        eval_suite=args.eval_suite or None, eval_episodes=args.eval_episodes, save_freq=args.save_freq,
+        eval_suite=eval_suite or None, eval_episodes=args.eval_episodes, save_freq=args.save_freq,
         tensorboard=not args.no_tensorboard, tensorboard_log=args.tensorboard_log, progress=args.progress,
         vec_env=args.vec_env, device=args.device, verbose=args.verbose, trained_agent=args.trained_agent,
         mix_env_kwargs=parse_key_values(args.mix_env_kwargs, "--mix-env-kwargs"), mix_envs=args.mix_envs)

@@ -42,7 +42,8 @@ __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "loa
            "target_seed", "evaluate", "summarize", "difficulty_of", "print_table", "write_json",
            "RECORD_KEYS", "wilson"]
 
-BUILTIN_SUITES = ("heldout", "heldout-hard", "paper", "validation")
+#: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
+BUILTIN_SUITES = tuple(gsj_worlds.SUITES)
 WORLD_SUFFIXES = (".obj", ".urdf")
 
 #: keys of every per-method record of the evaluation JSON (plus ``targets``, the per-target list)
@@ -58,9 +59,26 @@ def target_pose(position, approach) -> np.ndarray:
 
     The closed form meets p and a only; the roll about a is not controlled (MATH.md), but a pose needs
     n and s. ``gsj_env.worlds.pose_from_approach`` builds it: n is the base x axis made orthogonal to a
-    (Gram-Schmidt), or the base y axis when |a_x| >= 0.9
-    (a within ~25 deg of x); s = a x n. The reported ``roll_error`` is measured against this n, so it
-    tells how far the reached roll is from that convention, nothing more.
+    (Gram-Schmidt), or the base y axis when |a_x| >= 0.9 (a within ~25 deg of x); s = a x n. The
+    reported ``roll_error`` is measured against this n, so it tells how far the reached roll is from
+    that convention, nothing more.
+
+    Parameters
+    ----------
+    position : array_like
+        (3,) tip position p.
+    approach : array_like
+        (3,) approach vector a (any length > 0; normalised).
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4) pose [n s a p].
+
+    Raises
+    ------
+    ValueError
+        For non-finite numbers or a zero approach vector.
     """
     p = np.asarray(position, dtype=float).reshape(3)
     a = np.asarray(approach, dtype=float).reshape(3)
@@ -72,8 +90,25 @@ def target_pose(position, approach) -> np.ndarray:
 
 
 def parse_target(values, name: str = "--target") -> np.ndarray:
-    """Six numbers X Y Z AX AY AZ (strings or numbers) -> 4x4 pose (:func:`target_pose`).
-    UserError naming ``name`` for a wrong count, non-numbers, NaN/inf, a zero approach vector."""
+    """Six command-line numbers X Y Z AX AY AZ as a pose (:func:`target_pose`).
+
+    Parameters
+    ----------
+    values : sequence of str or float
+        The six numbers.
+    name : str, default "--target"
+        The flag, for the error.
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4) pose.
+
+    Raises
+    ------
+    UserError
+        Naming ``name``, for a wrong count, non-numbers, NaN/inf or a zero approach vector.
+    """
     vals = list(values) if values is not None else []
     if len(vals) != 6:
         raise UserError(f"{name}: expected 6 numbers X Y Z AX AY AZ (tip position and approach vector), "
@@ -102,8 +137,26 @@ class Suite:
 
 
 def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
-    """A user's .obj / .urdf world with a target pose; UserError (one line, naming ``name``) for a missing,
-    unreadable or malformed file and a target gsj_env rejects."""
+    """A user's .obj / .urdf world with a target pose.
+
+    Parameters
+    ----------
+    path : str
+        The world file.
+    pose : numpy.ndarray
+        (4, 4) target pose.
+    name : str, default "--world"
+        The flag, for the error.
+
+    Returns
+    -------
+    gsj_env.worlds.World
+
+    Raises
+    ------
+    UserError
+        One line naming ``name``: a missing, unreadable or malformed file, or a target gsj_env rejects.
+    """
     if not isinstance(path, str) or not path:
         raise UserError(f"{name}: expected a path to a .obj or .urdf file")
     suffix = os.path.splitext(path)[1].lower()
@@ -220,8 +273,26 @@ def _rename(world, name: str):
 
 
 def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
-    """``heldout`` | ``heldout-hard`` | ``paper`` | ``validation`` | a .json suite file | a .obj/.urdf world (then
-    ``target``, a 4x4 pose, is required). ``limit`` keeps the first N worlds."""
+    """The worlds of a ``--suite``.
+
+    Parameters
+    ----------
+    spec : str
+        A name of :data:`BUILTIN_SUITES`, a .json suite file (module doc) or a .obj/.urdf world.
+    target : numpy.ndarray, optional
+        (4, 4) pose; required with a world file.
+    limit : int, optional
+        Keep the first ``limit`` worlds.
+
+    Returns
+    -------
+    Suite
+
+    Raises
+    ------
+    UserError
+        For an unknown suite, a bad file, a world file without ``target``, a bad ``limit``.
+    """
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise UserError(f"--limit: expected a positive integer, got {limit!r}")
     if not isinstance(spec, str) or not spec:
@@ -248,13 +319,36 @@ def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
 
 # ------------------------------------------------------------------------------------------ runs
 def target_seed(seed: int, index: int) -> int:
-    """The seed of target ``index`` of a suite evaluated with ``seed`` (same for every method)."""
+    """The seed of target ``index`` of a suite evaluated with ``seed`` (the same for every method).
+
+    Parameters
+    ----------
+    seed : int
+        The evaluation's seed.
+    index : int
+        The target's index in the suite.
+
+    Returns
+    -------
+    int
+        The first word of ``SeedSequence([seed, index])``.
+    """
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1, dtype=np.uint32)[0])
 
 
 def difficulty_of(world) -> float:
-    """One number per world for "success against difficulty": the smallest clearance of the witness
-    (smaller = tighter = harder) from ``world.difficulty``; NaN when unknown."""
+    """One number per world for "success against difficulty".
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+
+    Returns
+    -------
+    float
+        The smallest clearance of the witness (smaller = tighter = harder) from ``world.difficulty``;
+        NaN when the world has none (user worlds).
+    """
     d = world.difficulty
     for key in ("witness_clearance", "min_clearance", "design_clearance"):
         if key in d and d[key] is not None:
@@ -276,18 +370,46 @@ class Run:
 
     @property
     def name(self) -> str:
+        """The world's name (``world-<index>`` when the world was not kept)."""
         return self.world.name if self.world is not None else f"world-{self.index}"
 
     @property
     def difficulty(self) -> float:
+        """The world's :func:`difficulty_of`."""
         return difficulty_of(self.world)
 
 
 def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True, desc: str = "targets",
              keep_worlds: bool = True) -> list:
-    """Solve every world with every planner; one pybullet Problem per world, shared by the methods
-    (counters read per method). Returns a list of :class:`Run`. ``progress`` shows a tqdm bar over the
-    targets (stderr)."""
+    """Solve every world with every planner.
+
+    One pybullet Problem per world, shared by the methods (their counters read per method).
+
+    Parameters
+    ----------
+    worlds : sequence of gsj_env.worlds.World
+        Indexed lazily (built-in suites build their worlds on demand).
+    planners : list of agents.planners.Planner
+    seed : int, default 0
+        Target t is solved with :func:`target_seed` (seed, t).
+    chain : gsj_core.Chain, optional
+        Default the world's (or the paper's) arm.
+    progress : bool, default True
+        A tqdm bar over the targets (stderr).
+    desc : str, default "targets"
+        The bar's label.
+    keep_worlds : bool, default True
+        Keep each world in its :class:`Run` (pictures need them).
+
+    Returns
+    -------
+    list of Run
+
+    Raises
+    ------
+    UserError
+        When a learned planner's model does not match the environment.
+    """
     from tqdm.auto import tqdm
 
     runs = []
@@ -312,7 +434,19 @@ def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True,
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple:
-    """95% Wilson score interval of k successes in n trials."""
+    """Wilson score interval of k successes in n trials.
+
+    Parameters
+    ----------
+    k, n : int
+    z : float, default 1.96
+        The normal quantile (1.96: 95%).
+
+    Returns
+    -------
+    tuple of float
+        (low, high); (NaN, NaN) for n = 0.
+    """
     if n == 0:
         return (float("nan"), float("nan"))
     p = k / n
@@ -332,18 +466,34 @@ def _fin(x):
 
 
 def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets: bool = True) -> list:
-    """One record (dict) per method, the evaluation JSON:
+    """One record (dict) per method, the evaluation JSON.
 
-    method, planner (name and options), options, suite, seed, n_targets, n_success,
-    success_rate (collision-free, within the joint box, target met), success_ci95 (Wilson),
-    collision_rate (a complete configuration that touches a wall), limit_violation_rate (a complete
-    configuration outside the joint box; a configuration can do both), dead_end_rate (no complete
-    configuration), mean_clearance / min_clearance (of the solved targets' configurations),
-    mean_roll_error / max_roll_error (|rad|, solved targets), solve_ms (mean decision time per target),
-    solve_ms_median, solve_ms_max, queries (mean collision queries per target), queries_max, rays,
-    targets (per target: index, world, difficulty, seed, success, reason, min_clearance, roll_error,
-    solve_ms, queries).
-    Means over an empty set are null.
+    Parameters
+    ----------
+    runs : list of Run
+    planners : list of agents.planners.Planner, optional
+        Their options go into the records (the methods themselves come from ``runs``).
+    suite : str
+        The suite's name, copied into the records.
+    seed : int, default 0
+        The evaluation's seed, copied into the records.
+    with_targets : bool, default True
+        Include the per-target list ``targets``.
+
+    Returns
+    -------
+    list of dict
+        The keys of :data:`RECORD_KEYS`:
+        method, planner (name and options), options, suite, seed, n_targets, n_success,
+        success_rate (collision-free, within the joint box, target met), success_ci95 (Wilson),
+        collision_rate (a complete configuration that touches a wall), limit_violation_rate (a complete
+        configuration outside the joint box; a configuration can do both), dead_end_rate (no complete
+        configuration), mean_clearance / min_clearance (of the solved targets' configurations),
+        mean_roll_error / max_roll_error (|rad|, solved targets), solve_ms (mean decision time per target),
+        solve_ms_median, solve_ms_max, queries (mean collision queries per target), queries_max, rays,
+        targets (per target: index, world, difficulty, seed, success, reason, min_clearance, roll_error,
+        solve_ms, queries).
+        Means over an empty set are null.
     """
     if not runs:
         return []
@@ -391,7 +541,18 @@ def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets:
 
 
 def write_json(records, path: str) -> None:
-    """Write the records (a JSON list, one object per method); UserError if the file cannot be written."""
+    """Write the records as a JSON list (one object per method).
+
+    Parameters
+    ----------
+    records : list of dict
+    path : str
+
+    Raises
+    ------
+    UserError
+        When the file cannot be written.
+    """
     try:
         d = os.path.dirname(os.path.abspath(path))
         os.makedirs(d, exist_ok=True)
@@ -407,7 +568,15 @@ def _fmt(x, spec, none="-"):
 
 
 def print_table(records, title: str = "", console=None) -> None:
-    """The records as a rich table (success first; rates in %, clearances in base units, roll in deg)."""
+    """The records as a rich table (success first; rates in %, clearances in base units, roll in deg).
+
+    Parameters
+    ----------
+    records : list of dict
+    title : str, optional
+    console : rich.console.Console, optional
+        Default stdout (at least 130 columns when not a terminal).
+    """
     from rich.console import Console
     from rich.table import Table
 

@@ -15,13 +15,39 @@ __all__ = ["metadata_path", "read_metadata"]
 
 
 def metadata_path(model_path: str) -> str:
-    """``model.zip`` -> ``model.json`` (the metadata beside an SB3 zip)."""
+    """The metadata beside an SB3 zip.
+
+    Parameters
+    ----------
+    model_path : str
+        ``model.zip``.
+
+    Returns
+    -------
+    str
+        ``model.json``.
+    """
     root, ext = os.path.splitext(model_path)
     return (root if ext == ".zip" else model_path) + ".json"
 
 
 def read_metadata(model_path: str) -> dict | None:
-    """The metadata beside ``model_path`` or None when there is none (e.g. a zoo-trained zip)."""
+    """The metadata beside a model file.
+
+    Parameters
+    ----------
+    model_path : str
+
+    Returns
+    -------
+    dict or None
+        None when there is none (e.g. a zoo-trained zip).
+
+    Raises
+    ------
+    UserError
+        For an unreadable file or one that is not a JSON object.
+    """
     path = metadata_path(model_path)
     if not os.path.isfile(path):
         return None

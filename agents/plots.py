@@ -114,11 +114,22 @@ def _box_quads(centre, half, quat=None):
 
 
 def wall_triangles(world, cutaway: bool = True):
-    """The walls of ``world`` as a list of polygons (each (k, 3)) in the base frame, for drawing.
+    """The walls of ``world`` as polygons in the base frame, for drawing.
 
     Boxes (procedural worlds, ``world.boxes`` rows: half extents, centre, quaternion xyzw) become six
-    quads each; with ``cutaway`` the boxes whose display colour has alpha 0 (the side facing the camera)
-    are left out. Meshes come from ``world.triangles()``. [] when the world exposes no geometry (URDF)."""
+    quads each; meshes come as they are.
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+    cutaway : bool, default True
+        Leave out the boxes whose display colour has alpha 0 (the side facing the camera).
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Polygons (k, 3); empty when the world exposes no geometry (URDF).
+    """
     polys = []
     boxes = world.boxes
     if boxes is not None and len(boxes):
@@ -239,8 +250,24 @@ def _bins(x, max_bins=5):
 
 
 def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
-    """Left: success rate per difficulty bin (witness clearance, tighter to the right) for each method.
-    Right: overall success against mean decision time per target (log scale), with 95% intervals."""
+    """Success against difficulty and against decision time, one curve per method.
+
+    Left: success rate per difficulty bin (witness clearance, tighter to the right). Right: overall
+    success against mean decision time per target (log scale), with 95% intervals.
+
+    Parameters
+    ----------
+    records : list of dict
+        :func:`agents.evaluate.summarize` (with targets).
+    path : str
+        The PNG to write.
+    title : str, optional
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     plt = _pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.3), gridspec_kw={"width_ratios": [1.35, 1]})
     diffs = [t["difficulty"] for t in records[0]["targets"]] if records else []
@@ -319,8 +346,24 @@ def _pick_runs(runs, count):
 
 
 def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
-    """Solved arms in their tunnels: one 3D panel per target (spread over difficulty), each method's
-    solution in its colour (methods that failed are named, struck, in the panel title)."""
+    """Solved arms in their tunnels: one 3D panel per target (spread over difficulty).
+
+    Each method's solution in its colour; methods that failed are named, struck, in the panel title.
+
+    Parameters
+    ----------
+    runs : list of agents.evaluate.Run
+    path : str
+        The PNG to write.
+    title : str, optional
+    count : int, default 6
+        Panels.
+
+    Returns
+    -------
+    str or None
+        ``path``; None when no run kept its world.
+    """
     if not runs or all(r.world is None for r in runs):
         return None
     plt = _pyplot()
@@ -359,8 +402,25 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
 
 
 def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
-    """One result: 3D arm in its walls (left), clearance per link and the joint angles in the box (right).
-    Without a solution the best attempt is drawn dashed (if there is one)."""
+    """One result: the 3D arm in its walls (left), clearance per link and the joint angles in the box (right).
+
+    Without a solution the best attempt is drawn dashed (if there is one).
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+    result : agents.planners.PlanResult
+    path : str
+        The PNG to write.
+    title : str, optional
+    chain : gsj_core.Chain, optional
+        For the joint box; default ``world.chain``.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     plt = _pyplot()
     fig = plt.figure(figsize=(11, 5.2))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])

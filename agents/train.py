@@ -76,8 +76,26 @@ def DEFAULT_CONF() -> str:
 
 # ------------------------------------------------------------------------------ hyperparameters
 def load_hyperparams(env_id: str, conf_file: str | None = None, overrides: dict | None = None) -> dict:
-    """The hyperparameter dict for ``env_id`` from a zoo-format YAML file (``default`` key as fallback),
-    updated by ``overrides`` (``--hyperparams``). Raises UserError naming the file or key."""
+    """The hyperparameters of ``env_id`` from a zoo-format YAML file.
+
+    Parameters
+    ----------
+    env_id : str
+    conf_file : str, optional
+        The YAML (default :func:`DEFAULT_CONF`); its ``default`` key serves env ids it does not list.
+    overrides : dict, optional
+        ``--hyperparams``, applied on top.
+
+    Returns
+    -------
+    dict
+        PPO constructor arguments and the zoo keys of :data:`ZOO_KEYS`.
+
+    Raises
+    ------
+    UserError
+        Naming the file or the key: a missing or malformed file, no entry for ``env_id``, unknown keys.
+    """
     path = conf_file or DEFAULT_CONF()
     if not os.path.isfile(path):
         raise UserError(f"--conf-file: no such file: {path}")
@@ -109,8 +127,23 @@ def load_hyperparams(env_id: str, conf_file: str | None = None, overrides: dict 
 
 
 def parse_policy_kwargs(value) -> dict:
-    """``policy_kwargs`` as the zoo writes it: a dict, or a string expression using ``dict``, lists and
-    ``nn.<Activation>`` (evaluated with only those names; no builtins)."""
+    """``policy_kwargs`` as the zoo writes it.
+
+    Parameters
+    ----------
+    value : dict, str or None
+        A dict, or a string expression using ``dict``, lists and ``nn.<Activation>`` (evaluated with only
+        those names; no builtins).
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    UserError
+        For calls other than ``dict(...)``, unknown names, or a result that is not a dict.
+    """
     if value is None:
         return {}
     if isinstance(value, dict):
@@ -138,7 +171,25 @@ def parse_policy_kwargs(value) -> dict:
 
 
 def make_schedule(key: str, value):
-    """A float, or ``"lin_<v>"`` (linear from v to 0 over training, as in the zoo) -> float or callable."""
+    """A constant or a linear schedule, as the zoo writes them.
+
+    Parameters
+    ----------
+    key : str
+        The hyperparameter, for the error.
+    value : float or str
+        A number, or ``"lin_<v>"`` (linear from v to 0 over training).
+
+    Returns
+    -------
+    float or callable
+        The number, or a picklable ``progress_remaining -> v * progress_remaining``.
+
+    Raises
+    ------
+    UserError
+        For anything else.
+    """
     if isinstance(value, str):
         kind, _, num = value.partition("_")
         try:
@@ -167,11 +218,27 @@ class _Linear:
 
 
 def split_hyperparams(hp: dict) -> dict:
-    """Separate a zoo hyperparameter dict into what the training needs:
+    """A zoo hyperparameter dict separated into what the training needs.
 
-    ``{"n_envs", "n_timesteps", "env_kwargs", "callbacks" (list of (class path, kwargs)), "model" (PPO
-    kwargs incl. ``policy``)}``. Unsupported zoo features (normalize: true, frame_stack, wrappers) raise
-    UserError: the planners evaluate the bare network on the env's own observation."""
+    Unsupported zoo features (``normalize: true``, ``frame_stack``, wrappers) are refused: the planners
+    evaluate the bare network on the env's own observation.
+
+    Parameters
+    ----------
+    hp : dict
+        As :func:`load_hyperparams` returns it.
+
+    Returns
+    -------
+    dict
+        ``n_envs`` (int), ``n_timesteps`` (int or None), ``env_kwargs`` (dict), ``callbacks`` (list of
+        (class path, kwargs)), ``model`` (PPO keyword arguments incl. ``policy``).
+
+    Raises
+    ------
+    UserError
+        Naming the key.
+    """
     hp = dict(hp)
     out = {"n_envs": 1, "n_timesteps": None, "env_kwargs": {}, "callbacks": []}
     n_envs = hp.pop("n_envs", 1)
@@ -236,7 +303,22 @@ def _import_path(path: str):
 
 # ------------------------------------------------------------------------------------ environments
 def make_env(env_id: str, env_kwargs: dict | None = None):
-    """``gym.make(env_id, **env_kwargs)`` after registering gsj_env; UserError for an unknown id or kwargs."""
+    """``gym.make(env_id, **env_kwargs)`` of a gsj env.
+
+    Parameters
+    ----------
+    env_id : str
+    env_kwargs : dict, optional
+
+    Returns
+    -------
+    gymnasium.Env
+
+    Raises
+    ------
+    UserError
+        For an unknown id or bad keyword arguments.
+    """
     try:
         return gym.make(env_id, **(env_kwargs or {}))
     except gym.error.Error as exc:
@@ -261,10 +343,33 @@ class _EnvFactory:
 
 def make_training_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | None = None, vec_env: str = "dummy",
                  mix_env_kwargs: dict | None = None, mix_envs: int = 0):
-    """A VecEnv of ``n_envs`` Monitor-wrapped copies, sub-env k seeded ``seed + k`` (SB3 convention).
-    ``vec_env``: "dummy" (one process) or "subproc" (one process per env, fork). The last ``mix_envs``
-    sub-envs get ``env_kwargs`` updated by ``mix_env_kwargs`` (e.g. ``{"family": "hard"}``: a mixture of
-    wide and tight tunnels in every update)."""
+    """The vectorised env PPO trains on.
+
+    ``n_envs`` Monitor-wrapped copies, sub-env k seeded ``seed + k`` (SB3's convention). The last
+    ``mix_envs`` sub-envs get ``env_kwargs`` updated by ``mix_env_kwargs`` (e.g. ``{"family": "hard"}``: a
+    mixture of wide and tight tunnels in every update).
+
+    Parameters
+    ----------
+    env_id : str
+    n_envs : int
+    seed : int
+    env_kwargs : dict, optional
+    vec_env : {"dummy", "subproc"}, default "dummy"
+        One process, or one process per env (fork).
+    mix_env_kwargs : dict, optional
+    mix_envs : int, default 0
+        In [0, n_envs].
+
+    Returns
+    -------
+    stable_baselines3.common.vec_env.VecEnv
+
+    Raises
+    ------
+    UserError
+        For a bad ``vec_env`` or ``mix_envs``.
+    """
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     if not (0 <= mix_envs <= n_envs):
@@ -283,7 +388,22 @@ def make_training_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict | No
 
 def measure_vec_env(env_id: str, n_envs: int, vec_env: str, steps: int = 2000, seed: int = 0,
                     env_kwargs: dict | None = None) -> float:
-    """Random-action env steps per second of a VecEnv (``gsj train --vec-env auto`` and the docs)."""
+    """Random-action env steps per second of a training env (docs/training.md compares dummy and subproc).
+
+    Parameters
+    ----------
+    env_id : str
+    n_envs : int
+    vec_env : {"dummy", "subproc"}
+    steps : int, default 2000
+        Total env steps (over all sub-envs).
+    seed : int, default 0
+    env_kwargs : dict, optional
+
+    Returns
+    -------
+    float
+    """
     venv = make_training_env(env_id, n_envs, seed, env_kwargs, vec_env)
     try:
         rng = np.random.default_rng(seed)
@@ -298,8 +418,20 @@ def measure_vec_env(env_id: str, n_envs: int, vec_env: str, steps: int = 2000, s
 
 
 def env_facts(env) -> dict:
-    """What a model must agree on with the env it is used in: observation size and version, action
-    size, the chain. Read from ``env.unwrapped`` (and ``gsj_env``'s module constants when present)."""
+    """What a model must agree on with the env it is used in.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        A gsj env (wrapped or not).
+
+    Returns
+    -------
+    dict
+        ``obs_shape``, ``action_shape``, ``obs_version`` (``gsj_env.OBS_VERSION``), ``chain``
+        (:func:`agents.model.chain_dict`), ``obs_probe`` (:func:`agents.model.observation_probe`; for a
+        chain the paper's world is not defined for, ``obs_probe_error`` says why there is none).
+    """
     chain = env.unwrapped.chain
     facts = {
         "obs_shape": list(env.observation_space.shape),
@@ -317,7 +449,27 @@ def env_facts(env) -> dict:
 # ----------------------------------------------------------------------------------------- metadata
 def model_metadata(env_id: str, env_kwargs: dict, facts: dict, hyperparams: dict, seed: int, timesteps: int,
                    train_seconds: float, extra: dict | None = None) -> dict:
-    """The JSON stored beside a model: everything a planner checks before using it."""
+    """The JSON stored beside a model: everything a planner checks before using it.
+
+    Parameters
+    ----------
+    env_id : str
+    env_kwargs : dict
+    facts : dict
+        :func:`env_facts`.
+    hyperparams : dict
+    seed : int
+    timesteps : int
+    train_seconds : float
+    extra : dict, optional
+        Merged in last.
+
+    Returns
+    -------
+    dict
+        ``format`` ("gsj-policy/1"), ``algo``, ``env_id``, ``env_kwargs``, the facts, ``seed``,
+        ``timesteps``, ``train_seconds``, ``hyperparams``, ``versions``, and ``extra``.
+    """
     import stable_baselines3
     import torch
 
@@ -353,6 +505,18 @@ def _jsonable(v):
 
 
 def write_metadata(model_path: str, meta: dict) -> str:
+    """Write the metadata beside a model (:func:`agents.metadata.metadata_path`).
+
+    Parameters
+    ----------
+    model_path : str
+    meta : dict
+
+    Returns
+    -------
+    str
+        The JSON's path.
+    """
     path = metadata_path(model_path)
     with open(path, "w", encoding="utf-8") as fh:
         json.dump(meta, fh, indent=1, sort_keys=False)
@@ -392,6 +556,21 @@ class TrainSettings:
 
 @dataclass
 class TrainResult:
+    """What :func:`train` returns.
+
+    Attributes
+    ----------
+    model_path, metadata_path : str
+        ``OUT/model.zip`` and its JSON.
+    timesteps : int
+    train_seconds, steps_per_second : float
+    best_eval_success, last_eval_success : float or None
+        Success rates of the EvalCallback (None without evaluation).
+    eval_log : str or None
+        ``OUT/eval/evaluations.npz``.
+    metadata : dict
+        :func:`model_metadata`.
+    """
     model_path: str
     metadata_path: str
     timesteps: int
@@ -417,7 +596,25 @@ def _check_settings(s: TrainSettings):
 
 
 def train(s: TrainSettings) -> TrainResult:
-    """Train PPO as ``s`` says; write the model, its metadata, eval logs, checkpoints; return a summary."""
+    """Train PPO as ``s`` says.
+
+    Writes the model, its metadata and numpy export, the EvalCallback's logs and best model (every world
+    of ``s.eval_suite`` per evaluation unless ``s.eval_episodes`` says otherwise, :func:`suite_size`),
+    checkpoints, TensorBoard logs.
+
+    Parameters
+    ----------
+    s : TrainSettings
+
+    Returns
+    -------
+    TrainResult
+
+    Raises
+    ------
+    UserError
+        For bad settings, hyperparameters, callbacks or a ``trained_agent`` that does not fit.
+    """
     _check_settings(s)
     import torch
     from stable_baselines3 import PPO
@@ -536,8 +733,24 @@ def _export(model_path: str) -> str:
 
 
 def ship(model_path: str, dest: str) -> list[str]:
-    """Copy ``model.zip`` with its ``.json`` and ``.npz`` to ``dest`` (a .zip path), e.g. the shipped
-    ``agents/models/tunnelreach_ppo.zip``. Returns the written paths."""
+    """Copy ``model.zip`` with its ``.json`` and ``.npz`` (e.g. to the shipped ``agents/models/tunnelreach_ppo.zip``).
+
+    Parameters
+    ----------
+    model_path : str
+    dest : str
+        A path ending in ``.zip``.
+
+    Returns
+    -------
+    list of str
+        The written paths.
+
+    Raises
+    ------
+    UserError
+        When ``dest`` does not end in ``.zip``.
+    """
     import shutil
 
     if not dest.endswith(".zip"):

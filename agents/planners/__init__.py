@@ -58,7 +58,17 @@ def available() -> list[str]:
 
 
 def uses_model(name: str) -> bool:
-    """True for the learned methods (they accept a ``model`` option)."""
+    """Whether a method is a learned one (it accepts a ``model`` option).
+
+    Parameters
+    ----------
+    name : str
+        A registry name.
+
+    Returns
+    -------
+    bool
+    """
     entry = REGISTRY.get(name)
     return bool(entry and entry.learned)
 
@@ -78,7 +88,24 @@ def _value(text: str):
 
 
 def parse_spec(spec: str) -> tuple[str, dict]:
-    """``'grid:step=0.02:budget=1000'`` -> ``('grid', {'step': 0.02, 'budget': 1000})``."""
+    """A method spec as its name and options.
+
+    ``'grid:step=0.02:budget=1000'`` -> ``('grid', {'step': 0.02, 'budget': 1000})``; values are parsed as
+    int, float, true/false, or kept as strings.
+
+    Parameters
+    ----------
+    spec : str
+
+    Returns
+    -------
+    tuple of (str, dict)
+
+    Raises
+    ------
+    UserError
+        For an empty spec, an option without ``=`` or a bad option name.
+    """
     if not isinstance(spec, str) or not spec.strip():
         raise UserError(f"method: expected a name such as {', '.join(REGISTRY)}, got {spec!r}")
     name, *parts = spec.strip().split(":")
@@ -112,9 +139,26 @@ def _factory(name: str):
 
 
 def make_planner(spec: str, **options) -> Planner:
-    """Build a planner from a registry name or a spec ``name:key=value...``; ``options`` (keyword
-    arguments) override the spec's. Unknown methods, unknown options, bad option values, a missing
-    module or model file raise :class:`UserError` (one line, names the method)."""
+    """Build a planner from a registry name or a spec ``name:key=value...``.
+
+    Parameters
+    ----------
+    spec : str
+        A registry name or a spec (:func:`parse_spec`).
+    **options
+        Keyword arguments of the method's factory; they override the spec's.
+
+    Returns
+    -------
+    Planner
+        With ``name`` set to the registry name.
+
+    Raises
+    ------
+    UserError
+        One line naming the method: unknown methods, unknown options, bad option values, a missing
+        module or model file, a model that does not match.
+    """
     name, spec_options = parse_spec(spec)
     factory = _factory(name)
     opts = {**spec_options, **options}

@@ -38,8 +38,23 @@ __all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Wa
 
 
 def make_rng(seed) -> np.random.Generator:
-    """A Generator from an int, a SeedSequence or a Generator (returned as is). ``None`` is refused:
-    every stochastic planner must be reproducible, so the caller passes the seed explicitly."""
+    """A Generator from an explicit seed.
+
+    Parameters
+    ----------
+    seed : int, numpy.random.SeedSequence or numpy.random.Generator
+        A Generator is returned as is. ``None`` is refused: every stochastic planner must be
+        reproducible, so the caller passes the seed explicitly.
+
+    Returns
+    -------
+    numpy.random.Generator
+
+    Raises
+    ------
+    ValueError
+        For None, a negative int, a bool or another type.
+    """
     if isinstance(seed, np.random.Generator):
         return seed
     if seed is None:
@@ -130,12 +145,20 @@ class PlanResult:
             "info")
 
     def to_dict(self, solution_only: bool = True) -> dict:
-        """A JSON-ready dict (lists, floats, None for NaN).
+        """A JSON-ready dict (lists, floats, None for NaN): the ``gsj solve --json`` object.
 
-        With ``solution_only`` (the ``gsj solve --json`` contract) the configuration fields ``beta``,
-        ``gamma``, ``distances``, ``branches``, ``joints``, ``clearance`` are empty lists unless
-        ``success``; the verdicts (``collision_free``, ``within_limits``, ``min_clearance``,
-        ``roll_error``) still describe the best attempt when there was one, so a reader sees why it failed.
+        Parameters
+        ----------
+        solution_only : bool, default True
+            The ``gsj solve --json`` contract: the configuration fields ``beta``, ``gamma``, ``distances``,
+            ``branches``, ``joints``, ``clearance`` are empty lists unless ``success``; the verdicts
+            (``collision_free``, ``within_limits``, ``min_clearance``, ``roll_error``) still describe the best
+            attempt when there was one, so a reader sees why it failed.
+
+        Returns
+        -------
+        dict
+            The keys of :attr:`KEYS`.
         """
         show = self.success or not solution_only
 
@@ -315,9 +338,22 @@ class Walk:
 
     @staticmethod
     def fixed_links(problem, section: int, joints_batch: np.ndarray, J: np.ndarray):
-        """Segments (A, B) of the link(s) fixed by placing ``section`` at the candidate joints
-        ``joints_batch`` (K, 3): link i+1 always; for section 1 also link 1. Returns a list of
-        (A (K, 3), B (K, 3)) pairs."""
+        """The link(s) fixed by placing ``section`` at candidate joints: link i+1 always, for section 1 also link 1.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        section : int
+        joints_batch : numpy.ndarray
+            (K, 3) candidate positions of O_section.
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        list of (numpy.ndarray, numpy.ndarray)
+            Segments (A (K, 3), B (K, 3)).
+        """
         K = joints_batch.shape[0]
         nxt = np.broadcast_to(J[section + 1], (K, 3))
         segs = [(joints_batch, nxt)]
@@ -327,8 +363,24 @@ class Walk:
 
     @staticmethod
     def candidate_clearance(problem, section: int, joints_batch: np.ndarray, J: np.ndarray) -> np.ndarray:
-        """Clearance (K,) of the link(s) each candidate fixes (the min of both links for section 1);
-        costs K (2K for section 1) collision queries."""
+        """Clearance of the link(s) each candidate fixes (Eq. 12-16 by pybullet; the min of both links for section 1).
+
+        Costs K collision queries (2K for section 1).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        section : int
+        joints_batch : numpy.ndarray
+            (K, 3) candidate positions of O_section.
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) clearances.
+        """
         out = None
         for a, b in Walk.fixed_links(problem, section, joints_batch, J):
             c = np.asarray(problem.links_clearance(np.ascontiguousarray(a), np.ascontiguousarray(b)), float)
@@ -337,16 +389,40 @@ class Walk:
 
     @staticmethod
     def tip_clearance(problem) -> float:
-        """Clearance of link n, fixed by the target before any placement: one query, made (and counted)
-        on every call, so that a method's count does not depend on which method asked first (the
-        Problem's cached ``tip_clearance`` is counted only once per Problem)."""
+        """Clearance of link n, fixed by the target before any placement.
+
+        One query, made (and counted) on every call, so that a method's count does not depend on which
+        method asked first (the Problem's cached ``tip_clearance`` is counted only once per Problem).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Returns
+        -------
+        float
+        """
         J = problem.start()
         n = problem.chain.n
         return float(problem.link_clearance(J[n - 1], J[n]))
 
     @staticmethod
     def complete_many(problem, J: np.ndarray, joints_batch: np.ndarray) -> np.ndarray:
-        """(K, n+1, 3): J with O_1 set to each candidate of the last section."""
+        """Complete configurations: J with O_1 set to each candidate of the last section.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        J : numpy.ndarray
+            (n+1, 3) joints, O_1 not yet placed.
+        joints_batch : numpy.ndarray
+            (K, 3) candidates of O_1.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K, n+1, 3).
+        """
         K = joints_batch.shape[0]
         full = np.repeat(J[None], K, axis=0)
         full[:, 1] = joints_batch
@@ -354,7 +430,19 @@ class Walk:
 
     @staticmethod
     def within_limits_many(problem, full: np.ndarray) -> np.ndarray:
-        """(K,) joint box check of complete configurations, from gsj_core (no collision query)."""
+        """The joint box check of complete configurations (gsj_core's angles, Eq. 3-4; no collision query).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        full : numpy.ndarray
+            (K, n+1, 3) complete configurations.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) bool.
+        """
         from gsj_core import angles_from_joints
 
         beta, gamma = angles_from_joints(problem.chain, full)
@@ -389,11 +477,36 @@ class DepthFirst:
         return int(self.problem.query_count) - self.q0
 
     def candidates_at(self, section: int, J: np.ndarray) -> np.ndarray:
-        """(K, 3) candidate positions of O_section (K = 0: a dead end)."""
+        """Candidate positions of O_section at a node (a subclass: grid points or random samples).
+
+        Parameters
+        ----------
+        section : int
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K, 3); K = 0 is a dead end.
+        """
         raise NotImplementedError
 
     def expand(self, depth: int, J: np.ndarray):
-        """A solution below this node, or None (the tree under it is exhausted or the budget spent)."""
+        """Search the tree below a node.
+
+        Parameters
+        ----------
+        depth : int
+            Index into the sections (0 = section n-2).
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            A solution (n+1, 3), or None when the tree below is exhausted or the budget spent.
+        """
         if self.spent() >= self.p.budget:
             return None
         self.nodes += 1
@@ -431,21 +544,66 @@ class DepthFirst:
 
 
 def clearance_floor(min_clearance: float) -> float:
-    """The clearance a link must exceed to be kept by a search: ``min_clearance``, but never below
-    gsj_env's ``COLLISION_TOL`` (0.001), the verification's own test (``Problem.evaluate``), so that a
-    search never settles on a graze that the verification then rejects."""
+    """The clearance a link must exceed to be kept by a search.
+
+    ``min_clearance``, but never below gsj_env's ``COLLISION_TOL``, the verification's own test
+    (``Problem.evaluate``), so that a search never settles on a graze that the verification then rejects.
+
+    Parameters
+    ----------
+    min_clearance : float
+
+    Returns
+    -------
+    float
+    """
     return max(float(min_clearance), COLLISION_TOL)
 
 
 def int_option(name: str, value, minimum: int = 1) -> int:
-    """An integer option >= ``minimum`` (ValueError naming the option otherwise)."""
+    """An integer planner option.
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the error.
+    value : int
+    minimum : int, default 1
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        Naming the option, unless ``value`` is an integer >= ``minimum``.
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
 def float_option(name: str, value, low: float = 0.0, strict: bool = True) -> float:
-    """A finite float option > low (>= low unless ``strict``)."""
+    """A finite float planner option > ``low`` (>= ``low`` unless ``strict``).
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the error.
+    value : float
+    low : float, default 0.0
+    strict : bool, default True
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Naming the option, for a non-number, a non-finite value or one out of range.
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{name}: expected a number, got {value!r}")
     v = float(value)

@@ -18,7 +18,15 @@ __all__ = ["GreedyPlanner", "make"]
 
 
 class GreedyPlanner(Planner):
-    """Best clearance of ``k`` uniform candidates per section; ``prefer_limits`` at the last section."""
+    """Best clearance of ``k`` uniform candidates per section.
+
+    Parameters
+    ----------
+    k : int, default 16
+        Candidates per section (``k`` collision queries, 2k at the last section).
+    prefer_limits : bool, default True
+        At the last section, keep only candidates whose complete arm is within the joint box when any is.
+    """
 
     name = "greedy"
 
@@ -27,9 +35,11 @@ class GreedyPlanner(Planner):
         self.prefer_limits = bool(prefer_limits)
 
     def options(self) -> dict:
+        """The planner's settings: ``k``, ``prefer_limits``."""
         return {"k": self.k, "prefer_limits": self.prefer_limits}
 
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
+        """The greedy walk (see :meth:`Planner.propose` for the parameters)."""
         J = problem.start()
         for section in problem.sections:
             actions = rng.uniform(-1.0, 1.0, size=(self.k, 3))
@@ -48,5 +58,15 @@ class GreedyPlanner(Planner):
 
 
 def make(k: int = 16, prefer_limits: bool = True) -> GreedyPlanner:
-    """Registry factory of ``greedy``."""
+    """Registry factory of ``greedy`` (``greedy:k=32``).
+
+    Parameters
+    ----------
+    k : int, default 16
+    prefer_limits : bool, default True
+
+    Returns
+    -------
+    GreedyPlanner
+    """
     return GreedyPlanner(k=k, prefer_limits=prefer_limits)

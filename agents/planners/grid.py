@@ -44,8 +44,21 @@ __all__ = ["GridPlanner", "make", "grid_points"]
 
 
 def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
-    """Eq. (14): lo + k step for k = 0..N with lo + N step <= hi (a tiny tolerance keeps hi itself
-    when (hi - lo) is a multiple of step)."""
+    """Eq. (14): lo + k step for k = 0..N with lo + N step <= hi.
+
+    A tiny tolerance keeps hi itself when (hi - lo) is a multiple of step.
+
+    Parameters
+    ----------
+    lo, hi : float
+    step : float
+        > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        (N+1,); empty when hi < lo.
+    """
     if hi < lo:
         return np.zeros(0)
     count = int(np.floor((hi - lo) / step + 1e-9)) + 1
@@ -116,7 +129,19 @@ class _Search(DepthFirst):
 
 
 class GridPlanner(Planner):
-    """Figure 7's grids (``step``), Eq. (10) and (12)-(16) filters, depth-first by clearance."""
+    """Figure 7's grids (``step``), Eq. (10) and (12)-(16) filters, depth-first by clearance.
+
+    Parameters
+    ----------
+    step : float, default 0.005
+        Grid step of the distances (Eq. 14; the paper's is 0.001).
+    budget : int, default 100000
+        Collision queries at most.
+    branch : int, default 0
+        Children visited per node (0: all).
+    min_clearance : float, default 0.0
+        Links must clear by more than :func:`~agents.planners.base.clearance_floor` of it.
+    """
 
     name = "grid"
     stochastic = False
@@ -129,10 +154,20 @@ class GridPlanner(Planner):
         self._bounds = {}          # Eq. (11) per chain: derived data only, does not change any answer
 
     def options(self) -> dict:
+        """The planner's settings: ``step``, ``budget``, ``branch``, ``min_clearance``."""
         return {"step": self.step, "budget": self.budget, "branch": self.branch, "min_clearance": self.min_clearance}
 
     def bounds(self, chain):
-        """Eq. (11) bounds of ``chain`` (computed once per chain geometry)."""
+        """Eq. (11) bounds of ``chain`` (computed once per chain geometry).
+
+        Parameters
+        ----------
+        chain : gsj_core.Chain
+
+        Returns
+        -------
+        gsj_core.DistanceBounds
+        """
         key = (chain.n, chain.lengths.tobytes(), chain.twists.tobytes(), chain.beta_lo.tobytes(),
                chain.beta_hi.tobytes(), chain.gamma_lo.tobytes(), chain.gamma_hi.tobytes())
         if key not in self._bounds:
@@ -140,6 +175,7 @@ class GridPlanner(Planner):
         return self._bounds[key]
 
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
+        """The grid search of Figure 7 (see :meth:`Planner.propose` for the parameters)."""
         search = _Search(self, problem, self.bounds(problem.chain))
         tip = Walk.tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):
@@ -158,5 +194,17 @@ class GridPlanner(Planner):
 
 
 def make(step: float = 0.005, budget: int = 100000, branch: int = 0, min_clearance: float = 0.0) -> GridPlanner:
-    """Registry factory of ``grid``."""
+    """Registry factory of ``grid`` (``grid:step=0.001``).
+
+    Parameters
+    ----------
+    step : float, default 0.005
+    budget : int, default 100000
+    branch : int, default 0
+    min_clearance : float, default 0.0
+
+    Returns
+    -------
+    GridPlanner
+    """
     return GridPlanner(step=step, budget=budget, branch=branch, min_clearance=min_clearance)

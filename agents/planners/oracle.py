@@ -36,7 +36,21 @@ class _Search(DepthFirst):
 
 
 class OraclePlanner(Planner):
-    """Depth-first sampling with backtracking and restarts, up to ``budget`` collision queries."""
+    """Depth-first sampling with backtracking and restarts, up to ``budget`` collision queries.
+
+    Parameters
+    ----------
+    budget : int, default 20000
+        Collision queries at most.
+    k : int, default 16
+        Uniform samples per node.
+    branch : int, default 4
+        Children visited per node (by decreasing clearance).
+    min_clearance : float, default 0.0
+        Links must clear by more than :func:`~agents.planners.base.clearance_floor` of it.
+    max_restarts : int, default 100000
+        Restarts from the root at most.
+    """
 
     name = "oracle"
 
@@ -49,13 +63,25 @@ class OraclePlanner(Planner):
         self.max_restarts = int_option("max_restarts", max_restarts)
 
     def options(self) -> dict:
+        """The planner's settings: ``budget``, ``k``, ``branch``, ``min_clearance``."""
         return {"budget": self.budget, "k": self.k, "branch": self.branch, "min_clearance": self.min_clearance}
 
     @staticmethod
     def sections_first(problem) -> int:
+        """The first section placed (n-2).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Returns
+        -------
+        int
+        """
         return tuple(problem.sections)[0]
 
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
+        """The sampling search (see :meth:`Planner.propose` for the parameters)."""
         search = _Search(self, problem, rng)
         tip = Walk.tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):
@@ -79,5 +105,17 @@ class OraclePlanner(Planner):
 
 
 def make(budget: int = 20000, k: int = 16, branch: int = 4, min_clearance: float = 0.0) -> OraclePlanner:
-    """Registry factory of ``oracle``."""
+    """Registry factory of ``oracle`` (``oracle:budget=3000``).
+
+    Parameters
+    ----------
+    budget : int, default 20000
+    k : int, default 16
+    branch : int, default 4
+    min_clearance : float, default 0.0
+
+    Returns
+    -------
+    OraclePlanner
+    """
     return OraclePlanner(budget=budget, k=k, branch=branch, min_clearance=min_clearance)

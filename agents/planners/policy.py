@@ -54,8 +54,18 @@ class PolicyPlanner(Planner):
         return {"model": self.model_path}
 
     def check_problem(self, problem: Problem) -> None:
-        """Refuse a problem the model was not trained for (:func:`agents.model.check_model`, the
-        observation size), then warm the problem up outside the clock (:func:`agents.model.warm_up`)."""
+        """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
+
+        :func:`agents.model.check_model`, the observation size, then :func:`agents.model.warm_up`.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Raises
+        ------
+        ModelMismatch
+        """
         check_model(self.policy, problem)
         dim = self.policy.obs_dim
         got = self.observe.spec(problem).size

@@ -64,7 +64,44 @@ REPAIR_BATCH = 4
 
 
 class PolicySearchPlanner(Planner):
-    """Beam search over the policy's proposals (module doc)."""
+    """Beam search over the policy's proposals (module doc).
+
+    Parameters
+    ----------
+    model : str, optional
+        The SB3 zip of the policy (default the shipped model).
+    beam : int, optional
+        Partial arms kept per section (candidates per batch for ``strategy="dfs"``); default
+        :data:`STRATEGY_DEFAULTS`.
+    samples : int, optional
+        Draws from the policy's Gaussian per partial arm; default :data:`STRATEGY_DEFAULTS`.
+    spread : float, default 1.0
+        Factor on the Gaussian's standard deviation.
+    min_std : float, default 0.15
+        Smallest standard deviation of the draws.
+    rounds : int, default 4
+        Widening restarts of the beam at most.
+    cap : float, default 0.1
+        Clearance above which the score no longer rewards clearance.
+    limit_weight : float, default 0.5
+        Weight of the bend excess (look-ahead on the joint box) in the score.
+    value_weight : float, default 0.01
+        Weight of the critic's V(s) in the score.
+    policy_first : bool, default True
+        Try the deterministic policy's arm (and its repair) first.
+    strategy : {"beam", "dfs"}, default "beam"
+    budget : int, default 5000
+        Collision queries at most (``strategy="dfs"``).
+    repair : int, default 32
+        Bends of the last section tried by the repair (0: no repair).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``strategy`` or a bad option value.
+    FileNotFoundError
+        When the model file does not exist.
+    """
 
     name = "policy-search"
     stochastic = True
@@ -95,6 +132,7 @@ class PolicySearchPlanner(Planner):
         self.repair = int_option("repair", repair, minimum=0)
 
     def options(self) -> dict:
+        """The planner's settings (every constructor option, the model's path)."""
         return {"model": self.model_path, "beam": self.beam, "samples": self.samples, "spread": self.spread,
                 "min_std": self.min_std, "rounds": self.rounds, "cap": self.cap,
                 "limit_weight": self.limit_weight, "value_weight": self.value_weight,
@@ -102,6 +140,16 @@ class PolicySearchPlanner(Planner):
                 "repair": self.repair}
 
     def check_problem(self, problem) -> None:
+        """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Raises
+        ------
+        ModelMismatch
+        """
         check_model(self.policy, problem)
         got = self.observe.spec(problem).size
         if got != self.policy.obs_dim:
@@ -170,6 +218,7 @@ class PolicySearchPlanner(Planner):
 
     # ------------------------------------------------------------------ plan
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
+        """Policy first, repair, then the beam or depth-first search (module doc; see :meth:`Planner.propose`)."""
         info = {"policy_arm": False, "repaired": False, "rounds": 0, "candidates": 0}
         if self.policy_first:
             J, ok, last = self._policy_arm(problem)
@@ -325,7 +374,41 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
          min_std: float = 0.15, rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5,
          value_weight: float = 0.01, policy_first: bool = True, strategy: str = "beam", budget: int = 5000,
          repair: int = 32) -> PolicySearchPlanner:
-    """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``)."""
+    """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``).
+
+    Parameters
+    ----------
+    model : str, optional
+        The SB3 zip of the policy (default the shipped model).
+    beam : int, optional
+        Partial arms kept per section (candidates per batch for ``strategy="dfs"``); default
+        :data:`STRATEGY_DEFAULTS`.
+    samples : int, optional
+        Draws from the policy's Gaussian per partial arm; default :data:`STRATEGY_DEFAULTS`.
+    spread : float, default 1.0
+        Factor on the Gaussian's standard deviation.
+    min_std : float, default 0.15
+        Smallest standard deviation of the draws.
+    rounds : int, default 4
+        Widening restarts of the beam at most.
+    cap : float, default 0.1
+        Clearance above which the score no longer rewards clearance.
+    limit_weight : float, default 0.5
+        Weight of the bend excess (look-ahead on the joint box) in the score.
+    value_weight : float, default 0.01
+        Weight of the critic's V(s) in the score.
+    policy_first : bool, default True
+        Try the deterministic policy's arm (and its repair) first.
+    strategy : {"beam", "dfs"}, default "beam"
+    budget : int, default 5000
+        Collision queries at most (``strategy="dfs"``).
+    repair : int, default 32
+        Bends of the last section tried by the repair (0: no repair).
+
+    Returns
+    -------
+    PolicySearchPlanner
+    """
     return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
                                rounds=rounds, cap=cap, limit_weight=limit_weight, value_weight=value_weight,
                                policy_first=policy_first, strategy=strategy, budget=budget, repair=repair)

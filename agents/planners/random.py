@@ -18,7 +18,13 @@ __all__ = ["RandomPlanner", "make"]
 
 
 class RandomPlanner(Planner):
-    """Uniform random actions per section; ``budget`` complete attempts at most."""
+    """Uniform random actions per section, up to ``budget`` complete attempts.
+
+    Parameters
+    ----------
+    budget : int, default 100
+        Complete attempts at most (each checked with one ``problem.check`` when inside the joint box).
+    """
 
     name = "random"
 
@@ -26,9 +32,11 @@ class RandomPlanner(Planner):
         self.budget = int_option("budget", budget)
 
     def options(self) -> dict:
+        """The planner's settings: ``budget``."""
         return {"budget": self.budget}
 
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
+        """Random attempts (see :meth:`Planner.propose` for the parameters)."""
         best, best_score = None, -np.inf
         first_complete = None
         dead_ends = 0
@@ -63,5 +71,14 @@ class RandomPlanner(Planner):
 
 
 def make(budget: int = 100) -> RandomPlanner:
-    """Registry factory of ``random``."""
+    """Registry factory of ``random`` (``random:budget=100``).
+
+    Parameters
+    ----------
+    budget : int, default 100
+
+    Returns
+    -------
+    RandomPlanner
+    """
     return RandomPlanner(budget=budget)
