@@ -110,7 +110,7 @@ def run(args) -> int:
         suite = E.load_suite(suite_name, limit=args.limit)
         print(f"[2/3] evaluating {', '.join(p.describe() if not uses_model(p.name) else p.name for p in planners)} "
               f"on {suite.name} ({len(suite.worlds)} targets) ...")
-        runs = E.evaluate(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)
+        runs = E.run_suite(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)
         records = E.summarize(runs, planners, suite=suite.name, seed=args.seed)
         all_records += records
         E.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}")

@@ -63,7 +63,7 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
-    from .evaluate import evaluate, load_suite, parse_target, print_table, summarize, write_json
+    from .evaluate import load_suite, parse_target, print_table, run_suite, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
@@ -74,7 +74,7 @@ def run(args) -> int:
     if args.out:
         check_dir(args.out, "--out")
     suite = load_suite(args.suite, target=target, limit=limit)
-    runs = evaluate(suite.worlds, planners, seed=seed, progress=not args.no_progress,
+    runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
                     desc=f"{suite.name}")
     records = summarize(runs, planners, suite=suite.name, seed=seed)
     print_table(records, title=f"suite {suite.name}: {len(runs)} targets, seed {seed}")

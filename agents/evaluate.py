@@ -1,8 +1,8 @@
 """Evaluation of planners on suites of worlds (the library behind ``gsj evaluate`` and ``gsj solve``).
 
-    from agents.evaluate import load_suite, evaluate, summarize
+    from agents.evaluate import load_suite, run_suite, summarize
     suite = load_suite("heldout")                       # or "heldout-hard", "paper", a .json suite, a world file
-    runs = evaluate(suite.worlds, [make_planner("greedy")], seed=0)
+    runs = run_suite(suite.worlds, [make_planner("greedy")], seed=0)
     records = summarize(runs, suite=suite.name, seed=0)  # one dict per method (the JSON records)
 
 Seeds: target t of a suite is solved by every method with the seed ``target_seed(seed, t)`` (a
@@ -39,7 +39,7 @@ from gsj_env import worlds as gsj_worlds
 from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
-           "target_seed", "evaluate", "summarize", "difficulty_of", "print_table", "write_json",
+           "target_seed", "run_suite", "summarize", "difficulty_of", "print_table", "write_json",
            "RECORD_KEYS", "wilson"]
 
 #: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
@@ -379,7 +379,7 @@ class Run:
         return difficulty_of(self.world)
 
 
-def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True, desc: str = "targets",
+def run_suite(worlds, planners, seed: int = 0, chain=None, progress: bool = True, desc: str = "targets",
              keep_worlds: bool = True) -> list:
     """Solve every world with every planner.
 

@@ -25,7 +25,7 @@ import time  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from agents.cli_args import build_planners  # noqa: E402
-from agents.evaluate import evaluate, load_suite, print_table, summarize  # noqa: E402
+from agents.evaluate import load_suite, print_table, run_suite, summarize  # noqa: E402
 
 
 def markdown(all_records: dict) -> str:
@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     for name in args.suites:
         suite = load_suite(name, limit=args.limit)
-        runs = evaluate(suite.worlds, planners, seed=args.seed, desc=name)
+        runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
         records = summarize(runs, planners, suite=suite.name, seed=args.seed)
         print_table(records, title=f"{suite.name}: {len(runs)} targets, seed {args.seed}")
         all_records[suite.name] = records

@@ -388,7 +388,7 @@ class Walk:
         return out
 
     @staticmethod
-    def tip_clearance(problem) -> float:
+    def measure_tip_clearance(problem) -> float:
         """Clearance of link n, fixed by the target before any placement.
 
         One query, made (and counted) on every call, so that a method's count does not depend on which

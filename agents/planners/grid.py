@@ -177,7 +177,7 @@ class GridPlanner(Planner):
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
         """The grid search of Figure 7 (see :meth:`Planner.propose` for the parameters)."""
         search = _Search(self, problem, self.bounds(problem.chain))
-        tip = Walk.tip_clearance(problem)
+        tip = Walk.measure_tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)

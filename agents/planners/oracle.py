@@ -67,7 +67,7 @@ class OraclePlanner(Planner):
         return {"budget": self.budget, "k": self.k, "branch": self.branch, "min_clearance": self.min_clearance}
 
     @staticmethod
-    def sections_first(problem) -> int:
+    def first_section(problem) -> int:
         """The first section placed (n-2).
 
         Parameters
@@ -83,7 +83,7 @@ class OraclePlanner(Planner):
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
         """The sampling search (see :meth:`Planner.propose` for the parameters)."""
         search = _Search(self, problem, rng)
-        tip = Walk.tip_clearance(problem)
+        tip = Walk.measure_tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)
@@ -97,7 +97,7 @@ class OraclePlanner(Planner):
             restarts += 1
         info = {"nodes": search.nodes, "restarts": restarts}
         if search.best is None:
-            why = (f"dead end at section {self.sections_first(problem)}" if search.root_dead else
+            why = (f"dead end at section {self.first_section(problem)}" if search.root_dead else
                    f"no complete configuration clear of the walls within {self.budget} queries")
             return Proposal(None, reason=why, dead_end=True, attempts=search.nodes, info=info)
         return Proposal(search.best, reason=f"no solution within {self.budget} queries", attempts=search.nodes,

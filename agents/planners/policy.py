@@ -47,7 +47,7 @@ class PolicyPlanner(Planner):
     def __init__(self, model: str | None = None):
         self.model_path = os.fspath(model) if model is not None else default_model_path()
         self.policy = load_policy(self.model_path)
-        self.observe = Observer()
+        self.observer = Observer()
 
     def options(self) -> dict:
         """The planner's settings: ``{"model": path}``."""
@@ -68,18 +68,18 @@ class PolicyPlanner(Planner):
         """
         check_model(self.policy, problem)
         dim = self.policy.obs_dim
-        got = self.observe.spec(problem).size
+        got = self.observer.spec(problem).size
         if got != dim:
             raise ModelMismatch(f"{self.model_path}: trained on observations of size {dim}, the environment "
                                 f"builds {got}: retrain it (docs/training.md)")
-        warm_up(problem, self.observe)
+        warm_up(problem, self.observer)
 
     def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:
         """The policy's arm (``rng`` is not used: the rollout is deterministic)."""
         J = problem.start()
         pol = self.policy
         for section in problem.sections:
-            a = pol.act(self.observe(problem, section, J))
+            a = pol.act(self.observer(problem, section, J))
             pl = problem.place(section, J, a)
             if not pl.ok:
                 return Proposal(None, reason=f"dead end at section {section}", dead_end=True)

@@ -116,7 +116,7 @@ class PolicySearchPlanner(Planner):
             raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
         self.model_path = os.fspath(model) if model is not None else default_model_path()
         self.policy = load_policy(self.model_path)
-        self.observe = Observer()
+        self.observer = Observer()
         defaults = STRATEGY_DEFAULTS[strategy]
         self.beam = int_option("beam", defaults["beam"] if beam is None else beam)
         self.samples = int_option("samples", defaults["samples"] if samples is None else samples, minimum=0)
@@ -151,15 +151,15 @@ class PolicySearchPlanner(Planner):
         ModelMismatch
         """
         check_model(self.policy, problem)
-        got = self.observe.spec(problem).size
+        got = self.observer.spec(problem).size
         if got != self.policy.obs_dim:
             raise ModelMismatch(f"{self.model_path}: trained on observations of size {self.policy.obs_dim}, "
                                 f"the environment builds {got}: retrain it (docs/training.md)")
-        warm_up(problem, self.observe)
+        warm_up(problem, self.observer)
 
     # ------------------------------------------------------------------ helpers
     def _observe_many(self, problem, section, Js):
-        return np.stack([self.observe(problem, section, J) for J in Js])
+        return np.stack([self.observer(problem, section, J) for J in Js])
 
     @staticmethod
     def _inscribed(chain) -> np.ndarray:
@@ -181,7 +181,7 @@ class PolicySearchPlanner(Planner):
         J = problem.start()
         lc = None
         for section in problem.sections:
-            action = self.policy.act(self.observe(problem, section, J))
+            action = self.policy.act(self.observer(problem, section, J))
             pl = problem.place(section, J, action)
             if not pl.ok:
                 return None, False, None
@@ -325,7 +325,7 @@ class PolicySearchPlanner(Planner):
         def visit(J, si, depth_visits):
             section = sections[si]
             nxt = sections[si + 1] if si + 1 < len(sections) else None
-            obs = self.observe(problem, section, J)[None]
+            obs = self.observer(problem, section, J)[None]
             depth_visits[si] += 1
             uniform = self.samples // 2 if depth_visits[si] > 1 else 0
             acts = self._proposals(obs, rng, self.samples, self.spread * min(depth_visits[si], 3), uniform)[0]
