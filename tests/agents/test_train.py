@@ -12,16 +12,17 @@ import yaml
 
 from agents.errors import UserError
 from agents import train as T
+from agents import zoo as Z
 
 
 def test_shipped_yaml_parses_in_zoo_format():
-    with open(T.DEFAULT_CONF(), encoding="utf-8") as fh:
+    with open(Z.DEFAULT_CONF(), encoding="utf-8") as fh:
         data = yaml.safe_load(fh)
     for env_id in T.ENV_IDS:
         assert env_id in data, f"ppo.yml has no entry for {env_id}"
-        hp = T.load_hyperparams(env_id)
+        hp = Z.load_hyperparams(env_id)
         assert isinstance(hp["policy_kwargs"], str)          # the zoo evaluates a string
-        parts = T.split_hyperparams(hp)
+        parts = Z.split_hyperparams(hp)
         assert parts["n_envs"] >= 1 and parts["n_timesteps"] >= 1
         assert parts["model"]["policy"] == "MlpPolicy"
         pk = parts["model"]["policy_kwargs"]
@@ -35,32 +36,32 @@ def test_shipped_yaml_parses_in_zoo_format():
 
 def test_policy_kwargs_expression_is_restricted():
     from torch import nn
-    out = T.parse_policy_kwargs("dict(net_arch=dict(pi=[64, 64], vf=[32]), activation_fn=nn.ReLU, log_std_init=-1.0)")
+    out = Z.parse_policy_kwargs("dict(net_arch=dict(pi=[64, 64], vf=[32]), activation_fn=nn.ReLU, log_std_init=-1.0)")
     assert out["activation_fn"] is nn.ReLU and out["net_arch"]["pi"] == [64, 64]
     with pytest.raises(UserError, match="policy_kwargs"):
-        T.parse_policy_kwargs("__import__('os').system('true')")
+        Z.parse_policy_kwargs("__import__('os').system('true')")
     with pytest.raises(UserError, match="policy_kwargs"):
-        T.parse_policy_kwargs("dict(a=open('x'))")
+        Z.parse_policy_kwargs("dict(a=open('x'))")
 
 
 def test_schedules_and_bad_keys(tmp_path):
-    sched = T.make_schedule("learning_rate", "lin_3e-4")
+    sched = Z.make_schedule("learning_rate", "lin_3e-4")
     assert sched(1.0) == pytest.approx(3e-4) and sched(0.5) == pytest.approx(1.5e-4)
-    assert T.make_schedule("clip_range", 0.2) == 0.2
+    assert Z.make_schedule("clip_range", 0.2) == 0.2
     with pytest.raises(UserError, match="learning_rate"):
-        T.make_schedule("learning_rate", "cos_3")
+        Z.make_schedule("learning_rate", "cos_3")
     conf = tmp_path / "bad.yml"
     conf.write_text("gsj/TunnelReach-v0:\n  n_envs: 2\n  learnin_rate: 0.1\n")
     with pytest.raises(UserError, match="learnin_rate"):
-        T.load_hyperparams("gsj/TunnelReach-v0", str(conf))
+        Z.load_hyperparams("gsj/TunnelReach-v0", str(conf))
     conf.write_text("gsj/TunnelReach-v0:\n  normalize: true\n  n_timesteps: 10\n")
     with pytest.raises(UserError, match="normalize"):
-        T.split_hyperparams(T.load_hyperparams("gsj/TunnelReach-v0", str(conf)))
+        Z.split_hyperparams(Z.load_hyperparams("gsj/TunnelReach-v0", str(conf)))
     with pytest.raises(UserError, match="conf-file"):
-        T.load_hyperparams("gsj/TunnelReach-v0", str(tmp_path / "missing.yml"))
+        Z.load_hyperparams("gsj/TunnelReach-v0", str(tmp_path / "missing.yml"))
     conf.write_text("other/Env-v0:\n  n_envs: 2\n")
     with pytest.raises(UserError, match="no hyperparameters"):
-        T.load_hyperparams("gsj/TunnelReach-v0", str(conf))
+        Z.load_hyperparams("gsj/TunnelReach-v0", str(conf))
 
 
 def test_cli_key_values():
