@@ -155,3 +155,12 @@ def test_learned_method_without_module_or_model(capsys, tmp_path, bad):
 
 def test_json_into_a_directory(capsys, tmp_path, bad):
     bad(["evaluate", "--suite", "paper", "--methods", "greedy", "--json", str(tmp_path)], "--json")
+
+
+def test_cli_refuses_a_missing_subcommand_module(monkeypatch):
+    """A subcommand listed in agents.cli.SUBCOMMANDS without its module is an error, not silently skipped."""
+    from agents import cli
+
+    monkeypatch.setattr(cli, "SUBCOMMANDS", [*cli.SUBCOMMANDS, "no_such_command"])
+    with pytest.raises(ModuleNotFoundError, match="agents.cmd_no_such_command"):
+        cli.build_parser()

@@ -362,3 +362,4 @@ def test_searches_never_settle_on_a_graze(small_suite, monkeypatch, spec):
         monkeypatch.setattr(prob, "links_clearance", grazing)
         res = planner.plan(prob, seed=0)
     assert not res.success and sum(asked) > 0, res.reason
+
