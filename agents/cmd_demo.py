@@ -1,7 +1,7 @@
-"""``gsj demo``: the main job on embedded defaults, in a few minutes on 2 cores.
+"""``gsj demo``: the main job on embedded defaults, in a few minutes (timings in benchmarks/README.md).
 
-1. a short PPO training run on ``gsj/TunnelReach-v0`` (``--timesteps``, default 120,000: about a minute and a half
-   on 2 cores; the shipped policy trains 5x longer, see docs/training.md), with a progress bar;
+1. a short PPO training run on ``gsj/TunnelReach-v0`` (``--timesteps``, default 120,000; the shipped policy
+   trains 5x longer, see docs/training.md), with a progress bar;
 2. evaluation on the held-out suites (``heldout``, ``heldout-hard``; ``--limit`` targets each) of the
    baselines and of the freshly trained policy (``policy``, ``policy-search``);
 3. the table printed, JSON and pictures written to ``--out`` (default ``demo_out/``).
@@ -31,6 +31,13 @@ DEFAULTS = {
 
 
 def register(subparsers) -> None:
+    """Add the ``demo`` subcommand to the ``gsj`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("demo", help="short training, held-out evaluation against the baselines, table and pictures",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="demo_out", help="output folder (default demo_out/)")
@@ -45,6 +52,23 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    """Short training, held-out evaluation against the baselines, table and pictures.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed flags of :func:`register`'s parser.
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    UserError
+        For bad arguments (printed as one line by :func:`agents.cli.main`).
+    """
     from . import evaluate as E
     from .planners import make_planner, parse_spec, uses_model
     from .train import TrainSettings, train
@@ -86,7 +110,7 @@ def run(args) -> int:
         suite = E.load_suite(suite_name, limit=args.limit)
         print(f"[2/3] evaluating {', '.join(p.describe() if not uses_model(p.name) else p.name for p in planners)} "
               f"on {suite.name} ({len(suite.worlds)} targets) ...")
-        runs = E.evaluate(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)
+        runs = E.run_suite(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)
         records = E.summarize(runs, planners, suite=suite.name, seed=args.seed)
         all_records += records
         E.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}")
@@ -97,11 +121,8 @@ def run(args) -> int:
 
 
 def _pictures(runs, records, out, suite_name):
-    try:
-        from . import plots
-    except ImportError as exc:          # matplotlib missing: the table and JSON are still written
-        print(f"      (no pictures: {exc})")
-        return
+    from . import plots
+
     safe = suite_name.replace("/", "_")
     p1 = plots.plot_success_vs_difficulty(records, os.path.join(out, f"{safe}_success.png"), title=suite_name)
     p2 = plots.plot_arms(runs, os.path.join(out, f"{safe}_arms.png"), title=suite_name)

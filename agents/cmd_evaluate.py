@@ -12,12 +12,21 @@ from __future__ import annotations
 import os
 import sys
 
-from .errors import UserError
+from .cli_args import build_planners, check_dir, check_writable, int_arg
+
+__all__ = ["register", "run", "DEFAULT_METHODS"]
 
 DEFAULT_METHODS = "random,greedy,grid,oracle"
 
 
 def register(subparsers) -> None:
+    """Add the ``evaluate`` subcommand to the ``gsj`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("evaluate", help="compare planners on a suite of worlds",
                               description="Solve every target of a suite with each method; print a table, "
                               "write the per-method records (JSON) and pictures.")
@@ -36,52 +45,36 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def int_arg(value, name: str, minimum: int = 0) -> int:
-    """An integer command-line value >= minimum, else UserError naming the argument."""
-    try:
-        v = int(str(value), 10)
-    except (TypeError, ValueError):
-        raise UserError(f"{name}: expected an integer, got {value!r}") from None
-    if v < minimum:
-        raise UserError(f"{name}: expected an integer >= {minimum}, got {v}")
-    return v
-
-
-def build_planners(methods: str, model: str | None = None) -> list:
-    """Planners from a comma-separated list of method specs; labels stay unique (a repeated name gets its
-    full spec as label)."""
-    from .planners import make_planner, parse_spec, uses_model
-
-    specs = [s.strip() for s in (methods or "").split(",") if s.strip()]
-    if not specs:
-        raise UserError("--methods: expected at least one method")
-    names = [parse_spec(s)[0] for s in specs]
-    planners = []
-    for spec, name in zip(specs, names):
-        extra = {"model": model} if model is not None and uses_model(name) else {}
-        planner = make_planner(spec, **extra)
-        if names.count(name) > 1:
-            planner.name = spec
-        planners.append(planner)
-    labels = [p.name for p in planners]
-    if len(set(labels)) != len(labels):
-        raise UserError(f"--methods: a method is listed twice ({methods})")
-    return planners
-
-
 def run(args) -> int:
-    from .evaluate import evaluate, load_suite, parse_target, print_table, summarize, write_json
+    """Compare the planners on a suite: the table, and the JSON and pictures when asked.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed flags of :func:`register`'s parser.
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    UserError
+        For bad arguments (printed as one line by :func:`agents.cli.main`).
+    """
+    from .evaluate import load_suite, parse_target, print_table, run_suite, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
     planners = build_planners(args.methods, args.model)
     target = parse_target(args.target) if args.target is not None else None
     if args.json:
-        _check_writable(args.json, "--json")
+        check_writable(args.json, "--json")
     if args.out:
-        _check_dir(args.out)
+        check_dir(args.out, "--out")
     suite = load_suite(args.suite, target=target, limit=limit)
-    runs = evaluate(suite.worlds, planners, seed=seed, progress=not args.no_progress,
+    runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
                     desc=f"{suite.name}")
     records = summarize(runs, planners, suite=suite.name, seed=seed)
     print_table(records, title=f"suite {suite.name}: {len(runs)} targets, seed {seed}")
@@ -99,24 +92,3 @@ def run(args) -> int:
                 print(f"wrote {p}", file=sys.stderr)
     return 0
 
-
-def _check_writable(path: str, name: str) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    if os.path.isdir(path):
-        raise UserError(f"{name}: {path} is a directory")
-    if not os.path.isdir(d):
-        try:
-            os.makedirs(d, exist_ok=True)
-        except OSError as exc:
-            raise UserError(f"{name}: cannot create {d}: {exc.strerror or exc}") from None
-    if not os.access(d, os.W_OK):
-        raise UserError(f"{name}: cannot write in {d}")
-
-
-def _check_dir(path: str) -> None:
-    if os.path.exists(path) and not os.path.isdir(path):
-        raise UserError(f"--out: {path} exists and is not a directory")
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"--out: cannot create {path}: {exc.strerror or exc}") from None

@@ -15,12 +15,22 @@ import sys
 
 import numpy as np
 
-from .errors import UserError
+from .cli_args import build_planners, int_arg
+from .errors import ModelMismatch, UserError
+
+__all__ = ["register", "run", "DEFAULT_METHOD"]
 
 DEFAULT_METHOD = "oracle"
 
 
 def register(subparsers) -> None:
+    """Add the ``solve`` subcommand to the ``gsj`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("solve", help="solve one world and target",
                               description="Closed-form IK of the arm in a user's world: the chosen method picks "
                               "the distances; prints the joint angles (or why there is no solution).")
@@ -38,11 +48,26 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    """Solve one world and target; print the answer (text or JSON), draw it when asked.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed flags of :func:`register`'s parser.
+
+    Returns
+    -------
+    int
+        0 when solved, 1 when not.
+
+    Raises
+    ------
+    UserError
+        For bad arguments (printed as one line by :func:`agents.cli.main`).
+    """
     from gsj_env import Problem
 
-    from .cmd_evaluate import build_planners, int_arg
     from .evaluate import load_user_world, parse_target
-    from .planners import ModelMismatch
 
     seed = int_arg(args.seed, "--seed")
     pose = parse_target(args.target)
@@ -59,7 +84,7 @@ def run(args) -> int:
     with problem:
         chain = problem.chain
         try:
-            result = planner.solve(problem, seed=seed)
+            result = planner.plan(problem, seed=seed)
         except ModelMismatch as exc:
             raise UserError(f"--method {planner.name}: the model does not match the environment: {exc}") from None
     out = result.to_dict(solution_only=True)

@@ -1,8 +1,8 @@
 """Evaluation of planners on suites of worlds (the library behind ``gsj evaluate`` and ``gsj solve``).
 
-    from agents.evaluate import load_suite, evaluate, summarize
+    from agents.evaluate import load_suite, run_suite, summarize
     suite = load_suite("heldout")                       # or "heldout-hard", "paper", a .json suite, a world file
-    runs = evaluate(suite.worlds, [make_planner("greedy")], seed=0)
+    runs = run_suite(suite.worlds, [make_planner("greedy")], seed=0)
     records = summarize(runs, suite=suite.name, seed=0)  # one dict per method (the JSON records)
 
 Seeds: target t of a suite is solved by every method with the seed ``target_seed(seed, t)`` (a
@@ -33,13 +33,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import UserError
+from gsj_env import Problem
+from gsj_env import worlds as gsj_worlds
+
+from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
-           "target_seed", "evaluate", "summarize", "difficulty_of", "print_table", "write_json",
+           "target_seed", "run_suite", "summarize", "difficulty_of", "print_table", "write_json",
            "RECORD_KEYS", "wilson"]
 
-BUILTIN_SUITES = ("heldout", "heldout-hard", "paper", "validation")
+#: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
+BUILTIN_SUITES = tuple(gsj_worlds.SUITES)
 WORLD_SUFFIXES = (".obj", ".urdf")
 
 #: keys of every per-method record of the evaluation JSON (plus ``targets``, the per-target list)
@@ -54,10 +58,27 @@ def target_pose(position, approach) -> np.ndarray:
     """A 4x4 tip pose from the tip position p and the approach vector a (base frame).
 
     The closed form meets p and a only; the roll about a is not controlled (MATH.md), but a pose needs
-    n and s. Convention (the same as ``gsj_env.worlds.pose_from_approach``, which is used when present):
-    n is the base x axis made orthogonal to a (Gram-Schmidt), or the base y axis when |a_x| >= 0.9
-    (a within ~25 deg of x); s = a x n. The reported ``roll_error`` is measured against this n, so it
-    tells how far the reached roll is from that convention, nothing more.
+    n and s. ``gsj_env.worlds.pose_from_approach`` builds it: n is the base x axis made orthogonal to a
+    (Gram-Schmidt), or the base y axis when |a_x| >= 0.9 (a within ~25 deg of x); s = a x n. The
+    reported ``roll_error`` is measured against this n, so it tells how far the reached roll is from
+    that convention, nothing more.
+
+    Parameters
+    ----------
+    position : array_like
+        (3,) tip position p.
+    approach : array_like
+        (3,) approach vector a (any length > 0; normalised).
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4) pose [n s a p].
+
+    Raises
+    ------
+    ValueError
+        For non-finite numbers or a zero approach vector.
     """
     p = np.asarray(position, dtype=float).reshape(3)
     a = np.asarray(approach, dtype=float).reshape(3)
@@ -65,24 +86,29 @@ def target_pose(position, approach) -> np.ndarray:
         raise ValueError("target: expected finite numbers")
     if float(np.linalg.norm(a)) < 1e-9:
         raise ValueError("target: the approach vector AX AY AZ must not be zero")
-    try:
-        from gsj_env.worlds import pose_from_approach
-    except ImportError:                                   # pragma: no cover - older gsj_env
-        pose_from_approach = None
-    if pose_from_approach is not None:
-        return pose_from_approach(p, a)
-    a = a / np.linalg.norm(a)
-    ref = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    nvec = ref - np.dot(ref, a) * a
-    nvec /= np.linalg.norm(nvec)
-    pose = np.eye(4)
-    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = nvec, np.cross(a, nvec), a, p
-    return pose
+    return gsj_worlds.pose_from_approach(p, a)
 
 
 def parse_target(values, name: str = "--target") -> np.ndarray:
-    """Six numbers X Y Z AX AY AZ (strings or numbers) -> 4x4 pose (:func:`target_pose`).
-    UserError naming ``name`` for a wrong count, non-numbers, NaN/inf, a zero approach vector."""
+    """Six command-line numbers X Y Z AX AY AZ as a pose (:func:`target_pose`).
+
+    Parameters
+    ----------
+    values : sequence of str or float
+        The six numbers.
+    name : str, default "--target"
+        The flag, for the error.
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4) pose.
+
+    Raises
+    ------
+    UserError
+        Naming ``name``, for a wrong count, non-numbers, NaN/inf or a zero approach vector.
+    """
     vals = list(values) if values is not None else []
     if len(vals) != 6:
         raise UserError(f"{name}: expected 6 numbers X Y Z AX AY AZ (tip position and approach vector), "
@@ -110,17 +136,27 @@ class Suite:
     worlds: list
 
 
-def _env_worlds():
-    try:
-        from gsj_env import worlds
-    except ImportError as exc:                                        # pragma: no cover - install problem
-        raise UserError(f"gsj_env is not importable ({exc})") from None
-    return worlds
-
-
 def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
-    """A user's .obj / .urdf world with a target pose; UserError (one line, naming ``name``) for a missing,
-    unreadable or malformed file and a target gsj_env rejects."""
+    """A user's .obj / .urdf world with a target pose.
+
+    Parameters
+    ----------
+    path : str
+        The world file.
+    pose : numpy.ndarray
+        (4, 4) target pose.
+    name : str, default "--world"
+        The flag, for the error.
+
+    Returns
+    -------
+    gsj_env.worlds.World
+
+    Raises
+    ------
+    UserError
+        One line naming ``name``: a missing, unreadable or malformed file, or a target gsj_env rejects.
+    """
     if not isinstance(path, str) or not path:
         raise UserError(f"{name}: expected a path to a .obj or .urdf file")
     suffix = os.path.splitext(path)[1].lower()
@@ -130,9 +166,8 @@ def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
         raise UserError(f"{name}: file not found: {path}")
     if not os.path.isfile(path):
         raise UserError(f"{name}: not a file: {path}")
-    worlds = _env_worlds()
     try:
-        return worlds.load_world(path, target=pose)
+        return gsj_worlds.load_world(path, target=pose)
     except FileNotFoundError as exc:
         raise UserError(f"{name}: file not found: {exc.filename or path}") from None
     except (ValueError, OSError, UnicodeDecodeError) as exc:
@@ -154,7 +189,7 @@ def _one_line(exc) -> str:
 def _builtin(name: str, limit=None) -> list:
     """A built-in suite (gsj_env builds its worlds lazily: only the first ``limit`` are built here; without a
     limit the lazy sequence itself is returned and worlds are built as the evaluation reaches them)."""
-    worlds = _env_worlds()
+    worlds = gsj_worlds
     if name not in BUILTIN_SUITES:
         raise UserError(f"--suite: unknown suite {name!r}; choose from {', '.join(BUILTIN_SUITES)} "
                         f"or a .json / .obj / .urdf file")
@@ -210,7 +245,7 @@ def _suite_file(path: str) -> Suite:
             seed = entry.get("seed", 0)
             if isinstance(seed, bool) or not isinstance(seed, int):
                 raise UserError(f"{where}.seed: expected an integer")
-            worlds = _env_worlds()
+            worlds = gsj_worlds
             try:
                 out.append(worlds.generate(str(entry["family"]), seed))
             except (KeyError, ValueError) as exc:
@@ -221,7 +256,7 @@ def _suite_file(path: str) -> Suite:
                 raise UserError(f"{where}.limit: expected a positive integer")
             out.extend(_builtin(str(entry["suite"]), limit))
         elif entry.get("paper"):
-            out.append(_env_worlds().paper_world())
+            out.append(gsj_worlds.paper_world())
         else:
             raise UserError(f"{where}: expected one of the keys \"world\", \"family\", \"suite\", \"paper\"")
     name = data.get("name") or os.path.splitext(os.path.basename(path))[0]
@@ -238,8 +273,26 @@ def _rename(world, name: str):
 
 
 def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
-    """``heldout`` | ``heldout-hard`` | ``paper`` | ``validation`` | a .json suite file | a .obj/.urdf world (then
-    ``target``, a 4x4 pose, is required). ``limit`` keeps the first N worlds."""
+    """The worlds of a ``--suite``.
+
+    Parameters
+    ----------
+    spec : str
+        A name of :data:`BUILTIN_SUITES`, a .json suite file (module doc) or a .obj/.urdf world.
+    target : numpy.ndarray, optional
+        (4, 4) pose; required with a world file.
+    limit : int, optional
+        Keep the first ``limit`` worlds.
+
+    Returns
+    -------
+    Suite
+
+    Raises
+    ------
+    UserError
+        For an unknown suite, a bad file, a world file without ``target``, a bad ``limit``.
+    """
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise UserError(f"--limit: expected a positive integer, got {limit!r}")
     if not isinstance(spec, str) or not spec:
@@ -266,16 +319,37 @@ def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
 
 # ------------------------------------------------------------------------------------------ runs
 def target_seed(seed: int, index: int) -> int:
-    """The seed of target ``index`` of a suite evaluated with ``seed`` (same for every method)."""
+    """The seed of target ``index`` of a suite evaluated with ``seed`` (the same for every method).
+
+    Parameters
+    ----------
+    seed : int
+        The evaluation's seed.
+    index : int
+        The target's index in the suite.
+
+    Returns
+    -------
+    int
+        The first word of ``SeedSequence([seed, index])``.
+    """
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1, dtype=np.uint32)[0])
 
 
 def difficulty_of(world) -> float:
-    """One number per world for "success against difficulty": the smallest clearance of the witness
-    (smaller = tighter = harder) from ``world.difficulty``; NaN when unknown."""
-    d = getattr(world, "difficulty", None) or {}
-    if not isinstance(d, dict):
-        return float("nan")
+    """One number per world for "success against difficulty".
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+
+    Returns
+    -------
+    float
+        The smallest clearance of the witness (smaller = tighter = harder) from ``world.difficulty``;
+        NaN when the world has none (user worlds).
+    """
+    d = world.difficulty
     for key in ("witness_clearance", "min_clearance", "design_clearance"):
         if key in d and d[key] is not None:
             try:
@@ -296,23 +370,47 @@ class Run:
 
     @property
     def name(self) -> str:
-        return str(getattr(self.world, "name", f"world-{self.index}"))
+        """The world's name (``world-<index>`` when the world was not kept)."""
+        return self.world.name if self.world is not None else f"world-{self.index}"
 
     @property
     def difficulty(self) -> float:
+        """The world's :func:`difficulty_of`."""
         return difficulty_of(self.world)
 
 
-def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True, desc: str = "targets",
+def run_suite(worlds, planners, seed: int = 0, chain=None, progress: bool = True, desc: str = "targets",
              keep_worlds: bool = True) -> list:
-    """Solve every world with every planner; one pybullet Problem per world, shared by the methods
-    (counters read per method). Returns a list of :class:`Run`. ``progress`` shows a tqdm bar over the
-    targets (stderr)."""
+    """Solve every world with every planner.
+
+    One pybullet Problem per world, shared by the methods (their counters read per method).
+
+    Parameters
+    ----------
+    worlds : sequence of gsj_env.worlds.World
+        Indexed lazily (built-in suites build their worlds on demand).
+    planners : list of agents.planners.Planner
+    seed : int, default 0
+        Target t is solved with :func:`target_seed` (seed, t).
+    chain : gsj_core.Chain, optional
+        Default the world's (or the paper's) arm.
+    progress : bool, default True
+        A tqdm bar over the targets (stderr).
+    desc : str, default "targets"
+        The bar's label.
+    keep_worlds : bool, default True
+        Keep each world in its :class:`Run` (pictures need them).
+
+    Returns
+    -------
+    list of Run
+
+    Raises
+    ------
+    UserError
+        When a learned planner's model does not match the environment.
+    """
     from tqdm.auto import tqdm
-
-    from gsj_env import Problem
-
-    from .planners import ModelMismatch
 
     runs = []
     bar = tqdm(total=len(worlds), desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
@@ -322,7 +420,7 @@ def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True,
         with Problem(world, chain) as problem:
             for planner in planners:
                 try:
-                    run.results[planner.name] = planner.solve(problem, seed=run.seed)
+                    run.results[planner.name] = planner.plan(problem, seed=run.seed)
                 except ModelMismatch as exc:
                     raise UserError(f"method {planner.name!r}: the model does not match the environment: {exc}") \
                         from None
@@ -336,7 +434,19 @@ def evaluate(worlds, planners, seed: int = 0, chain=None, progress: bool = True,
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple:
-    """95% Wilson score interval of k successes in n trials."""
+    """Wilson score interval of k successes in n trials.
+
+    Parameters
+    ----------
+    k, n : int
+    z : float, default 1.96
+        The normal quantile (1.96: 95%).
+
+    Returns
+    -------
+    tuple of float
+        (low, high); (NaN, NaN) for n = 0.
+    """
     if n == 0:
         return (float("nan"), float("nan"))
     p = k / n
@@ -356,18 +466,34 @@ def _fin(x):
 
 
 def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets: bool = True) -> list:
-    """One record (dict) per method, the evaluation JSON:
+    """One record (dict) per method, the evaluation JSON.
 
-    method, planner (name and options), options, suite, seed, n_targets, n_success,
-    success_rate (collision-free, within the joint box, target met), success_ci95 (Wilson),
-    collision_rate (a complete configuration that touches a wall), limit_violation_rate (a complete
-    configuration outside the joint box; a configuration can do both), dead_end_rate (no complete
-    configuration), mean_clearance / min_clearance (of the solved targets' configurations),
-    mean_roll_error / max_roll_error (|rad|, solved targets), solve_ms (mean decision time per target),
-    solve_ms_median, solve_ms_max, queries (mean collision queries per target), queries_max, rays,
-    targets (per target: index, world, difficulty, seed, success, reason, min_clearance, roll_error,
-    solve_ms, queries).
-    Means over an empty set are null.
+    Parameters
+    ----------
+    runs : list of Run
+    planners : list of agents.planners.Planner, optional
+        Their options go into the records (the methods themselves come from ``runs``).
+    suite : str
+        The suite's name, copied into the records.
+    seed : int, default 0
+        The evaluation's seed, copied into the records.
+    with_targets : bool, default True
+        Include the per-target list ``targets``.
+
+    Returns
+    -------
+    list of dict
+        The keys of :data:`RECORD_KEYS`:
+        method, planner (name and options), options, suite, seed, n_targets, n_success,
+        success_rate (collision-free, within the joint box, target met), success_ci95 (Wilson),
+        collision_rate (a complete configuration that touches a wall), limit_violation_rate (a complete
+        configuration outside the joint box; a configuration can do both), dead_end_rate (no complete
+        configuration), mean_clearance / min_clearance (of the solved targets' configurations),
+        mean_roll_error / max_roll_error (|rad|, solved targets), solve_ms (mean decision time per target),
+        solve_ms_median, solve_ms_max, queries (mean collision queries per target), queries_max, rays,
+        targets (per target: index, world, difficulty, seed, success, reason, min_clearance, roll_error,
+        solve_ms, queries).
+        Means over an empty set are null.
     """
     if not runs:
         return []
@@ -415,7 +541,18 @@ def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets:
 
 
 def write_json(records, path: str) -> None:
-    """Write the records (a JSON list, one object per method); UserError if the file cannot be written."""
+    """Write the records as a JSON list (one object per method).
+
+    Parameters
+    ----------
+    records : list of dict
+    path : str
+
+    Raises
+    ------
+    UserError
+        When the file cannot be written.
+    """
     try:
         d = os.path.dirname(os.path.abspath(path))
         os.makedirs(d, exist_ok=True)
@@ -431,7 +568,15 @@ def _fmt(x, spec, none="-"):
 
 
 def print_table(records, title: str = "", console=None) -> None:
-    """The records as a rich table (success first; rates in %, clearances in base units, roll in deg)."""
+    """The records as a rich table (success first; rates in %, clearances in base units, roll in deg).
+
+    Parameters
+    ----------
+    records : list of dict
+    title : str, optional
+    console : rich.console.Console, optional
+        Default stdout (at least 130 columns when not a terminal).
+    """
     from rich.console import Console
     from rich.table import Table
 

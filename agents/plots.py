@@ -114,32 +114,41 @@ def _box_quads(centre, half, quat=None):
 
 
 def wall_triangles(world, cutaway: bool = True):
-    """The walls of ``world`` as a list of polygons (each (k, 3)) in the base frame, for drawing.
+    """The walls of ``world`` as polygons in the base frame, for drawing.
 
     Boxes (procedural worlds, ``world.boxes`` rows: half extents, centre, quaternion xyzw) become six
-    quads each; with ``cutaway`` the boxes whose display colour has alpha 0 (the side facing the camera)
-    are left out. Meshes come from ``world.triangles()``. [] when the world exposes no geometry (URDF)."""
+    quads each; meshes come as they are.
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+    cutaway : bool, default True
+        Leave out the boxes whose display colour has alpha 0 (the side facing the camera).
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Polygons (k, 3); empty when the world exposes no geometry (URDF).
+    """
     polys = []
-    boxes = getattr(world, "boxes", None)
+    boxes = world.boxes
     if boxes is not None and len(boxes):
         boxes = np.asarray(boxes, float)
-        colours = getattr(world, "box_colours", None)
+        colours = world.box_colours
         show = np.ones(len(boxes), bool)
         if cutaway and colours is not None and len(colours) == len(boxes):
             show = np.asarray(colours, float)[:, 3] > 0
         for box in boxes[show]:
             polys.extend(_box_quads(box[3:6], box[0:3], box[6:10]))
-    for verts, faces in getattr(world, "meshes", ()) or ():
+    for verts, faces in world.meshes:
         verts, faces = np.asarray(verts, float), np.asarray(faces, int)
         if verts.ndim == 2 and faces.ndim == 2 and faces.size:
             polys.extend(verts[faces])
     if not polys and boxes is None:
-        fn = getattr(world, "triangles", None)
-        if callable(fn):
-            verts, faces = fn()
-            verts, faces = np.asarray(verts, float), np.asarray(faces, int)
-            if faces.size:
-                polys.extend(verts[faces])
+        verts, faces = world.triangles()
+        verts, faces = np.asarray(verts, float), np.asarray(faces, int)
+        if faces.size:
+            polys.extend(verts[faces])
     return polys
 
 
@@ -182,16 +191,13 @@ def _set_equal(ax, pts, pad=0.4):
     ax.set_xlim(mid[0] - half, mid[0] + half)
     ax.set_ylim(mid[1] - half, mid[1] + half)
     ax.set_zlim(mid[2] - half, mid[2] + half)
-    try:
-        ax.set_box_aspect((1, 1, 1))
-    except AttributeError:          # pragma: no cover - old matplotlib
-        pass
+    ax.set_box_aspect((1, 1, 1))
 
 
 def _side_view(ax, pts, world=None):
     """Look from the world's camera when it has one (its cut-away side faces the eye), else from the side:
     azimuth perpendicular to the arm's horizontal spread."""
-    cam = getattr(world, "camera", None) or {}
+    cam = world.camera if world is not None else {}
     if "eye" in cam and "look_at" in cam:
         d = np.asarray(cam["eye"], float) - np.asarray(cam["look_at"], float)
         if np.linalg.norm(d) > 1e-9:
@@ -223,6 +229,7 @@ def _tidy3d(ax):
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.pane.set_facecolor((1, 1, 1, 0))
         axis.pane.set_edgecolor((0.8, 0.8, 0.8, 0.6))
+        # private on purpose: matplotlib has no public setter for a 3D axis' grid colour (Axes3D.grid ignores it)
         axis._axinfo["grid"]["color"] = (0.85, 0.85, 0.85, 0.5)
     ax.set_xlabel("x", labelpad=-8)
     ax.set_ylabel("y", labelpad=-8)
@@ -243,8 +250,24 @@ def _bins(x, max_bins=5):
 
 
 def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
-    """Left: success rate per difficulty bin (witness clearance, tighter to the right) for each method.
-    Right: overall success against mean decision time per target (log scale), with 95% intervals."""
+    """Success against difficulty and against decision time, one curve per method.
+
+    Left: success rate per difficulty bin (witness clearance, tighter to the right). Right: overall
+    success against mean decision time per target (log scale), with 95% intervals.
+
+    Parameters
+    ----------
+    records : list of dict
+        :func:`agents.evaluate.summarize` (with targets).
+    path : str
+        The PNG to write.
+    title : str, optional
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     plt = _pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.3), gridspec_kw={"width_ratios": [1.35, 1]})
     diffs = [t["difficulty"] for t in records[0]["targets"]] if records else []
@@ -323,8 +346,24 @@ def _pick_runs(runs, count):
 
 
 def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
-    """Solved arms in their tunnels: one 3D panel per target (spread over difficulty), each method's
-    solution in its colour (methods that failed are named, struck, in the panel title)."""
+    """Solved arms in their tunnels: one 3D panel per target (spread over difficulty).
+
+    Each method's solution in its colour; methods that failed are named, struck, in the panel title.
+
+    Parameters
+    ----------
+    runs : list of agents.evaluate.Run
+    path : str
+        The PNG to write.
+    title : str, optional
+    count : int, default 6
+        Panels.
+
+    Returns
+    -------
+    str or None
+        ``path``; None when no run kept its world.
+    """
     if not runs or all(r.world is None for r in runs):
         return None
     plt = _pyplot()
@@ -336,7 +375,7 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
     for k, run in enumerate(chosen):
         ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
         pts = [np.zeros((1, 3)), np.asarray(run.world.target)[:3, 3][None]]
-        focus = getattr(run.world, "witness", None)
+        focus = run.world.witness
         for m, name in enumerate(methods):
             res = run.results[name]
             if res.success:        # earlier methods drawn thicker, so that coinciding arms stay visible
@@ -363,8 +402,25 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
 
 
 def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
-    """One result: 3D arm in its walls (left), clearance per link and the joint angles in the box (right).
-    Without a solution the best attempt is drawn dashed (if there is one)."""
+    """One result: the 3D arm in its walls (left), clearance per link and the joint angles in the box (right).
+
+    Without a solution the best attempt is drawn dashed (if there is one).
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+    result : agents.planners.PlanResult
+    path : str
+        The PNG to write.
+    title : str, optional
+    chain : gsj_core.Chain, optional
+        For the joint box; default ``world.chain``.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     plt = _pyplot()
     fig = plt.figure(figsize=(11, 5.2))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
@@ -401,7 +457,7 @@ def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
         ax2.plot(joints - 0.08, b, "o", color=colour, label="beta")
         ax2.plot(joints + 0.08, g, "s", color="0.3", label="gamma")
         if chain is None:
-            chain = getattr(world, "chain", None)
+            chain = world.chain
         if chain is not None:
             lo = math.degrees(min(chain.beta_lo.min(), chain.gamma_lo.min()))
             hi = math.degrees(max(chain.beta_hi.max(), chain.gamma_hi.max()))

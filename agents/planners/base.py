@@ -3,19 +3,19 @@ returns a :class:`PlanResult`: the solution, or the best attempt and why it is n
 
 A planner only *chooses* the closed form's free inputs, section by section (i = n-2 .. 1): the distances
 l_{v,i+1}, l_{O,i} and the branch, through the Problem (``place``, ``place_many``, ``place_distances``).
-The Problem owns the kinematics and the walls; the planner owns the search. :meth:`Planner.solve` is
+The Problem owns the kinematics and the walls; the planner owns the search. :meth:`Planner.plan` is
 the same for every method:
 
 1. ``self.check_problem(problem)`` (a learned planner raises :class:`ModelMismatch` here when its model
    was trained for another chain or observation);
 2. the collision-query counter of the Problem is read, the clock started;
-3. ``self.plan(problem, rng)`` runs the method and returns a :class:`Proposal` (a complete joint array
+3. ``self.propose(problem, rng)`` runs the method and returns a :class:`Proposal` (a complete joint array
    J (n+1, 3), or None and the reason);
 4. clock stopped, counter read again: ``solve_ms`` and ``queries`` are the decision's cost;
 5. the proposal is verified independently by ``problem.evaluate(J)`` (pybullet check of every link and
    the joint box; not counted in ``solve_ms`` / ``queries``, it is the same for every method).
 
-To add a method: subclass :class:`Planner`, set ``name``, implement ``plan``; register it in
+To add a method: subclass :class:`Planner`, set ``name``, implement ``propose``; register it in
 :mod:`agents.planners` (see there for the lazy ``policy`` / ``policy-search`` entries).
 """
 
@@ -28,22 +28,33 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gsj_env import Problem
 from gsj_env.sim import COLLISION_TOL
+
+from ..errors import ModelMismatch
 
 __all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option",
            "clearance_floor"]
 
 
-class ModelMismatch(ValueError):
-    """A learned planner's model does not fit the problem (other n, observation or action layout).
-
-    Raised by :meth:`Planner.check_problem` or by a planner's constructor; the command line turns it into
-    a one-line error."""
-
-
 def make_rng(seed) -> np.random.Generator:
-    """A Generator from an int, a SeedSequence or a Generator (returned as is). ``None`` is refused:
-    every stochastic planner must be reproducible, so the caller passes the seed explicitly."""
+    """A Generator from an explicit seed.
+
+    Parameters
+    ----------
+    seed : int, numpy.random.SeedSequence or numpy.random.Generator
+        A Generator is returned as is. ``None`` is refused: every stochastic planner must be
+        reproducible, so the caller passes the seed explicitly.
+
+    Returns
+    -------
+    numpy.random.Generator
+
+    Raises
+    ------
+    ValueError
+        For None, a negative int, a bool or another type.
+    """
     if isinstance(seed, np.random.Generator):
         return seed
     if seed is None:
@@ -61,7 +72,7 @@ def make_rng(seed) -> np.random.Generator:
 
 @dataclass
 class Proposal:
-    """What :meth:`Planner.plan` returns.
+    """What :meth:`Planner.propose` returns.
 
     joints : (n+1, 3) complete configuration (the planner's answer, or its best failed attempt), or None
         when it never completed one (dead end / budget spent before any complete configuration).
@@ -94,7 +105,7 @@ class PlanResult:
     min_clearance : smallest link clearance (NaN if none); clearance : (n,) per link.
     roll_error : rad, about the tool axis, not controlled by the closed form (NaN if none).
     position_error, approach_error, limit_excess : from evaluate (NaN if none).
-    solve_ms : wall-clock time of the decision (plan), ms. queries : collision queries of the decision.
+    solve_ms : wall-clock time of the decision (``propose``), ms. queries : collision queries of the decision.
     rays : ray casts of the decision (learned planners' observations), 0 when the Problem has no counter.
     dead_end : no complete configuration was produced (= not complete); ``reason`` says where it stopped.
     reason : '' on success, else why not (one line).
@@ -134,12 +145,20 @@ class PlanResult:
             "info")
 
     def to_dict(self, solution_only: bool = True) -> dict:
-        """A JSON-ready dict (lists, floats, None for NaN).
+        """A JSON-ready dict (lists, floats, None for NaN): the ``gsj solve --json`` object.
 
-        With ``solution_only`` (the ``gsj solve --json`` contract) the configuration fields ``beta``,
-        ``gamma``, ``distances``, ``branches``, ``joints``, ``clearance`` are empty lists unless
-        ``success``; the verdicts (``collision_free``, ``within_limits``, ``min_clearance``,
-        ``roll_error``) still describe the best attempt when there was one, so a reader sees why it failed.
+        Parameters
+        ----------
+        solution_only : bool, default True
+            The ``gsj solve --json`` contract: the configuration fields ``beta``, ``gamma``, ``distances``,
+            ``branches``, ``joints``, ``clearance`` are empty lists unless ``success``; the verdicts
+            (``collision_free``, ``within_limits``, ``min_clearance``, ``roll_error``) still describe the best
+            attempt when there was one, so a reader sees why it failed.
+
+        Returns
+        -------
+        dict
+            The keys of :attr:`KEYS`.
         """
         show = self.success or not solution_only
 
@@ -179,12 +198,8 @@ def _jsonable(v):
     return v
 
 
-def _count(problem, attr: str) -> int:
-    return int(getattr(problem, attr, 0) or 0)
-
-
 class Planner(abc.ABC):
-    """Base class of every method. Subclasses set :attr:`name` and implement :meth:`plan`.
+    """Base class of every method. Subclasses set :attr:`name` and implement :meth:`propose`.
 
     A planner object holds only its options (and, for learned planners, the loaded model): it keeps no
     state between targets, so one object can solve many problems and the answer depends only on the
@@ -193,7 +208,7 @@ class Planner(abc.ABC):
 
     #: registry name ('random', 'greedy', ...)
     name: str = "planner"
-    #: whether the method draws random numbers (then ``solve`` needs a seed)
+    #: whether the method draws random numbers (then ``plan`` needs a seed)
     stochastic: bool = True
 
     def options(self) -> dict:
@@ -205,26 +220,64 @@ class Planner(abc.ABC):
         opts = ", ".join(f"{k}={v}" for k, v in self.options().items())
         return f"{self.name}({opts})" if opts else self.name
 
-    def check_problem(self, problem) -> None:
-        """Raise :class:`ModelMismatch` when this planner cannot handle ``problem`` (default: any)."""
+    def check_problem(self, problem: Problem) -> None:
+        """Refuse a problem this planner cannot handle (default: any).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Raises
+        ------
+        ModelMismatch
+            (learned planners) when the model was trained for another chain or observation.
+        """
 
     @abc.abstractmethod
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
-        """Choose the placements for ``problem`` (a fresh ``problem.start()`` is the starting point).
-        Every random number must come from ``rng``."""
+    def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:
+        """The method itself: choose the placements for ``problem``.
 
-    def solve(self, problem, seed=0) -> PlanResult:
-        """Run the method on ``problem`` with an explicit ``seed`` (int, SeedSequence or Generator) and
-        verify its answer: see the module docstring for what is timed and counted."""
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+            A fresh ``problem.start()`` is the starting point.
+        rng : numpy.random.Generator
+            The source of every random number the method draws.
+
+        Returns
+        -------
+        Proposal
+        """
+
+    def plan(self, problem: Problem, seed=0) -> PlanResult:
+        """Run the method on ``problem`` and verify its answer (module doc: what is timed and counted).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        seed : int, numpy.random.SeedSequence or numpy.random.Generator
+            The explicit seed of the method's randomness (:func:`make_rng`).
+
+        Returns
+        -------
+        PlanResult
+
+        Raises
+        ------
+        ModelMismatch
+            From :meth:`check_problem`.
+        ValueError
+            For a bad ``seed``.
+        """
         self.check_problem(problem)
         rng = make_rng(seed)
         seed_value = int(seed) if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) else None
-        q0, r0 = _count(problem, "query_count"), _count(problem, "ray_count")
+        q0, r0 = problem.query_count, problem.ray_count
         t0 = time.perf_counter()
-        prop = self.plan(problem, rng)
+        prop = self.propose(problem, rng)
         solve_ms = (time.perf_counter() - t0) * 1e3
-        queries = _count(problem, "query_count") - q0
-        rays = _count(problem, "ray_count") - r0
+        queries = problem.query_count - q0
+        rays = problem.ray_count - r0
         result = self._verify(problem, prop, solve_ms, queries, rays)
         result.seed = seed_value
         return result
@@ -243,10 +296,10 @@ class Planner(abc.ABC):
                 reason=prop.reason or "no complete configuration", attempts=prop.attempts, info=dict(prop.info))
         J = np.asarray(prop.joints, dtype=float)
         if J.shape != (n + 1, 3) or not np.all(np.isfinite(J)):
-            raise RuntimeError(f"{self.name}: plan() returned joints of shape {J.shape} with NaN rows; "
+            raise RuntimeError(f"{self.name}: propose() returned joints of shape {J.shape} with NaN rows; "
                                f"expected a complete (n+1, 3) = ({n + 1}, 3) configuration or None")
         ev = problem.evaluate(J)
-        target_met = _target_met(ev, problem.chain)
+        target_met = bool(ev.target_met)
         success = bool(ev.success)
         if success:
             reason = ""
@@ -275,21 +328,6 @@ class Planner(abc.ABC):
             info=dict(prop.info))
 
 
-#: tolerances for "target met" when the Evaluation does not say it directly
-POSITION_TOL = 1e-6
-APPROACH_TOL = 1e-6
-
-
-def _target_met(ev, chain) -> bool:
-    """The Evaluation's own verdict when it has one, else position (relative to the reach) and approach
-    errors below the tolerances."""
-    met = getattr(ev, "target_met", None)
-    if met is not None:
-        return bool(met)
-    return bool(float(ev.position_error) <= POSITION_TOL * max(1.0, chain.reach)
-                and float(ev.approach_error) <= APPROACH_TOL)
-
-
 class Walk:
     """Helpers shared by the sampling planners: one walk over the sections of a Problem.
 
@@ -300,9 +338,22 @@ class Walk:
 
     @staticmethod
     def fixed_links(problem, section: int, joints_batch: np.ndarray, J: np.ndarray):
-        """Segments (A, B) of the link(s) fixed by placing ``section`` at the candidate joints
-        ``joints_batch`` (K, 3): link i+1 always; for section 1 also link 1. Returns a list of
-        (A (K, 3), B (K, 3)) pairs."""
+        """The link(s) fixed by placing ``section`` at candidate joints: link i+1 always, for section 1 also link 1.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        section : int
+        joints_batch : numpy.ndarray
+            (K, 3) candidate positions of O_section.
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        list of (numpy.ndarray, numpy.ndarray)
+            Segments (A (K, 3), B (K, 3)).
+        """
         K = joints_batch.shape[0]
         nxt = np.broadcast_to(J[section + 1], (K, 3))
         segs = [(joints_batch, nxt)]
@@ -312,8 +363,24 @@ class Walk:
 
     @staticmethod
     def candidate_clearance(problem, section: int, joints_batch: np.ndarray, J: np.ndarray) -> np.ndarray:
-        """Clearance (K,) of the link(s) each candidate fixes (the min of both links for section 1);
-        costs K (2K for section 1) collision queries."""
+        """Clearance of the link(s) each candidate fixes (Eq. 12-16 by pybullet; the min of both links for section 1).
+
+        Costs K collision queries (2K for section 1).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        section : int
+        joints_batch : numpy.ndarray
+            (K, 3) candidate positions of O_section.
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) clearances.
+        """
         out = None
         for a, b in Walk.fixed_links(problem, section, joints_batch, J):
             c = np.asarray(problem.links_clearance(np.ascontiguousarray(a), np.ascontiguousarray(b)), float)
@@ -321,25 +388,41 @@ class Walk:
         return out
 
     @staticmethod
-    def joints_of(placements) -> np.ndarray:
-        """(K, 3) candidate joints of a ``Placements`` (``joints``; ``joint`` in the first draft of the API)."""
-        j = getattr(placements, "joints", None)
-        if j is None:
-            j = placements.joint
-        return np.asarray(j, float).reshape(-1, 3)
+    def measure_tip_clearance(problem) -> float:
+        """Clearance of link n, fixed by the target before any placement.
 
-    @staticmethod
-    def tip_clearance(problem) -> float:
-        """Clearance of link n, fixed by the target before any placement: one query, made (and counted)
-        on every call, so that a method's count does not depend on which method asked first (the
-        Problem's cached ``tip_clearance`` is counted only once per Problem)."""
+        One query, made (and counted) on every call, so that a method's count does not depend on which
+        method asked first (the Problem's cached ``tip_clearance`` is counted only once per Problem).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Returns
+        -------
+        float
+        """
         J = problem.start()
         n = problem.chain.n
         return float(problem.link_clearance(J[n - 1], J[n]))
 
     @staticmethod
     def complete_many(problem, J: np.ndarray, joints_batch: np.ndarray) -> np.ndarray:
-        """(K, n+1, 3): J with O_1 set to each candidate of the last section."""
+        """Complete configurations: J with O_1 set to each candidate of the last section.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        J : numpy.ndarray
+            (n+1, 3) joints, O_1 not yet placed.
+        joints_batch : numpy.ndarray
+            (K, 3) candidates of O_1.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K, n+1, 3).
+        """
         K = joints_batch.shape[0]
         full = np.repeat(J[None], K, axis=0)
         full[:, 1] = joints_batch
@@ -347,7 +430,19 @@ class Walk:
 
     @staticmethod
     def within_limits_many(problem, full: np.ndarray) -> np.ndarray:
-        """(K,) joint box check of complete configurations, from gsj_core (no collision query)."""
+        """The joint box check of complete configurations (gsj_core's angles, Eq. 3-4; no collision query).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        full : numpy.ndarray
+            (K, n+1, 3) complete configurations.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) bool.
+        """
         from gsj_core import angles_from_joints
 
         beta, gamma = angles_from_joints(problem.chain, full)
@@ -382,11 +477,36 @@ class DepthFirst:
         return int(self.problem.query_count) - self.q0
 
     def candidates_at(self, section: int, J: np.ndarray) -> np.ndarray:
-        """(K, 3) candidate positions of O_section (K = 0: a dead end)."""
+        """Candidate positions of O_section at a node (a subclass: grid points or random samples).
+
+        Parameters
+        ----------
+        section : int
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K, 3); K = 0 is a dead end.
+        """
         raise NotImplementedError
 
     def expand(self, depth: int, J: np.ndarray):
-        """A solution below this node, or None (the tree under it is exhausted or the budget spent)."""
+        """Search the tree below a node.
+
+        Parameters
+        ----------
+        depth : int
+            Index into the sections (0 = section n-2).
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            A solution (n+1, 3), or None when the tree below is exhausted or the budget spent.
+        """
         if self.spent() >= self.p.budget:
             return None
         self.nodes += 1
@@ -424,21 +544,66 @@ class DepthFirst:
 
 
 def clearance_floor(min_clearance: float) -> float:
-    """The clearance a link must exceed to be kept by a search: ``min_clearance``, but never below
-    gsj_env's ``COLLISION_TOL`` (0.001), the verification's own test (``Problem.evaluate``), so that a
-    search never settles on a graze that the verification then rejects."""
+    """The clearance a link must exceed to be kept by a search.
+
+    ``min_clearance``, but never below gsj_env's ``COLLISION_TOL``, the verification's own test
+    (``Problem.evaluate``), so that a search never settles on a graze that the verification then rejects.
+
+    Parameters
+    ----------
+    min_clearance : float
+
+    Returns
+    -------
+    float
+    """
     return max(float(min_clearance), COLLISION_TOL)
 
 
 def int_option(name: str, value, minimum: int = 1) -> int:
-    """An integer option >= ``minimum`` (ValueError naming the option otherwise)."""
+    """An integer planner option.
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the error.
+    value : int
+    minimum : int, default 1
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        Naming the option, unless ``value`` is an integer >= ``minimum``.
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
 def float_option(name: str, value, low: float = 0.0, strict: bool = True) -> float:
-    """A finite float option > low (>= low unless ``strict``)."""
+    """A finite float planner option > ``low`` (>= ``low`` unless ``strict``).
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the error.
+    value : float
+    low : float, default 0.0
+    strict : bool, default True
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Naming the option, for a non-number, a non-finite value or one out of range.
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{name}: expected a number, got {value!r}")
     v = float(value)

@@ -44,8 +44,21 @@ __all__ = ["GridPlanner", "make", "grid_points"]
 
 
 def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
-    """Eq. (14): lo + k step for k = 0..N with lo + N step <= hi (a tiny tolerance keeps hi itself
-    when (hi - lo) is a multiple of step)."""
+    """Eq. (14): lo + k step for k = 0..N with lo + N step <= hi.
+
+    A tiny tolerance keeps hi itself when (hi - lo) is a multiple of step.
+
+    Parameters
+    ----------
+    lo, hi : float
+    step : float
+        > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        (N+1,); empty when hi < lo.
+    """
     if hi < lo:
         return np.zeros(0)
     count = int(np.floor((hi - lo) / step + 1e-9)) + 1
@@ -53,25 +66,29 @@ def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
 
 
 def place_distances_batch(problem, section: int, J: np.ndarray, lv, lO, br):
-    """``Problem.place_distances`` over K grid points: (ok (K,), joints (K, 3)). Uses one batched call
-    when the Problem accepts arrays, else one call per point (docs/planners_needs.md, item 1)."""
-    lv, lO, br = np.asarray(lv, float), np.asarray(lO, float), np.asarray(br, bool)
-    K = lv.size
-    try:
-        pls = problem.place_distances(section, J, lv, lO, br)
-        ok = np.asarray(pls.ok, bool).reshape(-1)
-        joints = Walk.joints_of(pls)
-        if ok.shape == (K,) and joints.shape == (K, 3):
-            return ok, joints
-    except (TypeError, ValueError):
-        pass
-    ok, joints = np.zeros(K, bool), np.full((K, 3), np.nan)
-    for k in range(K):
-        pl = problem.place_distances(section, J, float(lv[k]), float(lO[k]), bool(br[k]))
-        ok[k] = bool(pl.ok)
-        if ok[k]:
-            joints[k] = pl.joint
-    return ok, joints
+    """``Problem.place_distances`` over K grid points in one batched call (Eq. 7-9).
+
+    Parameters
+    ----------
+    problem : gsj_env.Problem
+    section : int
+    J : numpy.ndarray
+        (n+1, 3) joints, O_section and below unplaced.
+    lv, lO : array_like
+        (K,) distances l_{v,section+1}, l_{O,section}.
+    br : array_like
+        (K,) branches.
+
+    Returns
+    -------
+    ok : numpy.ndarray
+        (K,) bool, False where the spheres miss.
+    joints : numpy.ndarray
+        (K, 3) placed O_section (NaN where not ok).
+    """
+    pls = problem.place_distances(section, J, np.asarray(lv, float).reshape(-1), np.asarray(lO, float).reshape(-1),
+                                  np.asarray(br, bool).reshape(-1))
+    return np.asarray(pls.ok, bool), pls.joints
 
 
 class _Search(DepthFirst):
@@ -112,7 +129,19 @@ class _Search(DepthFirst):
 
 
 class GridPlanner(Planner):
-    """Figure 7's grids (``step``), Eq. (10) and (12)-(16) filters, depth-first by clearance."""
+    """Figure 7's grids (``step``), Eq. (10) and (12)-(16) filters, depth-first by clearance.
+
+    Parameters
+    ----------
+    step : float, default 0.005
+        Grid step of the distances (Eq. 14; the paper's is 0.001).
+    budget : int, default 100000
+        Collision queries at most.
+    branch : int, default 0
+        Children visited per node (0: all).
+    min_clearance : float, default 0.0
+        Links must clear by more than :func:`~agents.planners.base.clearance_floor` of it.
+    """
 
     name = "grid"
     stochastic = False
@@ -125,19 +154,30 @@ class GridPlanner(Planner):
         self._bounds = {}          # Eq. (11) per chain: derived data only, does not change any answer
 
     def options(self) -> dict:
+        """The planner's settings: ``step``, ``budget``, ``branch``, ``min_clearance``."""
         return {"step": self.step, "budget": self.budget, "branch": self.branch, "min_clearance": self.min_clearance}
 
     def bounds(self, chain):
-        """Eq. (11) bounds of ``chain`` (computed once per chain geometry)."""
+        """Eq. (11) bounds of ``chain`` (computed once per chain geometry).
+
+        Parameters
+        ----------
+        chain : gsj_core.Chain
+
+        Returns
+        -------
+        gsj_core.DistanceBounds
+        """
         key = (chain.n, chain.lengths.tobytes(), chain.twists.tobytes(), chain.beta_lo.tobytes(),
                chain.beta_hi.tobytes(), chain.gamma_lo.tobytes(), chain.gamma_hi.tobytes())
         if key not in self._bounds:
             self._bounds[key] = distance_bounds(chain)
         return self._bounds[key]
 
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+    def propose(self, problem, rng: np.random.Generator) -> Proposal:
+        """The grid search of Figure 7 (see :meth:`Planner.propose` for the parameters)."""
         search = _Search(self, problem, self.bounds(problem.chain))
-        tip = Walk.tip_clearance(problem)
+        tip = Walk.measure_tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)
@@ -154,5 +194,17 @@ class GridPlanner(Planner):
 
 
 def make(step: float = 0.005, budget: int = 100000, branch: int = 0, min_clearance: float = 0.0) -> GridPlanner:
-    """Registry factory of ``grid``."""
+    """Registry factory of ``grid`` (``grid:step=0.001``).
+
+    Parameters
+    ----------
+    step : float, default 0.005
+    budget : int, default 100000
+    branch : int, default 0
+    min_clearance : float, default 0.0
+
+    Returns
+    -------
+    GridPlanner
+    """
     return GridPlanner(step=step, budget=budget, branch=branch, min_clearance=min_clearance)

@@ -32,11 +32,25 @@ class _Search(DepthFirst):
         """``k`` uniform actions in [-1, 1]^3 mapped into admissible placements (one ``place_many``)."""
         pls = self.problem.place_many(section, J, self.rng.uniform(-1.0, 1.0, size=(self.p.k, 3)))
         ok = np.asarray(pls.ok, bool)
-        return Walk.joints_of(pls)[ok]
+        return pls.joints[ok]
 
 
 class OraclePlanner(Planner):
-    """Depth-first sampling with backtracking and restarts, up to ``budget`` collision queries."""
+    """Depth-first sampling with backtracking and restarts, up to ``budget`` collision queries.
+
+    Parameters
+    ----------
+    budget : int, default 20000
+        Collision queries at most.
+    k : int, default 16
+        Uniform samples per node.
+    branch : int, default 4
+        Children visited per node (by decreasing clearance).
+    min_clearance : float, default 0.0
+        Links must clear by more than :func:`~agents.planners.base.clearance_floor` of it.
+    max_restarts : int, default 100000
+        Restarts from the root at most.
+    """
 
     name = "oracle"
 
@@ -49,15 +63,27 @@ class OraclePlanner(Planner):
         self.max_restarts = int_option("max_restarts", max_restarts)
 
     def options(self) -> dict:
+        """The planner's settings: ``budget``, ``k``, ``branch``, ``min_clearance``."""
         return {"budget": self.budget, "k": self.k, "branch": self.branch, "min_clearance": self.min_clearance}
 
     @staticmethod
-    def sections_first(problem) -> int:
+    def first_section(problem) -> int:
+        """The first section placed (n-2).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Returns
+        -------
+        int
+        """
         return tuple(problem.sections)[0]
 
-    def plan(self, problem, rng: np.random.Generator) -> Proposal:
+    def propose(self, problem, rng: np.random.Generator) -> Proposal:
+        """The sampling search (see :meth:`Planner.propose` for the parameters)."""
         search = _Search(self, problem, rng)
-        tip = Walk.tip_clearance(problem)
+        tip = Walk.measure_tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)
@@ -71,7 +97,7 @@ class OraclePlanner(Planner):
             restarts += 1
         info = {"nodes": search.nodes, "restarts": restarts}
         if search.best is None:
-            why = (f"dead end at section {self.sections_first(problem)}" if search.root_dead else
+            why = (f"dead end at section {self.first_section(problem)}" if search.root_dead else
                    f"no complete configuration clear of the walls within {self.budget} queries")
             return Proposal(None, reason=why, dead_end=True, attempts=search.nodes, info=info)
         return Proposal(search.best, reason=f"no solution within {self.budget} queries", attempts=search.nodes,
@@ -79,5 +105,17 @@ class OraclePlanner(Planner):
 
 
 def make(budget: int = 20000, k: int = 16, branch: int = 4, min_clearance: float = 0.0) -> OraclePlanner:
-    """Registry factory of ``oracle``."""
+    """Registry factory of ``oracle`` (``oracle:budget=3000``).
+
+    Parameters
+    ----------
+    budget : int, default 20000
+    k : int, default 16
+    branch : int, default 4
+    min_clearance : float, default 0.0
+
+    Returns
+    -------
+    OraclePlanner
+    """
     return OraclePlanner(budget=budget, k=k, branch=branch, min_clearance=min_clearance)

@@ -12,16 +12,17 @@ import yaml
 
 from agents.errors import UserError
 from agents import train as T
+from agents import zoo as Z
 
 
 def test_shipped_yaml_parses_in_zoo_format():
-    with open(T.DEFAULT_CONF(), encoding="utf-8") as fh:
+    with open(Z.DEFAULT_CONF(), encoding="utf-8") as fh:
         data = yaml.safe_load(fh)
     for env_id in T.ENV_IDS:
         assert env_id in data, f"ppo.yml has no entry for {env_id}"
-        hp = T.load_hyperparams(env_id)
+        hp = Z.load_hyperparams(env_id)
         assert isinstance(hp["policy_kwargs"], str)          # the zoo evaluates a string
-        parts = T.split_hyperparams(hp)
+        parts = Z.split_hyperparams(hp)
         assert parts["n_envs"] >= 1 and parts["n_timesteps"] >= 1
         assert parts["model"]["policy"] == "MlpPolicy"
         pk = parts["model"]["policy_kwargs"]
@@ -35,36 +36,36 @@ def test_shipped_yaml_parses_in_zoo_format():
 
 def test_policy_kwargs_expression_is_restricted():
     from torch import nn
-    out = T.parse_policy_kwargs("dict(net_arch=dict(pi=[64, 64], vf=[32]), activation_fn=nn.ReLU, log_std_init=-1.0)")
+    out = Z.parse_policy_kwargs("dict(net_arch=dict(pi=[64, 64], vf=[32]), activation_fn=nn.ReLU, log_std_init=-1.0)")
     assert out["activation_fn"] is nn.ReLU and out["net_arch"]["pi"] == [64, 64]
     with pytest.raises(UserError, match="policy_kwargs"):
-        T.parse_policy_kwargs("__import__('os').system('true')")
+        Z.parse_policy_kwargs("__import__('os').system('true')")
     with pytest.raises(UserError, match="policy_kwargs"):
-        T.parse_policy_kwargs("dict(a=open('x'))")
+        Z.parse_policy_kwargs("dict(a=open('x'))")
 
 
 def test_schedules_and_bad_keys(tmp_path):
-    sched = T.make_schedule("learning_rate", "lin_3e-4")
+    sched = Z.make_schedule("learning_rate", "lin_3e-4")
     assert sched(1.0) == pytest.approx(3e-4) and sched(0.5) == pytest.approx(1.5e-4)
-    assert T.make_schedule("clip_range", 0.2) == 0.2
+    assert Z.make_schedule("clip_range", 0.2) == 0.2
     with pytest.raises(UserError, match="learning_rate"):
-        T.make_schedule("learning_rate", "cos_3")
+        Z.make_schedule("learning_rate", "cos_3")
     conf = tmp_path / "bad.yml"
     conf.write_text("gsj/TunnelReach-v0:\n  n_envs: 2\n  learnin_rate: 0.1\n")
     with pytest.raises(UserError, match="learnin_rate"):
-        T.load_hyperparams("gsj/TunnelReach-v0", str(conf))
+        Z.load_hyperparams("gsj/TunnelReach-v0", str(conf))
     conf.write_text("gsj/TunnelReach-v0:\n  normalize: true\n  n_timesteps: 10\n")
     with pytest.raises(UserError, match="normalize"):
-        T.split_hyperparams(T.load_hyperparams("gsj/TunnelReach-v0", str(conf)))
+        Z.split_hyperparams(Z.load_hyperparams("gsj/TunnelReach-v0", str(conf)))
     with pytest.raises(UserError, match="conf-file"):
-        T.load_hyperparams("gsj/TunnelReach-v0", str(tmp_path / "missing.yml"))
+        Z.load_hyperparams("gsj/TunnelReach-v0", str(tmp_path / "missing.yml"))
     conf.write_text("other/Env-v0:\n  n_envs: 2\n")
     with pytest.raises(UserError, match="no hyperparameters"):
-        T.load_hyperparams("gsj/TunnelReach-v0", str(conf))
+        Z.load_hyperparams("gsj/TunnelReach-v0", str(conf))
 
 
 def test_cli_key_values():
-    from agents.cmd_train import parse_key_values
+    from agents.cli_args import parse_key_values
     kv = parse_key_values(["n_envs:4", "learning_rate:lin_1e-3", "policy_kwargs:dict(net_arch=[8])", "family:'hard'"],
                           "--hyperparams")
     assert kv == {"n_envs": 4, "learning_rate": "lin_1e-3", "policy_kwargs": "dict(net_arch=[8])", "family": "hard"}
@@ -85,7 +86,7 @@ def test_cli_rejects_bad_arguments(capsys):
 def test_smoke_training_writes_a_loadable_model(tmp_path):
     pytest.importorskip("gsj_env")
     from stable_baselines3 import PPO
-    from agents.planners.policy import load_policy
+    from agents.model import load_policy
 
     out = tmp_path / "run"
     s = T.TrainSettings(timesteps=768, seed=3, out=str(out), hyperparams={"n_envs": 2, "n_steps": 128, "batch_size": 64,
@@ -125,3 +126,32 @@ def test_warm_start_from_a_trained_agent(tmp_path):
     with pytest.raises(UserError, match="trained-agent"):
         T.train(T.TrainSettings(timesteps=64, out=str(tmp_path / "c"), hyperparams=hp, eval_freq=0, tensorboard=False,
                                 progress=False, trained_agent=str(tmp_path / "missing.zip")))
+
+
+def test_suite_size_is_the_whole_suite():
+    """The EvalCallback's default episode count: every world of the suite, for both envs."""
+    import gymnasium as gym
+    from gsj_env.worlds import PATH_SUITES, SUITES
+
+    for env_id, sizes in ((T.ENV_IDS[0], SUITES), (T.ENV_IDS[1], PATH_SUITES)):
+        env = gym.make(env_id, suite="validation", suite_order="cycle")
+        try:
+            assert T.suite_size(env, "validation") == sizes["validation"][2]
+            assert T.suite_size(env, "heldout-hard") == sizes["heldout-hard"][2]
+        finally:
+            env.close()
+    with pytest.raises(ValueError, match="suite"):
+        T.suite_size(gym.make(T.ENV_IDS[0]), "no-such-suite")
+
+
+def test_eval_callback_scores_the_whole_validation_suite(tmp_path):
+    """``--eval-episodes`` not given: one evaluation scores all 200 validation worlds (not 100)."""
+    from gsj_env.worlds import SUITES
+
+    out = tmp_path / "run"
+    hp = {"n_envs": 1, "n_steps": 64, "batch_size": 32, "n_epochs": 1,
+          "policy_kwargs": "dict(net_arch=dict(pi=[8], vf=[8]))"}
+    T.train(T.TrainSettings(timesteps=64, seed=0, out=str(out), hyperparams=hp, eval_freq=64,
+                            tensorboard=False, progress=False))
+    with np.load(out / "eval" / "evaluations.npz") as ev:
+        assert ev["results"].shape == (1, SUITES["validation"][2])
