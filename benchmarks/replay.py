@@ -5,7 +5,7 @@ environment's hot path left its behaviour as it was (not a test: run it before a
     .venv/bin/python benchmarks/replay.py record after.pkl      # on the new code
     .venv/bin/python benchmarks/replay.py compare before.pkl after.pkl
 
-A recording: 3,000 steps of seeded uniform actions in [-1.2, 1.2]^3 (so some are clipped; every 97th
+A recording: 3,000 steps (``--env gsj/TunnelPath-v0``: of the path env, actions of its size) of seeded uniform actions in [-1.2, 1.2]^3 (so some are clipped; every 97th
 has a NaN, an invalid action) in each of the default training family, ``heldout`` and ``heldout-hard``,
 with every reset and step's observation, reward, flags and info. ``compare`` reports the first record
 and key that differ (exact equality; NaN equals NaN) and, for float arrays, the largest difference.
@@ -23,18 +23,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
 
-def record(path: str, steps: int = 3000) -> int:
+def record(path: str, steps: int = 3000, env_id: str = "gsj/TunnelReach-v0") -> int:
     import gymnasium as gym
 
     import gsj_env  # noqa: F401  (registers the envs)
 
     rec = []
     for kw in ({}, {"suite": "heldout"}, {"suite": "heldout-hard"}):
-        env = gym.make("gsj/TunnelReach-v0", **kw)
+        env = gym.make(env_id, **kw)
+        size = env.action_space.shape[0]
         rng = np.random.default_rng(1)
         rec.append(env.reset(seed=3))
         for t in range(steps):
-            a = rng.uniform(-1.2, 1.2, 3).astype(np.float32)
+            a = rng.uniform(-1.2, 1.2, size).astype(np.float32)
             if t % 97 == 5:
                 a[1] = np.nan
             out = env.step(a)
@@ -101,11 +102,13 @@ def main(argv=None) -> int:
     r = sub.add_parser("record")
     r.add_argument("out")
     r.add_argument("--steps", type=int, default=3000)
+    r.add_argument("--env", default="gsj/TunnelReach-v0", help="the env id (default gsj/TunnelReach-v0; "
+                   "gsj/TunnelPath-v0 records the path env the same way, on its path suites)")
     c = sub.add_parser("compare")
     c.add_argument("a")
     c.add_argument("b")
     args = ap.parse_args(argv)
-    return record(args.out, args.steps) if args.cmd == "record" else compare(args.a, args.b)
+    return record(args.out, args.steps, args.env) if args.cmd == "record" else compare(args.a, args.b)
 
 
 if __name__ == "__main__":
