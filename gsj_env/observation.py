@@ -27,9 +27,8 @@ rays                  F      hit fractions (1 = nothing within the ray) of the r
 Rays (``rays`` block, F = 1 + 6 + 6 = 13): from P1 along e1 and at polar angles 20 and 40 deg from e1
 (6 azimuths each, the first along e2), length 1.2 l_{i+1} (the link and its envelope): they cover the
 bend cone where the next link goes (34.8 deg for the paper's arm) and see the walls beyond it. Rays
-cost 3-12 us each against the box walls (gsj_env.sim; more when many worlds share the CPU caches), the
-largest part of a step, hence only 13. (``FAN_B``, rays from the straight-ahead point, is empty by
-default: measured too expensive for what it adds.) They sense the walls around where
+are the largest part of a step's cost (docs/env.md), hence only 13. (``FAN_B``, rays from the
+straight-ahead point, is empty by default: too expensive for what it adds.) They sense the walls around where
 the remaining joints go, in the frame of the decision (a prototype learned faster in such a local frame:
 issue 4). When an episode ends the env returns its last observation with the section and interval
 blocks 0 and the rays 1 (``build(..., done=True)`` gives the same blocks for the final state).
@@ -45,7 +44,7 @@ from gymnasium import spaces
 __all__ = ["ReachObservation", "fan_directions", "OBS_VERSION"]
 
 #: version of the observation layout (and of the action mapping it goes with): a model trained on one
-#: version is not valid for another. 1: the layout below (58 values for n = 5), frozen 03:10.
+#: version is not valid for another. 1: the layout below (58 values for n = 5).
 OBS_VERSION = 1
 
 #: (polar angle deg, number of azimuths) of fan A and fan B
@@ -55,8 +54,19 @@ RAY_A = 1.2
 RAY_B = 0.6
 
 
-def fan_directions(fan):
-    """Unit directions (c1, c2, c3) in the placement frame for a fan spec ((polar deg, count), ...)."""
+def fan_directions(fan) -> list:
+    """Unit directions of a ray fan in the placement frame.
+
+    Parameters
+    ----------
+    fan : sequence of (float, int)
+        ((polar angle from e1 in degrees, number of azimuths), ...); azimuth 0 along e2.
+
+    Returns
+    -------
+    list of tuple of float
+        (c1, c2, c3) components along e1, e2, e3, fan by fan.
+    """
     out = []
     for polar, count in fan:
         a = math.radians(polar)
@@ -67,7 +77,22 @@ def fan_directions(fan):
 
 
 class ReachObservation:
-    """Builds the observation vector (module doc) for a chain; ``space`` is its gymnasium Box."""
+    """Builds the observation vector (module doc) for a chain.
+
+    Parameters
+    ----------
+    consts : gsj_env.problem.ChainConstants
+        The chain's numbers.
+
+    Attributes
+    ----------
+    space : gymnasium.spaces.Box
+        The observation space (float32, bounds of the module doc).
+    blocks : dict of str to slice
+        Where each block of the module doc lies in the vector.
+    size : int
+        The vector's length.
+    """
 
     def __init__(self, consts):
         self.consts = consts
@@ -96,9 +121,26 @@ class ReachObservation:
         self._highl = high
 
     def build(self, problem, section: int, rows, iv=None, done: bool = False) -> np.ndarray:
-        """The observation before placing ``section`` (rows: n+1 (x, y, z) tuples, NaN where not placed).
-        ``done``: the episode has ended (section block 0, rays 1). ``iv``: the section's Interval if
-        already computed."""
+        """The observation before placing ``section``.
+
+        Parameters
+        ----------
+        problem : gsj_env.problem.Problem
+            Gives the target (``problem.tip``) and casts the rays (``problem.rays``, counted).
+        section : int
+            The section to place next, n-2..1.
+        rows : sequence of tuple of float
+            n+1 joint centres (x, y, z), NaN where not placed.
+        iv : gsj_env.geometry.Interval, optional
+            The section's admissible interval if already computed.
+        done : bool
+            The episode has ended: section and interval blocks 0, rays 1 (none cast).
+
+        Returns
+        -------
+        numpy.ndarray
+            (size,) float32, clipped to the bounds of ``space``.
+        """
         c = self.consts
         n = self.n
         inv_r = 1.0 / c.reach
@@ -118,7 +160,8 @@ class ReachObservation:
         b1, b2, b3 = e2[0] * inv_r, e2[1] * inv_r, e2[2] * inv_r
         c1, c2, c3 = e3[0] * inv_r, e3[1] * inv_r, e3[2] * inv_r
         out += (-(x0 * a1 + y0 * a2 + z0 * a3), -(x0 * b1 + y0 * b2 + z0 * b3), -(x0 * c1 + y0 * c2 + z0 * c3))
-        an = problem._an
+        tip = problem.tip
+        an = tip.a_n
         out += (an[0] * e1[0] + an[1] * e1[1] + an[2] * e1[2], an[0] * e2[0] + an[1] * e2[1] + an[2] * e2[2],
                 an[0] * e3[0] + an[1] * e3[1] + an[2] * e3[2])
         placed = []
@@ -138,7 +181,7 @@ class ReachObservation:
         else:
             out += (0.0, 0.0)
         out += (Q / c.prefix_reach[sec + 1], math.atan2(sinA, cosA) / math.pi)
-        pn = problem._pn
+        pn = tip.p_n
         out += (pn[0] * inv_r, pn[1] * inv_r, pn[2] * inv_r, an[0], an[1], an[2])
         out += (e1[0], e1[1], e1[2], e2[0], e2[1], e2[2])
         if done:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,7 +21,8 @@ from gsj_core import Chain, distance_bounds, solve
 from . import geometry as geo
 from .sim import COLLISION_TOL, DEFAULT_MARGIN, Check, Sim
 
-__all__ = ["Problem", "ChainConstants", "chain_key", "Placement", "Placements", "Evaluation", "POSITION_TOL", "APPROACH_TOL"]
+__all__ = ["Problem", "ChainConstants", "chain_key", "Tip", "Placement", "Placements", "Evaluation", "POSITION_TOL",
+           "APPROACH_TOL", "LIMIT_TOL"]
 
 #: target met: position error <= POSITION_TOL * max(1, reach), approach error <= APPROACH_TOL
 POSITION_TOL = 1e-6
@@ -72,6 +74,37 @@ class ChainConstants:
         if theta <= lo:
             return 0.0
         return (theta - lo) / max(hi - lo, 1e-9)
+
+
+class Tip(NamedTuple):
+    """The target as the hot path reads it: ``Problem.tip``, made by :meth:`Problem.tip_for`.
+
+    A NamedTuple (field access as fast as a tuple's) of Python floats, so that environments and planners
+    read the target without numpy. Only ``memo`` is mutable.
+
+    Attributes
+    ----------
+    pose : numpy.ndarray
+        (4, 4) the validated target (base frame).
+    p_n : tuple of float
+        The tip position O_n (the pose's translation).
+    a_n : tuple of float
+        The approach vector (the pose's z axis).
+    n_n : tuple of float
+        The normal vector (the pose's x axis; fixes the roll, which the closed form does not control).
+    o_n1 : tuple of float
+        O_{n-1} = p_n - l_n a_n (Eq. 4): link n is fixed by the target.
+    memo : dict
+        Values computed once per target: ``"tip_clearance"`` (:attr:`Problem.tip_clearance`) and what an
+        environment caches there (its own keys); emptied by :meth:`Problem.reset_target_cache`.
+    """
+
+    pose: np.ndarray
+    p_n: tuple
+    a_n: tuple
+    n_n: tuple
+    o_n1: tuple
+    memo: dict
 
 
 @dataclass(frozen=True)
@@ -222,38 +255,71 @@ class Problem:
             raise
         self.query_count = 0
         self.ray_count = 0
+        self._obs_spec = None
+        self.tip: Tip
+        self.target: np.ndarray
         self.set_target(world.target if target is None else target)
 
     # ------------------------------------------------------------------ target
     def set_target(self, target) -> None:
-        """Change the target (4x4 tip pose); the walls stay."""
-        self._use_target(self.target_data(target))
+        """Change the target; the walls stay.
 
-    def target_data(self, target):
-        """A validated target in the form the hot path uses (see :meth:`set_target`)."""
-        from .worlds.user import check_pose
-        t = check_pose("target", target)
+        Parameters
+        ----------
+        target : array_like
+            (4, 4) homogeneous tip pose (base frame).
+        """
+        self.use_tip(self.tip_for(target))
+
+    def tip_for(self, target) -> Tip:
+        """The target in the form the hot path reads (:class:`Tip`), without making it current.
+
+        Parameters
+        ----------
+        target : array_like
+            (4, 4) homogeneous tip pose; ValueError unless it is a rigid transform
+            (gsj_env.worlds.validate_pose).
+
+        Returns
+        -------
+        Tip
+            With an empty ``memo``; pass it to :meth:`use_tip` (e.g. once per waypoint of a path).
+        """
+        from .worlds.user import validate_pose
+        t = validate_pose("target", target)
         ln = self.consts.lengths[self.n - 1]
         pn = (float(t[0, 3]), float(t[1, 3]), float(t[2, 3]))
         an = (float(t[0, 2]), float(t[1, 2]), float(t[2, 2]))
         nn = (float(t[0, 0]), float(t[1, 0]), float(t[2, 0]))
         pn1 = (pn[0] - ln * an[0], pn[1] - ln * an[1], pn[2] - ln * an[2])
-        return (t, pn, an, nn, pn1, [None])
+        return Tip(t, pn, an, nn, pn1, {})
 
-    def _use_target(self, data) -> None:
-        self.target, self._pn, self._an, self._nn, self._pn1, self._tip_cache = data
+    def use_tip(self, tip: Tip) -> None:
+        """Make ``tip`` (a :meth:`tip_for` result of this Problem) the current target; its memo (the tip
+        clearance) is kept, so switching between the waypoints of a path queries link n once each.
+
+        Parameters
+        ----------
+        tip : Tip
+        """
+        if type(tip) is not Tip:
+            raise ValueError(f"tip: expected a gsj_env.problem.Tip (Problem.tip_for), got {type(tip).__name__}")
+        self.tip = tip
+        self.target = tip.pose
 
     def reset_target_cache(self) -> None:
-        """Forget the cached clearance of link n (the next ``tip_clearance`` queries it again, counted)."""
-        self._tip_cache[0] = None
-        del self._tip_cache[1:]
+        """Forget what was computed for the current target (``tip.memo``): the next ``tip_clearance``
+        queries link n again, counted."""
+        self.tip.memo.clear()
 
     @property
     def tip_clearance(self) -> float:
         """Clearance of link n, fixed by the target (computed once per target; counted once)."""
-        if self._tip_cache[0] is None:
-            self._tip_cache[0] = self._seg(self._pn1, self._pn, self.n)
-        return self._tip_cache[0]
+        memo = self.tip.memo
+        c = memo.get("tip_clearance")
+        if c is None:
+            c = memo["tip_clearance"] = self.segment_clearance(self.tip.o_n1, self.tip.p_n, self.n)
+        return c
 
     # ------------------------------------------------------------------ close
     def close(self) -> None:
@@ -272,8 +338,8 @@ class Problem:
         """(n+1, 3) with O_0 = 0, O_{n-1} = p_n - l_n a_n (Eq. 4), O_n = p_n; other rows NaN."""
         J = np.full((self.n + 1, 3), np.nan)
         J[0] = 0.0
-        J[self.n - 1] = self._pn1
-        J[self.n] = self._pn
+        J[self.n - 1] = self.tip.o_n1
+        J[self.n] = self.tip.p_n
         return J
 
     def with_joint(self, J, section: int, joint) -> np.ndarray:
@@ -461,9 +527,23 @@ class Problem:
         return pl if batched else pl[0]
 
     # ------------------------------------------------------------------ clearance
-    def _seg(self, a, b, link):
-        if self.sim._active is None or self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+    def segment_clearance(self, a, b, link: int) -> float:
+        """Clearance of link ``link`` placed from ``a`` to ``b``, counted in ``query_count``: the hot path
+        of the environments and planners (no validation).
+
+        Parameters
+        ----------
+        a, b : sequence of float
+            3-sequences of Python floats, O_{link-1} and O_link (base frame).
+        link : int
+            1..n: selects the capsule of length l_link (the points are not checked to be l_link apart).
+
+        Returns
+        -------
+        float
+            gsj_env.sim.Sim.segment_clearance (capped at the margin; <= COLLISION_TOL collides).
+        """
+        self.sim.activate(self.slot)
         self.query_count += 1
         return self.sim.segment_clearance(a, b, self.consts.lengths[link - 1])
 
@@ -473,8 +553,7 @@ class Problem:
         b = np.asarray(b, float)
         if a.shape != (3,) or b.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
             raise ValueError("a, b: expected two finite points of shape (3,)")
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        self.sim.activate(self.slot)
         self.query_count += 1
         return self.sim.segment_clearance(a.tolist(), b.tolist())
 
@@ -486,8 +565,7 @@ class Problem:
             raise ValueError(f"A, B: expected two arrays of shape (K, 3), got {A.shape} and {B.shape}")
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
             raise ValueError("A, B: expected finite points")
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        self.sim.activate(self.slot)
         self.query_count += len(A)
         seg = self.sim.segment_clearance
         return np.array([seg(a, b) for a, b in zip(A.tolist(), B.tolist())])
@@ -495,8 +573,7 @@ class Problem:
     def check(self, J) -> Check:
         """Per-link clearance of a complete configuration (n queries)."""
         arr = _rows(J, self.n)
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        self.sim.activate(self.slot)
         self.query_count += self.n
         return self.sim.check(arr)
 
@@ -515,9 +592,23 @@ class Problem:
         if np.abs(seg - self.chain.lengths).max() > 1e-6 * scale:
             raise ValueError("J: consecutive joint centres must be the chain's link lengths apart")
         chk = self.check(arr)
-        return self._evaluation(arr.tolist(), chk.clearance)
+        return self.evaluate_rows(arr.tolist(), chk.clearance)
 
-    def _evaluation(self, rows, clearance) -> Evaluation:
+    def evaluate_rows(self, rows, clearance) -> Evaluation:
+        """The verdict of :meth:`evaluate` on a complete configuration whose link clearances are already
+        measured: no query (the environments' last step; unvalidated).
+
+        Parameters
+        ----------
+        rows : sequence of sequence of float
+            n+1 joint centres O_0..O_n as (x, y, z) Python floats, every row placed.
+        clearance : sequence of float or numpy.ndarray
+            (n,) the clearance of every link (as measured by :meth:`segment_clearance`).
+
+        Returns
+        -------
+        Evaluation
+        """
         c = self.consts
         n = self.n
         beta, gamma, r, p = geo.angles_and_tool(c.lengths, c.twists_cs, rows)
@@ -526,7 +617,8 @@ class Problem:
             excess = max(excess, beta[k] - c.beta_hi[k], c.beta_lo[k] - beta[k], gamma[k] - c.gamma_hi[k],
                          c.gamma_lo[k] - gamma[k])
         within = excess <= LIMIT_TOL
-        pn, an, nt = self._pn, self._an, self._nn
+        tip = self.tip
+        pn, an, nt = tip.p_n, tip.a_n, tip.n_n
         pos_err = math.sqrt((p[0] - pn[0]) ** 2 + (p[1] - pn[1]) ** 2 + (p[2] - pn[2]) ** 2)
         ar = (r[0][2], r[1][2], r[2][2])
         app_err = math.sqrt((ar[0] - an[0]) ** 2 + (ar[1] - an[1]) ** 2 + (ar[2] - an[2]) ** 2)
@@ -544,9 +636,21 @@ class Problem:
                           np.array(gamma), np.array(dist), np.array(br), np.array(rows), cl, mc, roll, pos_err,
                           app_err, max(0.0, excess))
 
-    def solve(self, distances, branches) -> Evaluation:
-        """gsj_core.solve for this target (paper-order distances (2n-5,), branches (n-2,)), then the
-        checks of :meth:`evaluate`. Distances whose spheres miss give ``complete`` False."""
+    def evaluate_distances(self, distances, branches) -> Evaluation:
+        """gsj_core.solve for this target, then the checks of :meth:`evaluate`.
+
+        Parameters
+        ----------
+        distances : array_like
+            (2n-5,) the paper's distances (Eq. 10 order).
+        branches : array_like
+            (n-2,) bool, the branch of every section (Eq. 9).
+
+        Returns
+        -------
+        Evaluation
+            ``complete`` False (every other field NaN / False) for distances whose spheres miss.
+        """
         sol = solve(self.chain, self.target, distances, branches)
         if np.ndim(sol.feasible) != 0:
             raise ValueError("distances, branches: expected one configuration (shapes (2n-5,), (n-2,))")
@@ -565,7 +669,7 @@ class Problem:
         rays (counted in ``ray_count``) but makes no collision query."""
         self._check_section(section)
         if spec is None:
-            spec = getattr(self, "_obs_spec", None)
+            spec = self._obs_spec
             if spec is None:
                 from .observation import ReachObservation
                 spec = self._obs_spec = ReachObservation(self.consts)
@@ -574,8 +678,7 @@ class Problem:
 
     def rays(self, origins, ends) -> list:
         """Hit fractions of rays origin -> end (lists of points); counted in ``ray_count``."""
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        self.sim.activate(self.slot)
         self.ray_count += len(origins)
         return self.sim.rays(origins, ends)
 

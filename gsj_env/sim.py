@@ -247,7 +247,23 @@ class Sim:
         return len(self._slots)
 
     def activate(self, slot: int) -> None:
-        self._active = self._slots[slot]
+        """Make world ``slot`` (a :meth:`load` result) the one that queries, rays and rendering use.
+
+        Parameters
+        ----------
+        slot : int
+            A slot returned by :meth:`load` since the last :meth:`clear`.
+        """
+        slots = self._slots
+        if not 0 <= slot < len(slots):
+            raise ValueError(f"slot: expected a loaded world's slot in [0, {len(slots) - 1}], got {slot!r}"
+                             if slots else f"slot: no world is loaded (got {slot!r})")
+        self._active = slots[slot]
+
+    @property
+    def active_slot(self) -> int | None:
+        """The slot of the active world (None when no world is loaded)."""
+        return None if self._active is None else self._slots.index(self._active)
 
     @property
     def offset(self):

@@ -151,7 +151,7 @@ def test_path_witness_actions_succeed():
         prob = env.unwrapped.problem
         total = 0.0
         for t, J in enumerate(world.witness_path):
-            prob._use_target(env.unwrapped._targets[t])
+            prob.set_target(world.path[t])
             acts = []
             Jp = prob.start()
             for s in prob.sections:
@@ -301,7 +301,7 @@ def test_observation_is_local():
     o0 = obs
     # the target-only parts: the base in the local frame has |O_0 - O_{n-1}| / R
     base_local = o0[blocks["base_local"]]
-    assert np.linalg.norm(base_local) == pytest.approx(np.linalg.norm(env.problem._pn1) / env.consts.reach, rel=1e-6)
+    assert np.linalg.norm(base_local) == pytest.approx(np.linalg.norm(env.problem.tip.o_n1) / env.consts.reach, rel=1e-6)
     assert o0[blocks["section"]].tolist() == [1.0, 0.0, 0.0]
     assert isinstance(spec, ReachObservation) and spec.size == obs.shape[0]
     env.close()

@@ -57,7 +57,7 @@ def test_place_distances_roundtrip(prob):
     assert np.allclose(sol.beta, ev.beta, atol=1e-9) and np.allclose(sol.gamma, ev.gamma, atol=1e-9)
     assert sol.roll_error == pytest.approx(ev.roll_error, abs=1e-9)
     assert bool(sol.within_limits) == ev.within_limits
-    ev2 = prob.solve(ev.distances, ev.branches)
+    ev2 = prob.evaluate_distances(ev.distances, ev.branches)
     assert np.allclose(ev2.joints, J, atol=1e-7) and ev2.success == ev.success
 
 
@@ -67,7 +67,7 @@ def test_place_distances_that_miss(prob):
     assert not pl.ok and np.all(np.isnan(pl.joint))
     pl = prob.place_distances(3, J, 1.99, 0.1, True)           # l_O far too small
     assert not pl.ok
-    ev = prob.solve([5.0, 2.9, 1.97, 1.97, 1.97], [True] * 3)
+    ev = prob.evaluate_distances([5.0, 2.9, 1.97, 1.97, 1.97], [True] * 3)
     assert not ev.complete and not ev.success
 
 

@@ -95,6 +95,8 @@ class TunnelPathEnv(TunnelEnvBase):
         self._lat = [(d[1], d[2]) for d in fan_directions(((90.0, _LATERAL),))]
         self._done = True
         self._rows = None
+        self._targets = None
+        self._targets_of = None
 
     def _render_joints(self):
         if self._rows is not None:
@@ -108,11 +110,11 @@ class TunnelPathEnv(TunnelEnvBase):
         inv_r = 1.0 / self.consts.reach
         W = self._W
         t = min(self._t, W - 1)
-        data = self._targets[t]
-        pn, an = data[1], data[2]
+        tip = self._targets[t]
+        pn, an = tip.p_n, tip.a_n
         out = [t / max(W - 1, 1), pn[0] * inv_r, pn[1] * inv_r, pn[2] * inv_r, an[0], an[1], an[2]]
         if t + 1 < W:
-            q = self._targets[t + 1][1]
+            q = self._targets[t + 1].p_n
             out += [(q[0] - pn[0]) * inv_r, (q[1] - pn[1]) * inv_r, (q[2] - pn[2]) * inv_r]
         else:
             out += [0.0, 0.0, 0.0]
@@ -129,7 +131,7 @@ class TunnelPathEnv(TunnelEnvBase):
             out += [0.0] * (3 * (n - 1) + 1)
             out += [0.0] * (2 * n - 5)
             out += [0.0] * (n - 2)
-            p = data[4]
+            p = tip.o_n1
             refs = [(p[0] * k / (n - 1), p[1] * k / (n - 1), p[2] * k / (n - 1)) for k in range(0, n)]
         if self._done:
             out += [1.0] * (_LATERAL * (n - 1))
@@ -162,8 +164,8 @@ class TunnelPathEnv(TunnelEnvBase):
         world = prob.world
         if world.path is None:
             raise ValueError(f"world: {world.name!r} has no path of targets")
-        if getattr(self, "_targets_of", None) is not prob:
-            self._targets = [prob.target_data(T) for T in world.path]
+        if self._targets_of is not prob:
+            self._targets = [prob.tip_for(T) for T in world.path]
             self._targets_of = prob
         self._W = len(self._targets)
         self._t = 0
@@ -173,7 +175,7 @@ class TunnelPathEnv(TunnelEnvBase):
         self._prev_br = None
         self._rows = None
         self._done = False
-        prob._use_target(self._targets[0])
+        prob.use_tip(self._targets[0])
         return self._observe(), self._base_info("")
 
     def _base_info(self, reason, **kw):
@@ -192,38 +194,43 @@ class TunnelPathEnv(TunnelEnvBase):
         if self._done:
             raise RuntimeError("step: the episode has ended, call reset()")
         w = self.reward_weights
-        prob = self.problem
-        n = self._n
-        S = n - 2
-        acts, bad = parse_action(action, 3 * S)
+        acts, bad = parse_action(action, 3 * (self._n - 2))
         if bad is not None:
             self._done = True
             info = self._base_info("invalid_action", invalid_action=bad,
                                    reward_terms={"invalid_action": -w["invalid_action"]})
             return self._observe(), -w["invalid_action"], True, False, info
         acts, clipped, excess = clip_action(acts)
-        t = self._t
-        data = self._targets[t]
-        prob._use_target(data)
+        rows, clear, reason = self._place_all(acts)
+        if reason:
+            return self._fail(reason, rows, clear, clipped, excess)
+        ev = self.problem.evaluate_rows(rows, clear)
+        return self._waypoint_done(ev, rows, clipped, excess)
+
+    # ------------------------------------------------------------------ the parts of a step
+    def _place_all(self, acts):
+        """Place O_{n-2}..O_1 for the current waypoint, measuring every link as it is fixed
+        (Problem.segment_clearance, counted). Returns the rows, the clearances (NaN: not measured) and
+        why it stopped early ("collision", "dead_end"; "" when complete)."""
+        n = self._n
+        prob = self.problem
         c = self.consts
+        tip = self._targets[self._t]
+        prob.use_tip(tip)
         nan = (math.nan, math.nan, math.nan)
         rows = [nan] * (n + 1)
         rows[0] = (0.0, 0.0, 0.0)
-        rows[n - 1] = data[4]
-        rows[n] = data[1]
+        rows[n - 1] = tip.o_n1
+        rows[n] = tip.p_n
         self._rows = rows
         clear = [math.nan] * n
         clear[n - 1] = prob.tip_clearance
-        reason = ""
         if clear[n - 1] <= COLLISION_TOL:
-            reason = "collision"
+            return rows, clear, "collision"
         for k, i in enumerate(range(n - 2, 0, -1)):
-            if reason:
-                break
             iv = c.interval(i, rows[i + 1], rows[i + 2])
             if not iv.ok:
-                reason = "dead_end"
-                break
+                return rows, clear, "dead_end"
             a0, a1, a2 = acts[3 * k], acts[3 * k + 1], acts[3 * k + 2]
             if self._prev is None:
                 joint = geo.place(iv, a0, a1, a2)[0]
@@ -235,28 +242,39 @@ class TunnelPathEnv(TunnelEnvBase):
                 joint = (j_pos if near_pos else j_neg) if a2 >= 0.0 else (j_neg if near_pos else j_pos)
             rows[i] = joint
             if i == 1:
-                clear[1] = prob._seg(joint, rows[2], 2)
-                clear[0] = prob._seg(rows[0], joint, 1) if clear[1] > COLLISION_TOL else math.nan
+                clear[1] = prob.segment_clearance(joint, rows[2], 2)
+                clear[0] = prob.segment_clearance(rows[0], joint, 1) if clear[1] > COLLISION_TOL else math.nan
                 if clear[1] <= COLLISION_TOL or clear[0] <= COLLISION_TOL:
-                    reason = "collision"
+                    return rows, clear, "collision"
             else:
-                clear[i] = prob._seg(joint, rows[i + 1], i + 1)
+                clear[i] = prob.segment_clearance(joint, rows[i + 1], i + 1)
                 if clear[i] <= COLLISION_TOL:
-                    reason = "collision"
+                    return rows, clear, "collision"
+        return rows, clear, ""
+
+    def _fail(self, reason, rows, clear, clipped, excess):
+        """The step that failed before the arm was complete: ``-failure``, the episode ends."""
+        w = self.reward_weights
+        self._done = True
+        terms = {"failure": -w["failure"]}
+        known = [x for x in clear if x == x]
+        placed = [r[0] == r[0] for r in rows]
+        info = self._base_info(reason, joints=np.array([r if p else (0.0, 0.0, 0.0) for r, p in zip(rows, placed)]),
+                               placed=np.array(placed), clearance=np.array([x if x == x else math.inf for x in clear]),
+                               queries=sum(1 for x in clear if x == x),
+                               min_clearance=float(min(known)) if known else math.nan, collision_free=False
+                               if reason == "collision" else None, action_clipped=clipped,
+                               action_excess=excess, reward_terms=terms)
+        return self._observe(), -w["failure"], True, False, info
+
+    def _waypoint_done(self, ev, rows, clipped, excess):
+        """The arm complete at waypoint t: the reward (class doc), the state kept for the next waypoint
+        (continuity, the observation's previous blocks), the next target made current."""
+        w = self.reward_weights
+        n = self._n
+        t = self._t
         terms = {}
-        if reason:
-            self._done = True
-            terms["failure"] = -w["failure"]
-            known = [x for x in clear if x == x]
-            placed = [r[0] == r[0] for r in rows]
-            info = self._base_info(reason, joints=np.array([r if p else (0.0, 0.0, 0.0) for r, p in zip(rows, placed)]),
-                                   placed=np.array(placed), clearance=np.array([x if x == x else math.inf for x in clear]),
-                                   queries=sum(1 for x in clear if x == x),
-                                   min_clearance=float(min(known)) if known else math.nan, collision_free=False
-                                   if reason == "collision" else None, action_clipped=clipped,
-                                   action_excess=excess, reward_terms=terms)
-            return self._observe(), -w["failure"], True, False, info
-        ev = prob._evaluation(rows, clear)
+        reason = ""
         ref = w["clearance_ref"]
         terms["clearance"] = w["clearance"] * min(ev.min_clearance, ref) / ref
         cont = math.nan
@@ -287,7 +305,8 @@ class TunnelPathEnv(TunnelEnvBase):
                                beta=ev.beta, gamma=ev.gamma, distances=ev.distances,
                                branches=ev.branches.astype(np.int8), roll_error=float(ev.roll_error),
                                within_limits=bool(ev.within_limits), collision_free=bool(ev.collision_free),
-                               continuity=None if cont != cont else cont, action_clipped=clipped, action_excess=excess, reward_terms=terms)
+                               continuity=None if cont != cont else cont, action_clipped=clipped,
+                               action_excess=excess, reward_terms=terms)
         if not terminated:
-            prob._use_target(self._targets[self._t])
+            self.problem.use_tip(self._targets[self._t])
         return self._observe(), reward, terminated, False, info

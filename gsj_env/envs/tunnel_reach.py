@@ -29,6 +29,8 @@ _INFO_KEYS = ("is_success", "termination_reason", "section", "min_clearance", "c
               "action_clipped", "action_excess", "reward_terms", "world", "queries", "beta", "gamma", "distances",
               "branches", "roll_error", "within_limits", "collision_free", "position_error", "approach_error",
               "limit_excess")
+#: the key of the first observation and interval in the target's memo (gsj_env.problem.Tip.memo)
+_FIRST = "tunnel_reach.first"
 
 
 class TunnelReachEnv(TunnelEnvBase):
@@ -157,12 +159,13 @@ class TunnelReachEnv(TunnelEnvBase):
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
         prob = self._start_episode(seed, options)
+        tip = prob.tip
         n = self._n
         nan = (math.nan, math.nan, math.nan)
         rows = [nan] * (n + 1)
         rows[0] = (0.0, 0.0, 0.0)
-        rows[n - 1] = prob._pn1
-        rows[n] = prob._pn
+        rows[n - 1] = tip.o_n1
+        rows[n] = tip.p_n
         self._rows = rows
         self._joints = np.zeros((n + 1, 3))
         self._joints[n - 1], self._joints[n] = rows[n - 1], rows[n]
@@ -170,91 +173,104 @@ class TunnelReachEnv(TunnelEnvBase):
         self._placed[[0, n - 1, n]] = True
         self._dist = np.zeros(2 * n - 5)
         self._br = np.full(n - 2, -1, np.int8)
-        tip = prob.tip_clearance            # computed once per target and reused
+        tip_c = prob.tip_clearance            # computed once per target and reused
         self._clear = [math.nan] * n
-        self._clear[n - 1] = tip
+        self._clear[n - 1] = tip_c
         self._section = n - 2
         self._done = False
-        # the first interval and observation depend on the world and target only: cached with the tip
-        # clearance (cache = [tip clearance, first observation, first interval]; both read-only here)
-        cache = prob._tip_cache
-        if len(cache) < 3:
+        # the first observation and interval depend on the world and target only: kept in the target's
+        # memo beside the tip clearance (read-only here)
+        first = tip.memo.get(_FIRST)
+        if first is None:
             iv = self.consts.interval(n - 2, rows[n - 1], rows[n])
-            cache[1:] = [self.obs_spec.build(prob, n - 2, rows, iv), iv]
-        self._iv = cache[2]
-        self._pending_dead = not self._iv.ok or tip <= COLLISION_TOL
-        self._last_obs = cache[1]
-        return cache[1].copy(), self._info("")
+            first = tip.memo[_FIRST] = (self.obs_spec.build(prob, n - 2, rows, iv), iv)
+        self._last_obs, self._iv = first
+        self._pending_dead = not self._iv.ok or tip_c <= COLLISION_TOL
+        return first[0].copy(), self._info("")
 
     def step(self, action):
         if self._done:
             raise RuntimeError("step: the episode has ended, call reset()")
         w = self.reward_weights
-        prob = self.problem
-        n = self._n
-        i = self._section
-        rows = self._rows
-        # ---- the action
         acts, bad = parse_action(action, 3)
         if bad is not None:
-            self._done = True
-            info = self._info("invalid_action", terms={"invalid_action": -w["invalid_action"]})
-            info["invalid_action"] = bad
-            return self._terminal_obs(), -w["invalid_action"], True, False, info
+            return self._end("invalid_action", -w["invalid_action"], {"invalid_action": -w["invalid_action"]},
+                             invalid=bad)
         (a0, a1, a2), clipped, excess = clip_action(acts)
         if self._pending_dead:          # only for a world whose first section has no admissible placement
-            self._done = True
-            info = self._info("dead_end", clipped, excess, {"dead_end": -w["dead_end"]})
-            return self._terminal_obs(), -w["dead_end"], True, False, info
-        # ---- place O_i
+            return self._end("dead_end", -w["dead_end"], {"dead_end": -w["dead_end"]}, clipped, excess)
+        c_new, bend = self._place(a0, a1, a2)
+        if c_new <= COLLISION_TOL:
+            return self._end("collision", -w["collision"], {"collision": -w["collision"]}, clipped, excess)
+        reward, terms = self._placement_reward(c_new, bend)
+        if self._section == 1:
+            return self._complete(reward, terms, clipped, excess)
+        return self._next_section(reward, terms, clipped, excess)
+
+    # ------------------------------------------------------------------ the parts of a step
+    def _place(self, a0, a1, a2):
+        """Place O_i (gsj_env.geometry.place in the current interval) and measure the link(s) it fixes
+        (links i+1, and link 1 after link 2 for section 1: Problem.segment_clearance, counted). Returns the
+        clearance that decides the step (the smaller, or link 2's when it collides) and the bend excess
+        (ChainConstants.bend_excess; for section 1 also at UJ 2 and at UJ 1 from the base z axis)."""
+        prob = self.problem
+        c = self.consts
+        i = self._section
+        rows = self._rows
         joint, theta, phi, branch = geo.place(self._iv, a0, a1, a2)
         self._record_joint(i, joint)
-        c = self.consts
         bend = c.bend_excess(i + 1, theta)
         if i == 1:
-            c2 = prob._seg(joint, rows[2], 2)
-            c1 = prob._seg(rows[0], joint, 1) if c2 > COLLISION_TOL else math.nan
+            c2 = prob.segment_clearance(joint, rows[2], 2)
+            c1 = prob.segment_clearance(rows[0], joint, 1) if c2 > COLLISION_TOL else math.nan
             self._clear[1] = c2
             self._clear[0] = c1
-            cnew = c2 if c2 <= COLLISION_TOL else min(c1, c2)
-            # bends at UJ 2 (O_1) and UJ 1 (O_0, from the base z axis)
+            c_new = c2 if c2 <= COLLISION_TOL else min(c1, c2)
             bend = max(bend, c.bend_excess(1, geo.bend_angle(rows[0], joint, rows[2])),
                        c.bend_excess(0, geo.bend_angle((0.0, 0.0, -1.0), rows[0], joint)))
         else:
-            cnew = prob._seg(joint, rows[i + 1], i + 1)
-            self._clear[i] = cnew
-        terms = {}
-        if cnew <= COLLISION_TOL:
-            self._done = True
-            terms["collision"] = -w["collision"]
-            reward = -w["collision"]
-            info = self._info("collision", clipped, excess, terms)
-            return self._terminal_obs(), reward, True, False, info
+            c_new = prob.segment_clearance(joint, rows[i + 1], i + 1)
+            self._clear[i] = c_new
+        return c_new, bend
+
+    def _placement_reward(self, c_new, bend):
+        """The reward of a placement that did not collide (class doc) and its terms."""
+        w = self.reward_weights
         ref = w["clearance_ref"]
-        terms["clearance"] = w["clearance"] * (cnew if cnew < ref else ref) / ref
-        terms["bend"] = -w["bend"] * (bend if bend < 1.0 else 1.0)
-        reward = terms["clearance"] + terms["bend"]
-        if i == 1:                       # complete: the joint box and the verdict
-            self._done = True
-            ev = prob._evaluation(rows, self._clear)
-            if ev.success:
-                terms["success"] = w["success"]
-            elif not ev.within_limits:
-                x = ev.limit_excess / w["limits_ref"]
-                terms["limits"] = -w["limits"] * (1.0 + (x if x < 1.0 else 1.0)) / 2.0
-            reward += terms.get("success", 0.0) + terms.get("limits", 0.0)
-            info = self._info("complete", clipped, excess, terms, ev)
-            return self._terminal_obs(), reward, True, False, info
-        nxt = i - 1
-        iv = c.interval(nxt, rows[nxt + 1], rows[nxt + 2])
+        terms = {"clearance": w["clearance"] * (c_new if c_new < ref else ref) / ref,
+                 "bend": -w["bend"] * (bend if bend < 1.0 else 1.0)}
+        return terms["clearance"] + terms["bend"], terms
+
+    def _complete(self, reward, terms, clipped, excess):
+        """The arm is complete: the verdict (Problem.evaluate_rows, no query) and the final reward."""
+        w = self.reward_weights
+        ev = self.problem.evaluate_rows(self._rows, self._clear)
+        if ev.success:
+            terms["success"] = w["success"]
+        elif not ev.within_limits:
+            x = ev.limit_excess / w["limits_ref"]
+            terms["limits"] = -w["limits"] * (1.0 + (x if x < 1.0 else 1.0)) / 2.0
+        reward += terms.get("success", 0.0) + terms.get("limits", 0.0)
+        return self._end("complete", reward, terms, clipped, excess, ev)
+
+    def _next_section(self, reward, terms, clipped, excess):
+        """Move on to section i-1: its interval, a dead end if it is empty, else the next observation."""
+        nxt = self._section - 1
+        rows = self._rows
+        iv = self.consts.interval(nxt, rows[nxt + 1], rows[nxt + 2])
         self._iv = iv
         self._section = nxt
         if not iv.ok:
-            self._done = True
-            terms["dead_end"] = -w["dead_end"]
-            reward -= w["dead_end"]
-            info = self._info("dead_end", clipped, excess, terms)
-            return self._terminal_obs(), reward, True, False, info
-        obs = self.obs_spec.build(prob, nxt, rows, iv)
+            terms["dead_end"] = -self.reward_weights["dead_end"]
+            return self._end("dead_end", reward - self.reward_weights["dead_end"], terms, clipped, excess)
+        obs = self.obs_spec.build(self.problem, nxt, rows, iv)
         self._last_obs = obs
         return obs.copy(), reward, False, False, self._info("", clipped, excess, terms)
+
+    def _end(self, reason, reward, terms, clipped=False, excess=0.0, ev=None, invalid=None):
+        """The step that ends the episode: the terminal observation, ``terminated`` True."""
+        self._done = True
+        info = self._info(reason, clipped, excess, terms, ev)
+        if invalid is not None:
+            info["invalid_action"] = invalid
+        return self._terminal_obs(), reward, True, False, info

@@ -10,7 +10,7 @@
   heldout         family "train", split "heldout" (seeds training never draws)             200
   heldout-hard    family "hard" (clearance 0.03-0.05, bends near the limits, 2-5           200
                   obstacles), split "heldout-hard"
-  paper           the Section 4.1 pose in the 0.55 cylinder (gsj_env.worlds.paper)           1
+  paper           the Section 4.1 pose in the 0.55 cylinder (gsj_env.worlds.cylinder)        1
   validation      family "train", split "validation": for choosing checkpoints and         200
                   hyperparameters (training's EvalCallback), so that ``heldout`` stays a test
   ==============  =====================================================================  ====
@@ -32,13 +32,13 @@ import numpy as np
 
 from gsj_core import Chain, forward
 
-from .paper import paper_path_worlds, paper_world
+from .cylinder import paper_path_worlds, paper_world
 from .tunnel import FAMILIES, Family, build_tunnel, world_seed
-from .user import check_pose, pose_from_approach, read_obj, resolve_path, segment_crossings
+from .user import validate_pose, pose_from_approach, read_obj, resolve_path, segment_crossings
 from .world import World
 
 __all__ = ["World", "Family", "FAMILIES", "SUITES", "PATH_SUITES", "generate", "suite", "suite_names", "path_suite",
-           "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "world_seed"]
+           "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "validate_pose", "world_seed"]
 
 #: name -> (family, split, size)
 SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldout-hard", 200), "paper": None,
@@ -179,7 +179,7 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
     from ..problem import Problem
     chain = _chain(chain)
     path = resolve_path(path)
-    tgt = check_pose("target", target)
+    tgt = validate_pose("target", target)
     ext = os.path.splitext(path)[1].lower()
     base = os.path.basename(path)
     if ext == ".obj":

@@ -20,7 +20,7 @@ import os
 
 import numpy as np
 
-__all__ = ["read_obj", "pose_from_approach", "check_pose", "segment_crossings"]
+__all__ = ["read_obj", "pose_from_approach", "validate_pose", "segment_crossings"]
 
 
 def read_obj(path: str):
@@ -78,8 +78,21 @@ def read_obj(path: str):
     return v, f
 
 
-def check_pose(name: str, value) -> np.ndarray:
-    """A 4x4 homogeneous transform: finite, rotation orthonormal to 1e-3 with det +1, last row 0 0 0 1."""
+def validate_pose(name: str, value) -> np.ndarray:
+    """``value`` as a 4x4 homogeneous transform, or ValueError naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name as the user typed it (for the error message).
+    value : array_like
+        Expected: finite, the rotation block orthonormal to 1e-3 with det +1, the last row 0 0 0 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4) float.
+    """
     try:
         t = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
