@@ -6,8 +6,11 @@ inverse kinematics of gsj_core (Lou et al., Appl. Sci. 2021, 11, 1277).
 * :mod:`gsj_env.worlds`: procedural tunnels built around witnesses, the suites ``heldout``,
   ``heldout-hard``, ``paper``, user worlds (.obj / .urdf).
 * :class:`Sim` (gsj_env.sim): the pybullet client.
-* Environments, registered on import: ``gsj/TunnelReach-v0`` and ``gsj/TunnelPath-v0``, also reachable
-  as ``gym.make("gsj_env:gsj/TunnelReach-v0")``.
+* Environments, registered on import: ``gsj/TunnelReach-v0`` (:data:`REACH_ID`) and ``gsj/TunnelPath-v0``
+  (:data:`PATH_ID`), also reachable as ``gym.make("gsj_env:gsj/TunnelReach-v0")``.
+* The tolerances of the verdicts: :data:`COLLISION_TOL` (a link collides at or below it),
+  :data:`POSITION_TOL` / :data:`APPROACH_TOL` (the target is met: ``Evaluation.target_met``),
+  :data:`LIMIT_TOL` (the joint box); the observation layout's :data:`OBS_VERSION`.
 
 docs/env.md documents the whole API.
 """
@@ -16,19 +19,23 @@ import gymnasium as _gym
 
 from . import worlds
 from .observation import OBS_VERSION
-from .problem import ChainConstants, Evaluation, Placement, Placements, Problem
-from .sim import Check, Sim
+from .problem import APPROACH_TOL, LIMIT_TOL, POSITION_TOL, ChainConstants, Evaluation, Placement, Placements, Problem, Tip
+from .sim import COLLISION_TOL, Check, Sim
 
-__all__ = ["Problem", "Placement", "Placements", "Evaluation", "ChainConstants", "Sim", "Check", "worlds", "ENV_IDS",
-           "OBS_VERSION"]
+__all__ = ["Problem", "Tip", "Placement", "Placements", "Evaluation", "ChainConstants", "Sim", "Check", "worlds",
+           "ENV_IDS", "REACH_ID", "PATH_ID", "OBS_VERSION", "COLLISION_TOL", "POSITION_TOL", "APPROACH_TOL",
+           "LIMIT_TOL"]
 
+#: the id of the reach environment (gsj_env.envs.tunnel_reach)
+REACH_ID = "gsj/TunnelReach-v0"
+#: the id of the path environment (gsj_env.envs.tunnel_path)
+PATH_ID = "gsj/TunnelPath-v0"
 #: the registered environment ids
-ENV_IDS = ("gsj/TunnelReach-v0", "gsj/TunnelPath-v0")
+ENV_IDS = (REACH_ID, PATH_ID)
 
 
 def _register():
-    entries = {"gsj/TunnelReach-v0": "gsj_env.envs.tunnel_reach:TunnelReachEnv",
-               "gsj/TunnelPath-v0": "gsj_env.envs.tunnel_path:TunnelPathEnv"}
+    entries = {REACH_ID: "gsj_env.envs.tunnel_reach:TunnelReachEnv", PATH_ID: "gsj_env.envs.tunnel_path:TunnelPathEnv"}
     for env_id, entry in entries.items():
         if env_id not in _gym.registry:
             _gym.register(id=env_id, entry_point=entry, disable_env_checker=False)

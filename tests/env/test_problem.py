@@ -8,13 +8,6 @@ from gsj_env import Problem
 from gsj_env import worlds as W
 
 
-@pytest.fixture(scope="module")
-def prob():
-    p = Problem(W.suite("heldout")[3], margin=0.25)
-    yield p
-    p.close()
-
-
 def test_start_and_sections(prob):
     J = prob.start()
     n = prob.n

@@ -6,7 +6,6 @@ import os
 import numpy as np
 import pytest
 
-from gsj_core import Chain
 from gsj_env.sim import Sim
 from gsj_env.worlds import World
 from gsj_env.worlds.boxgeom import capsule_clearance, matrix_to_quat, segment_box_distance
@@ -40,11 +39,6 @@ def pipe_clearance(a, b, normals, radius):
     """Analytic: inside a convex prism the distance to the wall is min_j (R - x . n_j), linear along a
     segment in each j, so its minimum is at an end point."""
     return min(radius - float(np.dot(p, n)) for p in (a, b) for n in normals) - DELTA
-
-
-@pytest.fixture(scope="module")
-def chain():
-    return Chain.paper()
 
 
 @pytest.mark.parametrize("axis", [(0, 0, 1), (1, 1, 1), (0.3, -1, 0.2)])
