@@ -37,8 +37,8 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["Interval", "section_interval", "place", "place_theta_phi", "action_of", "angles_and_tool", "bend_angle",
-           "link_quaternion", "placement_frame", "TINY"]
+__all__ = ["Interval", "section_interval", "place", "place_theta_phi", "place_distances", "action_of",
+           "angles_and_tool", "bend_angle", "section_distances", "link_quaternion", "placement_frame", "TINY"]
 
 #: below this (relative) a direction or a sine counts as zero (collinear / straight configurations)
 TINY = 1e-12
@@ -211,6 +211,53 @@ def place(iv: Interval, a0: float, a1: float, a2: float):
         mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
     phi = -mag if branch else mag
     return place_theta_phi(iv, theta, phi), theta, phi, branch
+
+
+def place_distances(iv: Interval, l_v: float, l_O: float, branch: bool):
+    """O_i from explicit distances in the frame of ``iv`` (the paper's Eq. 7-9, the spheres' circle).
+
+    Parameters
+    ----------
+    iv : Interval
+        The section's interval (its frame; used whether or not ``iv.ok``).
+    l_v : float
+        l_{v,i+1} = |O_i - O_{i+2}|: fixes the bend theta at O_{i+1}.
+    l_O : float
+        |O_i| (l_1 for section 1).
+    branch : bool
+        The root of Eq. 9: True takes phi <= 0.
+
+    Returns
+    -------
+    tuple or None
+        (joint, theta): O_i as a 3-tuple and its bend (rad); None where the spheres miss.
+    """
+    L, l2 = iv.L, iv.l2
+    e1, e2, e3, Q, cosA, sinA = iv.frame
+    ct = (l_v ** 2 - L * L - l2 * l2) / (2 * L * l2)
+    if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
+        return None
+    ct = max(-1.0, min(1.0, ct))
+    theta = math.acos(ct)
+    st = math.sin(theta)
+    if Q <= TINY:
+        if abs(l_O - L) > 1e-9:
+            return None
+        cphi = 1.0
+    else:
+        cpsi = (Q * Q + L * L - l_O * l_O) / (2 * L * Q)
+        den = st * sinA
+        if den <= 1e-12:
+            if abs(cpsi - ct * cosA) > 1e-9:
+                return None
+            cphi = 1.0
+        else:
+            cphi = (cpsi - ct * cosA) / den
+            if not -1.0 - 1e-9 <= cphi <= 1.0 + 1e-9:
+                return None
+            cphi = max(-1.0, min(1.0, cphi))
+    mag = math.acos(cphi)
+    return place_theta_phi(iv, theta, -mag if branch else mag), theta
 
 
 def action_of(iv: Interval, joint):

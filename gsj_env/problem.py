@@ -11,189 +11,19 @@ Joint arrays ``J`` are (n+1, 3) float arrays, rows O_0..O_n in the base frame, N
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
-from gsj_core import Chain, distance_bounds, solve
+from gsj_core import Chain, solve
 
 from . import geometry as geo
+from .chainconsts import ChainConstants, chain_key
+from .records import APPROACH_TOL, LIMIT_TOL, POSITION_TOL, Evaluation, Placement, Placements, Tip
 from .sim import COLLISION_TOL, DEFAULT_MARGIN, Check, Sim
+from .worlds.world import World
 
 __all__ = ["Problem", "ChainConstants", "chain_key", "Tip", "Placement", "Placements", "Evaluation", "POSITION_TOL",
            "APPROACH_TOL", "LIMIT_TOL"]
-
-#: target met: position error <= POSITION_TOL * max(1, reach), approach error <= APPROACH_TOL
-POSITION_TOL = 1e-6
-APPROACH_TOL = 1e-6
-#: joint-box tolerance (rad) of within_limits (as gsj_core.Chain.within_limits)
-LIMIT_TOL = 1e-9
-
-
-class ChainConstants:
-    """Per-chain numbers of the hot path as Python floats (computed once; share between Problems).
-
-    lengths, twists_cs, beta/gamma limits; max_bend[k] the bend cone of UJ k+1 (Eq. 11's l_v bound);
-    inscribed[k] the largest bend of UJ k+1 that every direction realises inside the box
-    (min of the |limits|: a bend up to it can never violate the box); lO_min/lO_max (Eq. 11) per section.
-    """
-
-    def __init__(self, chain: Chain):
-        if not isinstance(chain, Chain):
-            raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
-        self.chain = chain
-        self.n = chain.n
-        self.lengths = [float(x) for x in chain.lengths]
-        self.twists_cs = [(math.cos(a), math.sin(a)) for a in chain.twists]
-        self.beta_lo = [float(x) for x in chain.beta_lo]
-        self.beta_hi = [float(x) for x in chain.beta_hi]
-        self.gamma_lo = [float(x) for x in chain.gamma_lo]
-        self.gamma_hi = [float(x) for x in chain.gamma_hi]
-        self.max_bend = [float(x) for x in chain.max_bend]
-        self.inscribed = [min(-self.beta_lo[k], self.beta_hi[k], -self.gamma_lo[k], self.gamma_hi[k], self.max_bend[k])
-                          for k in range(self.n)]
-        self.inscribed = [max(0.0, x) for x in self.inscribed]
-        b = distance_bounds(chain)
-        self.bounds = b
-        self.lO_min = {i: float(b.lO_min[i]) for i in b.lO_min}
-        self.lO_max = {i: float(b.lO_max[i]) for i in b.lO_max}
-        self.reach = float(chain.reach)
-        self.prefix_reach = [float(sum(self.lengths[:k])) for k in range(self.n + 1)]
-        self.sections = tuple(range(self.n - 2, 0, -1))
-
-    def interval(self, section: int, p1, p2) -> geo.Interval:
-        i = section
-        return geo.section_interval(i, p1, p2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
-                                    self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
-
-    def bend_excess(self, joint_index: int, theta: float) -> float:
-        """Fraction of the way from the inscribed cone to the bend cone of UJ joint_index+1 (0 inside the
-        inscribed cone, 1 at the cone's edge, > 1 beyond it)."""
-        lo, hi = self.inscribed[joint_index], self.max_bend[joint_index]
-        if theta <= lo:
-            return 0.0
-        return (theta - lo) / max(hi - lo, 1e-9)
-
-
-class Tip(NamedTuple):
-    """The target as the hot path reads it: ``Problem.tip``, made by :meth:`Problem.tip_for`.
-
-    A NamedTuple (field access as fast as a tuple's) of Python floats, so that environments and planners
-    read the target without numpy. Only ``memo`` is mutable.
-
-    Attributes
-    ----------
-    pose : numpy.ndarray
-        (4, 4) the validated target (base frame).
-    p_n : tuple of float
-        The tip position O_n (the pose's translation).
-    a_n : tuple of float
-        The approach vector (the pose's z axis).
-    n_n : tuple of float
-        The normal vector (the pose's x axis; fixes the roll, which the closed form does not control).
-    o_n1 : tuple of float
-        O_{n-1} = p_n - l_n a_n (Eq. 4): link n is fixed by the target.
-    memo : dict
-        Values computed once per target: ``"tip_clearance"`` (:attr:`Problem.tip_clearance`) and what an
-        environment caches there (its own keys); emptied by :meth:`Problem.reset_target_cache`.
-    """
-
-    pose: np.ndarray
-    p_n: tuple
-    a_n: tuple
-    n_n: tuple
-    o_n1: tuple
-    memo: dict
-
-
-@dataclass(frozen=True)
-class Placement:
-    """One placed joint (``Problem.place``).
-
-    ok : False only for a dead end (no admissible placement; then joint is NaN) or, for
-        ``place_distances``, distances whose spheres miss.
-    joint : (3,) O_section. l_v, l_O : the distances it realises (l_O = l_1 for section 1).
-    branch : gsj_core's branch label. bend : bend angle at O_{section+1} (rad).
-    admissible : inside the admissible intervals (always True for ``place``).
-    clipped : the action had components outside [-1, 1] (they were clipped).
-    reason : why not ok ('' otherwise).
-    """
-
-    section: int
-    ok: bool
-    joint: np.ndarray
-    l_v: float
-    l_O: float
-    branch: bool
-    bend: float
-    admissible: bool = True
-    clipped: bool = False
-    reason: str = ""
-
-
-@dataclass(frozen=True)
-class Placements:
-    """K placements of one section (``place_many`` / batched ``place_distances``): the fields of
-    :class:`Placement` as arrays of length K (joints (K, 3))."""
-
-    section: int
-    ok: np.ndarray
-    joints: np.ndarray
-    l_v: np.ndarray
-    l_O: np.ndarray
-    branch: np.ndarray
-    bend: np.ndarray
-    admissible: np.ndarray
-    clipped: np.ndarray
-
-    def __len__(self):
-        return len(self.ok)
-
-    def __getitem__(self, k) -> Placement:
-        return Placement(self.section, bool(self.ok[k]), self.joints[k], float(self.l_v[k]), float(self.l_O[k]),
-                         bool(self.branch[k]), float(self.bend[k]), bool(self.admissible[k]), bool(self.clipped[k]))
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """Verdict on a complete configuration (``Problem.evaluate`` / ``Problem.solve``).
-
-    success : target_met and collision_free and within_limits (the roll is not required: the closed form
-        does not control it; see roll_error).
-    complete : a configuration exists (False: ``solve`` with distances whose spheres miss; every other
-        field is then NaN / False).
-    target_met : position error <= 1e-6 max(1, reach) and approach error <= 1e-6.
-    collision_free : every link clearance > COLLISION_TOL (0.001, gsj_env.sim). within_limits : every |beta|, |gamma| in the box (1e-9).
-    beta, gamma : (n,) rad (Eq. 17-19, 6). distances : (2n-5,) paper order. branches : (n-2,) bool.
-    joints : (n+1, 3). clearance : (n,) per link (capped at the margin). min_clearance : min of it.
-    roll_error : signed angle about the tool axis from the reached n_n to the target's (rad).
-    position_error, approach_error : of the forward kinematics of the angles.
-    limit_excess : largest excess over the box (rad), 0 when within.
-    """
-
-    success: bool
-    complete: bool
-    target_met: bool
-    collision_free: bool
-    within_limits: bool
-    beta: np.ndarray
-    gamma: np.ndarray
-    distances: np.ndarray
-    branches: np.ndarray
-    joints: np.ndarray
-    clearance: np.ndarray
-    min_clearance: float
-    roll_error: float
-    position_error: float
-    approach_error: float
-    limit_excess: float
-
-
-def chain_key(chain: Chain) -> tuple:
-    """The parameters of a chain as a hashable tuple (equal chains, equal keys)."""
-    return (chain.n, chain.lengths.tobytes(), chain.twists.tobytes(), chain.beta_lo.tobytes(),
-            chain.beta_hi.tobytes(), chain.gamma_lo.tobytes(), chain.gamma_hi.tobytes(), float(chain.link_radius))
 
 
 def _rows(J, n):
@@ -209,6 +39,7 @@ class Problem:
     Parameters
     ----------
     world : gsj_env.worlds.World
+        The walls (loaded into the Sim) and, unless ``target`` is given, the target.
     chain : gsj_core.Chain, optional
         Defaults to the chain the world was built for, else ``Chain.paper()``. A world with a witness
         must match its n.
@@ -218,14 +49,26 @@ class Problem:
         Share a pybullet client (the world is loaded into it); by default the Problem owns one.
     constants : ChainConstants, optional
         Precomputed per-chain numbers (share them between many Problems of one chain).
-    target : (4, 4), optional
-        Replace the world's target.
+    target : array_like, optional
+        (4, 4) replaces the world's target.
+    gui, visual : bool
+        For a Problem that owns its Sim: pybullet's GUI, visual shapes (gsj_env.sim.Sim).
 
-    Counters: ``query_count`` (capsule clearance queries made through this Problem), ``ray_count``.
+    Attributes
+    ----------
+    tip : Tip
+        The current target as the hot path reads it (:meth:`set_target`, :meth:`use_tip`).
+    target : numpy.ndarray
+        (4, 4) the current target (``tip.pose``).
+    slot : int
+        The world's slot in ``sim``.
+    query_count, ray_count : int
+        Capsule clearance queries and rays made through this Problem (:meth:`reset_counts`).
     """
 
-    def __init__(self, world, chain: Chain | None = None, margin: float | None = None, sim: Sim | None = None,
-                 constants: ChainConstants | None = None, target=None, gui: bool = False, visual: bool = False):
+    def __init__(self, world: World, chain: Chain | None = None, margin: float | None = None,
+                 sim: Sim | None = None, constants: ChainConstants | None = None, target=None, gui: bool = False,
+                 visual: bool = False):
         if chain is None:
             chain = constants.chain if constants is not None else (world.chain or Chain.paper())
         if not isinstance(chain, Chain):
@@ -335,7 +178,13 @@ class Problem:
 
     # ------------------------------------------------------------------ joints
     def start(self) -> np.ndarray:
-        """(n+1, 3) with O_0 = 0, O_{n-1} = p_n - l_n a_n (Eq. 4), O_n = p_n; other rows NaN."""
+        """The joints known before any placement.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n+1, 3) with O_0 = 0, O_{n-1} = p_n - l_n a_n (Eq. 4), O_n = p_n; other rows NaN.
+        """
         J = np.full((self.n + 1, 3), np.nan)
         J[0] = 0.0
         J[self.n - 1] = self.tip.o_n1
@@ -343,15 +192,40 @@ class Problem:
         return J
 
     def with_joint(self, J, section: int, joint) -> np.ndarray:
-        """A copy of J with row ``section`` set to ``joint``."""
+        """A copy of J with row ``section`` set to ``joint``.
+
+        Parameters
+        ----------
+        J : array_like
+            (n+1, 3) joint rows.
+        section : int
+            1..n-2.
+        joint : array_like
+            (3,) O_section.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n+1, 3).
+        """
         self._check_section(section)
         out = np.array(J, dtype=float, copy=True)
         out[section] = np.asarray(joint, float)
         return out
 
     def new_links(self, section: int) -> tuple:
-        """Links (1..n) whose both ends are known once ``section`` is placed: (section+1,), and (2, 1)
-        for section 1."""
+        """Links (1..n) whose both ends are known once ``section`` is placed.
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+
+        Returns
+        -------
+        tuple of int
+            (section+1,), and (2, 1) for section 1.
+        """
         self._check_section(section)
         return (2, 1) if section == 1 else (section + 1,)
 
@@ -368,8 +242,20 @@ class Problem:
 
     # ------------------------------------------------------------------ placing
     def interval(self, section: int, J) -> geo.Interval:
-        """The admissible bend interval of ``section`` given the joints placed so far (``.ok`` False: a
-        dead end). ``.theta_lo/.theta_hi`` (rad), ``.lv_lo/.lv_hi``."""
+        """The admissible bend interval of ``section`` given the joints placed so far (Eq. 7-11).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+
+        Returns
+        -------
+        gsj_env.geometry.Interval
+            ``.ok`` False: a dead end; ``.theta_lo/.theta_hi`` (rad), ``.lv_lo/.lv_hi``.
+        """
         self._check_section(section)
         p1, p2 = self._p12(section, J)
         return self.consts.interval(section, p1, p2)
@@ -403,9 +289,23 @@ class Problem:
         return (p1[0] - iv.l2 * e1x, p1[1] - iv.l2 * e1y, p1[2] - iv.l2 * e1z)
 
     def place(self, section: int, J, action) -> Placement:
-        """Map ``action`` (3,) in [-1, 1] to O_section (gsj_env.geometry.place): a[0] the bend (l_v),
-        a[1] the circle angle (l_O), a[2] >= 0 branch True. Components outside [-1, 1] are clipped
-        (``clipped`` True); NaN or a wrong shape raise ValueError."""
+        """Map an action to O_section (gsj_env.geometry.place).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        action : array_like
+            (3,) in [-1, 1]: a[0] the bend (l_v), a[1] the circle angle (l_O), a[2] >= 0 branch True.
+            Components outside [-1, 1] are clipped (``clipped`` True); NaN or a wrong shape raise
+            ValueError.
+
+        Returns
+        -------
+        Placement
+        """
         a0, a1, a2, clipped = self._action(action)
         iv = self.interval(section, J)
         if not iv.ok:
@@ -414,8 +314,25 @@ class Problem:
         return self._make(section, iv, geo.place(iv, a0, a1, a2), clipped)
 
     def action_for(self, section: int, J, joint):
-        """The action (3,) that ``place`` maps to ``joint`` (the inverse mapping), and whether ``joint`` is
-        admissible. E.g. the witness's actions: ``action_for(i, W, W[i])`` with W = world.witness."""
+        """The action that ``place`` maps to ``joint`` (the inverse mapping).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        joint : array_like
+            (3,) a candidate O_section. E.g. the witness's actions: ``action_for(i, W, W[i])`` with
+            W = world.witness.
+
+        Returns
+        -------
+        action : numpy.ndarray
+            (3,).
+        admissible : bool
+            Whether ``joint`` lies inside the admissible intervals.
+        """
         iv = self.interval(section, J)
         q = np.asarray(joint, float)
         if q.shape != (3,) or not np.all(np.isfinite(q)):
@@ -424,7 +341,21 @@ class Problem:
         return np.array(a), bool(ok)
 
     def place_many(self, section: int, J, actions) -> Placements:
-        """``place`` for K candidate actions (K, 3) from the same joints (one interval computation)."""
+        """:meth:`place` for K candidate actions from the same joints (one interval computation).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        actions : array_like
+            (K, 3), finite (clipped to [-1, 1] and reported as :meth:`place` does).
+
+        Returns
+        -------
+        Placements
+        """
         try:
             acts = np.asarray(actions, dtype=float)
         except (TypeError, ValueError):
@@ -455,10 +386,27 @@ class Problem:
         return Placements(section, np.ones(K, bool), joints, lv, lO, br, th, np.ones(K, bool), clipped)
 
     def place_distances(self, section: int, J, l_v, l_O, branch):
-        """O_section from explicit distances (the paper's Eq. 7-9; l_O is ignored for section 1, where
-        l_O,1 = l_1). Scalars give a :class:`Placement`, arrays (K,) give :class:`Placements`. ``ok`` is
-        False where the spheres miss; ``admissible`` says whether the point also lies inside the
-        admissible intervals (bend cone, Eq. 11 l_O bounds)."""
+        """O_section from explicit distances (the paper's Eq. 7-9).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        l_v, l_O : float or array_like
+            l_{v,section+1} and l_{O,section}, scalars or (K,) (broadcast together); l_O is ignored for
+            section 1, where l_O,1 = l_1.
+        branch : bool or array_like
+            The root of Eq. 9 (booleans or 0/1).
+
+        Returns
+        -------
+        Placement or Placements
+            A Placement for scalars, Placements for arrays. ``ok`` is False where the spheres miss;
+            ``admissible`` says whether the point also lies inside the admissible intervals (bend cone,
+            Eq. 11 l_O bounds).
+        """
         batched = np.ndim(l_v) > 0 or np.ndim(l_O) > 0 or np.ndim(branch) > 0
         try:
             lv = np.atleast_1d(np.asarray(l_v, float))
@@ -481,40 +429,17 @@ class Problem:
             br = br.astype(bool)
         iv = self.interval(section, J)
         c = self.consts
-        L, l2 = iv.L, iv.l2
-        e1, e2, e3, Q, cosA, sinA = iv.frame
         K = len(lv)
         joints = np.full((K, 3), np.nan)
         ok = np.zeros(K, bool)
         adm = np.zeros(K, bool)
         th = np.full(K, np.nan)
         for k in range(K):
-            ct = (lv[k] ** 2 - L * L - l2 * l2) / (2 * L * l2)
-            if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
-                continue
-            ct = max(-1.0, min(1.0, ct))
-            theta = math.acos(ct)
-            st = math.sin(theta)
             target_l = c.lengths[0] if section == 1 else float(lo[k])
-            if Q <= geo.TINY:
-                if abs(target_l - L) > 1e-9:
-                    continue
-                cphi = 1.0
-            else:
-                cpsi = (Q * Q + L * L - target_l * target_l) / (2 * L * Q)
-                den = st * sinA
-                if den <= 1e-12:
-                    if abs(cpsi - ct * cosA) > 1e-9:
-                        continue
-                    cphi = 1.0
-                else:
-                    cphi = (cpsi - ct * cosA) / den
-                    if not -1.0 - 1e-9 <= cphi <= 1.0 + 1e-9:
-                        continue
-                    cphi = max(-1.0, min(1.0, cphi))
-            mag = math.acos(cphi)
-            phi = -mag if br[k] else mag
-            joints[k] = geo.place_theta_phi(iv, theta, phi)
+            res = geo.place_distances(iv, float(lv[k]), target_l, bool(br[k]))
+            if res is None:
+                continue
+            joints[k], theta = res
             th[k] = theta
             ok[k] = True
             inside = iv.ok and iv.theta_lo - 1e-9 <= theta <= iv.theta_hi + 1e-9
@@ -548,7 +473,17 @@ class Problem:
         return self.sim.segment_clearance(a, b, self.consts.lengths[link - 1])
 
     def link_clearance(self, a, b) -> float:
-        """Clearance of the link capsule around the segment a -> b (one query)."""
+        """Clearance of the link capsule around the segment a -> b (one query, counted; validated).
+
+        Parameters
+        ----------
+        a, b : array_like
+            (3,) finite points; the capsule's length is |b - a|.
+
+        Returns
+        -------
+        float
+        """
         a = np.asarray(a, float)
         b = np.asarray(b, float)
         if a.shape != (3,) or b.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
@@ -558,7 +493,18 @@ class Problem:
         return self.sim.segment_clearance(a.tolist(), b.tolist())
 
     def links_clearance(self, A, B) -> np.ndarray:
-        """Clearance of K segments A[k] -> B[k] ((K, 3) each): K queries."""
+        """Clearance of K segments A[k] -> B[k] (K queries, counted).
+
+        Parameters
+        ----------
+        A, B : array_like
+            (K, 3) finite points each.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,).
+        """
         A = np.asarray(A, float)
         B = np.asarray(B, float)
         if A.ndim != 2 or A.shape[1] != 3 or A.shape != B.shape:
@@ -571,7 +517,17 @@ class Problem:
         return np.array([seg(a, b) for a, b in zip(A.tolist(), B.tolist())])
 
     def check(self, J) -> Check:
-        """Per-link clearance of a complete configuration (n queries)."""
+        """Per-link clearance of a complete configuration (n queries, counted).
+
+        Parameters
+        ----------
+        J : array_like
+            (n+1, 3) joint centres, every row finite.
+
+        Returns
+        -------
+        gsj_env.sim.Check
+        """
         arr = _rows(J, self.n)
         self.sim.activate(self.slot)
         self.query_count += self.n
@@ -580,8 +536,18 @@ class Problem:
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, J) -> Evaluation:
         """Angles (Eq. 17-19, 6), joint box, roll, target, and pybullet clearance of every link of a
-        complete configuration J (n queries). ValueError unless J is complete, O_0 = 0 and consecutive
-        centres are the chain's link lengths apart (1e-6 relative)."""
+        complete configuration (n queries).
+
+        Parameters
+        ----------
+        J : array_like
+            (n+1, 3); ValueError unless every row is placed, O_0 = 0 and consecutive centres are the
+            chain's link lengths apart (1e-6 relative).
+
+        Returns
+        -------
+        Evaluation
+        """
         arr = _rows(J, self.n)
         if not np.all(np.isfinite(arr)):
             raise ValueError("J: expected a complete configuration (every joint placed), found NaN rows")
@@ -664,9 +630,24 @@ class Problem:
 
     # ------------------------------------------------------------------ sensing
     def observe(self, section: int, J, spec=None) -> np.ndarray:
-        """The TunnelReach observation of the state (section about to be placed, joints J): exactly what
-        gsj/TunnelReach-v0 returns there (gsj_env.observation, version OBS_VERSION; float32). It casts
-        rays (counted in ``ray_count``) but makes no collision query."""
+        """The TunnelReach observation of a state: exactly what gsj/TunnelReach-v0 returns there
+        (gsj_env.observation, version OBS_VERSION). It casts rays (counted in ``ray_count``) but makes no
+        collision query.
+
+        Parameters
+        ----------
+        section : int
+            The section about to be placed, 1..n-2.
+        J : array_like
+            (n+1, 3) the joints placed so far (NaN rows elsewhere).
+        spec : gsj_env.observation.ReachObservation, optional
+            The layout (default: this chain's, built once).
+
+        Returns
+        -------
+        numpy.ndarray
+            float32.
+        """
         self._check_section(section)
         if spec is None:
             spec = self._obs_spec
@@ -677,12 +658,24 @@ class Problem:
         return spec.build(self, section, [tuple(float(x) for x in row) for row in arr])
 
     def rays(self, origins, ends) -> list:
-        """Hit fractions of rays origin -> end (lists of points); counted in ``ray_count``."""
+        """Hit fractions of rays origin -> end in this Problem's world (gsj_env.sim.Sim.rays), counted
+        in ``ray_count``.
+
+        Parameters
+        ----------
+        origins, ends : sequence of sequence of float
+            Equally many 3-sequences (base frame).
+
+        Returns
+        -------
+        list of float
+        """
         self.sim.activate(self.slot)
         self.ray_count += len(origins)
         return self.sim.rays(origins, ends)
 
     def reset_counts(self) -> None:
+        """Set ``query_count`` and ``ray_count`` to 0."""
         self.query_count = 0
         self.ray_count = 0
 

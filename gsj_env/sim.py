@@ -7,27 +7,24 @@ distance from the capsule surface to the nearest wall, ``getClosestPoints(capsul
 * exact where it is below ``margin`` (the query bound), reported as ``margin`` ("at least") above it;
   exact on box faces and on triangle meshes (the Sim sets pybullet's 0.001 collision margin of meshes
   to 0), but pybullet rounds the edges and corners of boxes by that margin, so near a box edge a
-  clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large (measured, tests/test_env_sim.py);
+  clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large (tests/env/test_sim.py);
 * <= 0 where the capsule touches or penetrates a wall (negative: pybullet's penetration depth);
 * a link collides iff its clearance <= ``COLLISION_TOL`` = 0.001, which covers that rounding: a
   configuration called collision-free is collision-free with the exact boxes.
 
-Why this query: against a static concave triangle mesh, Bullet tests every triangle whose box overlaps
-the capsule's axis-aligned box (enlarged by the margin); an oblique link inside a tube overlaps hundreds
-of triangles (measured 180-300 us per query here, margin 0). The procedural worlds are therefore built
-from convex boxes (compounds of <= 16 boxes per multibody link, pybullet's compound limit), for which
-the same query measured 3-10 us in a straight pipe and 20-55 us in the generated tunnels at the
-environments' margin of 0.05 (it grows with the margin: more boxes within reach). User meshes (.obj) stay concave triangle meshes
-(correct, slower); user URDFs are loaded as given.
+Why boxes: against a static concave triangle mesh, Bullet tests every triangle whose box overlaps the
+capsule's axis-aligned box (enlarged by the margin), hundreds for an oblique link inside a tube. The
+procedural worlds are therefore built from convex boxes (compounds of <= MAX_COMPOUND boxes per
+multibody link, pybullet's compound limit), for which the query is an order of magnitude cheaper; its
+cost grows with the margin (more boxes within reach). User meshes (.obj) stay concave triangle meshes
+(correct, slower); user URDFs are loaded as given. The costs measured are in docs/env.md.
 
 Rays (the environments' sensing) are cast with ``rayTestBatch`` against the world only: the arm's
-capsules belong to collision group 2 and rays use the mask of group 1. They cost 3-12 us each against
-the box compounds (Bullet casts a ray against each box it crosses as a convex shape; the more so the
-colder the caches); a triangle mesh of
-the same walls would be ~2x faster, but pybullet never frees meshes made from vertex lists (0.5 MB per
-2000 triangles, even after resetSimulation or disconnect) and caches meshes loaded from files by name,
-which rules meshes out for endless procedural worlds (measured; tests/test_env_sim.py keeps the Sim
-leak-free). User .obj worlds are meshes (one per load: that memory is pybullet's).
+capsules belong to collision group 2 and rays use the mask of group 1. A triangle mesh of the same walls
+would cast rays faster, but pybullet never frees meshes made from vertex lists (even after
+resetSimulation or disconnect) and caches meshes loaded from files by name, which rules meshes out for
+endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). User .obj worlds are meshes
+(one per load: that memory is pybullet's).
 
 pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
 :meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
@@ -44,6 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as pb
+
+from gsj_core import Chain
 
 from .geometry import link_quaternion
 
@@ -99,8 +98,8 @@ class Sim:
     chain : gsj_core.Chain
         The arm (capsule radius ``chain.link_radius``, one capsule per distinct link length).
     margin : float
-        Query margin (> 2 COLLISION_TOL): clearances are exact below it. Its cost grows with it (more
-        boxes within reach of the capsule): 0.05 suffices for the environments' reward.
+        Query margin (> 2 COLLISION_TOL): clearances are exact below it. The query's cost grows with it
+        (more boxes within reach of the capsule): the environments use 0.05, all their reward needs.
     gui : bool
         Connect with pybullet.GUI (render_mode="human") instead of DIRECT.
     visual : bool
@@ -109,7 +108,7 @@ class Sim:
     Counters: ``query_count`` (capsule clearance queries), ``ray_count`` (rays cast).
     """
 
-    def __init__(self, chain, margin: float = DEFAULT_MARGIN, gui: bool = False, visual: bool = False):
+    def __init__(self, chain: Chain, margin: float = DEFAULT_MARGIN, gui: bool = False, visual: bool = False):
         if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin > 2 * COLLISION_TOL):
             raise ValueError(f"margin: expected a finite number > {2 * COLLISION_TOL} (the collision tolerance "
                              f"is {COLLISION_TOL}), got {margin!r}")
@@ -136,6 +135,7 @@ class Sim:
     # ------------------------------------------------------------------ lifecycle
     @property
     def closed(self) -> bool:
+        """Whether :meth:`close` has disconnected the client."""
         return self.client < 0
 
     def close(self) -> None:
@@ -212,8 +212,23 @@ class Sim:
 
     # ------------------------------------------------------------------ worlds
     def load(self, world, key=None) -> int:
-        """Build ``world`` (a gsj_env.worlds.World) once; returns its slot. Worlds sit at distinct offsets
-        so that several can live in one client; queries go to the active one (:meth:`activate`)."""
+        """Build ``world`` once in this client.
+
+        Worlds sit at distinct offsets so that several can live in one client; queries, rays and
+        rendering go to the active one (:meth:`activate`; the first world loaded becomes active).
+
+        Parameters
+        ----------
+        world : gsj_env.worlds.World
+            Its boxes, meshes and URDF are built (ValueError if pybullet rejects one).
+        key : hashable, optional
+            Kept with the slot, for the caller.
+
+        Returns
+        -------
+        int
+            The world's slot.
+        """
         self._need_open()
         k = len(self._slots)
         offset = (self._spacing * (k % 16), self._spacing * (k // 16), 0.0)
@@ -244,6 +259,7 @@ class Sim:
 
     @property
     def n_loaded(self) -> int:
+        """The number of worlds loaded since the last :meth:`clear`."""
         return len(self._slots)
 
     def activate(self, slot: int) -> None:
@@ -266,7 +282,8 @@ class Sim:
         return None if self._active is None else self._slots.index(self._active)
 
     @property
-    def offset(self):
+    def offset(self) -> tuple:
+        """The active world's offset in the client (x, y, z); (0, 0, 0) when none is loaded."""
         return self._active.offset if self._active is not None else (0.0, 0.0, 0.0)
 
     def _build_boxes(self, boxes, groups, offset, colours=None):
@@ -360,10 +377,22 @@ class Sim:
 
     # ------------------------------------------------------------------ queries
     def segment_clearance(self, a, b, length: float | None = None) -> float:
-        """Clearance of the capsule of radius delta around the segment a -> b (3-sequences of floats).
+        """Clearance of the capsule of radius delta around the segment a -> b in the active world
+        (module doc; counted in ``query_count``, not validated: the hot path).
 
-        ``length`` selects the capsule (defaults to |b - a|; a capsule of that length is created once
-        if the chain has none)."""
+        Parameters
+        ----------
+        a, b : sequence of float
+            3-sequences of Python floats (base frame).
+        length : float, optional
+            Selects the capsule (default |b - a|; a capsule of that length is created once if the chain
+            has none).
+
+        Returns
+        -------
+        float
+            Capped at ``margin``; <= COLLISION_TOL collides, negative penetrates.
+        """
         ax, ay, az = a[0], a[1], a[2]
         dx, dy, dz = b[0] - ax, b[1] - ay, b[2] - az
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -389,11 +418,34 @@ class Sim:
         return best
 
     def link_clearance(self, link: int, a, b) -> float:
-        """Clearance of link ``link`` (1..n) placed from a = O_{link-1} to b = O_link."""
+        """Clearance of link ``link`` placed from a = O_{link-1} to b = O_link (:meth:`segment_clearance`
+        with the capsule of length l_link).
+
+        Parameters
+        ----------
+        link : int
+            1..n.
+        a, b : sequence of float
+            3-sequences (base frame).
+
+        Returns
+        -------
+        float
+        """
         return self.segment_clearance(a, b, self.chain.lengths[link - 1])
 
     def check(self, joints) -> Check:
-        """Per-link clearance of the configuration ``joints`` ((n+1, 3) joint centres, base frame)."""
+        """Per-link clearance of a configuration in the active world (n queries).
+
+        Parameters
+        ----------
+        joints : array_like
+            (n+1, 3) joint centres O_0..O_n (base frame), every row finite.
+
+        Returns
+        -------
+        Check
+        """
         j = np.asarray(joints, float)
         n = self.chain.n
         if j.shape != (n + 1, 3):
@@ -407,7 +459,18 @@ class Sim:
         return Check(np.array(cl), bool(m <= COLLISION_TOL), float(m))
 
     def rays(self, origins, ends) -> list:
-        """Hit fractions (1.0: no hit) of rays origin -> end (lists of 3-sequences, base frame)."""
+        """Cast rays origin -> end against the active world (counted in ``ray_count``).
+
+        Parameters
+        ----------
+        origins, ends : sequence of sequence of float
+            Equally many 3-sequences (base frame).
+
+        Returns
+        -------
+        list of float
+            Hit fractions along each ray, 1.0 where nothing is hit.
+        """
         o = self._active.offset
         if o[0] or o[1] or o[2]:
             fr = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in origins]
@@ -420,8 +483,15 @@ class Sim:
 
     # ------------------------------------------------------------------ rendering
     def pose_arm(self, joints, target=None) -> None:
-        """Put the link capsules (and the target marker) at a configuration, for rendering. Rows of
-        ``joints`` that are NaN leave their links hidden."""
+        """Put the link capsules (and the target marker) at a configuration, for rendering.
+
+        Parameters
+        ----------
+        joints : array_like
+            (n+1, 3) joint centres; links with a NaN end are hidden.
+        target : array_like, optional
+            (3,) where to draw the target marker (hidden when None).
+        """
         self._need_open()
         o = self._active.offset if self._active is not None else (0.0, 0.0, 0.0)
         c = self.client
@@ -442,7 +512,22 @@ class Sim:
             pb.resetBasePositionAndOrientation(self._base_marker, list(o), [0, 0, 0, 1], physicsClientId=c)
 
     def camera_image(self, eye, look_at, up, width: int, height: int, fov: float = 45.0) -> np.ndarray:
-        """An (height, width, 3) uint8 image from the TinyRenderer (headless) of the active world."""
+        """An image of the active world from the TinyRenderer (headless).
+
+        Parameters
+        ----------
+        eye, look_at, up : array_like
+            (3,) camera position, the point it looks at, its up direction (base frame).
+        width, height : int
+            Image size in pixels.
+        fov : float
+            Vertical field of view (degrees).
+
+        Returns
+        -------
+        numpy.ndarray
+            (height, width, 3) uint8 RGB.
+        """
         self._need_open()
         o = np.asarray(self.offset)
         view = pb.computeViewMatrix((np.asarray(eye) + o).tolist(), (np.asarray(look_at) + o).tolist(),
