@@ -30,7 +30,7 @@ from gsj_core import Chain
 
 from .. import worlds as W
 from ..problem import ChainConstants, Problem, chain_key
-from ..sim import Sim
+from ..sim import Check, Sim
 
 __all__ = ["TunnelEnvBase", "chain_constants"]
 
@@ -47,17 +47,40 @@ def _constants_for_key(key):
 
 
 def chain_constants(chain: Chain) -> ChainConstants:
-    """ChainConstants memoised by the chain's parameters (a pure function: Eq. 11 bounds take ~75 ms for
-    n = 5, too slow to redo for every environment)."""
+    """ChainConstants memoised by the chain's parameters (a pure function; the Eq. 11 bounds are too slow
+    to recompute for every environment).
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain
+
+    Returns
+    -------
+    gsj_env.problem.ChainConstants
+        Shared between all environments of equal chains (read-only).
+    """
     return _constants_for_key(chain_key(chain))
 
 
-def parse_action(action, size: int):
+def parse_action(action, size: int) -> tuple:
     """The ``size`` components of ``action`` as Python floats, or why it is invalid.
 
-    Returns ``(values, None)`` for a finite numeric action of shape ``(size,)``, else ``(None, reason)``
-    (not numeric / wrong shape / NaN or inf). A float32/float64 ndarray of the right shape takes a fast
-    path; ``tolist()`` gives the same floats as ``float(np.float64(x))``."""
+    A float32/float64 ndarray of the right shape takes a fast path; ``tolist()`` gives the same floats
+    as ``float(np.float64(x))``.
+
+    Parameters
+    ----------
+    action : array_like
+        What the agent passed to ``step``.
+    size : int
+        The action's expected length.
+
+    Returns
+    -------
+    tuple
+        ``(values, None)`` (a list of float) for a finite numeric action of shape ``(size,)``, else
+        ``(None, reason)`` (not numeric / wrong shape / NaN or inf).
+    """
     if type(action) is np.ndarray and action.shape == (size,) and action.dtype.char in "fd":
         values = action.tolist()
     else:
@@ -74,18 +97,40 @@ def parse_action(action, size: int):
     return values, None
 
 
-def clip_action(values):
-    """``values`` clipped to [-1, 1], whether anything was clipped, and the largest excess (0 if none):
-    the env reports clipping in ``info``, it never clips silently."""
+def clip_action(values) -> tuple:
+    """``values`` clipped to [-1, 1]: the env reports clipping in ``info``, it never clips silently.
+
+    Parameters
+    ----------
+    values : list of float
+
+    Returns
+    -------
+    tuple
+        (the clipped list, whether anything was clipped, the largest excess over 1 (0.0 if none)).
+    """
     excess = max(abs(v) for v in values) - 1.0
     if excess > 0.0:
         return [-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in values], True, excess
     return values, False, 0.0
 
 
-def reward_weights(defaults: dict, reward, positive=()) -> dict:
-    """``defaults`` updated by the user's ``reward`` dict (the ``reward=`` kwarg of both envs): unknown
-    terms, non-finite values and non-positive reference scales (``positive``) raise ValueError."""
+def reward_weights(defaults: dict, reward: dict | None, positive: tuple = ()) -> dict:
+    """``defaults`` updated by the user's ``reward`` dict (the ``reward=`` kwarg of both envs).
+
+    Parameters
+    ----------
+    defaults : dict of str to float
+        The env's default weights (their keys are the only terms allowed).
+    reward : dict of str to float or None
+        The user's weights; unknown terms and non-finite values raise ValueError.
+    positive : tuple of str
+        Terms that must be > 0 (reference scales).
+
+    Returns
+    -------
+    dict of str to float
+    """
     weights = dict(defaults)
     if reward is not None:
         if not isinstance(reward, dict):
@@ -103,14 +148,42 @@ def reward_weights(defaults: dict, reward, positive=()) -> dict:
 
 
 class TunnelEnvBase(gym.Env):
-    """Base of TunnelReach / TunnelPath (not registered)."""
+    """Base of TunnelReach / TunnelPath (not registered): the worlds (module doc), one Sim, rendering.
+
+    The env composes a :class:`gsj_env.problem.Problem` per world (sharing the env's
+    :class:`gsj_env.sim.Sim`) and never calls pybullet itself.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain, optional
+        Default: the world's chain, else ``Chain.paper()``.
+    world : gsj_env.worlds.World or str or os.PathLike, optional
+        One fixed world, or a user .obj / .urdf file (then ``target`` is required).
+    target : array_like, optional
+        (4, 4) tip pose replacing the world's.
+    suite : str, optional
+        A suite name (gsj_env.worlds.SUITES, or PATH_SUITES for the path env).
+    family : str
+        The training family when neither ``world`` nor ``suite`` is given (gsj_env.worlds.FAMILIES).
+    render_mode : {None, "rgb_array", "human"}
+    margin : float
+        The clearance query margin (default ENV_MARGIN).
+    pool_size, refresh_every : int
+        The training pool: worlds per pool, episodes before a new pool is drawn.
+    suite_order : {"random", "cycle"}
+    render_size : tuple of int
+        (width, height) of ``render()`` in pixels, each in [16, 4096].
+    """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
     _path_worlds = False
 
-    def __init__(self, chain=None, world=None, target=None, suite=None, family="train", render_mode=None,
-                 margin=ENV_MARGIN, pool_size=16, refresh_every=4000, suite_order="random", render_size=(480, 360)):
+    def __init__(self, chain: Chain | None = None, world=None, target=None, suite: str | None = None,
+                 family: str = "train", render_mode: str | None = None, margin: float = ENV_MARGIN,
+                 pool_size: int = 16, refresh_every: int = 4000, suite_order: str = "random",
+                 render_size: tuple = (480, 360)):
         super().__init__()
+        self.sim = None              # close() after a failed __init__
         if chain is None:
             chain = world.chain if isinstance(world, W.World) and world.chain is not None else Chain.paper()
         if not isinstance(chain, Chain):
@@ -231,21 +304,34 @@ class TunnelEnvBase(gym.Env):
         return self._problem_for(("family", fam, idx), lambda: W.generate(fam, idx, split, self.chain))
 
     # ------------------------------------------------------------------ public helpers
-    def check(self, joints):
-        """Per-link clearance of a configuration (n+1, 3) in the current episode's world (gsj_env.sim.Check)."""
+    def check(self, joints) -> Check:
+        """Per-link clearance of a configuration in the current episode's world (n queries).
+
+        Parameters
+        ----------
+        joints : array_like
+            (n+1, 3) joint centres, every row finite.
+
+        Returns
+        -------
+        gsj_env.sim.Check
+        """
         if self.problem is None:
             raise RuntimeError("check: no world yet, call reset() first")
         return self.problem.check(joints)
 
     @property
-    def world(self):
+    def world(self) -> W.World | None:
+        """The current episode's world (None before the first reset)."""
         return None if self.problem is None else self.problem.world
 
     # ------------------------------------------------------------------ rendering
     def _render_joints(self):
         raise NotImplementedError
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
+        """The current state: an (height, width, 3) uint8 image for "rgb_array", None for "human" (the
+        pybullet GUI shows it) or without a render_mode (with a warning)."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode (use render_mode='rgb_array' or 'human')")
             return None
@@ -264,9 +350,9 @@ class TunnelEnvBase(gym.Env):
         w, h = self.render_size
         return self.sim.camera_image(eye, look, up, w, h)
 
-    def close(self):
-        sim = getattr(self, "sim", None)
-        if sim is not None:
-            sim.close()
+    def close(self) -> None:
+        """Disconnect the env's pybullet client (safe twice)."""
+        if self.sim is not None:
+            self.sim.close()
         self._problems = {}
         super().close()

@@ -12,6 +12,8 @@ import math
 import numpy as np
 from gymnasium import spaces
 
+from gsj_core import Chain
+
 from .. import geometry as geo
 from ..observation import fan_directions
 from ..sim import COLLISION_TOL
@@ -64,13 +66,27 @@ class TunnelPathEnv(TunnelEnvBase):
     ``min_clearance``, ``clearance``, ``joints``, ``beta``, ``gamma``, ``distances``, ``branches``,
     ``roll_error``, ``within_limits``, ``collision_free``, ``continuity`` (rad), ``action_clipped``,
     ``action_excess``, ``reward_terms``, ``world``, ``queries`` (link clearances this waypoint used).
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain, optional
+        Any n >= 3 (default the world's, else the paper's arm).
+    world : gsj_env.worlds.World, optional
+        A world with a path (``world.path``); ``target`` is not accepted (the path gives the targets).
+    suite : str, optional
+        A path suite (gsj_env.worlds.PATH_SUITES).
+    family, pool_size, refresh_every, suite_order, render_mode, margin, render_size
+        As gsj/TunnelReach-v0 (gsj_env.envs._base: :class:`TunnelEnvBase`).
+    reward : dict of str to float, optional
+        Weights replacing some of ``DEFAULT_PATH_REWARD``.
     """
 
     _path_worlds = True
 
-    def __init__(self, chain=None, world=None, target=None, suite=None, family="train", render_mode=None,
-                 margin=ENV_MARGIN, pool_size=16, refresh_every=2000, suite_order="random", reward=None,
-                 render_size=(480, 360)):
+    def __init__(self, chain: Chain | None = None, world=None, target=None, suite: str | None = None,
+                 family: str = "train", render_mode: str | None = None, margin: float = ENV_MARGIN,
+                 pool_size: int = 16, refresh_every: int = 2000, suite_order: str = "random",
+                 reward: dict | None = None, render_size: tuple = (480, 360)):
         if target is not None and world is None:
             raise ValueError("target: TunnelPath takes its targets from the world's path (use world=)")
         super().__init__(chain, world, target, suite, family, render_mode, margin, pool_size, refresh_every,
@@ -159,7 +175,21 @@ class TunnelPathEnv(TunnelEnvBase):
         return obs
 
     # ------------------------------------------------------------------ gym API
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple:
+        """Start a path (gymnasium's API): pick a world with a path, make its first waypoint the target.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds ``np_random``: the same seed, the same episode.
+        options : dict, optional
+            ``{"index": k}`` picks world k.
+
+        Returns
+        -------
+        tuple
+            (observation, info) as the class doc describes.
+        """
         prob = self._start_episode(seed, options)
         world = prob.world
         if world.path is None:
@@ -190,7 +220,20 @@ class TunnelPathEnv(TunnelEnvBase):
         info.update(kw)
         return info
 
-    def step(self, action):
+    def step(self, action) -> tuple:
+        """Solve the current waypoint with one complete configuration (gymnasium's API; the class doc).
+
+        Parameters
+        ----------
+        action : array_like
+            (3 (n-2),) in [-1, 1]: a triple per section, n-2 first (clipped and reported outside; NaN or
+            a wrong shape ends the episode).
+
+        Returns
+        -------
+        tuple
+            (observation, reward, terminated, truncated (always False), info).
+        """
         if self._done:
             raise RuntimeError("step: the episode has ended, call reset()")
         w = self.reward_weights

@@ -13,6 +13,8 @@ import math
 import numpy as np
 from gymnasium import spaces
 
+from gsj_core import Chain
+
 from .. import geometry as geo
 from ..observation import ReachObservation
 from ..sim import COLLISION_TOL
@@ -66,7 +68,7 @@ class TunnelReachEnv(TunnelEnvBase):
       new joint(s) beyond the inscribed cone of the joint box, as a fraction of the way to the bend cone
       (a bend inside the inscribed cone can never violate the box; the l_v bound keeps every bend inside
       the cone, the base joint's excepted);
-    - a collision (c <= 0.001, gsj_env.sim.COLLISION_TOL): ``-collision`` instead, and the episode ends;
+    - a collision (c <= gsj_env.sim.COLLISION_TOL): ``-collision`` instead, and the episode ends;
     - a dead end after the placement: ``-dead_end`` added, and the episode ends;
     - the arm complete: ``+success`` if it is within the joint box (and collision-free), else
       ``-limits * (1 + min(1, x / limits_ref)) / 2`` with x the largest excess over the box (rad).
@@ -83,14 +85,26 @@ class TunnelReachEnv(TunnelEnvBase):
     ``action_clipped``, ``action_excess``, ``reward_terms``, ``world`` (name), ``queries`` (link
     clearances the episode used: the tip link's is computed once per target and reused).
 
-    **Arguments**: chain (any n >= 3, default the paper's arm), world / target / suite / family,
-    render_mode ("rgb_array": TinyRenderer, headless; "human": pybullet GUI), margin (query margin,
-    default 0.05), pool_size, refresh_every, suite_order, reward (dict of weights), render_size.
+    Parameters
+    ----------
+    chain : gsj_core.Chain, optional
+        Any n >= 3 (default the world's, else the paper's arm).
+    world, target, suite, family, pool_size, refresh_every, suite_order
+        Where the worlds come from (gsj_env.envs._base: :class:`TunnelEnvBase`).
+    render_mode : {None, "rgb_array", "human"}
+        "rgb_array": the TinyRenderer, headless; "human": the pybullet GUI.
+    margin : float
+        The clearance query margin (default ENV_MARGIN).
+    reward : dict of str to float, optional
+        Weights replacing some of ``DEFAULT_REWARD``.
+    render_size : tuple of int
+        (width, height) of ``render()``.
     """
 
-    def __init__(self, chain=None, world=None, target=None, suite=None, family="train", render_mode=None,
-                 margin=ENV_MARGIN, pool_size=16, refresh_every=4000, suite_order="random", reward=None,
-                 render_size=(480, 360)):
+    def __init__(self, chain: Chain | None = None, world=None, target=None, suite: str | None = None,
+                 family: str = "train", render_mode: str | None = None, margin: float = ENV_MARGIN,
+                 pool_size: int = 16, refresh_every: int = 4000, suite_order: str = "random",
+                 reward: dict | None = None, render_size: tuple = (480, 360)):
         super().__init__(chain, world, target, suite, family, render_mode, margin, pool_size, refresh_every,
                          suite_order, render_size)
         self.reward_weights = reward_weights(DEFAULT_REWARD, reward, positive=("clearance_ref", "limits_ref"))
@@ -157,7 +171,22 @@ class TunnelReachEnv(TunnelEnvBase):
         return obs
 
     # ------------------------------------------------------------------ gym API
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple:
+        """Start an episode (gymnasium's API): pick a world (``options={"index": k}`` picks world k of a
+        suite, or training world k), fix link n by its target.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds ``np_random``: the same seed, the same episode.
+        options : dict, optional
+            ``{"index": k}``.
+
+        Returns
+        -------
+        tuple
+            (observation, info) as the class doc describes.
+        """
         prob = self._start_episode(seed, options)
         tip = prob.tip
         n = self._n
@@ -188,7 +217,19 @@ class TunnelReachEnv(TunnelEnvBase):
         self._pending_dead = not self._iv.ok or tip_c <= COLLISION_TOL
         return first[0].copy(), self._info("")
 
-    def step(self, action):
+    def step(self, action) -> tuple:
+        """Place the joint of the current section (gymnasium's API; the class doc).
+
+        Parameters
+        ----------
+        action : array_like
+            (3,) in [-1, 1] (clipped and reported outside; NaN or a wrong shape ends the episode).
+
+        Returns
+        -------
+        tuple
+            (observation, reward, terminated, truncated (always False), info).
+        """
         if self._done:
             raise RuntimeError("step: the episode has ended, call reset()")
         w = self.reward_weights
