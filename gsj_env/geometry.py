@@ -49,11 +49,23 @@ def _clip1(x: float) -> float:
     return -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
 
 
-def placement_frame(p1, p2):
-    """(e1, e2, e3, Q, cosA, sinA) of the placement frame at P1 = O_{i+1}, P2 = O_{i+2} (module doc).
+def placement_frame(p1, p2) -> tuple:
+    """The placement frame at P1 = O_{i+1}, P2 = O_{i+2} (module doc).
 
     e2 falls back to a fixed perpendicular of e1 when O_0 lies on the line of the last link (then the
-    placing circle is centred on that line and every phi gives the same l_O)."""
+    placing circle is centred on that line and every phi gives the same l_O).
+
+    Parameters
+    ----------
+    p1, p2 : sequence of float
+        O_{i+1} and O_{i+2} (3-sequences of Python floats).
+
+    Returns
+    -------
+    tuple
+        (e1, e2, e3, Q, cosA, sinA): the axes as 3-tuples, Q = |O_{i+1}|, A the angle between e1 and
+        O_0 - O_{i+1}.
+    """
     x1, y1, z1 = p1
     dx, dy, dz = x1 - p2[0], y1 - p2[1], z1 - p2[2]
     dn = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -83,10 +95,27 @@ def placement_frame(p1, p2):
 
 
 class Interval:
-    """Admissible placement of one section: bend theta in [theta_lo, theta_hi] (ok False: a dead end).
+    """Admissible placement of one section (made by :func:`section_interval`).
 
-    Also carries the placement frame and the constants that :func:`place_theta_phi` needs.
-    lv_lo, lv_hi: the matching l_v interval (l_v decreases with theta)."""
+    Parameters
+    ----------
+    ok : bool
+        False: a dead end (``reason`` says why).
+    theta_lo, theta_hi : float
+        The admissible bend at O_{i+1} (rad).
+    lv_lo, lv_hi : float
+        The matching l_v interval (l_v decreases with theta).
+    frame : tuple
+        :func:`placement_frame`.
+    p1 : tuple of float
+        O_{i+1}.
+    L, l2 : float
+        l_{i+1} (the link being placed) and l_{i+2}.
+    psi_a, psi_b : float
+        The Eq. (11) l_O interval as the interval [psi_a, psi_b] of the angle psi (module doc).
+    section : int
+    reason : str
+    """
 
     __slots__ = ("ok", "theta_lo", "theta_hi", "lv_lo", "lv_hi", "frame", "p1", "L", "l2", "psi_a", "psi_b",
                  "section", "reason")
@@ -117,11 +146,28 @@ def _lv(L, l2, theta):
 
 def section_interval(section: int, p1, p2, L: float, l2: float, theta_max: float, lO_min: float, lO_max: float,
                      l1: float = 0.0) -> Interval:
-    """The admissible bend interval of ``section`` given P1 = O_{i+1}, P2 = O_{i+2} (module doc).
+    """The admissible bend interval of ``section`` (module doc; Eq. 7-11).
 
-    L = l_{i+1} (the link being placed), l2 = l_{i+2} (= |P1 - P2|), theta_max the bend cone of UJ i+2
-    (Eq. 11 lower bound of l_v). For section >= 2, [lO_min, lO_max] is the Eq. (11) interval of l_O,i;
-    for section 1 pass l1 = l_1 (the sphere |O_1| = l_1; lO_min/lO_max are ignored).
+    Parameters
+    ----------
+    section : int
+        i, 1..n-2.
+    p1, p2 : sequence of float
+        P1 = O_{i+1}, P2 = O_{i+2} (3-sequences of Python floats).
+    L : float
+        l_{i+1}, the link being placed.
+    l2 : float
+        l_{i+2} (= |P1 - P2|).
+    theta_max : float
+        The bend cone of UJ i+2 (Eq. 11's lower bound of l_v).
+    lO_min, lO_max : float
+        For section >= 2 the Eq. (11) interval of l_O,i (ignored for section 1).
+    l1 : float
+        For section 1: l_1 (the sphere |O_1| = l_1).
+
+    Returns
+    -------
+    Interval
     """
     frame = placement_frame(p1, p2)
     _, _, _, Q, cosA, sinA = frame
@@ -175,7 +221,19 @@ def _phi_range(iv: Interval, ct: float, st: float):
 
 
 def place_theta_phi(iv: Interval, theta: float, phi: float):
-    """The joint O_i at bend ``theta`` and signed circle angle ``phi`` (module doc); (x, y, z)."""
+    """The joint O_i at bend ``theta`` and signed circle angle ``phi`` (module doc).
+
+    Parameters
+    ----------
+    iv : Interval
+    theta, phi : float
+        rad.
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z).
+    """
     (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), _, _, _ = iv.frame
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(phi), math.sin(phi)
@@ -188,13 +246,24 @@ def place_theta_phi(iv: Interval, theta: float, phi: float):
 
 
 def place(iv: Interval, a0: float, a1: float, a2: float):
-    """Map an action (a0, a1, a2) in [-1, 1]^3 (already clipped) to the joint O_i of ``iv.section``.
+    """Map an action in [-1, 1]^3 (already clipped) to the joint O_i of ``iv.section``.
 
-    a0: bend theta linear in [theta_lo, theta_hi] (-1 straightest = largest l_v);
-    a1: |phi| linear in its admissible range (-1 nearest O_0 = smallest l_O); ignored for section 1
-        except where the geometry is degenerate (the whole circle is admissible);
-    a2 >= 0: branch True (gsj_core convention), i.e. phi <= 0.
-    Returns (joint, theta, phi, branch). ``iv.ok`` must be True.
+    Parameters
+    ----------
+    iv : Interval
+        ``iv.ok`` must be True.
+    a0 : float
+        Bend theta linear in [theta_lo, theta_hi] (-1 straightest = largest l_v).
+    a1 : float
+        |phi| linear in its admissible range (-1 nearest O_0 = smallest l_O); ignored for section 1
+        except where the geometry is degenerate (the whole circle is admissible).
+    a2 : float
+        >= 0: branch True (gsj_core convention), i.e. phi <= 0.
+
+    Returns
+    -------
+    tuple
+        (joint (x, y, z), theta, phi, branch).
     """
     theta = iv.theta_lo + 0.5 * (a0 + 1.0) * (iv.theta_hi - iv.theta_lo)
     ct, st = math.cos(theta), math.sin(theta)
@@ -261,8 +330,20 @@ def place_distances(iv: Interval, l_v: float, l_O: float, branch: bool):
 
 
 def action_of(iv: Interval, joint):
-    """The inverse of :func:`place`: the action (a0, a1, a2) that places ``joint`` (a point at distance
-    L from iv.p1), and whether that point is admissible (inside the intervals, to 1e-9)."""
+    """The inverse of :func:`place`.
+
+    Parameters
+    ----------
+    iv : Interval
+    joint : sequence of float
+        A point at distance L from iv.p1.
+
+    Returns
+    -------
+    tuple
+        ((a0, a1, a2), admissible): the action that places ``joint``, and whether the point lies inside
+        the intervals (to 1e-9).
+    """
     (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), _, _, _ = iv.frame
     p = iv.p1
     wx, wy, wz = joint[0] - p[0], joint[1] - p[1], joint[2] - p[2]
@@ -293,7 +374,18 @@ def action_of(iv: Interval, joint):
 
 
 def bend_angle(a, b, c) -> float:
-    """Angle between (b - a) and (c - b): the bend at b of the polyline a, b, c (rad)."""
+    """The bend at b of the polyline a, b, c: the angle between b - a and c - b.
+
+    Parameters
+    ----------
+    a, b, c : sequence of float
+        3-sequences.
+
+    Returns
+    -------
+    float
+        rad, in [0, pi].
+    """
     ux, uy, uz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
     vx, vy, vz = c[0] - b[0], c[1] - b[1], c[2] - b[2]
     cx, cy, cz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
@@ -301,21 +393,46 @@ def bend_angle(a, b, c) -> float:
 
 
 def section_distances(a, b, c):
-    """Section i's distances and branch from its joints a = O_i, b = O_{i+1}, c = O_{i+2} (floats):
-    (l_{v,i+1} = |O_i - O_{i+2}|, l_{O,i} = |O_i|, branch), branch in gsj_core's convention
-    O_i . (O_{i+1} x O_{i+2}) >= 0 (gsj_core.distances_from_joints, float port). For section 1 l_{O,1}
-    is the link length l_1, not a free distance: callers drop it."""
+    """Section i's distances and branch from its joints (gsj_core.distances_from_joints, float port).
+
+    Parameters
+    ----------
+    a, b, c : sequence of float
+        O_i, O_{i+1}, O_{i+2} (3-sequences of Python floats).
+
+    Returns
+    -------
+    tuple
+        (l_{v,i+1} = |O_i - O_{i+2}|, l_{O,i} = |O_i|, branch), branch in gsj_core's convention
+        O_i . (O_{i+1} x O_{i+2}) >= 0. For section 1 l_{O,1} is the link length l_1, not a free
+        distance: callers drop it.
+    """
     cx, cy, cz = b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]
     return (math.sqrt((c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2 + (c[2] - a[2]) ** 2),
             math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2), a[0] * cx + a[1] * cy + a[2] * cz >= 0)
 
 
 def angles_and_tool(lengths, twists_cs, joints):
-    """beta, gamma (lists of n floats) and the tool rotation (3x3 nested tuples, columns n, s, a) and
-    position of the configuration with centres ``joints`` (n+1 (x, y, z)), Eq. (17)-(19), (6), (2).
+    """The joint angles and the tool frame of a configuration, Eq. (17)-(19), (6), (2).
 
-    ``twists_cs``: list of (cos alpha_i, sin alpha_i). Float port of gsj_core.solve._angles_soa: the
-    local rotation of each GSJ (Eq. 2) is read off the local approach vector without trigonometry."""
+    Float port of gsj_core.solve's angle recovery: the local rotation of each GSJ (Eq. 2) is read off
+    the local approach vector without trigonometry.
+
+    Parameters
+    ----------
+    lengths : list of float
+        l_1..l_n.
+    twists_cs : list of tuple of float
+        (cos alpha_i, sin alpha_i) per joint.
+    joints : sequence of sequence of float
+        n+1 centres (x, y, z).
+
+    Returns
+    -------
+    tuple
+        (beta, gamma, rotation, position): lists of n floats (rad), the tool rotation as 3x3 nested
+        tuples (columns n, s, a) and its position.
+    """
     r00 = r11 = r22 = 1.0
     r01 = r02 = r10 = r12 = r20 = r21 = 0.0
     px = py = pz = 0.0
@@ -350,7 +467,18 @@ def angles_and_tool(lengths, twists_cs, joints):
 
 
 def link_quaternion(ux: float, uy: float, uz: float):
-    """Quaternion (x, y, z, w) turning +z onto the unit vector u (capsules are built along z)."""
+    """The quaternion turning +z onto the unit vector u (capsules are built along z).
+
+    Parameters
+    ----------
+    ux, uy, uz : float
+        A unit vector.
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z, w).
+    """
     w = 1.0 + uz
     if w < 1e-9:                      # u = -z: half turn about x
         return (1.0, 0.0, 0.0, 0.0)

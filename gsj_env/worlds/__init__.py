@@ -61,7 +61,23 @@ def _chain(chain):
 
 
 def generate(family: str, index: int, split: str = "train", chain: Chain | None = None) -> World:
-    """One procedural tunnel with its witness (deterministic in family, split, index and chain)."""
+    """One procedural tunnel with its witness (deterministic in family, split, index and chain).
+
+    Parameters
+    ----------
+    family : str
+        A key of FAMILIES ("train", "hard").
+    index : int
+        The world's index within the split.
+    split : str
+        "train", "heldout", "heldout-hard", "validation", or a "path-..." split (a world with a path).
+    chain : gsj_core.Chain, optional
+        Default ``Chain.paper()``.
+
+    Returns
+    -------
+    World
+    """
     if split.startswith("path-"):
         return _path_world(family, split, index, _chain(chain))
     return build_tunnel(_chain(chain), family, split, index)
@@ -69,13 +85,36 @@ def generate(family: str, index: int, split: str = "train", chain: Chain | None 
 
 def training_world(rng: np.random.Generator, family: str = "train", chain: Chain | None = None,
                    path: bool = False) -> World:
-    """A training world: index drawn from ``rng``, split "train" (or "path-train")."""
+    """A training world: index drawn from ``rng``, split "train" (or "path-train").
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    family : str
+    chain : gsj_core.Chain, optional
+    path : bool
+        A world with a path of targets (TunnelPath).
+
+    Returns
+    -------
+    World
+    """
     index = int(rng.integers(0, TRAIN_INDEX_RANGE))
     return generate(family, index, "path-train" if path else "train", chain)
 
 
 class Suite(Sequence):
-    """A fixed-size, reproducible sequence of worlds, built on first access (and kept)."""
+    """A fixed-size, reproducible sequence of worlds, built on first access (and kept).
+
+    Parameters
+    ----------
+    name : str
+        The suite's name (for messages).
+    items : iterable
+        One item per world, passed to ``builder``.
+    builder : callable
+        item -> World.
+    """
 
     def __init__(self, name: str, items, builder):
         self.name = name
@@ -102,11 +141,24 @@ class Suite(Sequence):
 
 
 def suite_names() -> list:
+    """The names of the evaluation suites (the keys of SUITES)."""
     return list(SUITES)
 
 
 def suite(name: str, chain: Chain | None = None) -> Suite:
-    """The named evaluation suite (module doc) for ``chain`` (default: the paper's arm)."""
+    """The named evaluation suite (module doc).
+
+    Parameters
+    ----------
+    name : str
+        A key of SUITES.
+    chain : gsj_core.Chain, optional
+        Default: the paper's arm.
+
+    Returns
+    -------
+    Suite
+    """
     if name not in SUITES:
         raise ValueError(f"suite: expected one of {sorted(SUITES)}, got {name!r}")
     chain = _chain(chain)
@@ -118,7 +170,19 @@ def suite(name: str, chain: Chain | None = None) -> Suite:
 
 
 def path_suite(name: str, chain: Chain | None = None) -> Suite:
-    """Worlds with target paths (TunnelPath): "paper", "heldout", "heldout-hard", "validation"."""
+    """Worlds with target paths (TunnelPath).
+
+    Parameters
+    ----------
+    name : str
+        A key of PATH_SUITES ("paper", "heldout", "heldout-hard", "validation").
+    chain : gsj_core.Chain, optional
+        Default: the paper's arm.
+
+    Returns
+    -------
+    Suite
+    """
     if name not in PATH_SUITES:
         raise ValueError(f"suite: expected one of {sorted(PATH_SUITES)}, got {name!r}")
     chain = _chain(chain)
@@ -172,10 +236,30 @@ def _path_split(split):
 
 # ------------------------------------------------------------------------------------ user worlds
 def load_world(path, target, chain: Chain | None = None, name: str | None = None) -> World:
-    """A user world: ``path`` to a static mesh (.obj) or a URDF of the narrow space in the arm's base frame,
-    ``target`` a 4x4 tip pose (see :func:`pose_from_approach`). Raises ValueError for a malformed or
-    empty mesh, a target out of reach or inside a wall (gsj_env.worlds.user), FileNotFoundError for a
-    missing file."""
+    """A user world.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A static mesh (.obj) or a URDF of the narrow space, in the arm's base frame.
+    target : array_like
+        (4, 4) tip pose (see :func:`pose_from_approach`).
+    chain : gsj_core.Chain, optional
+        Default: the paper's arm.
+    name : str, optional
+        Default: the file's name.
+
+    Returns
+    -------
+    World
+
+    Raises
+    ------
+    ValueError
+        A malformed or empty mesh, a target out of reach or inside a wall (gsj_env.worlds.user).
+    FileNotFoundError
+        A missing file.
+    """
     from ..problem import Problem
     chain = _chain(chain)
     path = resolve_path(path)

@@ -95,7 +95,17 @@ def _best_branches(chain, pose, distances, boxes):
 
 
 def paper_world(chain: Chain | None = None) -> World:
-    """The Section 4.1 pose in its 0.55 cylinder, with the paper's distances as the witness."""
+    """The Section 4.1 pose in its 0.55 cylinder, with the paper's distances as the witness.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain, optional
+        The paper's arm (default); another chain must have n = 5.
+
+    Returns
+    -------
+    World
+    """
     chain = chain if chain is not None else Chain.paper()
     if chain.n != 5:
         raise ValueError(f"chain: the paper's case is for n = 5, got n = {chain.n}")
@@ -142,7 +152,18 @@ def _follow(chain, poses, distances, branches0, boxes):
 
 
 def paper_path_worlds(chain: Chain | None = None) -> list:
-    """The paper's paths (lines along -x, +y, -z and the Section 4.3 circle) in the 0.55 cylinder."""
+    """The paper's paths (lines along -x, +y, -z and the Section 4.3 circle) in the 0.55 cylinder.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain, optional
+        The paper's arm (default).
+
+    Returns
+    -------
+    list of World
+        One world per path (``world.path``, ``world.witness_path``).
+    """
     chain = chain if chain is not None else Chain.paper()
     base = paper_world(chain)
     pose0 = np.asarray(base.target, float)

@@ -23,8 +23,18 @@ import numpy as np
 __all__ = ["read_obj", "pose_from_approach", "validate_pose", "segment_crossings"]
 
 
-def read_obj(path: str):
-    """Vertices (V, 3) and triangles (F, 3) of a Wavefront .obj file (ValueError when malformed/empty)."""
+def read_obj(path: str) -> tuple:
+    """The vertices and triangles of a Wavefront .obj file (ValueError when malformed or empty).
+
+    Parameters
+    ----------
+    path : str
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Vertices (V, 3) float and triangles (F, 3) int (polygons fanned into triangles).
+    """
     verts, faces = [], []
     try:
         fh = open(path, "r", encoding="utf-8", errors="strict")
@@ -112,8 +122,23 @@ def validate_pose(name: str, value) -> np.ndarray:
 
 
 def pose_from_approach(position, approach) -> np.ndarray:
-    """A 4x4 tip pose with the given position and approach vector a_n (z axis of the tool); the roll is
-    fixed deterministically (n_n along the part of base x, or y, orthogonal to a_n)."""
+    """A tip pose with the given position and approach vector a_n (the tool's z axis).
+
+    The roll is fixed deterministically: n_n along the part of base x (or y, when a_n is near x)
+    orthogonal to a_n.
+
+    Parameters
+    ----------
+    position : array_like
+        (3,) p_n.
+    approach : array_like
+        (3,) a_n, not zero (normalised here).
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4).
+    """
     p = np.asarray(position, float).reshape(-1)
     a = np.asarray(approach, float).reshape(-1)
     if p.shape != (3,) or not np.all(np.isfinite(p)):
@@ -131,7 +156,21 @@ def pose_from_approach(position, approach) -> np.ndarray:
 
 
 def segment_crossings(a, b, verts, faces) -> int:
-    """How many triangles the segment a -> b crosses (Moller-Trumbore, numpy)."""
+    """How many triangles the segment a -> b crosses (Moller-Trumbore, numpy).
+
+    Parameters
+    ----------
+    a, b : array_like
+        (3,) the segment's ends.
+    verts : numpy.ndarray
+        (V, 3).
+    faces : numpy.ndarray
+        (F, 3) int.
+
+    Returns
+    -------
+    int
+    """
     a = np.asarray(a, float)
     d = np.asarray(b, float) - a
     v0 = verts[faces[:, 0]]
@@ -151,6 +190,7 @@ def segment_crossings(a, b, verts, faces) -> int:
 
 
 def resolve_path(path) -> str:
+    """``path`` as an absolute path to an existing file (FileNotFoundError / ValueError otherwise)."""
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(f"world: no such file: {path!r}")

@@ -79,7 +79,17 @@ class World:
         return (self.family, self.split, self.index) if self.family else (self.name,)
 
     def with_target(self, target) -> "World":
-        """The same walls with another target (no witness)."""
+        """The same walls with another target (no witness).
+
+        Parameters
+        ----------
+        target : array_like
+            (4, 4) tip pose.
+
+        Returns
+        -------
+        World
+        """
         return replace(self, target=np.asarray(target, float), witness=None, witness_distances=None,
                        witness_branches=None, path=None, witness_path=None)
 
