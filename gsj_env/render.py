@@ -15,13 +15,30 @@ import numpy as np
 from gsj_core import Chain
 
 from .sim import Sim
+from .worlds.world import World
 
 __all__ = ["world_image", "save_png"]
 
 
-def world_image(world, joints=None, chain: Chain | None = None, size=(640, 400)) -> np.ndarray:
-    """(height, width, 3) uint8 image of ``world`` (cut-away walls, obstacles red), the arm at ``joints``
-    ((n+1, 3), default the world's witness; orange capsules), the target (green) and the base (blue)."""
+def world_image(world: World, joints=None, chain: Chain | None = None, size: tuple = (640, 400)) -> np.ndarray:
+    """A picture of ``world`` (cut-away walls, obstacles red), the arm (orange capsules), the target
+    (green) and the base (blue), from the TinyRenderer in a Sim of its own.
+
+    Parameters
+    ----------
+    world : gsj_env.worlds.World
+    joints : array_like, optional
+        (n+1, 3) the arm (default the world's witness).
+    chain : gsj_core.Chain, optional
+        Default the world's, else the paper's arm.
+    size : tuple of int
+        (width, height) in pixels.
+
+    Returns
+    -------
+    numpy.ndarray
+        (height, width, 3) uint8.
+    """
     chain = chain or world.chain or Chain.paper()
     sim = Sim(chain, visual=True)
     try:
@@ -37,12 +54,20 @@ def world_image(world, joints=None, chain: Chain | None = None, size=(640, 400))
 
 
 def save_png(image: np.ndarray, path: str) -> None:
-    """Write an RGB uint8 image as PNG (matplotlib's writer; no extra dependency)."""
+    """Write an RGB uint8 image as PNG (matplotlib's writer; no extra dependency).
+
+    Parameters
+    ----------
+    image : numpy.ndarray
+        (height, width, 3) uint8.
+    path : str
+    """
     import matplotlib.image as mpimg
     mpimg.imsave(path, np.ascontiguousarray(image))
 
 
-def main(argv=None):
+def main(argv: list | None = None) -> None:
+    """``python -m gsj_env.render [--out DIR]``: the pictures of gsj_env/assets (one world per suite)."""
     from . import worlds as W
     ap = argparse.ArgumentParser(description="write pictures of one world of each suite with its witness")
     ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "assets"))

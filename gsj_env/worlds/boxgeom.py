@@ -18,7 +18,18 @@ _GOLD = (np.sqrt(5.0) - 1.0) / 2.0
 
 
 def quat_to_matrix(q) -> np.ndarray:
-    """(..., 4) quaternions (x, y, z, w) -> (..., 3, 3) rotation matrices (columns = box axes)."""
+    """Rotation matrices of quaternions.
+
+    Parameters
+    ----------
+    q : array_like
+        (..., 4) quaternions (x, y, z, w), normalised here.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 3, 3), columns the box axes.
+    """
     q = np.asarray(q, float)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
@@ -36,8 +47,19 @@ def quat_to_matrix(q) -> np.ndarray:
 
 
 def matrix_to_quat(m) -> np.ndarray:
-    """(..., 3, 3) rotation matrices -> (..., 4) quaternions (x, y, z, w), the numerically robust branch
-    per element (Shepperd's method), vectorised."""
+    """Quaternions of rotation matrices (Shepperd's method: the numerically robust branch per element,
+    vectorised).
+
+    Parameters
+    ----------
+    m : array_like
+        (..., 3, 3) rotation matrices.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 4) quaternions (x, y, z, w).
+    """
     m = np.asarray(m, float)
     lead = m.shape[:-2]
     a = m.reshape(-1, 3, 3)
@@ -77,7 +99,20 @@ def _local(points, boxes):
 
 
 def point_box_distance(points, boxes) -> np.ndarray:
-    """Signed distance (P, K) from each point (P, 3) to each box (K, 10); negative inside."""
+    """Signed distance from each point to each box (negative inside).
+
+    Parameters
+    ----------
+    points : array_like
+        (P, 3).
+    boxes : array_like
+        (K, 10) half extents, centre, quaternion (x, y, z, w).
+
+    Returns
+    -------
+    numpy.ndarray
+        (P, K).
+    """
     loc, half = _local(points, boxes)
     q = np.abs(loc) - half
     outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
@@ -86,7 +121,22 @@ def point_box_distance(points, boxes) -> np.ndarray:
 
 
 def segment_box_distance(a, b, boxes, iters: int = 36) -> np.ndarray:
-    """Signed distance (S, K) from each segment a[s] -> b[s] ((S, 3) each) to each box (golden section)."""
+    """Signed distance from each segment a[s] -> b[s] to each box (golden-section search along it).
+
+    Parameters
+    ----------
+    a, b : array_like
+        (S, 3) each.
+    boxes : array_like
+        (K, 10) half extents, centre, quaternion (x, y, z, w).
+    iters : int
+        Golden-section iterations.
+
+    Returns
+    -------
+    numpy.ndarray
+        (S, K).
+    """
     a = np.asarray(a, float)
     b = np.asarray(b, float)
     boxes = np.asarray(boxes, float)
@@ -118,9 +168,27 @@ def segment_box_distance(a, b, boxes, iters: int = 36) -> np.ndarray:
 
 
 def capsule_clearance(joints, boxes, radius: float, chunk: int = 512) -> np.ndarray:
-    """Clearance (n,) of the links of a configuration (joints (n+1, 3)) against boxes: min over boxes of
-    the segment-box distance, minus the capsule radius (no margin: exact). Boxes whose bounding sphere
-    is farther than 0.5 from the segment's are skipped (inf when none is nearer)."""
+    """Clearance of the links of a configuration against boxes (numpy, exact: no margin).
+
+    The min over boxes of the segment-box distance, minus the capsule radius. Boxes whose bounding sphere
+    is farther than 0.5 from the segment's are skipped (inf when none is nearer).
+
+    Parameters
+    ----------
+    joints : array_like
+        (n+1, 3).
+    boxes : array_like
+        (K, 10) half extents, centre, quaternion (x, y, z, w).
+    radius : float
+        The capsule radius delta.
+    chunk : int
+        Boxes per vectorised batch.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n,).
+    """
     j = np.asarray(joints, float)
     boxes = np.asarray(boxes, float)
     out = np.full(len(j) - 1, np.inf)
@@ -142,7 +210,18 @@ def capsule_clearance(joints, boxes, radius: float, chunk: int = 512) -> np.ndar
 
 
 def box_corners(boxes) -> np.ndarray:
-    """(K, 8, 3) corners of boxes (K, 10)."""
+    """The corners of boxes.
+
+    Parameters
+    ----------
+    boxes : array_like
+        (K, 10) half extents, centre, quaternion (x, y, z, w).
+
+    Returns
+    -------
+    numpy.ndarray
+        (K, 8, 3).
+    """
     boxes = np.asarray(boxes, float)
     rot = quat_to_matrix(boxes[:, 6:10])
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
@@ -155,8 +234,19 @@ _BOX_FACES = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0
                        [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
 
 
-def box_triangles(boxes):
-    """Vertices (8K, 3) and faces (12K, 3) of boxes (K, 10)."""
+def box_triangles(boxes) -> tuple:
+    """Boxes as a triangle soup.
+
+    Parameters
+    ----------
+    boxes : array_like
+        (K, 10) half extents, centre, quaternion (x, y, z, w).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Vertices (8K, 3) and faces (12K, 3) int.
+    """
     corners = box_corners(boxes).reshape(-1, 3)
     k = np.asarray(boxes).shape[0]
     faces = (_BOX_FACES[None, :, :] + 8 * np.arange(k)[:, None, None]).reshape(-1, 3)

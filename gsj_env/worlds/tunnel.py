@@ -74,7 +74,23 @@ _SPLIT_IDS = {"train": 0, "heldout": 1, "heldout-hard": 2, "path": 3, "path-held
 
 def world_seed(family: str, split: str, index: int, attempt: int = 0) -> np.random.SeedSequence:
     """The seed of a procedural world: distinct (family, split) pairs draw from disjoint seed streams,
-    so a training world (split "train") can never coincide with a held-out one."""
+    so a training world (split "train") can never coincide with a held-out one.
+
+    Parameters
+    ----------
+    family : str
+        "train" or "hard".
+    split : str
+        "train", "heldout", "heldout-hard", "validation" or a "path" split.
+    index : int
+        The world's index.
+    attempt : int
+        The build attempt (a rejected draw is redrawn with the next).
+
+    Returns
+    -------
+    numpy.random.SeedSequence
+    """
     if family not in _FAMILY_IDS:
         raise ValueError(f"family: expected one of {sorted(_FAMILY_IDS)}, got {family!r}")
     if split not in _SPLIT_IDS:
@@ -143,8 +159,29 @@ def _box_row(half, centre, axes) -> np.ndarray:
 
 
 def tube_boxes(centres, tangents, u, v, radius, half_len, sides: int, thickness: float, phase: float = 0.0):
-    """Rings of ``sides`` boxes around stations: inner faces at distance radius[k] (inscribed circle),
-    axial half length half_len[k]. Returns (boxes (K, 10), groups (K,), normals (K, 3))."""
+    """Rings of ``sides`` boxes around stations along a centre line.
+
+    Parameters
+    ----------
+    centres, tangents, u, v : array_like
+        (S, 3) the stations, their axis and two normals spanning the ring's plane.
+    radius : array_like
+        (S,) the inner faces' distance from the centre (the ring's inscribed circle).
+    half_len : array_like
+        (S,) each ring's axial half length.
+    sides : int
+        Boxes per ring.
+    thickness : float
+        The walls' thickness.
+    phase : float
+        Rotation of the ring about its axis (rad).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (boxes (K, 10), groups (K,) one per ring, normals (K, 3): the unit direction from the centre line
+        to each box).
+    """
     centres, tangents, u, v = (np.asarray(x, float) for x in (centres, tangents, u, v))
     radius = np.asarray(radius, float)
     half_len = np.asarray(half_len, float)
@@ -307,8 +344,24 @@ def build_tunnel(chain: Chain, family: str, split: str, index: int, max_attempts
                  extra_configs=None) -> World:
     """A procedural tunnel of ``family`` around a witness for ``chain`` (deterministic in its arguments).
 
-    ``extra_configs`` (internal, for path worlds): a callable rng, witness_angles -> list of extra joint
-    arrays that the tunnel must also contain (returns (list, payload))."""
+    Parameters
+    ----------
+    chain : gsj_core.Chain
+    family : str
+        A key of FAMILIES.
+    split : str
+        The seed stream (:func:`world_seed`).
+    index : int
+    max_attempts : int
+        Draws before giving up (RuntimeError).
+    extra_configs : callable, optional
+        For path worlds: rng, witness_angles -> (list of extra joint arrays that the tunnel must also
+        contain, payload).
+
+    Returns
+    -------
+    World
+    """
     fam = FAMILIES.get(family)
     if fam is None:
         raise ValueError(f"family: expected one of {sorted(FAMILIES)}, got {family!r}")

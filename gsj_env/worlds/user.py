@@ -190,7 +190,21 @@ def segment_crossings(a, b, verts, faces) -> int:
 
 
 def resolve_path(path) -> str:
-    """``path`` as an absolute path to an existing file (FileNotFoundError / ValueError otherwise)."""
+    """``path`` as an absolute path to an existing file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file. ValueError: not a regular file.
+    """
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(f"world: no such file: {path!r}")
