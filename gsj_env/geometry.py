@@ -2,7 +2,7 @@
 
 Everything here handles ONE configuration with ``math`` on floats: single-element numpy calls cost
 1-2 us each, which would dominate an environment step. The batched, independent reference is gsj_core
-(``solve``, ``lO_interval``, ``lv2_interval``, ``angles_from_joints``); tests/test_env_geometry.py checks
+(``solve``, ``lO_interval``, ``lv2_interval``, ``angles_from_joints``); tests/env/test_geometry.py checks
 every function here against it.
 
 Placing one joint (MATH.md, "an equivalent view"): for section i >= 2 the joint O_i lies on the sphere of
