@@ -1,7 +1,7 @@
 """Per-configuration kinematics in plain Python floats (the environment's hot path).
 
-Everything here handles ONE configuration with ``math`` on floats: single-element numpy calls cost
-1-2 us each, which would dominate an environment step. The batched, independent reference is gsj_core
+Everything here handles ONE configuration with ``math`` on floats: single-element numpy calls would
+dominate an environment step (docs/env.md). The batched, independent reference is gsj_core
 (``solve``, ``lO_interval``, ``lv2_interval``, ``angles_from_joints``); tests/env/test_geometry.py checks
 every function here against it.
 
