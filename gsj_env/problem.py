@@ -11,156 +11,19 @@ Joint arrays ``J`` are (n+1, 3) float arrays, rows O_0..O_n in the base frame, N
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from gsj_core import Chain, distance_bounds, solve
+from gsj_core import Chain, solve
 
 from . import geometry as geo
+from .chainconsts import ChainConstants, chain_key
+from .records import APPROACH_TOL, LIMIT_TOL, POSITION_TOL, Evaluation, Placement, Placements, Tip
 from .sim import COLLISION_TOL, DEFAULT_MARGIN, Check, Sim
+from .worlds.world import World
 
-__all__ = ["Problem", "ChainConstants", "chain_key", "Placement", "Placements", "Evaluation", "POSITION_TOL", "APPROACH_TOL"]
-
-#: target met: position error <= POSITION_TOL * max(1, reach), approach error <= APPROACH_TOL
-POSITION_TOL = 1e-6
-APPROACH_TOL = 1e-6
-#: joint-box tolerance (rad) of within_limits (as gsj_core.Chain.within_limits)
-LIMIT_TOL = 1e-9
-
-
-class ChainConstants:
-    """Per-chain numbers of the hot path as Python floats (computed once; share between Problems).
-
-    lengths, twists_cs, beta/gamma limits; max_bend[k] the bend cone of UJ k+1 (Eq. 11's l_v bound);
-    inscribed[k] the largest bend of UJ k+1 that every direction realises inside the box
-    (min of the |limits|: a bend up to it can never violate the box); lO_min/lO_max (Eq. 11) per section.
-    """
-
-    def __init__(self, chain: Chain):
-        if not isinstance(chain, Chain):
-            raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
-        self.chain = chain
-        self.n = chain.n
-        self.lengths = [float(x) for x in chain.lengths]
-        self.twists_cs = [(math.cos(a), math.sin(a)) for a in chain.twists]
-        self.beta_lo = [float(x) for x in chain.beta_lo]
-        self.beta_hi = [float(x) for x in chain.beta_hi]
-        self.gamma_lo = [float(x) for x in chain.gamma_lo]
-        self.gamma_hi = [float(x) for x in chain.gamma_hi]
-        self.max_bend = [float(x) for x in chain.max_bend]
-        self.inscribed = [min(-self.beta_lo[k], self.beta_hi[k], -self.gamma_lo[k], self.gamma_hi[k], self.max_bend[k])
-                          for k in range(self.n)]
-        self.inscribed = [max(0.0, x) for x in self.inscribed]
-        b = distance_bounds(chain)
-        self.bounds = b
-        self.lO_min = {i: float(b.lO_min[i]) for i in b.lO_min}
-        self.lO_max = {i: float(b.lO_max[i]) for i in b.lO_max}
-        self.reach = float(chain.reach)
-        self.prefix_reach = [float(sum(self.lengths[:k])) for k in range(self.n + 1)]
-        self.sections = tuple(range(self.n - 2, 0, -1))
-
-    def interval(self, section: int, p1, p2) -> geo.Interval:
-        i = section
-        return geo.section_interval(i, p1, p2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
-                                    self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
-
-    def bend_excess(self, joint_index: int, theta: float) -> float:
-        """Fraction of the way from the inscribed cone to the bend cone of UJ joint_index+1 (0 inside the
-        inscribed cone, 1 at the cone's edge, > 1 beyond it)."""
-        lo, hi = self.inscribed[joint_index], self.max_bend[joint_index]
-        if theta <= lo:
-            return 0.0
-        return (theta - lo) / max(hi - lo, 1e-9)
-
-
-@dataclass(frozen=True)
-class Placement:
-    """One placed joint (``Problem.place``).
-
-    ok : False only for a dead end (no admissible placement; then joint is NaN) or, for
-        ``place_distances``, distances whose spheres miss.
-    joint : (3,) O_section. l_v, l_O : the distances it realises (l_O = l_1 for section 1).
-    branch : gsj_core's branch label. bend : bend angle at O_{section+1} (rad).
-    admissible : inside the admissible intervals (always True for ``place``).
-    clipped : the action had components outside [-1, 1] (they were clipped).
-    reason : why not ok ('' otherwise).
-    """
-
-    section: int
-    ok: bool
-    joint: np.ndarray
-    l_v: float
-    l_O: float
-    branch: bool
-    bend: float
-    admissible: bool = True
-    clipped: bool = False
-    reason: str = ""
-
-
-@dataclass(frozen=True)
-class Placements:
-    """K placements of one section (``place_many`` / batched ``place_distances``): the fields of
-    :class:`Placement` as arrays of length K (joints (K, 3))."""
-
-    section: int
-    ok: np.ndarray
-    joints: np.ndarray
-    l_v: np.ndarray
-    l_O: np.ndarray
-    branch: np.ndarray
-    bend: np.ndarray
-    admissible: np.ndarray
-    clipped: np.ndarray
-
-    def __len__(self):
-        return len(self.ok)
-
-    def __getitem__(self, k) -> Placement:
-        return Placement(self.section, bool(self.ok[k]), self.joints[k], float(self.l_v[k]), float(self.l_O[k]),
-                         bool(self.branch[k]), float(self.bend[k]), bool(self.admissible[k]), bool(self.clipped[k]))
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """Verdict on a complete configuration (``Problem.evaluate`` / ``Problem.solve``).
-
-    success : target_met and collision_free and within_limits (the roll is not required: the closed form
-        does not control it; see roll_error).
-    complete : a configuration exists (False: ``solve`` with distances whose spheres miss; every other
-        field is then NaN / False).
-    target_met : position error <= 1e-6 max(1, reach) and approach error <= 1e-6.
-    collision_free : every link clearance > COLLISION_TOL (0.001, gsj_env.sim). within_limits : every |beta|, |gamma| in the box (1e-9).
-    beta, gamma : (n,) rad (Eq. 17-19, 6). distances : (2n-5,) paper order. branches : (n-2,) bool.
-    joints : (n+1, 3). clearance : (n,) per link (capped at the margin). min_clearance : min of it.
-    roll_error : signed angle about the tool axis from the reached n_n to the target's (rad).
-    position_error, approach_error : of the forward kinematics of the angles.
-    limit_excess : largest excess over the box (rad), 0 when within.
-    """
-
-    success: bool
-    complete: bool
-    target_met: bool
-    collision_free: bool
-    within_limits: bool
-    beta: np.ndarray
-    gamma: np.ndarray
-    distances: np.ndarray
-    branches: np.ndarray
-    joints: np.ndarray
-    clearance: np.ndarray
-    min_clearance: float
-    roll_error: float
-    position_error: float
-    approach_error: float
-    limit_excess: float
-
-
-def chain_key(chain: Chain) -> tuple:
-    """The parameters of a chain as a hashable tuple (equal chains, equal keys)."""
-    return (chain.n, chain.lengths.tobytes(), chain.twists.tobytes(), chain.beta_lo.tobytes(),
-            chain.beta_hi.tobytes(), chain.gamma_lo.tobytes(), chain.gamma_hi.tobytes(), float(chain.link_radius))
+__all__ = ["Problem", "ChainConstants", "chain_key", "Tip", "Placement", "Placements", "Evaluation", "POSITION_TOL",
+           "APPROACH_TOL", "LIMIT_TOL"]
 
 
 def _rows(J, n):
@@ -176,6 +39,7 @@ class Problem:
     Parameters
     ----------
     world : gsj_env.worlds.World
+        The walls (loaded into the Sim) and, unless ``target`` is given, the target.
     chain : gsj_core.Chain, optional
         Defaults to the chain the world was built for, else ``Chain.paper()``. A world with a witness
         must match its n.
@@ -185,14 +49,26 @@ class Problem:
         Share a pybullet client (the world is loaded into it); by default the Problem owns one.
     constants : ChainConstants, optional
         Precomputed per-chain numbers (share them between many Problems of one chain).
-    target : (4, 4), optional
-        Replace the world's target.
+    target : array_like, optional
+        (4, 4) replaces the world's target.
+    gui, visual : bool
+        For a Problem that owns its Sim: pybullet's GUI, visual shapes (gsj_env.sim.Sim).
 
-    Counters: ``query_count`` (capsule clearance queries made through this Problem), ``ray_count``.
+    Attributes
+    ----------
+    tip : Tip
+        The current target as the hot path reads it (:meth:`set_target`, :meth:`use_tip`).
+    target : numpy.ndarray
+        (4, 4) the current target (``tip.pose``).
+    slot : int
+        The world's slot in ``sim``.
+    query_count, ray_count : int
+        Capsule clearance queries and rays made through this Problem (:meth:`reset_counts`).
     """
 
-    def __init__(self, world, chain: Chain | None = None, margin: float | None = None, sim: Sim | None = None,
-                 constants: ChainConstants | None = None, target=None, gui: bool = False, visual: bool = False):
+    def __init__(self, world: World, chain: Chain | None = None, margin: float | None = None,
+                 sim: Sim | None = None, constants: ChainConstants | None = None, target=None, gui: bool = False,
+                 visual: bool = False):
         if chain is None:
             chain = constants.chain if constants is not None else (world.chain or Chain.paper())
         if not isinstance(chain, Chain):
@@ -222,38 +98,71 @@ class Problem:
             raise
         self.query_count = 0
         self.ray_count = 0
+        self._obs_spec = None
+        self.tip: Tip
+        self.target: np.ndarray
         self.set_target(world.target if target is None else target)
 
     # ------------------------------------------------------------------ target
     def set_target(self, target) -> None:
-        """Change the target (4x4 tip pose); the walls stay."""
-        self._use_target(self.target_data(target))
+        """Change the target; the walls stay.
 
-    def target_data(self, target):
-        """A validated target in the form the hot path uses (see :meth:`set_target`)."""
-        from .worlds.user import check_pose
-        t = check_pose("target", target)
+        Parameters
+        ----------
+        target : array_like
+            (4, 4) homogeneous tip pose (base frame).
+        """
+        self.use_tip(self.tip_for(target))
+
+    def tip_for(self, target) -> Tip:
+        """The target in the form the hot path reads (:class:`Tip`), without making it current.
+
+        Parameters
+        ----------
+        target : array_like
+            (4, 4) homogeneous tip pose; ValueError unless it is a rigid transform
+            (gsj_env.worlds.validate_pose).
+
+        Returns
+        -------
+        Tip
+            With an empty ``memo``; pass it to :meth:`use_tip` (e.g. once per waypoint of a path).
+        """
+        from .worlds.user import validate_pose
+        t = validate_pose("target", target)
         ln = self.consts.lengths[self.n - 1]
         pn = (float(t[0, 3]), float(t[1, 3]), float(t[2, 3]))
         an = (float(t[0, 2]), float(t[1, 2]), float(t[2, 2]))
         nn = (float(t[0, 0]), float(t[1, 0]), float(t[2, 0]))
         pn1 = (pn[0] - ln * an[0], pn[1] - ln * an[1], pn[2] - ln * an[2])
-        return (t, pn, an, nn, pn1, [None])
+        return Tip(t, pn, an, nn, pn1, {})
 
-    def _use_target(self, data) -> None:
-        self.target, self._pn, self._an, self._nn, self._pn1, self._tip_cache = data
+    def use_tip(self, tip: Tip) -> None:
+        """Make ``tip`` (a :meth:`tip_for` result of this Problem) the current target; its memo (the tip
+        clearance) is kept, so switching between the waypoints of a path queries link n once each.
+
+        Parameters
+        ----------
+        tip : Tip
+        """
+        if type(tip) is not Tip:
+            raise ValueError(f"tip: expected a gsj_env.problem.Tip (Problem.tip_for), got {type(tip).__name__}")
+        self.tip = tip
+        self.target = tip.pose
 
     def reset_target_cache(self) -> None:
-        """Forget the cached clearance of link n (the next ``tip_clearance`` queries it again, counted)."""
-        self._tip_cache[0] = None
-        del self._tip_cache[1:]
+        """Forget what was computed for the current target (``tip.memo``): the next ``tip_clearance``
+        queries link n again, counted."""
+        self.tip.memo.clear()
 
     @property
     def tip_clearance(self) -> float:
         """Clearance of link n, fixed by the target (computed once per target; counted once)."""
-        if self._tip_cache[0] is None:
-            self._tip_cache[0] = self._seg(self._pn1, self._pn, self.n)
-        return self._tip_cache[0]
+        memo = self.tip.memo
+        c = memo.get("tip_clearance")
+        if c is None:
+            c = memo["tip_clearance"] = self.segment_clearance(self.tip.o_n1, self.tip.p_n, self.n)
+        return c
 
     # ------------------------------------------------------------------ close
     def close(self) -> None:
@@ -269,23 +178,54 @@ class Problem:
 
     # ------------------------------------------------------------------ joints
     def start(self) -> np.ndarray:
-        """(n+1, 3) with O_0 = 0, O_{n-1} = p_n - l_n a_n (Eq. 4), O_n = p_n; other rows NaN."""
+        """The joints known before any placement.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n+1, 3) with O_0 = 0, O_{n-1} = p_n - l_n a_n (Eq. 4), O_n = p_n; other rows NaN.
+        """
         J = np.full((self.n + 1, 3), np.nan)
         J[0] = 0.0
-        J[self.n - 1] = self._pn1
-        J[self.n] = self._pn
+        J[self.n - 1] = self.tip.o_n1
+        J[self.n] = self.tip.p_n
         return J
 
     def with_joint(self, J, section: int, joint) -> np.ndarray:
-        """A copy of J with row ``section`` set to ``joint``."""
+        """A copy of J with row ``section`` set to ``joint``.
+
+        Parameters
+        ----------
+        J : array_like
+            (n+1, 3) joint rows.
+        section : int
+            1..n-2.
+        joint : array_like
+            (3,) O_section.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n+1, 3).
+        """
         self._check_section(section)
         out = np.array(J, dtype=float, copy=True)
         out[section] = np.asarray(joint, float)
         return out
 
     def new_links(self, section: int) -> tuple:
-        """Links (1..n) whose both ends are known once ``section`` is placed: (section+1,), and (2, 1)
-        for section 1."""
+        """Links (1..n) whose both ends are known once ``section`` is placed.
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+
+        Returns
+        -------
+        tuple of int
+            (section+1,), and (2, 1) for section 1.
+        """
         self._check_section(section)
         return (2, 1) if section == 1 else (section + 1,)
 
@@ -302,8 +242,20 @@ class Problem:
 
     # ------------------------------------------------------------------ placing
     def interval(self, section: int, J) -> geo.Interval:
-        """The admissible bend interval of ``section`` given the joints placed so far (``.ok`` False: a
-        dead end). ``.theta_lo/.theta_hi`` (rad), ``.lv_lo/.lv_hi``."""
+        """The admissible bend interval of ``section`` given the joints placed so far (Eq. 7-11).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+
+        Returns
+        -------
+        gsj_env.geometry.Interval
+            ``.ok`` False: a dead end; ``.theta_lo/.theta_hi`` (rad), ``.lv_lo/.lv_hi``.
+        """
         self._check_section(section)
         p1, p2 = self._p12(section, J)
         return self.consts.interval(section, p1, p2)
@@ -337,9 +289,23 @@ class Problem:
         return (p1[0] - iv.l2 * e1x, p1[1] - iv.l2 * e1y, p1[2] - iv.l2 * e1z)
 
     def place(self, section: int, J, action) -> Placement:
-        """Map ``action`` (3,) in [-1, 1] to O_section (gsj_env.geometry.place): a[0] the bend (l_v),
-        a[1] the circle angle (l_O), a[2] >= 0 branch True. Components outside [-1, 1] are clipped
-        (``clipped`` True); NaN or a wrong shape raise ValueError."""
+        """Map an action to O_section (gsj_env.geometry.place).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        action : array_like
+            (3,) in [-1, 1]: a[0] the bend (l_v), a[1] the circle angle (l_O), a[2] >= 0 branch True.
+            Components outside [-1, 1] are clipped (``clipped`` True); NaN or a wrong shape raise
+            ValueError.
+
+        Returns
+        -------
+        Placement
+        """
         a0, a1, a2, clipped = self._action(action)
         iv = self.interval(section, J)
         if not iv.ok:
@@ -348,8 +314,25 @@ class Problem:
         return self._make(section, iv, geo.place(iv, a0, a1, a2), clipped)
 
     def action_for(self, section: int, J, joint):
-        """The action (3,) that ``place`` maps to ``joint`` (the inverse mapping), and whether ``joint`` is
-        admissible. E.g. the witness's actions: ``action_for(i, W, W[i])`` with W = world.witness."""
+        """The action that ``place`` maps to ``joint`` (the inverse mapping).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        joint : array_like
+            (3,) a candidate O_section. E.g. the witness's actions: ``action_for(i, W, W[i])`` with
+            W = world.witness.
+
+        Returns
+        -------
+        action : numpy.ndarray
+            (3,).
+        admissible : bool
+            Whether ``joint`` lies inside the admissible intervals.
+        """
         iv = self.interval(section, J)
         q = np.asarray(joint, float)
         if q.shape != (3,) or not np.all(np.isfinite(q)):
@@ -358,7 +341,21 @@ class Problem:
         return np.array(a), bool(ok)
 
     def place_many(self, section: int, J, actions) -> Placements:
-        """``place`` for K candidate actions (K, 3) from the same joints (one interval computation)."""
+        """:meth:`place` for K candidate actions from the same joints (one interval computation).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        actions : array_like
+            (K, 3), finite (clipped to [-1, 1] and reported as :meth:`place` does).
+
+        Returns
+        -------
+        Placements
+        """
         try:
             acts = np.asarray(actions, dtype=float)
         except (TypeError, ValueError):
@@ -389,10 +386,27 @@ class Problem:
         return Placements(section, np.ones(K, bool), joints, lv, lO, br, th, np.ones(K, bool), clipped)
 
     def place_distances(self, section: int, J, l_v, l_O, branch):
-        """O_section from explicit distances (the paper's Eq. 7-9; l_O is ignored for section 1, where
-        l_O,1 = l_1). Scalars give a :class:`Placement`, arrays (K,) give :class:`Placements`. ``ok`` is
-        False where the spheres miss; ``admissible`` says whether the point also lies inside the
-        admissible intervals (bend cone, Eq. 11 l_O bounds)."""
+        """O_section from explicit distances (the paper's Eq. 7-9).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2.
+        J : array_like
+            (n+1, 3) with O_{section+1}, O_{section+2} placed.
+        l_v, l_O : float or array_like
+            l_{v,section+1} and l_{O,section}, scalars or (K,) (broadcast together); l_O is ignored for
+            section 1, where l_O,1 = l_1.
+        branch : bool or array_like
+            The root of Eq. 9 (booleans or 0/1).
+
+        Returns
+        -------
+        Placement or Placements
+            A Placement for scalars, Placements for arrays. ``ok`` is False where the spheres miss;
+            ``admissible`` says whether the point also lies inside the admissible intervals (bend cone,
+            Eq. 11 l_O bounds).
+        """
         batched = np.ndim(l_v) > 0 or np.ndim(l_O) > 0 or np.ndim(branch) > 0
         try:
             lv = np.atleast_1d(np.asarray(l_v, float))
@@ -415,40 +429,17 @@ class Problem:
             br = br.astype(bool)
         iv = self.interval(section, J)
         c = self.consts
-        L, l2 = iv.L, iv.l2
-        e1, e2, e3, Q, cosA, sinA = iv.frame
         K = len(lv)
         joints = np.full((K, 3), np.nan)
         ok = np.zeros(K, bool)
         adm = np.zeros(K, bool)
         th = np.full(K, np.nan)
         for k in range(K):
-            ct = (lv[k] ** 2 - L * L - l2 * l2) / (2 * L * l2)
-            if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
-                continue
-            ct = max(-1.0, min(1.0, ct))
-            theta = math.acos(ct)
-            st = math.sin(theta)
             target_l = c.lengths[0] if section == 1 else float(lo[k])
-            if Q <= geo.TINY:
-                if abs(target_l - L) > 1e-9:
-                    continue
-                cphi = 1.0
-            else:
-                cpsi = (Q * Q + L * L - target_l * target_l) / (2 * L * Q)
-                den = st * sinA
-                if den <= 1e-12:
-                    if abs(cpsi - ct * cosA) > 1e-9:
-                        continue
-                    cphi = 1.0
-                else:
-                    cphi = (cpsi - ct * cosA) / den
-                    if not -1.0 - 1e-9 <= cphi <= 1.0 + 1e-9:
-                        continue
-                    cphi = max(-1.0, min(1.0, cphi))
-            mag = math.acos(cphi)
-            phi = -mag if br[k] else mag
-            joints[k] = geo.place_theta_phi(iv, theta, phi)
+            res = geo.place_distances(iv, float(lv[k]), target_l, bool(br[k]))
+            if res is None:
+                continue
+            joints[k], theta = res
             th[k] = theta
             ok[k] = True
             inside = iv.ok and iv.theta_lo - 1e-9 <= theta <= iv.theta_hi + 1e-9
@@ -461,50 +452,102 @@ class Problem:
         return pl if batched else pl[0]
 
     # ------------------------------------------------------------------ clearance
-    def _seg(self, a, b, link):
-        if self.sim._active is None or self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+    def segment_clearance(self, a, b, link: int) -> float:
+        """Clearance of link ``link`` placed from ``a`` to ``b``, counted in ``query_count``: the hot path
+        of the environments and planners (no validation).
+
+        Parameters
+        ----------
+        a, b : sequence of float
+            3-sequences of Python floats, O_{link-1} and O_link (base frame).
+        link : int
+            1..n: selects the capsule of length l_link (the points are not checked to be l_link apart).
+
+        Returns
+        -------
+        float
+            gsj_env.sim.Sim.segment_clearance (capped at the margin; <= COLLISION_TOL collides).
+        """
+        self.sim.activate(self.slot)
         self.query_count += 1
         return self.sim.segment_clearance(a, b, self.consts.lengths[link - 1])
 
     def link_clearance(self, a, b) -> float:
-        """Clearance of the link capsule around the segment a -> b (one query)."""
+        """Clearance of the link capsule around the segment a -> b (one query, counted; validated).
+
+        Parameters
+        ----------
+        a, b : array_like
+            (3,) finite points; the capsule's length is |b - a|.
+
+        Returns
+        -------
+        float
+        """
         a = np.asarray(a, float)
         b = np.asarray(b, float)
         if a.shape != (3,) or b.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
             raise ValueError("a, b: expected two finite points of shape (3,)")
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        self.sim.activate(self.slot)
         self.query_count += 1
         return self.sim.segment_clearance(a.tolist(), b.tolist())
 
     def links_clearance(self, A, B) -> np.ndarray:
-        """Clearance of K segments A[k] -> B[k] ((K, 3) each): K queries."""
+        """Clearance of K segments A[k] -> B[k] (K queries, counted).
+
+        Parameters
+        ----------
+        A, B : array_like
+            (K, 3) finite points each.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,).
+        """
         A = np.asarray(A, float)
         B = np.asarray(B, float)
         if A.ndim != 2 or A.shape[1] != 3 or A.shape != B.shape:
             raise ValueError(f"A, B: expected two arrays of shape (K, 3), got {A.shape} and {B.shape}")
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
             raise ValueError("A, B: expected finite points")
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        self.sim.activate(self.slot)
         self.query_count += len(A)
         seg = self.sim.segment_clearance
         return np.array([seg(a, b) for a, b in zip(A.tolist(), B.tolist())])
 
     def check(self, J) -> Check:
-        """Per-link clearance of a complete configuration (n queries)."""
+        """Per-link clearance of a complete configuration (n queries, counted).
+
+        Parameters
+        ----------
+        J : array_like
+            (n+1, 3) joint centres, every row finite.
+
+        Returns
+        -------
+        gsj_env.sim.Check
+        """
         arr = _rows(J, self.n)
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        self.sim.activate(self.slot)
         self.query_count += self.n
         return self.sim.check(arr)
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, J) -> Evaluation:
         """Angles (Eq. 17-19, 6), joint box, roll, target, and pybullet clearance of every link of a
-        complete configuration J (n queries). ValueError unless J is complete, O_0 = 0 and consecutive
-        centres are the chain's link lengths apart (1e-6 relative)."""
+        complete configuration (n queries).
+
+        Parameters
+        ----------
+        J : array_like
+            (n+1, 3); ValueError unless every row is placed, O_0 = 0 and consecutive centres are the
+            chain's link lengths apart (1e-6 relative).
+
+        Returns
+        -------
+        Evaluation
+        """
         arr = _rows(J, self.n)
         if not np.all(np.isfinite(arr)):
             raise ValueError("J: expected a complete configuration (every joint placed), found NaN rows")
@@ -515,9 +558,23 @@ class Problem:
         if np.abs(seg - self.chain.lengths).max() > 1e-6 * scale:
             raise ValueError("J: consecutive joint centres must be the chain's link lengths apart")
         chk = self.check(arr)
-        return self._evaluation(arr.tolist(), chk.clearance)
+        return self.evaluate_rows(arr.tolist(), chk.clearance)
 
-    def _evaluation(self, rows, clearance) -> Evaluation:
+    def evaluate_rows(self, rows, clearance) -> Evaluation:
+        """The verdict of :meth:`evaluate` on a complete configuration whose link clearances are already
+        measured: no query (the environments' last step; unvalidated).
+
+        Parameters
+        ----------
+        rows : sequence of sequence of float
+            n+1 joint centres O_0..O_n as (x, y, z) Python floats, every row placed.
+        clearance : sequence of float or numpy.ndarray
+            (n,) the clearance of every link (as measured by :meth:`segment_clearance`).
+
+        Returns
+        -------
+        Evaluation
+        """
         c = self.consts
         n = self.n
         beta, gamma, r, p = geo.angles_and_tool(c.lengths, c.twists_cs, rows)
@@ -526,7 +583,8 @@ class Problem:
             excess = max(excess, beta[k] - c.beta_hi[k], c.beta_lo[k] - beta[k], gamma[k] - c.gamma_hi[k],
                          c.gamma_lo[k] - gamma[k])
         within = excess <= LIMIT_TOL
-        pn, an, nt = self._pn, self._an, self._nn
+        tip = self.tip
+        pn, an, nt = tip.p_n, tip.a_n, tip.n_n
         pos_err = math.sqrt((p[0] - pn[0]) ** 2 + (p[1] - pn[1]) ** 2 + (p[2] - pn[2]) ** 2)
         ar = (r[0][2], r[1][2], r[2][2])
         app_err = math.sqrt((ar[0] - an[0]) ** 2 + (ar[1] - an[1]) ** 2 + (ar[2] - an[2]) ** 2)
@@ -544,9 +602,21 @@ class Problem:
                           np.array(gamma), np.array(dist), np.array(br), np.array(rows), cl, mc, roll, pos_err,
                           app_err, max(0.0, excess))
 
-    def solve(self, distances, branches) -> Evaluation:
-        """gsj_core.solve for this target (paper-order distances (2n-5,), branches (n-2,)), then the
-        checks of :meth:`evaluate`. Distances whose spheres miss give ``complete`` False."""
+    def evaluate_distances(self, distances, branches) -> Evaluation:
+        """gsj_core.solve for this target, then the checks of :meth:`evaluate`.
+
+        Parameters
+        ----------
+        distances : array_like
+            (2n-5,) the paper's distances (Eq. 10 order).
+        branches : array_like
+            (n-2,) bool, the branch of every section (Eq. 9).
+
+        Returns
+        -------
+        Evaluation
+            ``complete`` False (every other field NaN / False) for distances whose spheres miss.
+        """
         sol = solve(self.chain, self.target, distances, branches)
         if np.ndim(sol.feasible) != 0:
             raise ValueError("distances, branches: expected one configuration (shapes (2n-5,), (n-2,))")
@@ -560,12 +630,27 @@ class Problem:
 
     # ------------------------------------------------------------------ sensing
     def observe(self, section: int, J, spec=None) -> np.ndarray:
-        """The TunnelReach observation of the state (section about to be placed, joints J): exactly what
-        gsj/TunnelReach-v0 returns there (gsj_env.observation, version OBS_VERSION; float32). It casts
-        rays (counted in ``ray_count``) but makes no collision query."""
+        """The TunnelReach observation of a state: exactly what gsj/TunnelReach-v0 returns there
+        (gsj_env.observation, version OBS_VERSION). It casts rays (counted in ``ray_count``) but makes no
+        collision query.
+
+        Parameters
+        ----------
+        section : int
+            The section about to be placed, 1..n-2.
+        J : array_like
+            (n+1, 3) the joints placed so far (NaN rows elsewhere).
+        spec : gsj_env.observation.ReachObservation, optional
+            The layout (default: this chain's, built once).
+
+        Returns
+        -------
+        numpy.ndarray
+            float32.
+        """
         self._check_section(section)
         if spec is None:
-            spec = getattr(self, "_obs_spec", None)
+            spec = self._obs_spec
             if spec is None:
                 from .observation import ReachObservation
                 spec = self._obs_spec = ReachObservation(self.consts)
@@ -573,13 +658,24 @@ class Problem:
         return spec.build(self, section, [tuple(float(x) for x in row) for row in arr])
 
     def rays(self, origins, ends) -> list:
-        """Hit fractions of rays origin -> end (lists of points); counted in ``ray_count``."""
-        if self.sim._active is not self.sim._slots[self.slot]:
-            self.sim.activate(self.slot)
+        """Hit fractions of rays origin -> end in this Problem's world (gsj_env.sim.Sim.rays), counted
+        in ``ray_count``.
+
+        Parameters
+        ----------
+        origins, ends : sequence of sequence of float
+            Equally many 3-sequences (base frame).
+
+        Returns
+        -------
+        list of float
+        """
+        self.sim.activate(self.slot)
         self.ray_count += len(origins)
         return self.sim.rays(origins, ends)
 
     def reset_counts(self) -> None:
+        """Set ``query_count`` and ``ray_count`` to 0."""
         self.query_count = 0
         self.ray_count = 0
 

@@ -10,7 +10,7 @@
   heldout         family "train", split "heldout" (seeds training never draws)             200
   heldout-hard    family "hard" (clearance 0.03-0.05, bends near the limits, 2-5           200
                   obstacles), split "heldout-hard"
-  paper           the Section 4.1 pose in the 0.55 cylinder (gsj_env.worlds.paper)           1
+  paper           the Section 4.1 pose in the 0.55 cylinder (gsj_env.worlds.cylinder)        1
   validation      family "train", split "validation": for choosing checkpoints and         200
                   hyperparameters (training's EvalCallback), so that ``heldout`` stays a test
   ==============  =====================================================================  ====
@@ -32,13 +32,13 @@ import numpy as np
 
 from gsj_core import Chain, forward
 
-from .paper import paper_path_worlds, paper_world
+from .cylinder import paper_path_worlds, paper_world
 from .tunnel import FAMILIES, Family, build_tunnel, world_seed
-from .user import check_pose, pose_from_approach, read_obj, resolve_path, segment_crossings
+from .user import validate_pose, pose_from_approach, read_obj, resolve_path, segment_crossings
 from .world import World
 
 __all__ = ["World", "Family", "FAMILIES", "SUITES", "PATH_SUITES", "generate", "suite", "suite_names", "path_suite",
-           "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "world_seed"]
+           "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "validate_pose", "world_seed"]
 
 #: name -> (family, split, size)
 SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldout-hard", 200), "paper": None,
@@ -61,7 +61,23 @@ def _chain(chain):
 
 
 def generate(family: str, index: int, split: str = "train", chain: Chain | None = None) -> World:
-    """One procedural tunnel with its witness (deterministic in family, split, index and chain)."""
+    """One procedural tunnel with its witness (deterministic in family, split, index and chain).
+
+    Parameters
+    ----------
+    family : str
+        A key of FAMILIES ("train", "hard").
+    index : int
+        The world's index within the split.
+    split : str
+        "train", "heldout", "heldout-hard", "validation", or a "path-..." split (a world with a path).
+    chain : gsj_core.Chain, optional
+        Default ``Chain.paper()``.
+
+    Returns
+    -------
+    World
+    """
     if split.startswith("path-"):
         return _path_world(family, split, index, _chain(chain))
     return build_tunnel(_chain(chain), family, split, index)
@@ -69,13 +85,36 @@ def generate(family: str, index: int, split: str = "train", chain: Chain | None 
 
 def training_world(rng: np.random.Generator, family: str = "train", chain: Chain | None = None,
                    path: bool = False) -> World:
-    """A training world: index drawn from ``rng``, split "train" (or "path-train")."""
+    """A training world: index drawn from ``rng``, split "train" (or "path-train").
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    family : str
+    chain : gsj_core.Chain, optional
+    path : bool
+        A world with a path of targets (TunnelPath).
+
+    Returns
+    -------
+    World
+    """
     index = int(rng.integers(0, TRAIN_INDEX_RANGE))
     return generate(family, index, "path-train" if path else "train", chain)
 
 
 class Suite(Sequence):
-    """A fixed-size, reproducible sequence of worlds, built on first access (and kept)."""
+    """A fixed-size, reproducible sequence of worlds, built on first access (and kept).
+
+    Parameters
+    ----------
+    name : str
+        The suite's name (for messages).
+    items : iterable
+        One item per world, passed to ``builder``.
+    builder : callable
+        item -> World.
+    """
 
     def __init__(self, name: str, items, builder):
         self.name = name
@@ -102,11 +141,24 @@ class Suite(Sequence):
 
 
 def suite_names() -> list:
+    """The names of the evaluation suites (the keys of SUITES)."""
     return list(SUITES)
 
 
 def suite(name: str, chain: Chain | None = None) -> Suite:
-    """The named evaluation suite (module doc) for ``chain`` (default: the paper's arm)."""
+    """The named evaluation suite (module doc).
+
+    Parameters
+    ----------
+    name : str
+        A key of SUITES.
+    chain : gsj_core.Chain, optional
+        Default: the paper's arm.
+
+    Returns
+    -------
+    Suite
+    """
     if name not in SUITES:
         raise ValueError(f"suite: expected one of {sorted(SUITES)}, got {name!r}")
     chain = _chain(chain)
@@ -118,7 +170,19 @@ def suite(name: str, chain: Chain | None = None) -> Suite:
 
 
 def path_suite(name: str, chain: Chain | None = None) -> Suite:
-    """Worlds with target paths (TunnelPath): "paper", "heldout", "heldout-hard", "validation"."""
+    """Worlds with target paths (TunnelPath).
+
+    Parameters
+    ----------
+    name : str
+        A key of PATH_SUITES ("paper", "heldout", "heldout-hard", "validation").
+    chain : gsj_core.Chain, optional
+        Default: the paper's arm.
+
+    Returns
+    -------
+    Suite
+    """
     if name not in PATH_SUITES:
         raise ValueError(f"suite: expected one of {sorted(PATH_SUITES)}, got {name!r}")
     chain = _chain(chain)
@@ -172,14 +236,34 @@ def _path_split(split):
 
 # ------------------------------------------------------------------------------------ user worlds
 def load_world(path, target, chain: Chain | None = None, name: str | None = None) -> World:
-    """A user world: ``path`` to a static mesh (.obj) or a URDF of the narrow space in the arm's base frame,
-    ``target`` a 4x4 tip pose (see :func:`pose_from_approach`). Raises ValueError for a malformed or
-    empty mesh, a target out of reach or inside a wall (gsj_env.worlds.user), FileNotFoundError for a
-    missing file."""
+    """A user world.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A static mesh (.obj) or a URDF of the narrow space, in the arm's base frame.
+    target : array_like
+        (4, 4) tip pose (see :func:`pose_from_approach`).
+    chain : gsj_core.Chain, optional
+        Default: the paper's arm.
+    name : str, optional
+        Default: the file's name.
+
+    Returns
+    -------
+    World
+
+    Raises
+    ------
+    ValueError
+        A malformed or empty mesh, a target out of reach or inside a wall (gsj_env.worlds.user).
+    FileNotFoundError
+        A missing file.
+    """
     from ..problem import Problem
     chain = _chain(chain)
     path = resolve_path(path)
-    tgt = check_pose("target", target)
+    tgt = validate_pose("target", target)
     ext = os.path.splitext(path)[1].lower()
     base = os.path.basename(path)
     if ext == ".obj":
