@@ -138,6 +138,6 @@ def test_circle_of_two_spheres(c1, c2, ref, r1, r2, phi):
         np.testing.assert_allclose(np.linalg.norm(point_on_circle(circ, ref, 0.0) - ref), lo, atol=1e-9)
         np.testing.assert_allclose(np.linalg.norm(point_on_circle(circ, ref, np.pi) - ref), hi, atol=1e-9)
         # sin(phi) >= 0 is the positive side of the plane (ref, c1, c2): branch True
-        side = (p - ref) @ np.cross(c1 - ref, c2 - ref)
+        side = (p - ref) @ np.cross(c1 - ref, c2 - c1)   # = (c1-ref) x (c2-ref), conditioned when c2 ~ c1
         if abs(np.sin(phi)) > 1e-3:
             assert (side > 0) == (np.sin(phi) > 0)
