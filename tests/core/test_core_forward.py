@@ -4,7 +4,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from _core_helpers import forward_reference
 from gsj_core import Chain, approach_angles, forward, gsj_angles, gsj_rotation, joint_centres, link_transform
 from gsj_core import rot_x, rot_y, rot_z
 
@@ -17,7 +16,7 @@ def angles(n):
 
 @settings(max_examples=60, deadline=None)
 @given(n=st.sampled_from([3, 5, 8]), data=st.data())
-def test_forward_matches_plain_matrix_products(n, data):
+def test_forward_matches_plain_matrix_products(forward_reference, n, data):
     c = Chain.uniform(n)
     b, g = data.draw(angles(n)), data.draw(angles(n))
     np.testing.assert_allclose(forward(c, b, g), forward_reference(c.lengths, c.twists, b, g), atol=1e-12)

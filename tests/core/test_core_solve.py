@@ -6,7 +6,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from _core_helpers import forward_reference, roundtrip_tol
 from gsj_core import Chain, angles_from_joints, distances_from_joints, forward, solve, sphere_intersection_paper
 from gsj_core import paper
 
@@ -14,7 +13,7 @@ LIM = np.deg2rad(25)
 BRANCHES = np.array(list(itertools.product([True, False], repeat=3)))
 
 
-def test_paper_section_41_all_branches():
+def test_paper_section_41_all_branches(forward_reference):
     """MATH.md, "Figures to reproduce": the tip is met, 6 of 8 branch combinations within 25 deg."""
     c = Chain.paper()
     sol = solve(c, paper.tip_pose(), paper.DISTANCES, BRANCHES)
@@ -51,7 +50,7 @@ def roundtrip(chain, beta, gamma):
 
 @settings(max_examples=60, deadline=None)
 @given(n=st.sampled_from([3, 4, 5, 8, 12]), data=st.data())
-def test_roundtrip_random_in_limit_angles(n, data):
+def test_roundtrip_random_in_limit_angles(roundtrip_tol, n, data):
     c = Chain.uniform(n)
     beta = data.draw(arrays(float, (n,), elements=st.floats(-LIM, LIM)))
     gamma = data.draw(arrays(float, (n,), elements=st.floats(-LIM, LIM)))
@@ -65,7 +64,7 @@ def test_roundtrip_random_in_limit_angles(n, data):
     assert abs(sol.roll_error) < 1e3 * tol
 
 
-def test_roundtrip_many_random_configurations_to_1e9():
+def test_roundtrip_many_random_configurations_to_1e9(roundtrip_tol):
     """100k random in-limit configurations per n: well-conditioned ones round-trip to 1e-9 (all do, to the
     conditioning-aware bound)."""
     for n in (3, 5, 12):

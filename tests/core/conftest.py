@@ -1,6 +1,12 @@
-"""Independent reference computations for the gsj_core tests (written without gsj_core's kernels)."""
+"""Independent reference computations for the gsj_core tests (written without gsj_core's kernels).
+
+The helpers are plain functions; the tests get them through the session-scoped fixtures at the end
+(``forward_reference``, ``roundtrip_tol``), since conftest modules are not importable under
+``--import-mode=importlib``.
+"""
 
 import numpy as np
+import pytest
 
 
 def ry(t):
@@ -25,7 +31,7 @@ def homogeneous(rot, trans=(0.0, 0.0, 0.0)):
     return out
 
 
-def forward_reference(lengths, twists, beta, gamma):
+def forward_reference_impl(lengths, twists, beta, gamma):
     """Eq. (1) and (3) by plain 4x4 products of basic transforms, one configuration."""
     frames = [np.eye(4)]
     for l, a, b, g in zip(lengths, twists, beta, gamma):
@@ -52,9 +58,21 @@ def conditioning(joints):
     return cond
 
 
-def roundtrip_tol(joints, base=1e-9, worst=1e-4):
+def roundtrip_tol_impl(joints, base=1e-9, worst=1e-4):
     """Tolerance of a round trip: `base` for well-conditioned configurations, growing like eps/conditioning
     near the tangent/collinear cases, and at most `worst` (exactly tangent sections chained one after the
     other: errors grow like the square root of rounding there, MATH.md)."""
     cond = conditioning(joints)
     return min(base + 1e3 * np.finfo(float).eps / max(cond, 1e-300), worst)
+
+
+@pytest.fixture(scope="session")
+def forward_reference():
+    """Eq. (1) and (3) by plain 4x4 products (:func:`forward_reference_impl`)."""
+    return forward_reference_impl
+
+
+@pytest.fixture(scope="session")
+def roundtrip_tol():
+    """The conditioning-aware round-trip tolerance (:func:`roundtrip_tol_impl`)."""
+    return roundtrip_tol_impl
