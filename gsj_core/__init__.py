@@ -19,6 +19,7 @@ from .distances import (DistanceBounds, distance_bounds, distance_index, distanc
                         lO_bounds, lO_interval, lv2_interval, lv_bounds, placing_circle)
 from .forward import forward, joint_centres, link_transform
 from .gsj import approach_angles, gsj_angles
+from .ik import IKSolution, ik, ik_bounds
 from .numerical import DLSResult, dls_ik, dls_seed
 from .roll import RollFix, zero_roll
 from .rotations import gsj_rotation, rot_x, rot_y, rot_z
@@ -33,5 +34,5 @@ __all__ = [
     "gsj_angles", "zero_roll", "RollFix", "roll_angle", "gsj_rotation", "rot_x", "rot_y", "rot_z",
     "sphere_intersection", "sphere_intersection_paper", "SphereIntersection", "SphereCircle",
     "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle", "dls_ik", "dls_seed",
-    "DLSResult",
+    "DLSResult", "ik", "IKSolution", "ik_bounds",
 ]

@@ -192,7 +192,8 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
     return solution_from_buffers(n, lead, fout, bout)
 
 
-def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarray) -> Solution:
+def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarray, cls: type = Solution,
+                          extra: tuple = ()) -> Solution:
     """The :class:`Solution` viewing the buffers written by :func:`gsj_core.kernels.solve_batch`.
 
     Parameters
@@ -203,18 +204,23 @@ def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarra
         The leading shape of the result (product = number of rows).
     fout, bout : numpy.ndarray
         (B, 5n+6) float and (B, n+1) bool, in the order of ``kernels.FLOAT_FIELDS`` / ``BOOL_FIELDS``.
+    cls : type, optional
+        :class:`Solution` or a subclass whose further fields are ``extra``.
+    extra : tuple, optional
+        Values of the fields that ``cls`` adds, in order.
 
     Returns
     -------
     Solution
+        An instance of ``cls``.
     """
     j = 2 * n + 3 * (n + 1)
     if lead == ():           # one target: row views (0-d for the scalars), cheaper than reshapes
         f, b = fout[0], bout[0]
-        return Solution(f[:n], f[n:2 * n], f[2 * n:j].reshape(n + 1, 3), b[0, ...], b[1, ...], b[2, ...],
-                        f[j, ...], f[j + 1, ...], f[j + 2, ...], b[3:])
-    return Solution(fout[:, :n].reshape(lead + (n,)), fout[:, n:2 * n].reshape(lead + (n,)),
+        return cls(f[:n], f[n:2 * n], f[2 * n:j].reshape(n + 1, 3), b[0, ...], b[1, ...], b[2, ...],
+                   f[j, ...], f[j + 1, ...], f[j + 2, ...], b[3:], *extra)
+    return cls(fout[:, :n].reshape(lead + (n,)), fout[:, n:2 * n].reshape(lead + (n,)),
                     fout[:, 2 * n:j].reshape(lead + (n + 1, 3)), bout[:, 0].reshape(lead),
                     bout[:, 1].reshape(lead), bout[:, 2].reshape(lead), fout[:, j].reshape(lead),
                     fout[:, j + 1].reshape(lead), fout[:, j + 2].reshape(lead),
-                    bout[:, 3:].reshape(lead + (n - 2,)))
+                    bout[:, 3:].reshape(lead + (n - 2,)), *extra)

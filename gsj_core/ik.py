@@ -1,0 +1,559 @@
+"""Free-space IK that chooses the distances and branches itself, and closes the roll (beyond the paper).
+
+The closed form (:func:`gsj_core.solve`) meets p_n and a_n for any feasible distances and branches; the
+choice is left to the caller. :func:`ik` makes it, per target, in compiled code (gsj_core.kernels):
+
+1. **Never-miss sampling in the order of the sections.** The 2n-5 distances are coordinates
+   u in [0, 1]^(2n-5): for section i >= 2, l_{v,i+1} = lo + u (hi - lo) on its Eq. (11) interval, then
+   l_{O,i} on the admissible interval of Eq. (10)-(11) given the centres already placed (the distances
+   from O_0 to the placing circle, intersected with the Eq. 11 bounds; ``distances.lO_interval``);
+   for section 1, l_{v,2} on ``distances.lv2_interval``. Every sphere intersection then exists
+   (Delta >= 0 in Eq. 9) unless an interval is empty. The branches of sections n-2 .. 2 are drawn at
+   random; that of section 1 is the side of the plane (O_0, O_2, O_3) towards the base axis, where
+   joint 1 bends least. The first half of the draws of l_v use the cone inscribed in each joint's box
+   (a bend inside it keeps |beta|, |gamma| within the box), the later ones the whole Eq. (11) interval.
+2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
+   ``ROUND``; the ``TRIES`` of smallest residual (roll error, with ``roll=True``, and how far the angles
+   lie outside the box) are refined, smallest first: a draw within the box first tries a secant
+   iteration on the roll error r(u) = 0 (MATH.md: one equation in the 2n-5 coordinates) along the
+   gradient of r (forward differences), every iterate feasible and within the box; otherwise, or if
+   that stalls, Levenberg-Marquardt on the whole residual over u in [0, 1]^(2n-5).
+3. **The verdict** is that of :func:`gsj_core.solve` on the distances and branches found (the same
+   compiled code), checked against ``tol``.
+
+Each target has its own random stream (splitmix64 of the seed and the target's index), so an answer
+does not depend on the batch it was solved in.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ._validate import POSE_TOL, trailing_shape
+from .chain import Chain
+from .distances import distance_bounds
+from .kernels import (INPUT_OK, angles_target, chain_params, check_inputs, place_section, solve_target,
+                      tool_errors, within_box)
+from .solve import Solution, _float_array, solution_from_buffers
+
+__all__ = ["IKSolution", "ik", "ik_bounds"]
+
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: draws per round of the search; the usable ones of a round are tried smallest roll error first
+ROUND = 16
+#: refinements tried per round (the draws of smallest residual)
+TRIES = 2
+
+
+@dataclass(frozen=True)
+class IKSolution(Solution):
+    """Result of :func:`ik`: a :class:`Solution` of the chosen distances and branches, and the verdict.
+
+    Attributes
+    ----------
+    distances : numpy.ndarray
+        (..., 2n-5) the chosen distances, paper order (NaN where nothing was found).
+    branches : numpy.ndarray
+        (..., n-2) the chosen branches.
+    success : numpy.ndarray
+        (...) bool: feasible, within the joint limits, position and approach errors <= ``tol`` and, with
+        ``roll=True``, |roll error| <= ``tol`` (the full orientation).
+    attempts : numpy.ndarray
+        (...) int: draws of distances and branches made for the target.
+    evaluations : numpy.ndarray
+        (...) int: configurations built for the target (draws, derivatives and steps; the cost).
+    """
+
+    distances: np.ndarray
+    branches: np.ndarray
+    success: np.ndarray
+    attempts: np.ndarray
+    evaluations: np.ndarray
+
+
+_BOUNDS: "weakref.WeakKeyDictionary[Chain, np.ndarray]" = weakref.WeakKeyDictionary()
+
+
+def ik_bounds(chain: Chain) -> np.ndarray:
+    """The intervals the search of :func:`ik` draws from, per section (cached per chain object).
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+
+    Returns
+    -------
+    numpy.ndarray
+        (5, n-2), column k for section i = n-2-k: l_v lower bound of Eq. (11), l_v upper bound, l_O
+        lower and upper bound (NaN for section 1), and the l_v of the cone inscribed in the box of
+        joint i+2 (the upper bound where the box does not contain 0).
+    """
+    out = _BOUNDS.get(chain)
+    if out is None:
+        b = distance_bounds(chain)
+        out = np.full((5, chain.n_sections), np.nan)
+        for k in range(chain.n_sections):
+            i = chain.n - 2 - k
+            out[0, k], out[1, k] = b.lv_min[i], b.lv_max[i]
+            if i > 1:
+                out[2, k], out[3, k] = b.lO_min[i], b.lO_max[i]
+            j = i + 1                                 # joint i+2 (0-based index i+1)
+            cone = min(-chain.beta_lo[j], chain.beta_hi[j], -chain.gamma_lo[j], chain.gamma_hi[j])
+            l1, l2 = chain.lengths[i], chain.lengths[i + 1]
+            out[4, k] = np.sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * np.cos(cone)) if cone > 0 else out[1, k]
+        out.setflags(write=False)
+        _BOUNDS[chain] = out
+    return out
+
+
+@njit(**_JIT)
+def _uniform(state):
+    """splitmix64: the next float in [0, 1) of the stream ``state`` (uint64 array of one)."""
+    z = state[0] + np.uint64(0x9E3779B97F4A7C15)
+    state[0] = z
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(**_JIT)
+def _range_to_circle(cx, cy, cz, ax, ay, az, rad, qx, qy, qz):
+    """Smallest and largest distance from q to the circle (centre c, unit axis a, radius rad)."""
+    mx, my, mz = cx - qx, cy - qy, cz - qz
+    mm = mx * mx + my * my + mz * mz
+    h = mx * ax + my * ay + mz * az
+    rho = np.sqrt(max(mm - h * h, 0.0))
+    base = mm + rad * rad
+    two = 2.0 * rad * rho
+    return np.sqrt(max(base - two, 0.0)), np.sqrt(max(base + two, 0.0))
+
+
+@njit(**_JIT)
+def build(params, bnd, t, u, br, p, dist, ctr):
+    """Place O_{n-1} .. O_1 (Eq. 4, 7-9) from the coordinates ``u`` (2n-5,) in [0, 1] (module doc).
+
+    Writes the joint centres ``p`` (n+1, 3) and the distances ``dist`` (2n-5,); counts the call in
+    ``ctr[0]``. Returns False when an admissible interval is empty or a section fails.
+    """
+    n = params.shape[1]
+    ctr[0] += 1
+    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
+    ln = params[0, n - 1]
+    p[0, 0] = p[0, 1] = p[0, 2] = 0.0
+    p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
+    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
+    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
+    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
+    for i in range(n - 2, 0, -1):
+        k = n - 2 - i
+        c1x, c1y, c1z = p[i + 1, 0], p[i + 1, 1], p[i + 1, 2]
+        if i > 1:
+            lv = bnd[0, k] + u[2 * k] * (bnd[1, k] - bnd[0, k])
+            r1 = params[0, i]
+            vx, vy, vz = p[i + 2, 0] - c1x, p[i + 2, 1] - c1y, p[i + 2, 2] - c1z
+            dd = np.sqrt(vx * vx + vy * vy + vz * vz)
+            vx, vy, vz = vx / dd, vy / dd, vz / dd
+            h = (r1 * r1 - lv * lv + dd * dd) / (2.0 * dd)       # placing circle (distances.placing_circle)
+            rad = np.sqrt(max(r1 * r1 - h * h, 0.0))
+            dmin, dmax = _range_to_circle(c1x + h * vx, c1y + h * vy, c1z + h * vz, vx, vy, vz, rad, 0.0, 0.0, 0.0)
+            lo, hi = max(dmin, bnd[2, k]), min(dmax, bnd[3, k])                      # Eq. (10)-(11)
+            if not lo <= hi:
+                return False
+            r0 = lo + u[2 * k + 1] * (hi - lo)
+            dist[2 * k + 1] = r0
+        else:
+            r0, r1 = params[0, 0], params[0, 1]
+            dd = np.sqrt(c1x * c1x + c1y * c1y + c1z * c1z)
+            vx, vy, vz = c1x / dd, c1y / dd, c1z / dd
+            h = (r0 * r0 - r1 * r1 + dd * dd) / (2.0 * dd)       # circle (O_0, l_1), (O_2, l_2)
+            rad = np.sqrt(max(r0 * r0 - h * h, 0.0))
+            dmin, dmax = _range_to_circle(h * vx, h * vy, h * vz, vx, vy, vz, rad, p[3, 0], p[3, 1], p[3, 2])
+            lo, hi = max(dmin, bnd[0, k]), min(dmax, bnd[1, k])                      # distances.lv2_interval
+            if not lo <= hi:
+                return False
+            lv = lo + u[2 * k] * (hi - lo)
+            # the branch of section 1: the side of the plane (O_0, O_2, O_3) nearer the base axis z (joint 1
+            # bends least there); written into br, the branch drawn for it is not used
+            br[k] = p[2, 0] * p[3, 1] - p[2, 1] * p[3, 0] >= 0.0       # z component of O_2 x O_3
+        dist[2 * k] = lv
+        ok, _ = place_section(params, i, p, r0, lv, br[k])
+        if not ok:
+            return False
+    return True
+
+
+@njit(**_JIT)
+def _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot):
+    """(usable, roll error) of the coordinates u: built, and every angle within the box."""
+    if not build(params, bnd, t, u, br, p, dist, ctr):
+        return False, np.nan
+    px, py, pz = angles_target(params, p, beta, gamma, rot)
+    if not within_box(params, beta, gamma):
+        return False, np.nan
+    roll, _, _ = tool_errors(t, rot, px, py, pz)
+    return True, roll
+
+
+@njit(**_JIT)
+def _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, tol, iters):
+    """The fast path for the roll: from u (usable, roll error r), a secant iteration on r = 0 along the
+    gradient direction of r (forward differences, computed once), every iterate usable. u is updated
+    in place to the best point met; returns its |r|."""
+    m = u.shape[0]
+    g = np.empty(m)
+    trial = np.empty(m)
+    gg = 0.0
+    for k in range(m):
+        for c in range(m):
+            trial[c] = u[c]
+        h = 1e-7 if u[k] + 1e-7 <= 1.0 else -1e-7
+        trial[k] = u[k] + h
+        ok, rk = _evaluate(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot)
+        g[k] = (rk - r) / h if ok else 0.0
+        gg += g[k] * g[k]
+    if not gg > 0.0:
+        return abs(r)
+    gn = np.sqrt(gg)
+    for k in range(m):
+        g[k] /= gn
+    smin, smax = -np.inf, np.inf                      # the line u + s g inside [0, 1]^m
+    for k in range(m):
+        if g[k] > 0:
+            smin, smax = max(smin, -u[k] / g[k]), min(smax, (1.0 - u[k]) / g[k])
+        elif g[k] < 0:
+            smin, smax = max(smin, (1.0 - u[k]) / g[k]), min(smax, -u[k] / g[k])
+    s_best, r_best = 0.0, r
+    s0, r0 = 0.0, r
+    s1 = -r / gn                                      # Newton's step: dr/ds = |grad r|
+    for _ in range(iters):
+        s1 = min(max(s1, smin), smax)
+        for c in range(m):
+            trial[c] = u[c] + s1 * g[c]
+        ok, r1 = _evaluate(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot)
+        if not ok or abs(r1) > 2.0 * abs(r0):
+            s1 = 0.5 * (s0 + s1)                      # left the usable set or diverging: back off
+            if abs(s1 - s0) < 1e-15:
+                break
+            continue
+        if abs(r1) < abs(r_best):
+            s_best, r_best = s1, r1
+        if abs(r1) <= tol or r1 == r0:
+            break
+        s0, r0, s1 = s1, r1, s1 - r1 * (s1 - s0) / (r1 - r0)
+    for c in range(m):
+        u[c] = u[c] + s_best * g[c]
+    return abs(r_best)
+
+
+#: the refinement aims at the box shrunk by this much (radians) and stops once every angle is within
+#: BOX_MARGIN / 10 of that aim: inside the true box by at least 0.9 BOX_MARGIN
+BOX_MARGIN = 1e-6
+
+
+@njit(**_JIT)
+def _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
+    """Residual of the coordinates u: res[0] the roll error (0 unless ``roll``), res[1 + k] and
+    res[1 + n + k] how far beta_k, gamma_k lie outside the box shrunk by BOX_MARGIN. False if the
+    coordinates do not build (an empty interval)."""
+    n = params.shape[1]
+    if not build(params, bnd, t, u, br, p, dist, ctr):
+        return False
+    px, py, pz = angles_target(params, p, beta, gamma, rot)
+    r, _, _ = tool_errors(t, rot, px, py, pz)
+    res[0] = r if roll else 0.0
+    for k in range(n):
+        res[1 + k] = max(beta[k] - (params[4, k] - BOX_MARGIN), 0.0) + min(beta[k] - (params[3, k] + BOX_MARGIN), 0.0)
+        res[1 + n + k] = (max(gamma[k] - (params[6, k] - BOX_MARGIN), 0.0)
+                          + min(gamma[k] - (params[5, k] + BOX_MARGIN), 0.0))
+    return np.isfinite(r)
+
+
+@njit(**_JIT)
+def _done(res, tol):
+    """The roll within tol and every angle inside the box by at least 0.9 BOX_MARGIN."""
+    if not abs(res[0]) <= tol:
+        return False
+    for k in range(1, res.shape[0]):
+        if abs(res[k]) > 0.1 * BOX_MARGIN:
+            return False
+    return True
+
+
+@njit(**_JIT)
+def _sq(res):
+    s = 0.0
+    for k in range(res.shape[0]):
+        s += res[k] * res[k]
+    return s
+
+
+@njit(**_JIT)
+def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, iters, work_res, work_jac):
+    """Levenberg-Marquardt on the residual of :func:`_residual` over u in [0, 1]^(2n-5) (forward-
+    difference Jacobian, a Cholesky solve of the damped normal equations). u is updated in place.
+    Returns True when the roll error is <= tol (or ``roll`` is False) and every angle lies in the box."""
+    m = u.shape[0]
+    q = work_res.shape[1]
+    res = work_res[0]
+    trial_res = work_res[1]
+    jac = work_jac
+    trial = np.empty(m)
+    a = np.empty((m, m))
+    rhs = np.empty(m)
+    step = np.empty(m)
+    if not _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
+        return False
+    cost = _sq(res)
+    mu = 1e-6
+    for _ in range(iters):
+        if _done(res, tol):
+            return True
+        for k in range(m):                               # Jacobian by forward differences
+            for c in range(m):
+                trial[c] = u[c]
+            h = 1e-7 if u[k] + 1e-7 <= 1.0 else -1e-7
+            trial[k] = u[k] + h
+            if _residual(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot, roll, trial_res):
+                for e in range(q):
+                    jac[e, k] = (trial_res[e] - res[e]) / h
+            else:
+                for e in range(q):
+                    jac[e, k] = 0.0
+        for k in range(m):
+            s = 0.0
+            for e in range(q):
+                s += jac[e, k] * res[e]
+            rhs[k] = -s
+            for c in range(k + 1):
+                s = 0.0
+                for e in range(q):
+                    s += jac[e, k] * jac[e, c]
+                a[k, c] = s
+        accepted = False
+        for _ls in range(10):
+            # Cholesky of J^T J + mu (diag + 1e-12) (lower triangle of a), into the upper part of trial work
+            chol = np.empty((m, m))
+            good = True
+            for j in range(m):
+                s = a[j, j] * (1.0 + mu) + mu * 1e-6
+                for k in range(j):
+                    s -= chol[j, k] * chol[j, k]
+                if not s > 0:
+                    good = False
+                    break
+                chol[j, j] = np.sqrt(s)
+                for i2 in range(j + 1, m):
+                    s = a[i2, j]
+                    for k in range(j):
+                        s -= chol[i2, k] * chol[j, k]
+                    chol[i2, j] = s / chol[j, j]
+            if not good:
+                mu *= 10.0
+                continue
+            for i2 in range(m):
+                s = rhs[i2]
+                for k in range(i2):
+                    s -= chol[i2, k] * step[k]
+                step[i2] = s / chol[i2, i2]
+            for i2 in range(m - 1, -1, -1):
+                s = step[i2]
+                for k in range(i2 + 1, m):
+                    s -= chol[k, i2] * step[k]
+                step[i2] = s / chol[i2, i2]
+            for c in range(m):
+                trial[c] = min(max(u[c] + step[c], 0.0), 1.0)
+            if _residual(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot, roll, trial_res):
+                tc = _sq(trial_res)
+                if tc < cost:
+                    accepted = True
+                    break
+            mu *= 10.0
+        if not accepted:
+            return False
+        for c in range(m):
+            u[c] = trial[c]
+        for e in range(q):
+            res[e] = trial_res[e]
+        cost = tc
+        mu = max(mu * 0.1, 1e-12)
+    return _done(res, tol)
+
+
+@njit(**_JIT)
+def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attempts, evals, fout, bout):
+    """:func:`ik` for every row of tip (B, 16): writes dist_out (B, 2n-5), br_out (B, n-2), attempts (B,)
+    and evals (B,) (the configurations built), and the Solution buffers of
+    :func:`gsj_core.kernels.solve_batch` (NaN distances where none found)."""
+    n = params.shape[1]
+    m = 2 * n - 5
+    u = np.empty(m)
+    br = np.empty(n - 2, np.bool_)
+    p = np.empty((n + 1, 3))
+    dist = np.empty(m)
+    beta = np.empty(n)
+    gamma = np.empty(n)
+    rot = np.empty((3, 3))
+    sec = np.empty(n - 2, np.bool_)
+    state = np.empty(1, np.uint64)
+    ctr = np.zeros(1, np.int64)
+    cand_u = np.empty((ROUND, m))
+    cand_br = np.empty((ROUND, n - 2), np.bool_)
+    cand_r = np.empty(ROUND)
+    cand_in = np.empty(ROUND, np.bool_)
+    work_res = np.empty((2, 2 * n + 1))
+    work_jac = np.empty((2 * n + 1, m))
+    res = work_res[0]
+    for b in range(tip.shape[0]):
+        t = tip[b]
+        ctr[0] = 0
+        state[0] = np.uint64(seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(b)
+        _uniform(state)
+        found = False
+        a = 0
+        while a < samples and not found:
+            kept = 0
+            for _d in range(ROUND):                   # a round of draws; the usable ones are kept
+                if a >= samples:
+                    break
+                a += 1
+                inscribed = a <= samples // 2
+                for k in range(n - 2):
+                    cand_br[kept, k] = _uniform(state) < 0.5
+                    lo = (bnd[4, k] - bnd[0, k]) / (bnd[1, k] - bnd[0, k]) if inscribed else 0.0
+                    cand_u[kept, 2 * k] = lo + (1.0 - lo) * _uniform(state)
+                    if 2 * k + 1 < m:
+                        cand_u[kept, 2 * k + 1] = _uniform(state)
+                if _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll, res):
+                    cand_r[kept] = _sq(res)
+                    cand_in[kept] = _done(res, np.inf)
+                    kept += 1
+                    if not roll and _done(res, tol):
+                        break
+            order = np.argsort(cand_r[:kept])
+            for j in order[:TRIES]:                   # the smallest residual first
+                for k in range(m):
+                    u[k] = cand_u[j, k]
+                for k in range(n - 2):
+                    br[k] = cand_br[j, k]
+                if roll and cand_in[j]:               # within the box: the secant fast path first
+                    ok, r = _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot)
+                    if _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, 0.1 * tol, 12) <= 0.1 * tol:
+                        if _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res) and _done(res, 0.1 * tol):
+                            found = True
+                            break
+                if _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, 0.1 * tol, 30, work_res,
+                           work_jac):
+                    found = True
+                    break
+        attempts[b] = a
+        evals[b] = ctr[0]
+        if found:
+            build(params, bnd, t, u, br, p, dist, ctr)
+            for k in range(m):
+                dist_out[b, k] = dist[k]
+        else:
+            for k in range(m):
+                dist_out[b, k] = np.nan
+        for k in range(n - 2):
+            br_out[b, k] = br[k]
+        feas, degen, within, rr, pe, ae = solve_target(params, t, dist_out[b], br, p, beta, gamma, rot, sec)
+        f = fout[b]
+        for k in range(n):
+            f[k] = beta[k]
+            f[n + k] = gamma[k]
+        for k in range(n + 1):
+            for c in range(3):
+                f[2 * n + 3 * k + c] = p[k, c]
+        k = 5 * n + 3
+        f[k], f[k + 1], f[k + 2] = rr, pe, ae
+        bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
+        for k in range(n - 2):
+            bout[b, 3 + k] = sec[k]
+
+
+def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, samples: int = 400,
+       tol: float = 1e-9) -> IKSolution:
+    """Free-space inverse kinematics: the distances and branches chosen, the roll closed (module doc).
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm (any n >= 3).
+    pose : array_like
+        (..., 4, 4) target ^0T_n (rotation block orthonormal to 1e-3, det +1, last row [0, 0, 0, 1]).
+    roll : bool, optional
+        True (default): meet the full pose (position, approach and roll about the tool axis); False:
+        position and approach only (the roll is whatever the first draw within the box gives).
+    seed : int or None, optional
+        Seed of the per-target random streams (a non-negative integer); None draws one from the
+        operating system's entropy (the answers then differ between calls).
+    samples : int, optional
+        Largest number of draws of distances and branches per target (a positive integer).
+    tol : float, optional
+        Tolerance (> 0) on the position error, the approach error and, with ``roll``, |roll error|
+        (radians) for ``success``.
+
+    Returns
+    -------
+    IKSolution
+        Leading shape of ``pose``. Its Solution fields are those of ``gsj_core.solve(chain, pose,
+        distances, branches)`` for the distances and branches chosen (the same compiled code).
+        A target for which nothing was found has ``success`` False and NaN distances; an answer is
+        never called a success unless the checks above hold.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: a pose of the wrong shape or not a proper rotation, a bad ``seed``,
+        ``samples`` or ``tol``.
+    """
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+    if not isinstance(roll, (bool, np.bool_)):
+        raise ValueError(f"roll: expected True or False, got {roll!r}")
+    if seed is None:
+        seed = int(np.random.SeedSequence().entropy % (2 ** 63))
+    elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2 ** 63:
+        raise ValueError(f"seed: expected a non-negative integer below 2**63 or None, got {seed!r}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise ValueError(f"samples: expected a positive integer, got {samples!r}")
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) or not 0 < tol < np.inf:
+        raise ValueError(f"tol: expected a positive finite number, got {tol!r}")
+    tip = _float_array("pose", pose)
+    trailing_shape("pose", tip, (4, 4), "homogeneous 4x4 transforms")
+    lead = tip.shape[:-2]
+    flat = 1
+    for size in lead:
+        flat *= size
+    tip = np.ascontiguousarray(tip.reshape(flat, 16))
+    code, worst, det_min = check_inputs(tip, np.empty((0, 0)))
+    if code != INPUT_OK:
+        raise ValueError("pose: expected finite values, found NaN or inf" if code == 1 else
+                         "pose: expected the last row of each transform to be [0, 0, 0, 1]")
+    if worst > POSE_TOL:
+        raise ValueError(f"pose: expected an orthonormal rotation block (R^T R = I to {POSE_TOL:g}), "
+                         f"worst deviation {worst:.3g}")
+    if det_min < 0:
+        raise ValueError("pose: expected a proper rotation (det +1), found a reflection")
+    n = chain.n
+    dist = np.empty((flat, chain.n_distances))
+    br = np.empty((flat, chain.n_sections), bool)
+    attempts = np.empty(flat, np.int64)
+    evals = np.empty(flat, np.int64)
+    fout = np.empty((flat, 5 * n + 6))
+    bout = np.empty((flat, n + 1), bool)
+    ik_batch(chain_params(chain), ik_bounds(chain), tip, int(seed), bool(roll), int(samples), float(tol), dist, br,
+             attempts, evals, fout, bout)
+    j = 5 * n + 3
+    ok = bout[:, 2] & (fout[:, j + 1] <= tol) & (fout[:, j + 2] <= tol)
+    if roll:
+        ok &= np.abs(fout[:, j]) <= tol
+    extra = (dist.reshape(lead + (chain.n_distances,)), br.reshape(lead + (chain.n_sections,)), ok.reshape(lead),
+             attempts.reshape(lead), evals.reshape(lead))
+    return solution_from_buffers(n, lead, fout, bout, IKSolution, extra)
