@@ -8,10 +8,14 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
    l_{O,i} on the admissible interval of Eq. (10)-(11) given the centres already placed (the distances
    from O_0 to the placing circle, intersected with the Eq. 11 bounds; ``distances.lO_interval``);
    for section 1, l_{v,2} on ``distances.lv2_interval``. Every sphere intersection then exists
-   (Delta >= 0 in Eq. 9) unless an interval is empty. The branches of sections n-2 .. 2 are drawn at
+   (Delta >= 0 in Eq. 9). Where an interval is empty because the placing circle comes no farther
+   than the Eq. (11) lower bound, the farthest point is taken (the bound is only necessary; the joint
+   box decides, and the refinement below may repair it); where it lies beyond the reach, the draw fails. The branches of sections n-2 .. 2 are drawn at
    random; that of section 1 is the side of the plane (O_0, O_2, O_3) towards the base axis, where
    joint 1 bends least. The first half of the draws of l_v use the cone inscribed in each joint's box
    (a bend inside it keeps |beta|, |gamma| within the box), the later ones the whole Eq. (11) interval.
+   The very first draw puts every distance at the top of its interval: the stretched arm, the only
+   answer for a pose at full reach.
 2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
    ``ROUND``; the ``TRIES`` of smallest residual (roll error, with ``roll=True``, and how far the angles
    lie outside the box) are refined, smallest first: a draw within the box first tries a secant
@@ -21,8 +25,8 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
 3. **The verdict** is that of :func:`gsj_core.solve` on the distances and branches found (the same
    compiled code), checked against ``tol``.
 
-Each target has its own random stream (splitmix64 of the seed and the target's index), so an answer
-does not depend on the batch it was solved in.
+Each target has its own random stream (splitmix64 of the seed and the bits of the pose), so the answer
+for a pose does not depend on the batch it was solved in, nor on its place there.
 """
 
 from __future__ import annotations
@@ -164,7 +168,9 @@ def build(params, bnd, t, u, br, p, dist, ctr):
             dmin, dmax = _range_to_circle(c1x + h * vx, c1y + h * vy, c1z + h * vz, vx, vy, vz, rad, 0.0, 0.0, 0.0)
             lo, hi = max(dmin, bnd[2, k]), min(dmax, bnd[3, k])                      # Eq. (10)-(11)
             if not lo <= hi:
-                return False
+                if not dmax < bnd[2, k]:              # O_i out of reach of the first i links
+                    return False
+                lo = hi = dmax                        # below the Eq. (11) bound: the nearest, left to the box
             r0 = lo + u[2 * k + 1] * (hi - lo)
             dist[2 * k + 1] = r0
         else:
@@ -176,7 +182,9 @@ def build(params, bnd, t, u, br, p, dist, ctr):
             dmin, dmax = _range_to_circle(h * vx, h * vy, h * vz, vx, vy, vz, rad, p[3, 0], p[3, 1], p[3, 2])
             lo, hi = max(dmin, bnd[0, k]), min(dmax, bnd[1, k])                      # distances.lv2_interval
             if not lo <= hi:
-                return False
+                if not dmax < bnd[0, k]:
+                    return False
+                lo = hi = dmax                        # joint 3 bent beyond its cone: the least, left to the box
             lv = lo + u[2 * k] * (hi - lo)
             # the branch of section 1: the side of the plane (O_0, O_2, O_3) nearer the base axis z (joint 1
             # bends least there); written into br, the branch drawn for it is not used
@@ -412,7 +420,11 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     for b in range(tip.shape[0]):
         t = tip[b]
         ctr[0] = 0
-        state[0] = np.uint64(seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(b)
+        state[0] = np.uint64(seed)
+        bits = t.view(np.uint64)
+        for k in range(12):                           # the stream: seed and the pose's own bits
+            _uniform(state)
+            state[0] ^= bits[k]
         _uniform(state)
         found = False
         a = 0
@@ -429,6 +441,9 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                     cand_u[kept, 2 * k] = lo + (1.0 - lo) * _uniform(state)
                     if 2 * k + 1 < m:
                         cand_u[kept, 2 * k + 1] = _uniform(state)
+                if a == 1:                            # the first draw: every distance at its largest
+                    for k in range(m):                # (the stretched arm, the only answer at full reach)
+                        cand_u[kept, k] = 1.0
                 if _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll, res):
                     cand_r[kept] = _sq(res)
                     cand_in[kept] = _done(res, np.inf)
@@ -512,6 +527,13 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
     ValueError
         Naming the argument: a pose of the wrong shape or not a proper rotation, a bad ``seed``,
         ``samples`` or ``tol``.
+
+    Notes
+    -----
+    The limits of the search (``benchmarks/README.md`` has the rates): the draws are independent, so
+    poses that need a coherent shape of a long arm (n = 12 curled into an arc, or a nearly stretched
+    arm, where most draws meet an empty interval) may be reported unsolved though reachable; a
+    success is never wrong. For n = 3 the one distance cannot close the roll in general.
     """
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
