@@ -17,7 +17,7 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
    The very first draw puts every distance at the top of its interval: the stretched arm, the only
    answer for a pose at full reach.
 2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
-   ``ROUND``; the ``TRIES`` of smallest residual (roll error, with ``roll=True``, and how far the angles
+   ``ROUND`` (ended early once ``KEEP`` lie within the box); the ``TRIES`` of smallest residual (roll error, with ``roll=True``, and how far the angles
    lie outside the box) are refined, smallest first: a draw within the box first tries a secant
    iteration on the roll error r(u) = 0 (MATH.md: one equation in the 2n-5 coordinates) along the
    gradient of r (forward differences), every iterate feasible and within the box; otherwise, or if
@@ -51,6 +51,8 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 ROUND = 16
 #: refinements tried per round (the draws of smallest residual)
 TRIES = 2
+#: a round ends early once this many of its draws lie within the box
+KEEP = 8
 
 
 @dataclass(frozen=True)
@@ -430,6 +432,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         a = 0
         while a < samples and not found:
             kept = 0
+            inside = 0
             for _d in range(ROUND):                   # a round of draws; the usable ones are kept
                 if a >= samples:
                     break
@@ -448,7 +451,8 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                     cand_r[kept] = _sq(res)
                     cand_in[kept] = _done(res, np.inf)
                     kept += 1
-                    if not roll and _done(res, tol):
+                    inside += cand_in[kept - 1]
+                    if (not roll and _done(res, tol)) or inside >= KEEP:
                         break
             order = np.argsort(cand_r[:kept])
             for j in order[:TRIES]:                   # the smallest residual first
