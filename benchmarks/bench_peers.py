@@ -19,7 +19,7 @@ drift of the machine's speed hits them alike):
 
 Success is checked here, not taken from the solver: the angles' forward kinematics (gsj_core.forward),
 within the box (1e-9 slack); 6-D: position and rotation matrix to 1e-9; 5-D: position and approach
-to 1e-9. The peers that are not installed are listed and skipped (``pip install -e ".[peers]"``).
+to 1e-9; a third column gives 6-D to 1e-6 (the peers' own tolerances stop short of 1e-9). The peers that are not installed are listed and skipped (``pip install -e ".[peers]"``).
 """
 
 from __future__ import annotations
@@ -69,15 +69,15 @@ def from_q(q):
 
 
 def verdict(chain: Chain, T, beta, gamma):
-    """(6-D success, 5-D success) of angles for the target T, checked by gsj_core.forward."""
+    """(6-D success, 5-D success, 6-D success to 1e-6) of angles for the target T, by gsj_core.forward."""
     beta, gamma = np.asarray(beta, float), np.asarray(gamma, float)
     if not (np.all(np.isfinite(beta)) and np.all(np.isfinite(gamma))) or not chain.within_limits(beta, gamma):
-        return False, False
+        return False, False, False
     F = forward(chain, beta, gamma)[-1]
-    pos = np.linalg.norm(F[:3, 3] - T[:3, 3]) <= TOL
-    five = pos and np.linalg.norm(F[:3, 2] - T[:3, 2]) <= TOL
-    six = pos and np.abs(F[:3, :3] - T[:3, :3]).max() <= TOL
-    return bool(six), bool(five)
+    pos = np.linalg.norm(F[:3, 3] - T[:3, 3])
+    five = pos <= TOL and np.linalg.norm(F[:3, 2] - T[:3, 2]) <= TOL
+    rot = np.abs(F[:3, :3] - T[:3, :3]).max()
+    return bool(pos <= TOL and rot <= TOL), bool(five), bool(pos <= 1e-6 and rot <= 1e-6)
 
 
 # ----------------------------------------------------------------------------------------------- peers
@@ -220,9 +220,10 @@ def run(n: int, count: int, ikpy_count: int, seed: int, wanted) -> dict:
     solve(chain, T[:2], d[:2], br[:2])
     rows = {}
 
-    def add(key, name, objective, times, six, five, count_):
+    def add(key, name, objective, times, six, five, loose, count_):
         rows[key] = {"method": name, "objective": objective, "targets": count_,
                      "success_6d": float(np.mean(six)), "success_5d": float(np.mean(five)),
+                     "success_6d_1e-6": float(np.mean(loose)),
                      "median_us": float(np.median(times) * 1e6), "mean_us": float(np.mean(times) * 1e6)}
 
     per = {"ik": [], "ik5": [], "solve": [], **{k: [] for k in peers}}
@@ -243,11 +244,11 @@ def run(n: int, count: int, ikpy_count: int, seed: int, wanted) -> dict:
     for key, name, obj in (("ik", "gsj_core.ik", "6-D"), ("ik5", "gsj_core.ik roll=False", "5-D"),
                            ("solve", "gsj_core.solve, witness distances", "5-D")):
         r = np.array(res[key])
-        add(key, name, obj, per[key], r[:, 0], r[:, 1], count)
-        rows[key]["reported_success"] = float(r[:, 2].mean())
+        add(key, name, obj, per[key], r[:, 0], r[:, 1], r[:, 2], count)
+        rows[key]["reported_success"] = float(r[:, 3].mean())
     for key, (name, _, worst) in peers.items():
         r = np.array(res[key])
-        add(key, name, "6-D", per[key], r[:, 0], r[:, 1], len(r))
+        add(key, name, "6-D", per[key], r[:, 0], r[:, 1], r[:, 2], len(r))
         rows[key]["urdf_check"] = worst
     # batched rows: one call for all targets, median of 3
     for key, name, fn in (("ik_batch", "gsj_core.ik, all targets in one call", lambda: ik(chain, T, seed=0)),
@@ -276,13 +277,14 @@ def run(n: int, count: int, ikpy_count: int, seed: int, wanted) -> dict:
 def table(result: dict) -> str:
     lines = [f"n = {result['n']}: peers found: {', '.join(result['peers_found']) or 'none'}; "
              f"missing: {', '.join(result['peers_missing']) or 'none'}",
-             "| method | objective | targets | success 6-D | success 5-D | median us / target | mean us / target |",
-             "|---|---|---:|---:|---:|---:|---:|"]
+             "| method | objective | targets | success 6-D | success 5-D | 6-D to 1e-6 | median us / target | mean us / target |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
     for row in result["rows"].values():
         if "per_second" in row:
             continue
         lines.append(f"| {row['method']} | {row['objective']} | {row['targets']} | {100 * row['success_6d']:.1f}% | "
-                     f"{100 * row['success_5d']:.1f}% | {row['median_us']:.1f} | {row['mean_us']:.1f} |")
+                     f"{100 * row['success_5d']:.1f}% | {100 * row['success_6d_1e-6']:.1f}% | {row['median_us']:.1f} | "
+                     f"{row['mean_us']:.1f} |")
     lines += ["", "| batched | objective | targets | success (reported) | solves / s | mean us / target |",
               "|---|---|---:|---:|---:|---:|"]
     for row in result["rows"].values():

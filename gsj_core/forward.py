@@ -12,7 +12,25 @@ __all__ = ["link_transform", "forward", "joint_centres", "check_angles"]
 
 
 def check_angles(chain: Chain, beta, gamma) -> tuple[np.ndarray, np.ndarray]:
-    """Validate (..., n) joint-angle arrays and broadcast them together."""
+    """Validate joint-angle arrays and broadcast them together.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    beta, gamma : array_like
+        (..., n) joint angles, radians.
+
+    Returns
+    -------
+    beta, gamma : numpy.ndarray
+        The two arrays broadcast to one shape.
+
+    Raises
+    ------
+    ValueError
+        Non-numeric, NaN/inf, a last axis other than n, or leading shapes that do not broadcast.
+    """
     beta = finite_array("beta", beta)
     gamma = finite_array("gamma", gamma)
     trailing_shape("beta", beta, (chain.n,), "one angle per joint")
@@ -25,7 +43,20 @@ def check_angles(chain: Chain, beta, gamma) -> tuple[np.ndarray, np.ndarray]:
 
 
 def link_transform(beta, gamma, alpha, length) -> np.ndarray:
-    """^{i-1}A_i = R_y(beta) R_x(gamma) R_z(alpha) T_z(l), Eq. (1)-(2); shape (..., 4, 4)."""
+    """^{i-1}A_i = R_y(beta) R_x(gamma) R_z(alpha) T_z(l), Eq. (1)-(2).
+
+    Parameters
+    ----------
+    beta, gamma, alpha : array_like
+        Joint angles and twist, radians (broadcast together).
+    length : array_like
+        Link length (broadcast with the angles).
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 4, 4) homogeneous transforms.
+    """
     rot = gsj_rotation(beta, gamma, alpha)
     out = np.zeros(rot.shape[:-2] + (4, 4))
     out[..., :3, :3] = rot
@@ -35,10 +66,20 @@ def link_transform(beta, gamma, alpha, length) -> np.ndarray:
 
 
 def forward(chain: Chain, beta, gamma) -> np.ndarray:
-    """Frames ^0T_i for i = 0..n (Eq. 3, T_0^n = A_1 A_2 ... A_n), shape (..., n+1, 4, 4).
+    """Frames ^0T_i for i = 0..n (Eq. 3, T_0^n = A_1 A_2 ... A_n), batched.
 
-    ``beta``, ``gamma``: (..., n) joint angles in radians (broadcast together). Frame 0 is the base
-    (identity); the origin of frame i is the joint centre O_i (at UJ i+1), frame n is the tool.
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    beta, gamma : array_like
+        (..., n) joint angles in radians (broadcast together).
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., n+1, 4, 4): frame 0 is the base (identity); the origin of frame i is the joint centre O_i
+        (at UJ i+1), frame n is the tool.
     """
     beta, gamma = check_angles(chain, beta, gamma)
     local = gsj_rotation(beta, gamma, chain.twists)            # (..., n, 3, 3)
@@ -57,5 +98,18 @@ def forward(chain: Chain, beta, gamma) -> np.ndarray:
 
 
 def joint_centres(chain: Chain, beta, gamma) -> np.ndarray:
-    """Joint centres O_0 .. O_n (O_n the tool point), shape (..., n+1, 3): the positions of forward()."""
+    """Joint centres O_0 .. O_n (O_n the tool point): the positions of :func:`forward`.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    beta, gamma : array_like
+        (..., n) joint angles in radians.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., n+1, 3).
+    """
     return forward(chain, beta, gamma)[..., :3, 3]

@@ -50,11 +50,18 @@ CHUNK = 2048
 class DLSResult:
     """Result of :func:`dls_ik` (leading shape ``...`` of the broadcast inputs).
 
-    beta, gamma : (..., n) final joint angles, radians (always within the joint box).
-    success : (...) converged: position and approach errors both <= tol within ``iters`` iterations.
-    iterations : (...) int, DLS steps taken (the count at convergence, ``iters`` where it failed).
-    position_error : (...) |p_n - p_target| at the returned angles.
-    approach_error : (...) |a_n - a_target| at the returned angles (a_target normalized).
+    Attributes
+    ----------
+    beta, gamma : numpy.ndarray
+        (..., n) final joint angles, radians (always within the joint box).
+    success : numpy.ndarray
+        (...) bool: position and approach errors both <= tol within ``iters`` iterations.
+    iterations : numpy.ndarray
+        (...) int: DLS steps taken (the count at convergence, ``iters`` where it failed).
+    position_error : numpy.ndarray
+        (...) |p_n - p_target| at the returned angles.
+    approach_error : numpy.ndarray
+        (...) |a_n - a_target| at the returned angles (a_target normalized).
     """
 
     beta: np.ndarray
@@ -66,8 +73,19 @@ class DLSResult:
 
 
 def dls_seed(chain: Chain) -> np.ndarray:
-    """The fixed seed configuration of :func:`dls_ik`, shape (2n,) = (beta_1..beta_n, gamma_1..gamma_n):
-    the centre of the joint box (all zeros for a symmetric box: the straight arm)."""
+    """The fixed seed configuration of :func:`dls_ik`: the centre of the joint box (all zeros for a
+    symmetric box: the straight arm).
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+
+    Returns
+    -------
+    numpy.ndarray
+        (2n,) ordered beta_1..beta_n, gamma_1..gamma_n.
+    """
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
     return 0.5 * np.concatenate([chain.beta_lo + chain.beta_hi, chain.gamma_lo + chain.gamma_hi])
@@ -172,14 +190,32 @@ def dls_ik(chain: Chain, tip_pose, q0=None, *, iters: int = 300, damping: float 
            max_step: float | None = 0.2) -> DLSResult:
     """Damped-least-squares IK for tip position + approach within the joint box, batched (module doc).
 
-    chain : the arm.
-    tip_pose : (..., 4, 4) target ^0T_n; only its position and approach (third column) are used.
-    q0 : seed angles (2n,) or (..., 2n), ordered beta_1..beta_n, gamma_1..gamma_n, within the joint
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    tip_pose : array_like
+        (..., 4, 4) target ^0T_n; only its position and approach (third column) are used.
+    q0 : array_like, optional
+        Seed angles (2n,) or (..., 2n), ordered beta_1..beta_n, gamma_1..gamma_n, within the joint
         limits; None (default) is the fixed seed of :func:`dls_seed`.
-    iters : maximum number of DLS steps (a positive integer).
-    damping : lambda of the damped normal equations (> 0).
-    tol : convergence threshold on both the position error and the approach error (> 0).
-    max_step : largest change of any angle per step, radians (> 0), or None for no step limit.
+    iters : int, optional
+        Maximum number of DLS steps (a positive integer).
+    damping : float, optional
+        lambda of the damped normal equations (> 0).
+    tol : float, optional
+        Convergence threshold on both the position error and the approach error (> 0).
+    max_step : float or None, optional
+        Largest change of any angle per step, radians (> 0), or None for no step limit.
+
+    Returns
+    -------
+    DLSResult
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: a bad pose, seed, or option.
     """
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")

@@ -35,12 +35,29 @@ RADIUS = 0.55
 
 
 def chain() -> Chain:
-    """The paper's arm (same as Chain.paper())."""
+    """The paper's arm (the same as ``Chain.paper()``).
+
+    Returns
+    -------
+    Chain
+    """
     return Chain.paper()
 
 
 def tip_pose(raw: bool = False) -> np.ndarray:
-    """The Section 4.1 target ^0T_5 as a 4x4 array (rotation projected onto SO(3) unless raw)."""
+    """The Section 4.1 target ^0T_5.
+
+    Parameters
+    ----------
+    raw : bool, optional
+        False (default): the rotation projected onto SO(3) (nearest rotation, by SVD); True: as printed
+        (orthonormal only to ~6e-5).
+
+    Returns
+    -------
+    numpy.ndarray
+        (4, 4).
+    """
     rot = np.column_stack([N5, S5, A5])
     if not raw:
         u, _, vt = np.linalg.svd(rot)
@@ -52,7 +69,12 @@ def tip_pose(raw: bool = False) -> np.ndarray:
 
 
 def narrow_space() -> dict:
-    """The cylinder of Section 4.1 as placed here: {'start', 'end', 'radius'} (axis O_0 -> p_5, extended
-    0.5 at both ends)."""
+    """The cylinder of Section 4.1 as placed here (module doc): axis O_0 -> p_5, extended 0.5 at both ends.
+
+    Returns
+    -------
+    dict
+        ``{'start': (3,) array, 'end': (3,) array, 'radius': float}``.
+    """
     u = P5 / np.linalg.norm(P5)
     return {"start": -0.5 * u, "end": P5 + 0.5 * u, "radius": RADIUS}

@@ -24,11 +24,20 @@ __all__ = ["RollFix", "zero_roll"]
 class RollFix:
     """Result of :func:`zero_roll`.
 
-    found : a root was bracketed and refined.
-    value : the distance value (NaN if not found); distances : the full distances vector with it.
-    solution : the Solution at ``distances`` (roll_error ~ 0 when found).
-    bracket : (lo, hi) of the refined sign change, or None.
-    reason : why nothing was found ('' when found).
+    Attributes
+    ----------
+    found : bool
+        A root was bracketed and refined.
+    value : float
+        The distance value (NaN if not found).
+    distances : numpy.ndarray
+        (2n-5,) the full distances vector with ``value`` in place.
+    solution : Solution or None
+        The Solution at ``distances`` (roll_error ~ 0 when found).
+    bracket : tuple or None
+        (lo, hi) of the refined sign change.
+    reason : str
+        Why nothing was found ('' when found).
     """
 
     found: bool
@@ -43,9 +52,36 @@ def zero_roll(chain: Chain, tip_pose, distances, branches, index: int, interval=
               samples: int = 256, tol: float = 1e-12, require_limits: bool = True) -> RollFix:
     """Find distances[index] so that the roll error of :func:`gsj_core.solve` is zero.
 
-    tip_pose (4, 4), distances (2n-5,), branches (n-2,): one problem. ``interval`` defaults to the
-    Eq. (11) bounds of that distance. With ``require_limits`` only brackets whose ends are within the
-    joint limits are used. Of several roots, the one nearest the given distance is returned.
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    tip_pose : array_like
+        (4, 4) one target.
+    distances : array_like
+        (2n-5,) distances in the paper's order; all but ``index`` are held.
+    branches : array_like
+        (n-2,) booleans.
+    index : int
+        Which distance to search, 0 <= index < 2n-5.
+    interval : tuple of float, optional
+        (lo, hi) to search, 0 < lo < hi; default the Eq. (11) bounds of that distance.
+    samples : int, optional
+        Grid points of the scan (>= 4).
+    tol : float, optional
+        Relative width at which the bisection stops.
+    require_limits : bool, optional
+        Use only brackets whose ends are within the joint limits.
+
+    Returns
+    -------
+    RollFix
+        Of several roots, the one nearest the given distance.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: wrong shapes, a bad ``index``, ``interval`` or ``samples``.
     """
     tip = pose_array("tip_pose", tip_pose)
     if tip.shape != (4, 4):

@@ -25,18 +25,28 @@ __all__ = ["Solution", "solve", "angles_from_joints", "roll_angle", "solution_fr
 class Solution:
     """Result of :func:`solve` (leading shape ``...`` of the broadcast inputs).
 
-    beta, gamma : (..., n) joint angles, radians (NaN where not feasible).
-    joints : (..., n+1, 3) joint centres O_0..O_n (NaN rows where not feasible).
-    feasible : (...) every sphere intersection exists (and is unique).
-    degenerate : (...) some intersection had collinear centres and a whole circle of solutions
-        (then ``feasible`` is False: the distances do not fix the configuration).
-    within_limits : (...) feasible and every angle inside the joint box.
-    roll_error : (...) signed angle (rad) about the tool axis from the reached n_n to the target's n_n:
-        the closed form meets position and approach only (MATH.md); 6-DOF needs this to be 0.
-    position_error, approach_error : (...) |p_n - p_target| and |a_n - a_target| of the forward
-        kinematics of the solved angles (independent check of the solve).
-    section_feasible : (..., n-2) which sections (order i = n-2 .. 1) found their intersection; once one
-        fails, every later section is False too (its centres are unknown).
+    Attributes
+    ----------
+    beta, gamma : numpy.ndarray
+        (..., n) joint angles, radians (NaN where not feasible).
+    joints : numpy.ndarray
+        (..., n+1, 3) joint centres O_0..O_n (NaN rows where not feasible).
+    feasible : numpy.ndarray
+        (...) bool: every sphere intersection exists (and is unique).
+    degenerate : numpy.ndarray
+        (...) bool: some intersection had collinear centres and a whole circle of solutions (then
+        ``feasible`` is False: the distances do not fix the configuration).
+    within_limits : numpy.ndarray
+        (...) bool: feasible and every angle inside the joint box.
+    roll_error : numpy.ndarray
+        (...) signed angle (rad) about the tool axis from the reached n_n to the target's n_n: the
+        closed form meets position and approach only (MATH.md); 6-DOF needs this to be 0.
+    position_error, approach_error : numpy.ndarray
+        (...) |p_n - p_target| and |a_n - a_target| of the forward kinematics of the solved angles
+        (Eq. 1-3 on the angles found: an independent check of the solve).
+    section_feasible : numpy.ndarray
+        (..., n-2) bool: which sections (order i = n-2 .. 1) found their intersection; once one fails,
+        every later section is False too (its centres are unknown).
     """
 
     beta: np.ndarray
@@ -82,7 +92,18 @@ def angles_from_joints(chain: Chain, joints) -> tuple[np.ndarray, np.ndarray]:
 
 
 def roll_angle(rotation, target_rotation) -> np.ndarray:
-    """Signed angle about the target's approach axis from rotation's n to the target's n (rad)."""
+    """Signed angle about the target's approach axis from ``rotation``'s n to the target's n.
+
+    Parameters
+    ----------
+    rotation, target_rotation : array_like
+        (..., 3, 3) rotations (columns n, s, a), broadcast together.
+
+    Returns
+    -------
+    numpy.ndarray
+        (...) radians, in (-pi, pi].
+    """
     n_r = rotation[..., :, 0]
     n_t = target_rotation[..., :, 0]
     a_t = target_rotation[..., :, 2]
