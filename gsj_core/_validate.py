@@ -19,6 +19,14 @@ def finite_array(name: str, value, dtype=float) -> np.ndarray:
     return arr
 
 
+def float_array(name: str, value) -> np.ndarray:
+    """``value`` as a float array (no finiteness check); ValueError naming ``name`` if it is not numeric."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected a numeric array, got {type(value).__name__} ({exc})") from None
+
+
 def trailing_shape(name: str, arr: np.ndarray, shape: tuple, what: str = "") -> None:
     """ValueError unless ``arr.shape`` ends with ``shape``."""
     k = len(shape)

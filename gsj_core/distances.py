@@ -40,7 +40,20 @@ __all__ = [
 
 
 def distance_index(chain: Chain, section: int) -> tuple[int, int | None]:
-    """Indices of (l_{v,i+1}, l_{O,i}) of section i in the distances vector (l_O index None for i = 1)."""
+    """Indices of (l_{v,i+1}, l_{O,i}) of section i in the distances vector.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    section : int
+        i, 1 <= i <= n-2.
+
+    Returns
+    -------
+    tuple of (int, int or None)
+        The l_v index and the l_O index (None for i = 1, where l_O,1 = l_1 is fixed).
+    """
     if not (1 <= section <= chain.n - 2):
         raise ValueError(f"section: expected an integer in [1, {chain.n - 2}], got {section!r}")
     k = chain.n - 2 - section
@@ -50,7 +63,18 @@ def distance_index(chain: Chain, section: int) -> tuple[int, int | None]:
 
 
 def distance_names(chain: Chain) -> list[str]:
-    """Names in the order of the distances vector, e.g. ['l_v4', 'l_O3', 'l_v3', 'l_O2', 'l_v2']."""
+    """Names in the order of the distances vector.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+
+    Returns
+    -------
+    list of str
+        For n = 5: ['l_v4', 'l_O3', 'l_v3', 'l_O2', 'l_v2'].
+    """
     names = []
     for i in range(chain.n - 2, 0, -1):
         names.append(f"l_v{i + 1}")
@@ -60,7 +84,29 @@ def distance_names(chain: Chain) -> list[str]:
 
 
 def check_joints(chain: Chain, joints, name: str = "joints", tol: float = 1e-6) -> np.ndarray:
-    """Validate (..., n+1, 3) joint centres: finite, O_0 at the origin, link lengths as the chain's."""
+    """Validate joint centres: finite, O_0 at the origin, consecutive centres the chain's link lengths apart.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    joints : array_like
+        (..., n+1, 3) joint centres O_0 .. O_n.
+    name : str, optional
+        The argument's name in error messages.
+    tol : float, optional
+        Tolerance, relative to max(1, reach).
+
+    Returns
+    -------
+    numpy.ndarray
+        The centres as a float array.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``.
+    """
     arr = finite_array(name, joints)
     trailing_shape(name, arr, (chain.n + 1, 3), "joint centres O_0..O_n")
     scale = max(1.0, chain.reach)
@@ -78,9 +124,20 @@ def check_joints(chain: Chain, joints, name: str = "joints", tol: float = 1e-6) 
 def distances_from_joints(chain: Chain, joints) -> tuple[np.ndarray, np.ndarray]:
     """The inverse map of :func:`gsj_core.solve`: joint centres -> (distances, branches).
 
-    ``joints``: (..., n+1, 3), O_0 = 0. Returns distances (..., 2n-5) in the paper's order (module doc)
-    and branches (..., n-2) bool, True where O_i lies on the positive side of the plane
-    (O_0, O_{i+1}, O_{i+2}): ``O_i . (O_{i+1} x O_{i+2}) >= 0`` (the convention of gsj_core.spheres).
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    joints : array_like
+        (..., n+1, 3) joint centres, O_0 = 0.
+
+    Returns
+    -------
+    distances : numpy.ndarray
+        (..., 2n-5) in the paper's order (module doc).
+    branches : numpy.ndarray
+        (..., n-2) bool, True where O_i lies on the positive side of the plane (O_0, O_{i+1}, O_{i+2}):
+        ``O_i . (O_{i+1} x O_{i+2}) >= 0`` (the convention of gsj_core.spheres).
     """
     p = check_joints(chain, joints)
     n = chain.n
@@ -97,8 +154,22 @@ def distances_from_joints(chain: Chain, joints) -> tuple[np.ndarray, np.ndarray]
 
 # ----------------------------------------------------------------------------------------- bounds
 def lv_bounds(chain: Chain, section: int) -> tuple[float, float]:
-    """Eq. (11) for l_{v,i+1}: [sqrt(l1^2 + l2^2 + 2 l1 l2 cos(theta_max)), l1 + l2], l1 = l_{i+1},
-    l2 = l_{i+2}, theta_max the largest bend of UJ i+2 inside the box."""
+    """Eq. (11) for l_{v,i+1}: [sqrt(l1^2 + l2^2 + 2 l1 l2 cos(theta_max)), l1 + l2].
+
+    l1 = l_{i+1}, l2 = l_{i+2}, theta_max the largest bend of UJ i+2 inside the box.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    section : int
+        i, 1 <= i <= n-2.
+
+    Returns
+    -------
+    tuple of float
+        (lower, upper).
+    """
     distance_index(chain, section)
     l1, l2 = chain.lengths[section], chain.lengths[section + 1]
     theta = chain.max_bend[section + 1]
@@ -148,7 +219,21 @@ def _min_prefix_norm(chain: Chain, i: int, samples: int = 4096, iters: int = 60)
 
 
 def lO_bounds(chain: Chain, section: int) -> tuple[float, float]:
-    """Eq. (11) for l_{O,i}: [min over the joint box of |O_i|, l_1 + ... + l_i]."""
+    """Eq. (11) for l_{O,i}: the minimum of |O_i| over the joint box (exact for i = 2, numerical and
+    deterministic beyond) and the sum of the first i lengths.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    section : int
+        i, 1 <= i <= n-2 (for i = 1 both bounds are l_1: l_O,1 is fixed).
+
+    Returns
+    -------
+    tuple of float
+        (lower, upper).
+    """
     distance_index(chain, section)
     if section == 1:
         return float(chain.lengths[0]), float(chain.lengths[0])
@@ -163,9 +248,16 @@ def lO_bounds(chain: Chain, section: int) -> tuple[float, float]:
 class DistanceBounds:
     """Eq. (11) per distance (paper order) and per section.
 
-    lower, upper : (2n-5,) bounds of the distances vector.
-    lv_min, lv_max, lO_min, lO_max : dicts section -> bound (l_O for sections >= 2).
-    names : distance names in order.
+    Attributes
+    ----------
+    lower, upper : numpy.ndarray
+        (2n-5,) bounds of the distances vector.
+    names : tuple of str
+        Distance names in order.
+    lv_min, lv_max : dict
+        Section -> l_v bound.
+    lO_min, lO_max : dict
+        Section -> l_O bound (sections >= 2).
     """
 
     lower: np.ndarray
@@ -177,13 +269,32 @@ class DistanceBounds:
     lO_max: dict
 
     def as_dict(self) -> dict:
+        """The bounds by name.
+
+        Returns
+        -------
+        dict
+            name -> (lower, upper) as floats.
+        """
         return {k: (float(a), float(b)) for k, a, b in zip(self.names, self.lower, self.upper)}
 
 
 def distance_bounds(chain: Chain) -> DistanceBounds:
-    """Eq. (11) computed from the joint limits (MATH.md): for the paper's arm l_v >= 1.9086 (the printed
-    0.6282 is wrong), l_O,2 >= 1.9086, l_O,3 >= 2.6430. The l_O lower bounds of sections >= 3 are
-    minima over the joint box found numerically (deterministic)."""
+    """Eq. (11) computed from the joint limits (MATH.md).
+
+    For the paper's arm l_v >= 1.9086 (the printed 0.6282 is wrong), l_O,2 >= 1.9086, l_O,3 >= 2.6430.
+    The l_O lower bounds of sections >= 3 are minima over the joint box found numerically
+    (deterministic).
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+
+    Returns
+    -------
+    DistanceBounds
+    """
     lower = np.empty(chain.n_distances)
     upper = np.empty(chain.n_distances)
     lv_min, lv_max, lO_min, lO_max = {}, {}, {}, {}
@@ -199,19 +310,54 @@ def distance_bounds(chain: Chain) -> DistanceBounds:
 
 # ------------------------------------------------------------------------- admissible intervals
 def placing_circle(chain: Chain, section: int, p_next, p_next2, l_v) -> SphereCircle:
-    """The circle on which O_i lies for a chosen l_{v,i+1}: spheres (O_{i+1}, l_{i+1}) and
-    (O_{i+2}, l_v) (MATH.md, "an equivalent view"). For section 1 use the circle (O_0, l_1), (O_2, l_2)
-    instead (see :func:`lv2_interval`)."""
+    """The circle on which O_i lies for a chosen l_{v,i+1}: spheres (O_{i+1}, l_{i+1}) and (O_{i+2}, l_v)
+    (MATH.md, "an equivalent view"). For section 1 use the circle (O_0, l_1), (O_2, l_2) instead
+    (see :func:`lv2_interval`).
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    section : int
+        i, 1 <= i <= n-2.
+    p_next, p_next2 : array_like
+        (..., 3) O_{i+1} and O_{i+2}.
+    l_v : array_like
+        (...) l_{v,i+1}.
+
+    Returns
+    -------
+    SphereCircle
+    """
     distance_index(chain, section)
     return sphere_circle(p_next, chain.lengths[section], p_next2, l_v)
 
 
 def lO_interval(chain: Chain, section: int, p_next, p_next2, l_v, bounds: DistanceBounds | None = None):
-    """Admissible l_{O,i} for section i >= 2 given O_{i+1} = p_next, O_{i+2} = p_next2 and l_v.
+    """Admissible l_{O,i} for section i >= 2 given O_{i+1}, O_{i+2} and l_v (Eq. 10-11).
 
     The range of distances from O_0 to the placing circle, intersected with the Eq. (11) interval of
     l_{O,i}. Any l_O inside (lo <= hi) gives Delta >= 0 in Eq. (9): the spheres cannot miss.
-    Returns (lo, hi, nonempty), batched.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    section : int
+        i, 2 <= i <= n-2.
+    p_next, p_next2 : array_like
+        (..., 3) O_{i+1} and O_{i+2}.
+    l_v : array_like
+        (...) l_{v,i+1}.
+    bounds : DistanceBounds, optional
+        Precomputed :func:`distance_bounds` (computed when None).
+
+    Returns
+    -------
+    lo, hi : numpy.ndarray
+        (...) the interval.
+    nonempty : numpy.ndarray
+        (...) bool: the circle exists and lo <= hi.
     """
     if section < 2:
         raise ValueError("section: l_O is fixed (= l_1) for section 1; use lv2_interval")
@@ -226,9 +372,27 @@ def lO_interval(chain: Chain, section: int, p_next, p_next2, l_v, bounds: Distan
 
 
 def lv2_interval(chain: Chain, p2, p3, bounds: DistanceBounds | None = None):
-    """Admissible l_{v,2} for section 1 given O_2 = p2, O_3 = p3: O_1 lies on the circle of the spheres
-    (O_0, l_1), (O_2, l_2); l_{v,2} = |O_3 - O_1| ranges over the distances from O_3 to that circle,
-    intersected with the Eq. (11) (bend-cone) interval. Returns (lo, hi, nonempty), batched."""
+    """Admissible l_{v,2} for section 1 given O_2, O_3.
+
+    O_1 lies on the circle of the spheres (O_0, l_1), (O_2, l_2); l_{v,2} = |O_3 - O_1| ranges over the
+    distances from O_3 to that circle, intersected with the Eq. (11) (bend-cone) interval.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm.
+    p2, p3 : array_like
+        (..., 3) O_2 and O_3.
+    bounds : DistanceBounds, optional
+        Precomputed :func:`distance_bounds` (computed when None).
+
+    Returns
+    -------
+    lo, hi : numpy.ndarray
+        (...) the interval.
+    nonempty : numpy.ndarray
+        (...) bool.
+    """
     circle = sphere_circle(np.zeros(3), chain.lengths[0], p2, chain.lengths[1])
     dmin, dmax = circle_distance_range(circle, p3)
     vmin, vmax = (bounds.lv_min[1], bounds.lv_max[1]) if bounds is not None else lv_bounds(chain, 1)

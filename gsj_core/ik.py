@@ -37,12 +37,12 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ._validate import POSE_TOL, trailing_shape
+from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
 from .kernels import (INPUT_OK, angles_target, chain_params, check_inputs, place_section, solve_target,
                       tool_errors, within_box)
-from .solve import Solution, _float_array, solution_from_buffers
+from .solve import Solution, solution_from_buffers
 
 __all__ = ["IKSolution", "ik", "ik_bounds"]
 
@@ -51,6 +51,8 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 ROUND = 16
 #: refinements tried per round (the draws of smallest residual)
 TRIES = 2
+#: rounds (with ``roll``) that try the secant fast path only, before Levenberg-Marquardt joins in
+FAST_ROUNDS = 6
 #: a round ends early once this many of its draws lie within the box
 KEEP = 8
 
@@ -142,10 +144,31 @@ def _range_to_circle(cx, cy, cz, ax, ay, az, rad, qx, qy, qz):
 
 @njit(**_JIT)
 def build(params, bnd, t, u, br, p, dist, ctr):
-    """Place O_{n-1} .. O_1 (Eq. 4, 7-9) from the coordinates ``u`` (2n-5,) in [0, 1] (module doc).
+    """Place O_{n-1} .. O_1 (Eq. 4, 7-9) from the coordinates ``u`` in [0, 1] (module doc).
 
-    Writes the joint centres ``p`` (n+1, 3) and the distances ``dist`` (2n-5,); counts the call in
-    ``ctr[0]``. Returns False when an admissible interval is empty or a section fails.
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`gsj_core.kernels.chain_params`.
+    bnd : numpy.ndarray
+        (5, n-2) from :func:`ik_bounds`.
+    t : numpy.ndarray
+        (16,) the target, row-major.
+    u : numpy.ndarray
+        (2n-5,) coordinates, one per distance in the paper's order.
+    br : numpy.ndarray
+        (n-2,) bool branches; the entry of section 1 is written (module doc).
+    p : numpy.ndarray
+        (n+1, 3) output: the joint centres.
+    dist : numpy.ndarray
+        (2n-5,) output: the distances.
+    ctr : numpy.ndarray
+        (1,) int64, incremented: the count of configurations built.
+
+    Returns
+    -------
+    bool
+        False when a placing circle lies beyond reach or a section fails.
     """
     n = params.shape[1]
     ctr[0] += 1
@@ -305,8 +328,9 @@ def _sq(res):
 
 @njit(**_JIT)
 def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, iters, work_res, work_jac):
-    """Levenberg-Marquardt on the residual of :func:`_residual` over u in [0, 1]^(2n-5) (forward-
-    difference Jacobian, a Cholesky solve of the damped normal equations). u is updated in place.
+    """Levenberg-Marquardt on the residual of :func:`_residual` over u in [0, 1]^(2n-5): a Cholesky
+    solve of the damped normal equations; the Jacobian by forward differences, then kept up to date
+    by Broyden's rank-one updates, renewed by differences when a step fails. u is updated in place.
     Returns True when the roll error is <= tol (or ``roll`` is False) and every angle lies in the box."""
     m = u.shape[0]
     q = work_res.shape[1]
@@ -321,20 +345,26 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
         return False
     cost = _sq(res)
     mu = 1e-6
+    fresh = False
     for _ in range(iters):
         if _done(res, tol):
             return True
-        for k in range(m):                               # Jacobian by forward differences
-            for c in range(m):
-                trial[c] = u[c]
-            h = 1e-7 if u[k] + 1e-7 <= 1.0 else -1e-7
-            trial[k] = u[k] + h
-            if _residual(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot, roll, trial_res):
-                for e in range(q):
-                    jac[e, k] = (trial_res[e] - res[e]) / h
-            else:
-                for e in range(q):
-                    jac[e, k] = 0.0
+        if not fresh:
+            for k in range(m):                           # Jacobian by forward differences
+                for c in range(m):
+                    trial[c] = u[c]
+                h = 1e-7 if u[k] + 1e-7 <= 1.0 else -1e-7
+                trial[k] = u[k] + h
+                if _residual(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot, roll, trial_res):
+                    for e in range(q):
+                        jac[e, k] = (trial_res[e] - res[e]) / h
+                else:
+                    for e in range(q):
+                        jac[e, k] = 0.0
+            fresh = True
+            jac_is_new = True
+        else:
+            jac_is_new = False
         for k in range(m):
             s = 0.0
             for e in range(q):
@@ -385,7 +415,22 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
                     break
             mu *= 10.0
         if not accepted:
-            return False
+            if fresh and jac_is_new:
+                return False
+            fresh = False                                # a Broyden Jacobian failed: differences again
+            continue
+        dd = 0.0                                         # Broyden's rank-one update along the step
+        for c in range(m):
+            step[c] = trial[c] - u[c]
+            dd += step[c] * step[c]
+        if dd > 0.0:
+            for e in range(q):
+                s = trial_res[e] - res[e]
+                for c in range(m):
+                    s -= jac[e, c] * step[c]
+                s /= dd
+                for c in range(m):
+                    jac[e, c] += s * step[c]
         for c in range(m):
             u[c] = trial[c]
         for e in range(q):
@@ -397,9 +442,31 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
 
 @njit(**_JIT)
 def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attempts, evals, fout, bout):
-    """:func:`ik` for every row of tip (B, 16): writes dist_out (B, 2n-5), br_out (B, n-2), attempts (B,)
-    and evals (B,) (the configurations built), and the Solution buffers of
-    :func:`gsj_core.kernels.solve_batch` (NaN distances where none found)."""
+    """:func:`ik` for every row of ``tip``.
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`gsj_core.kernels.chain_params`.
+    bnd : numpy.ndarray
+        (5, n-2) from :func:`ik_bounds`.
+    tip : numpy.ndarray
+        (B, 16) targets, row-major.
+    seed : int
+        Seed of the per-pose streams.
+    roll : bool
+        Close the roll too.
+    samples : int
+        Largest number of draws per target.
+    tol : float
+        Tolerance of the verdict.
+    dist_out, br_out, attempts, evals : numpy.ndarray
+        (B, 2n-5), (B, n-2) bool, (B,) int64, (B,) int64 outputs: the distances found (NaN where none),
+        the branches, the draws made and the configurations built.
+    fout, bout : numpy.ndarray
+        The Solution buffers of :func:`gsj_core.kernels.solve_batch`, written by
+        :func:`gsj_core.kernels.solve_target` on the distances found.
+    """
     n = params.shape[1]
     m = 2 * n - 5
     u = np.empty(m)
@@ -430,6 +497,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         _uniform(state)
         found = False
         a = 0
+        rounds = 0
         while a < samples and not found:
             kept = 0
             inside = 0
@@ -455,17 +523,29 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                     if (not roll and _done(res, tol)) or inside >= KEEP:
                         break
             order = np.argsort(cand_r[:kept])
-            for j in order[:TRIES]:                   # the smallest residual first
+            if roll:                                  # the secant fast path on every draw within the box
+                for j in order:
+                    if not cand_in[j]:
+                        continue
+                    for k in range(m):
+                        u[k] = cand_u[j, k]
+                    for k in range(n - 2):
+                        br[k] = cand_br[j, k]
+                    ok, r = _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot)
+                    if _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, 0.1 * tol,
+                                   12) <= 0.1 * tol:
+                        if _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res) \
+                                and _done(res, 0.1 * tol):
+                            found = True
+                            break
+                if found or rounds < FAST_ROUNDS:
+                    rounds += 1
+                    continue
+            for j in order[:TRIES]:                   # Levenberg-Marquardt, the smallest residual first
                 for k in range(m):
                     u[k] = cand_u[j, k]
                 for k in range(n - 2):
                     br[k] = cand_br[j, k]
-                if roll and cand_in[j]:               # within the box: the secant fast path first
-                    ok, r = _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot)
-                    if _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, 0.1 * tol, 12) <= 0.1 * tol:
-                        if _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res) and _done(res, 0.1 * tol):
-                            found = True
-                            break
                 if _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, 0.1 * tol, 30, work_res,
                            work_jac):
                     found = True
@@ -551,7 +631,7 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
         raise ValueError(f"samples: expected a positive integer, got {samples!r}")
     if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) or not 0 < tol < np.inf:
         raise ValueError(f"tol: expected a positive finite number, got {tol!r}")
-    tip = _float_array("pose", pose)
+    tip = float_array("pose", pose)
     trailing_shape("pose", tip, (4, 4), "homogeneous 4x4 transforms")
     lead = tip.shape[:-2]
     flat = 1

@@ -239,7 +239,19 @@ def angles_target(params, p, beta, gamma, rot):
 
 @njit(**_JIT)
 def within_box(params, beta, gamma):
-    """Every beta_k, gamma_k inside the joint box with :data:`LIMIT_TOL` slack (NaN is outside)."""
+    """Every beta_k, gamma_k inside the joint box with :data:`LIMIT_TOL` slack (NaN is outside).
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`chain_params`.
+    beta, gamma : numpy.ndarray
+        (n,) radians.
+
+    Returns
+    -------
+    bool
+    """
     for k in range(beta.shape[0]):
         if not (beta[k] >= params[3, k] - LIMIT_TOL and beta[k] <= params[4, k] + LIMIT_TOL
                 and gamma[k] >= params[5, k] - LIMIT_TOL and gamma[k] <= params[6, k] + LIMIT_TOL):
@@ -249,10 +261,23 @@ def within_box(params, beta, gamma):
 
 @njit(**_JIT)
 def tool_errors(t, rot, px, py, pz):
-    """Roll, position and approach errors of a reached tool (rot, p) against the target rows ``t`` (16,).
+    """Roll, position and approach errors of a reached tool against the target.
 
     roll: signed angle about the (normalized) target approach from the reached n to the target's n.
-    Returns (roll_error, position_error, approach_error).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        (16,) the target, row-major.
+    rot : numpy.ndarray
+        (3, 3) the reached tool rotation.
+    px, py, pz : float
+        The reached tool point.
+
+    Returns
+    -------
+    tuple of float
+        (roll_error, position_error, approach_error).
     """
     inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
     ax, ay, az = t[2] * inv_a, t[6] * inv_a, t[10] * inv_a
@@ -320,10 +345,22 @@ def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
 
 @njit(**_JIT)
 def check_inputs(tip, dist):
-    """The input checks of solve per target: finite pose, last row [0, 0, 0, 1] (to 1e-3), finite and
-    positive distances; then the rotation block: worst |R^T R - I| and smallest det R.
+    """The value checks of :func:`gsj_core.solve`, compiled.
 
-    Returns (code, worst, det_min) with code one of the ``INPUT_*`` constants (the first failure met).
+    Finite pose, last row [0, 0, 0, 1] (to 1e-3), finite and positive distances; then the rotation
+    block: worst |R^T R - I| and smallest det R.
+
+    Parameters
+    ----------
+    tip : numpy.ndarray
+        (B, 16) poses, row-major.
+    dist : numpy.ndarray
+        (B, 2n-5) distances (or (0, 0) to check poses only).
+
+    Returns
+    -------
+    tuple
+        (code, worst, det_min) with code one of the ``INPUT_*`` constants (the first failure met).
     """
     code = INPUT_OK
     worst, det_min = 0.0, np.inf
@@ -357,10 +394,22 @@ def check_inputs(tip, dist):
 
 @njit(**_JIT)
 def solve_batch(params, tip, dist, br, fout, bout):
-    """:func:`solve_target` for every row: tip (B, 16), dist (B, 2n-5), br (B, n-2) bool.
+    """:func:`solve_target` for every row.
 
-    Writes ``fout`` (B, 5n+6) float and ``bout`` (B, n+1) bool in the order of :data:`FLOAT_FIELDS` and
-    :data:`BOOL_FIELDS`.
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`chain_params`.
+    tip : numpy.ndarray
+        (B, 16) targets, row-major.
+    dist : numpy.ndarray
+        (B, 2n-5) distances.
+    br : numpy.ndarray
+        (B, n-2) bool branches.
+    fout : numpy.ndarray
+        (B, 5n+6) float output, in the order of :data:`FLOAT_FIELDS`.
+    bout : numpy.ndarray
+        (B, n+1) bool output, in the order of :data:`BOOL_FIELDS`.
     """
     n = params.shape[1]
     rot = np.empty((3, 3))
@@ -386,7 +435,17 @@ def solve_batch(params, tip, dist, br, fout, bout):
 
 @njit(**_JIT)
 def angles_batch(params, joints, beta, gamma):
-    """:func:`angles_target` for every row: joints (B, n+1, 3) -> beta, gamma (B, n)."""
+    """:func:`angles_target` for every row.
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`chain_params`.
+    joints : numpy.ndarray
+        (B, n+1, 3) joint centres.
+    beta, gamma : numpy.ndarray
+        (B, n) outputs, radians.
+    """
     rot = np.empty((3, 3))
     for b in range(joints.shape[0]):
         angles_target(params, joints[b], beta[b], gamma[b], rot)

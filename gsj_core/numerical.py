@@ -28,7 +28,7 @@ The fixed seed configuration (``q0=None``, :func:`dls_seed`): every joint at the
 which for the symmetric boxes of ``Chain.uniform`` is the straight arm (all angles zero). The straight
 arm is a singular configuration (no joint moves the tip along the arm to first order), but the damping
 keeps the step defined and the first step bends the arm; on random targets of the paper's arm it
-converged more often than a seed with a fixed 5 deg bend in every beta (99.9% against 95%, n = 5).
+converged more often than a seed with a fixed bend (benchmarks/README.md).
 """
 
 from __future__ import annotations

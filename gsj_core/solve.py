@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import POSE_TOL, bool_array, trailing_shape
+from ._validate import POSE_TOL, bool_array, float_array, trailing_shape
 from ._vec import cross, dot
 from .chain import Chain
 from .distances import check_joints
@@ -110,18 +110,11 @@ def roll_angle(rotation, target_rotation) -> np.ndarray:
     return np.arctan2(dot(cross(n_r, n_t), a_t), dot(n_r, n_t))
 
 
-def _float_array(name: str, value) -> np.ndarray:
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a numeric array, got {type(value).__name__} ({exc})") from None
-
-
 def _broadcast(chain: Chain, tip_pose, distances, branches):
     """Shape checks and broadcasting; the value checks run compiled (kernels.check_inputs)."""
-    tip = _float_array("tip_pose", tip_pose)
+    tip = float_array("tip_pose", tip_pose)
     trailing_shape("tip_pose", tip, (4, 4), "homogeneous 4x4 transforms")
-    dist = _float_array("distances", distances)
+    dist = float_array("distances", distances)
     trailing_shape("distances", dist, (chain.n_distances,),
                    f"2n-5 = {chain.n_distances} distances in the paper's order")
     br = np.asarray(branches)

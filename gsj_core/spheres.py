@@ -46,11 +46,17 @@ COLLINEAR_TOL = 1e-9
 class SphereIntersection:
     """Both roots of a three-sphere intersection, batched.
 
-    plus, minus : (..., 3) the roots with branch True / False (NaN where they do not exist).
-    exists : (...) the three spheres have a common point.
-    tangent : (...) the two roots coincide (the spheres only touch).
-    degenerate : (...) the centres are collinear and the spheres meet in a whole circle: the point is
-        not unique (``plus``/``minus`` are then two arbitrary opposite points of that circle).
+    Attributes
+    ----------
+    plus, minus : numpy.ndarray
+        (..., 3) the roots with branch True / False (NaN where they do not exist).
+    exists : numpy.ndarray
+        (...) bool: the three spheres have a common point.
+    tangent : numpy.ndarray
+        (...) bool: the two roots coincide (the spheres only touch).
+    degenerate : numpy.ndarray
+        (...) bool: the centres are collinear and the spheres meet in a whole circle: the point is not
+        unique (``plus``/``minus`` are then two arbitrary opposite points of that circle).
     """
 
     plus: np.ndarray
@@ -60,7 +66,18 @@ class SphereIntersection:
     degenerate: np.ndarray
 
     def select(self, branch) -> np.ndarray:
-        """The root named by ``branch`` (bool, broadcast against the batch)."""
+        """The root named by ``branch``.
+
+        Parameters
+        ----------
+        branch : array_like
+            bool, broadcast against the batch.
+
+        Returns
+        -------
+        numpy.ndarray
+            (..., 3).
+        """
         return np.where(np.asarray(branch, bool)[..., None], self.plus, self.minus)
 
 
@@ -137,6 +154,18 @@ def sphere_intersection(c0, r0, c1, r1, c2, r2) -> SphereIntersection:
     With c2 - c0 = i e_x + j e_y:  x = (r0^2 - r1^2 + d^2) / 2d,
     y = (r0^2 - r2^2 + i^2 + j^2 - 2 i x) / 2j,  z = +/- sqrt(r0^2 - x^2 - y^2).
     |z^2| within its rounding error is the tangent case (one root); j ~ 0 is the collinear case.
+    This numpy form is the reference of the compiled :func:`gsj_core.kernels.intersect`.
+
+    Parameters
+    ----------
+    c0, c1, c2 : array_like
+        (..., 3) the centres.
+    r0, r1, r2 : array_like
+        (...) the radii.
+
+    Returns
+    -------
+    SphereIntersection
     """
     c0, c1, c2 = (np.asarray(c, float) for c in (c0, c1, c2))
     r0, r1, r2 = (np.asarray(r, float) for r in (r0, r1, r2))
@@ -160,8 +189,26 @@ def sphere_intersection_paper(p1, r1, p2, r2, r0):
     Solves p.p1 = k1, p.p2 = k2 (k = (r0^2 + |p|^2 - r^2)/2) for p_x = a1 - b1 p_z, p_y = a2 - b2 p_z by
     Cramer's rule with denominator D = p2x p1y - p2y p1x, then a p_z^2 + b p_z + c = 0 with
     a = 1 + b1^2 + b2^2, b = -2 a1 b1 - 2 a2 b2, c = a1^2 + a2^2 - r0^2 (Eq. 8), p_z = (-b +/- sqrt(Delta))/2a
-    (Eq. 9). Returns (root_plus, root_minus, exists, defined): the paper's "+" and "-" roots, Delta >= 0,
-    and D != 0 (where D = 0 the paper's formula is undefined and the roots are NaN).
+    (Eq. 9).
+
+    Parameters
+    ----------
+    p1 : array_like
+        (..., 3) O_{i+1}.
+    r1 : array_like
+        (...) l_{i+1}.
+    p2 : array_like
+        (..., 3) O_{i+2}.
+    r2 : array_like
+        (...) l_{v,i+1}.
+    r0 : array_like
+        (...) l_{O,i}.
+
+    Returns
+    -------
+    tuple
+        (root_plus, root_minus, exists, defined): the paper's "+" and "-" roots, Delta >= 0, and D != 0
+        (where D = 0 the paper's formula is undefined and the roots are NaN).
     """
     p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
     r0, r1, r2 = (np.asarray(r, float) for r in (r0, r1, r2))
@@ -195,7 +242,19 @@ def sphere_intersection_paper(p1, r1, p2, r2, r0):
 
 @dataclass(frozen=True)
 class SphereCircle:
-    """The circle where the spheres (c1, r1) and (c2, r2) meet: centre, radius, unit axis (c1 -> c2)."""
+    """The circle where the spheres (c1, r1) and (c2, r2) meet.
+
+    Attributes
+    ----------
+    centre : numpy.ndarray
+        (..., 3).
+    radius : numpy.ndarray
+        (...) (NaN where the circle does not exist).
+    axis : numpy.ndarray
+        (..., 3) unit, c1 -> c2.
+    exists : numpy.ndarray
+        (...) bool.
+    """
 
     centre: np.ndarray
     radius: np.ndarray
@@ -204,8 +263,20 @@ class SphereCircle:
 
 
 def sphere_circle(c1, r1, c2, r2) -> SphereCircle:
-    """Circle of two spheres: axis u = (c2 - c1)/D, centre c1 + h u with h = (r1^2 - r2^2 + D^2)/2D,
-    radius sqrt(r1^2 - h^2); exists where |r1 - r2| <= D <= r1 + r2 (radius 0 where they touch)."""
+    """Circle of two spheres: axis u = (c2 - c1)/D, centre c1 + h u with h = (r1^2 - r2^2 + D^2)/2D, radius
+    sqrt(r1^2 - h^2); exists where |r1 - r2| <= D <= r1 + r2 (radius 0 where they touch).
+
+    Parameters
+    ----------
+    c1, c2 : array_like
+        (..., 3) the centres.
+    r1, r2 : array_like
+        (...) the radii.
+
+    Returns
+    -------
+    SphereCircle
+    """
     c1, c2 = np.asarray(c1, float), np.asarray(c2, float)
     r1, r2 = np.asarray(r1, float), np.asarray(r2, float)
     v = c2 - c1
@@ -234,8 +305,23 @@ def _circle_frame(circle: SphereCircle, ref):
 
 
 def circle_distance_range(circle: SphereCircle, ref) -> tuple[np.ndarray, np.ndarray]:
-    """Smallest and largest distance from ``ref`` to the circle:
-    |p - ref|^2 = |m|^2 + r^2 -/+ 2 r rho (MATH.md, "an equivalent view"), m = centre - ref."""
+    """Smallest and largest distance from ``ref`` to the circle.
+
+    |p - ref|^2 = |m|^2 + r^2 -/+ 2 r rho (MATH.md, "an equivalent view"), m = centre - ref, rho the
+    distance of ref from the axis.
+
+    Parameters
+    ----------
+    circle : SphereCircle
+        The circle.
+    ref : array_like
+        (..., 3) the point.
+
+    Returns
+    -------
+    dmin, dmax : numpy.ndarray
+        (...).
+    """
     m, rho, _, _, _ = _circle_frame(circle, ref)
     base = dot(m, m) + circle.radius ** 2
     two = 2 * circle.radius * rho
@@ -249,6 +335,20 @@ def point_on_circle(circle: SphereCircle, ref, phi) -> np.ndarray:
     (spheres about c1 = O_{i+1}, c2 = O_{i+2}, ref = c0 = O_0), sin(phi) >= 0 is branch True of
     :func:`sphere_intersection` and |p - ref|^2 = |m|^2 + r^2 - 2 r rho cos(phi): phi is the paper's
     (l_O, branch) pair as one well-conditioned coordinate.
+
+    Parameters
+    ----------
+    circle : SphereCircle
+        The circle.
+    ref : array_like
+        (..., 3) the reference point.
+    phi : array_like
+        (...) radians.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 3).
     """
     _, _, w, v, _ = _circle_frame(circle, ref)
     phi = np.asarray(phi, float)[..., None]
@@ -256,7 +356,22 @@ def point_on_circle(circle: SphereCircle, ref, phi) -> np.ndarray:
 
 
 def circle_angle(circle: SphereCircle, ref, point) -> np.ndarray:
-    """Inverse of :func:`point_on_circle`: the signed angle phi of ``point`` on the circle."""
+    """Inverse of :func:`point_on_circle`: the signed angle phi of ``point`` on the circle.
+
+    Parameters
+    ----------
+    circle : SphereCircle
+        The circle.
+    ref : array_like
+        (..., 3) the reference point.
+    point : array_like
+        (..., 3) a point of the circle.
+
+    Returns
+    -------
+    numpy.ndarray
+        (...) radians.
+    """
     _, _, w, v, _ = _circle_frame(circle, ref)
     q = np.asarray(point, float) - circle.centre
     return np.arctan2(dot(q, v), dot(q, w))
