@@ -1,16 +1,19 @@
 """gsj_core: closed-form inverse kinematics of 2n-DOF hyper-redundant arms of n universal joints.
 
 Lou et al., "A Closed-Form Solution for the Inverse Kinematics of the 2n-DOF Hyper-Redundant
-Manipulator Based on General Spherical Joint", Appl. Sci. 2021, 11, 1277. Numpy only.
+Manipulator Based on General Spherical Joint", Appl. Sci. 2021, 11, 1277. Numpy, and numba for the
+compiled kernels of the closed form (``cache=True``: compiled once per machine).
 
 Where each equation lives:
   Eq. (1)-(3)   forward.py   link_transform, forward, joint_centres
-  Eq. (4)       solve.py     (last joint from the tip pose)
+  Eq. (4)       solve.py     (last joint from the tip pose); kernels.py solve_target
   Eq. (5)-(6)   gsj.py       gsj_angles, approach_angles
-  Eq. (7)-(9)   spheres.py   sphere_intersection (robust), sphere_intersection_paper (as printed)
+  Eq. (7)-(9)   spheres.py   sphere_intersection (robust), sphere_intersection_paper (as printed);
+                kernels.py   intersect, place_section (compiled, per section)
   Eq. (10)-(11) distances.py distance_bounds, lO_interval, lv2_interval
-  Eq. (17)-(19) solve.py     angles_from_joints, solve
+  Eq. (17)-(19) solve.py     angles_from_joints, solve; kernels.py angles_target
   roll          roll.py      zero_roll (beyond the paper)
+  free-space IK ik.py        ik: distances and branches chosen, the roll closed (beyond the paper)
   baseline      numerical.py dls_ik: damped least squares, the speed yardstick (not in the paper)
 """
 
