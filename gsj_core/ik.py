@@ -3,27 +3,29 @@
 The closed form (:func:`gsj_core.solve`) meets p_n and a_n for any feasible distances and branches; the
 choice is left to the caller. :func:`ik` makes it, per target, in compiled code (gsj_core.kernels):
 
-1. **Never-miss sampling in the order of the sections.** The 2n-5 distances are coordinates
+1. **Never-miss draws in the order of the sections.** The 2n-5 distances are coordinates
    u in [0, 1]^(2n-5): for section i >= 2, l_{v,i+1} = lo + u (hi - lo) on its Eq. (11) interval, then
    l_{O,i} on the admissible interval of Eq. (10)-(11) given the centres already placed (the distances
    from O_0 to the placing circle, intersected with the Eq. 11 bounds; ``distances.lO_interval``);
    for section 1, l_{v,2} on ``distances.lv2_interval``. Every sphere intersection then exists
-   (Delta >= 0 in Eq. 9). Where an interval is empty because the placing circle comes no farther
-   than the Eq. (11) lower bound, the farthest point is taken (the bound is only necessary; the joint
-   box decides, and the refinement below may repair it); where it lies beyond the reach, the draw fails. The branches of sections n-2 .. 2 are drawn at
-   random; that of section 1 is the side of the plane (O_0, O_2, O_3) towards the base axis, where
-   joint 1 bends least. The first half of the draws of l_v use the cone inscribed in each joint's box
-   (a bend inside it keeps |beta|, |gamma| within the box), the later ones the whole Eq. (11) interval.
-   The very first draw puts every distance at the top of its interval: the stretched arm, the only
-   answer for a pose at full reach.
+   (Delta >= 0 in Eq. 9). Where an interval is empty because the placing circle comes no farther than
+   the Eq. (11) lower bound, the farthest point is taken (the bound is only necessary: the joint box
+   decides, and the refinement may repair it); where the circle lies beyond reach, the draw fails.
+   The branches of sections n-2 .. 2 are drawn at random; that of section 1 is the side of the plane
+   (O_0, O_2, O_3) towards the base axis, where joint 1 bends least. The first half of the draws of
+   l_v use the cone inscribed in each joint's box (a bend inside it keeps |beta|, |gamma| within the
+   box), the later ones the whole Eq. (11) interval. The very first draw puts every distance at the
+   top of its interval: the stretched arm, the only answer for a pose at full reach.
 2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
-   ``ROUND`` (ended early once ``KEEP`` lie within the box); the ``TRIES`` of smallest residual (roll error, with ``roll=True``, and how far the angles
-   lie outside the box) are refined, smallest first: a draw within the box first tries a secant
-   iteration on the roll error r(u) = 0 (MATH.md: one equation in the 2n-5 coordinates) along the
-   gradient of r (forward differences), every iterate feasible and within the box; otherwise, or if
-   that stalls, Levenberg-Marquardt on the whole residual over u in [0, 1]^(2n-5).
+   ``ROUND`` (ended early once ``KEEP`` lie within the box), ordered by their residual (the roll error,
+   with ``roll=True``, and how far the angles lie outside the box). With ``roll=True`` every draw
+   within the box first tries the fast path: a secant iteration on the roll error r(u) = 0 (MATH.md:
+   one equation in the 2n-5 coordinates) along the gradient of r (forward differences), every
+   iterate feasible and within the box. After ``FAST_ROUNDS`` rounds without success, the ``TRIES``
+   draws of smallest residual of each round also go to Levenberg-Marquardt on the whole residual over
+   u in [0, 1]^(2n-5) (Broyden updates of a forward-difference Jacobian).
 3. **The verdict** is that of :func:`gsj_core.solve` on the distances and branches found (the same
-   compiled code), checked against ``tol``.
+   compiled code, :func:`gsj_core.kernels.solve_target`), checked against ``tol``.
 
 Each target has its own random stream (splitmix64 of the seed and the bits of the pose), so the answer
 for a pose does not depend on the batch it was solved in, nor on its place there.

@@ -27,10 +27,10 @@ from numba import njit
 from .chain import Chain
 from .spheres import COLLINEAR_TOL, EXIST_TOL, TANGENT_FACTOR
 
-__all__ = ["chain_params", "intersect", "place_section", "angles_target", "solve_target", "solve_batch", "angles_batch", "within_box", "tool_errors",
-           "check_inputs",
-           "FLOAT_FIELDS", "BOOL_FIELDS", "LIMIT_TOL", "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW",
-           "INPUT_NONFINITE_DISTANCES", "INPUT_NONPOSITIVE_DISTANCES"]
+__all__ = ["chain_params", "intersect", "place_section", "angles_target", "solve_target", "solve_batch",
+           "angles_batch", "within_box", "tool_errors", "check_inputs", "FLOAT_FIELDS", "BOOL_FIELDS", "LIMIT_TOL",
+           "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW", "INPUT_NONFINITE_DISTANCES",
+           "INPUT_NONPOSITIVE_DISTANCES"]
 
 _EPS = float(np.finfo(float).eps)
 _COL2 = COLLINEAR_TOL ** 2
