@@ -2,7 +2,7 @@
 alternating repeat by repeat (the machine's speed drifts over minutes: only an interleaved comparison
 separates a code change from the drift). Checks first that both give the same results.
 
-    .venv/bin/python benchmarks/ab_solve.py --base e3f5101 [--n 5] [--targets 100000] [--repeats 11]
+    .venv/bin/python benchmarks/ab_solve.py --base e3f5101 [--n 5] [--targets 100000] [--repeats 11] [--single 2000]
 
 Prints the median and best solves/s of each. The base revision's ``gsj_core`` is extracted with
 ``git archive`` into a temporary folder and imported under its own module names.
@@ -64,6 +64,8 @@ def main(argv=None) -> int:
     ap.add_argument("--targets", type=int, default=100_000)
     ap.add_argument("--repeats", type=int, default=11)
     ap.add_argument("--atol", type=float, default=1e-12, help="agreement required of the float fields")
+    ap.add_argument("--single", type=int, default=0,
+                    help="also time this many one-target-per-call solves per repeat (the per-call overhead)")
     args = ap.parse_args(argv)
 
     import gsj_core as new
@@ -90,8 +92,18 @@ def main(argv=None) -> int:
                 t = time.perf_counter()
                 mod.solve(chain, tip, dist, br)
                 times[name].append(time.perf_counter() - t)
+        single = {args.base: [], "this tree": []}
+        for _ in range(args.repeats if args.single else 0):
+            for name, mod, chain in ((args.base, old, c_old), ("this tree", new, c_new)):
+                t = time.perf_counter()
+                for k in range(args.single):
+                    mod.solve(chain, tip[k], dist[k], br[k])
+                single[name].append((time.perf_counter() - t) / args.single)
     for name, ts in times.items():
         print(f"{name:>12}: median {args.targets / np.median(ts):,.0f} solves/s, best {args.targets / min(ts):,.0f}")
+    for name, ts in single.items():
+        if ts:
+            print(f"{name:>12}: one target per call, median {np.median(ts) * 1e6:.2f} us, best {min(ts) * 1e6:.2f} us")
     return 0
 
 

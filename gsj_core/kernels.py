@@ -410,7 +410,14 @@ def solve_batch(params, tip, dist, br, fout, bout):
         (B, 5n+6) float output, in the order of :data:`FLOAT_FIELDS`.
     bout : numpy.ndarray
         (B, n+1) bool output, in the order of :data:`BOOL_FIELDS`.
+
+    Returns
+    -------
+    tuple
+        :func:`check_inputs` of ``tip`` and ``dist``, run first; the outputs are written in any case
+        (the caller raises on a code other than ``INPUT_OK``, or on a bad rotation block).
     """
+    checks = check_inputs(tip, dist)
     n = params.shape[1]
     rot = np.empty((3, 3))
     p = np.empty((n + 1, 3))
@@ -431,6 +438,7 @@ def solve_batch(params, tip, dist, br, fout, bout):
         bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
         for k in range(n - 2):
             bout[b, 3 + k] = sec[k]
+    return checks
 
 
 @njit(**_JIT)

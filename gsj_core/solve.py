@@ -16,7 +16,7 @@ from ._vec import cross, dot
 from .chain import Chain
 from .distances import check_joints
 from .kernels import (INPUT_LAST_ROW, INPUT_NONFINITE_DISTANCES, INPUT_NONFINITE_POSE, INPUT_NONPOSITIVE_DISTANCES,
-                      INPUT_OK, angles_batch, chain_params, check_inputs, solve_batch)
+                      INPUT_OK, angles_batch, chain_params, solve_batch)
 
 __all__ = ["Solution", "solve", "angles_from_joints", "roll_angle", "solution_from_buffers"]
 
@@ -189,20 +189,19 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
     tip = np.ascontiguousarray(tip.reshape(flat, 16))
     dist = np.ascontiguousarray(dist.reshape(flat, chain.n_distances))
     br = np.ascontiguousarray(br.reshape(flat, chain.n_sections))
-    code, worst, det_min = check_inputs(tip, dist)
-    if code != INPUT_OK:
-        raise ValueError(_INPUT_ERRORS[code])
-    if worst > POSE_TOL:
-        raise ValueError(f"tip_pose: expected an orthonormal rotation block (R^T R = I to {POSE_TOL:g}), "
-                         f"worst deviation {worst:.3g}")
-    if det_min < 0:
-        raise ValueError("tip_pose: expected a proper rotation (det +1), found a reflection")
     fout = np.empty((flat, 5 * n + 6))
     bout = np.empty((flat, n + 1), bool)
     params = chain_params(chain)
-    for k in range(0, flat, CHUNK):
-        solve_batch(params, tip[k:k + CHUNK], dist[k:k + CHUNK], br[k:k + CHUNK], fout[k:k + CHUNK],
-                    bout[k:k + CHUNK])
+    for k in range(0, max(flat, 1), CHUNK):
+        code, worst, det_min = solve_batch(params, tip[k:k + CHUNK], dist[k:k + CHUNK], br[k:k + CHUNK],
+                                           fout[k:k + CHUNK], bout[k:k + CHUNK])
+        if code != INPUT_OK:
+            raise ValueError(_INPUT_ERRORS[code])
+        if worst > POSE_TOL:
+            raise ValueError(f"tip_pose: expected an orthonormal rotation block (R^T R = I to {POSE_TOL:g}), "
+                             f"worst deviation {worst:.3g}")
+        if det_min < 0:
+            raise ValueError("tip_pose: expected a proper rotation (det +1), found a reflection")
     return solution_from_buffers(n, lead, fout, bout)
 
 
