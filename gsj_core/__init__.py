@@ -1,16 +1,19 @@
 """gsj_core: closed-form inverse kinematics of 2n-DOF hyper-redundant arms of n universal joints.
 
 Lou et al., "A Closed-Form Solution for the Inverse Kinematics of the 2n-DOF Hyper-Redundant
-Manipulator Based on General Spherical Joint", Appl. Sci. 2021, 11, 1277. Numpy only.
+Manipulator Based on General Spherical Joint", Appl. Sci. 2021, 11, 1277. Numpy, and numba for the
+compiled kernels of the closed form (``cache=True``: compiled once per machine).
 
 Where each equation lives:
   Eq. (1)-(3)   forward.py   link_transform, forward, joint_centres
-  Eq. (4)       solve.py     (last joint from the tip pose)
+  Eq. (4)       solve.py     (last joint from the tip pose); kernels.py solve_target
   Eq. (5)-(6)   gsj.py       gsj_angles, approach_angles
-  Eq. (7)-(9)   spheres.py   sphere_intersection (robust), sphere_intersection_paper (as printed)
+  Eq. (7)-(9)   spheres.py   sphere_intersection (robust), sphere_intersection_paper (as printed);
+                kernels.py   intersect, place_section (compiled, per section)
   Eq. (10)-(11) distances.py distance_bounds, lO_interval, lv2_interval
-  Eq. (17)-(19) solve.py     angles_from_joints, solve
+  Eq. (17)-(19) solve.py     angles_from_joints, solve; kernels.py angles_target
   roll          roll.py      zero_roll (beyond the paper)
+  free-space IK ik.py        ik: distances and branches chosen, the roll closed (beyond the paper)
   baseline      numerical.py dls_ik: damped least squares, the speed yardstick (not in the paper)
   arm files     chain.py     Chain.from_dict / to_dict / from_file / to_file (docs/arms.md)
   URDF          urdf.py      chain_to_urdf, write_urdf (Eq. 1 as URDF joints)
@@ -23,6 +26,7 @@ from .distances import (DistanceBounds, distance_bounds, distance_index, distanc
                         lO_bounds, lO_interval, lv2_interval, lv_bounds, placing_circle)
 from .forward import forward, joint_centres, link_transform
 from .gsj import approach_angles, gsj_angles
+from .ik import IKSolution, ik, ik_bounds
 from .numerical import DLSResult, dls_ik, dls_seed
 from .roll import RollFix, zero_roll
 from .rotations import gsj_rotation, rot_x, rot_y, rot_z
@@ -40,4 +44,5 @@ __all__ = [
     "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle", "dls_ik", "dls_seed",
     "DLSResult", "ARM_KEYS", "ARM_DEFAULTS", "chain_to_urdf", "write_urdf", "urdf_joint_names", "urdf_frame_names",
     "arm_summary", "format_arm_summary",
+    "ik", "IKSolution", "ik_bounds",
 ]
