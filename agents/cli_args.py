@@ -12,7 +12,12 @@ import yaml
 
 from .errors import UserError
 
-__all__ = ["int_arg", "build_planners", "parse_key_values", "check_writable", "check_dir"]
+__all__ = ["int_arg", "build_planners", "parse_key_values", "check_writable", "check_dir", "add_arm_argument",
+           "load_arm", "ARM_HELP"]
+
+#: the help of ``--arm`` (the same on every subcommand)
+ARM_HELP = ("the arm: a JSON or YAML arm file, e.g. examples/arms/snake8.json (docs/arms.md); "
+            "default the paper's 5-joint arm")
 
 
 def int_arg(value, name: str, minimum: int = 0) -> int:
@@ -163,3 +168,51 @@ def check_dir(path: str, name: str = "--out") -> None:
         os.makedirs(path, exist_ok=True)
     except OSError as exc:
         raise UserError(f"{name}: cannot create {path}: {exc.strerror or exc}") from None
+
+
+def add_arm_argument(parser, required: bool = False) -> None:
+    """Add ``--arm FILE`` (:data:`ARM_HELP`) to a subcommand's parser.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+    required : bool, default False
+    """
+    parser.add_argument("--arm", metavar="FILE", required=required, default=None,
+                        help=ARM_HELP if not required else "the arm: a JSON or YAML arm file (docs/arms.md)")
+
+
+def load_arm(path, name: str = "--arm"):
+    """The arm of ``--arm FILE``, or None when the flag was not given (the paper's arm).
+
+    Parameters
+    ----------
+    path : str or None
+        The file as typed.
+    name : str, default "--arm"
+        The flag, for the error.
+
+    Returns
+    -------
+    gsj_core.Chain or None
+
+    Raises
+    ------
+    UserError
+        One line naming ``name`` and the file: missing or unreadable, not JSON/YAML, an unknown key, a
+        missing ``n``, a bad value (:meth:`gsj_core.Chain.from_file`).
+    """
+    from gsj_core import Chain
+
+    if path is None:
+        return None
+    if not isinstance(path, str) or not path:
+        raise UserError(f"{name}: expected the path of a .json or .yaml arm file")
+    try:
+        return Chain.from_file(path)
+    except ValueError as exc:
+        text = str(exc).strip().splitlines()
+        msg = text[0] if text else type(exc).__name__
+        if not msg.startswith(path):
+            msg = f"{path}: {msg}"
+        raise UserError(f"{name}: {msg}") from None

@@ -6,7 +6,9 @@
    baselines and of the freshly trained policy (``policy``, ``policy-search``);
 3. the table printed, JSON and pictures written to ``--out`` (default ``demo_out/``).
 
-``--shipped`` skips the training and evaluates the shipped policy instead.
+``--shipped`` skips the training and evaluates the shipped policy instead (for the paper's arm: the
+shipped model refuses another arm). ``--arm FILE`` runs all of it for the user's arm (docs/arms.md):
+training worlds and suites are built around witnesses of that arm.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import argparse
 import os
 import time
 
+from .cli_args import add_arm_argument, load_arm
 from .errors import UserError
 
 __all__ = ["register", "run", "DEFAULTS"]
@@ -46,6 +49,7 @@ def register(subparsers) -> None:
     p.add_argument("--suites", default=DEFAULTS["suites"], help=f"comma-separated suites (default {DEFAULTS['suites']})")
     p.add_argument("--methods", default=DEFAULTS["methods"], help=f"comma-separated methods (default {DEFAULTS['methods']})")
     p.add_argument("--seed", type=int, default=DEFAULTS["seed"], help="training and evaluation seed (default 0)")
+    add_arm_argument(p)
     p.add_argument("--shipped", action="store_true", help="no training: evaluate the shipped policy")
     p.add_argument("--no-progress", dest="progress", action="store_false", default=True, help="no progress bars")
     p.set_defaults(func=run)
@@ -73,6 +77,7 @@ def run(args) -> int:
     from .planners import make_planner, parse_spec, uses_model
     from .train import TrainSettings, train
 
+    arm = load_arm(args.arm)
     if args.timesteps < 1:
         raise UserError(f"--timesteps: expected a positive integer, got {args.timesteps}")
     if args.limit < 1:
@@ -87,12 +92,16 @@ def run(args) -> int:
         raise UserError("--methods: expected at least one method")
     os.makedirs(args.out, exist_ok=True)
     t_all = time.perf_counter()
+    # the suites first (a suite not defined for --arm, e.g. "paper" for n != 5, is refused before training)
+    loaded = [E.load_suite(name, limit=args.limit, chain=arm, arm_file=args.arm) for name in suites]
 
     model = None
     if any(uses_model(parse_spec(s)[0]) for s in specs) and not args.shipped:
-        print(f"[1/3] training PPO for {args.timesteps:,} steps (gsj/TunnelReach-v0, seed {args.seed}) ...")
+        print(f"[1/3] training PPO for {args.timesteps:,} steps (gsj/TunnelReach-v0, seed {args.seed}"
+              + ("" if arm is None else f", arm {args.arm}") + ") ...")
         res = train(TrainSettings(timesteps=args.timesteps, seed=args.seed, out=os.path.join(args.out, "train"),
                                   hyperparams={"n_envs": DEFAULTS["n_envs"]}, eval_freq=0, save_freq=0,
+                                  env_kwargs={} if arm is None else {"chain": arm},
                                   progress=args.progress))
         model = res.model_path
         print(f"      {res.timesteps:,} steps in {res.train_seconds:.0f} s -> {model}")
@@ -106,14 +115,14 @@ def run(args) -> int:
         planners.append(make_planner(spec, **opts))
 
     all_records = []
-    for k, suite_name in enumerate(suites):
-        suite = E.load_suite(suite_name, limit=args.limit)
+    for suite in loaded:
         print(f"[2/3] evaluating {', '.join(p.describe() if not uses_model(p.name) else p.name for p in planners)} "
               f"on {suite.name} ({len(suite.worlds)} targets) ...")
         runs = E.run_suite(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)
-        records = E.summarize(runs, planners, suite=suite.name, seed=args.seed)
+        records = E.summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=suite.arm_file)
         all_records += records
-        E.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}")
+        E.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}; "
+                                     f"arm {E.arm_title(records[0]['arm'])}")
         _pictures(runs, records, args.out, suite.name)
     E.write_json(all_records, os.path.join(args.out, "evaluation.json"))
     print(f"[3/3] written: {args.out}/evaluation.json and pictures; total {time.perf_counter() - t_all:.0f} s")

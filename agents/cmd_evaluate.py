@@ -3,6 +3,10 @@
     gsj evaluate --suite heldout --methods random,greedy,grid,oracle --json out.json --out eval/
     gsj evaluate --suite my_suite.json --methods greedy:k=32,oracle --limit 20 --seed 1
     gsj evaluate --suite pipe.obj --target 0.3 0 4.2 0 0 1 --methods oracle
+    gsj evaluate --suite heldout --arm examples/arms/snake8.json --methods greedy,oracle --limit 10
+
+``--arm FILE``: the suite's worlds are built (procedural suites, around witnesses of that arm) or loaded
+for the user's arm; the table title and the JSON records name it.
 
 See docs/planners.md for the metrics, the JSON records and the suite-file format.
 """
@@ -12,7 +16,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .cli_args import build_planners, check_dir, check_writable, int_arg
+from .cli_args import add_arm_argument, build_planners, check_dir, check_writable, int_arg, load_arm
 
 __all__ = ["register", "run", "DEFAULT_METHODS"]
 
@@ -40,6 +44,7 @@ def register(subparsers) -> None:
     p.add_argument("--limit", metavar="N", help="evaluate the first N targets only")
     p.add_argument("--seed", metavar="S", default="0", help="base seed (target t uses a seed derived from S, t)")
     p.add_argument("--target", nargs="+", metavar="V", help="X Y Z AX AY AZ, for a .obj/.urdf --suite")
+    add_arm_argument(p)
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods (policy, policy-search)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -63,21 +68,22 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
-    from .evaluate import load_suite, parse_target, print_table, run_suite, summarize, write_json
+    from .evaluate import arm_title, load_suite, parse_target, print_table, run_suite, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
+    arm = load_arm(args.arm)
     planners = build_planners(args.methods, args.model)
     target = parse_target(args.target) if args.target is not None else None
     if args.json:
         check_writable(args.json, "--json")
     if args.out:
         check_dir(args.out, "--out")
-    suite = load_suite(args.suite, target=target, limit=limit)
+    suite = load_suite(args.suite, target=target, limit=limit, chain=arm, arm_file=args.arm)
     runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
                     desc=f"{suite.name}")
-    records = summarize(runs, planners, suite=suite.name, seed=seed)
-    print_table(records, title=f"suite {suite.name}: {len(runs)} targets, seed {seed}")
+    records = summarize(runs, planners, suite=suite.name, seed=seed, arm_file=suite.arm_file)
+    print_table(records, title=f"suite {suite.name}: {len(runs)} targets, seed {seed}; arm {arm_title(records[0]['arm'])}")
     if args.json:
         write_json(records, args.json)
         print(f"wrote {args.json}", file=sys.stderr)

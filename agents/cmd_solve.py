@@ -1,6 +1,9 @@
 """``gsj solve``: one world and one target from the command line.
 
     gsj solve --world bay.obj --target 0.5 -1.6 4.5 0.26 -0.44 0.86 [--method oracle] [--json] [--png arm.png]
+    gsj solve --arm examples/arms/snake8.json --world pipe8.obj --target ...
+
+``--arm FILE`` solves for the user's arm (docs/arms.md); without it, for the paper's 5-joint arm.
 
 The target is the tip position X Y Z and the approach vector AX AY AZ in the base frame; the roll about
 the approach vector is not controlled by the closed form (the pose's n axis follows the convention of
@@ -15,7 +18,7 @@ import sys
 
 import numpy as np
 
-from .cli_args import build_planners, int_arg
+from .cli_args import add_arm_argument, build_planners, int_arg, load_arm
 from .errors import ModelMismatch, UserError
 
 __all__ = ["register", "run", "DEFAULT_METHOD"]
@@ -40,6 +43,7 @@ def register(subparsers) -> None:
     p.add_argument("--method", default=DEFAULT_METHOD,
                    help=f"NAME or NAME:key=value[:...] (default {DEFAULT_METHOD}; random, greedy, grid, oracle, "
                         "policy, policy-search)")
+    add_arm_argument(p)
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods")
     p.add_argument("--seed", default="0", metavar="S", help="seed of the stochastic methods (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
@@ -67,16 +71,17 @@ def run(args) -> int:
     """
     from gsj_env import Problem
 
-    from .evaluate import load_user_world, parse_target
+    from .evaluate import arm_record, load_user_world, parse_target
 
     seed = int_arg(args.seed, "--seed")
+    arm = load_arm(args.arm)
     pose = parse_target(args.target)
     if "," in args.method:
         raise UserError(f"--method: expected one method, got {args.method!r}")
     planner = build_planners(args.method, args.model)[0]
     if args.png and not args.png.lower().endswith(".png"):
         raise UserError(f"--png: expected a file name ending in .png, got {args.png!r}")
-    world = load_user_world(args.world, pose, name="--world")
+    world = load_user_world(args.world, pose, name="--world", chain=arm)
     try:
         problem = Problem(world)
     except ValueError as exc:
@@ -89,6 +94,7 @@ def run(args) -> int:
             raise UserError(f"--method {planner.name}: the model does not match the environment: {exc}") from None
     out = result.to_dict(solution_only=True)
     out["world"] = args.world
+    out["arm"] = arm_record(chain, args.arm)
     out["target"] = {"position": pose[:3, 3].tolist(), "approach": pose[:3, 2].tolist(), "pose": pose.tolist()}
     if args.png:
         from .plots import plot_solution
@@ -102,9 +108,12 @@ def run(args) -> int:
 
 
 def _print_text(out: dict, method: str, png) -> None:
+    from .evaluate import arm_title
+
     def deg(xs):
         return "[" + ", ".join(f"{math.degrees(x):+.2f}" for x in xs) + "]"
 
+    print(f"arm           {arm_title(out['arm'])}")
     print(f"method        {method}")
     if out["success"]:
         print("result        solved: collision-free, within the joint limits, target position and approach met")

@@ -7,6 +7,10 @@ Flags follow rl-baselines3-zoo's ``train.py`` where they overlap (``--algo``, ``
 final model with its metadata, e.g. to ``agents/models/tunnelreach_ppo.zip``, the shipped policy).
 
     gsj train --env gsj/TunnelReach-v0 --seed 0 -n 1000000 --export agents/models/tunnelreach_ppo.zip
+    gsj train --arm examples/arms/snake8.json -n 200000 --out runs/snake8
+
+``--arm FILE`` trains for the user's arm (docs/arms.md): the training worlds and the evaluation suite are
+built around witnesses of that arm (the env kwarg ``chain``); without it, the paper's 5-joint arm.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import argparse
 import os
 import time
 
-from .cli_args import parse_key_values
+from .cli_args import add_arm_argument, load_arm, parse_key_values
 from .errors import UserError
 
 __all__ = ["register", "run"]
@@ -34,6 +38,7 @@ def register(subparsers) -> None:
     p.add_argument("--algo", default="ppo", help="only ppo (default)")
     p.add_argument("--env", default=None, help="gsj/TunnelReach-v0 (default: agents.train.DEFAULT_ENV) or gsj/TunnelPath-v0")
     p.add_argument("-n", "--n-timesteps", type=int, default=-1, help="total env steps (default: the YAML's n_timesteps)")
+    add_arm_argument(p)
     p.add_argument("--conf-file", default=None, help="hyperparameters YAML, rl-zoo format (default agents/hyperparams/ppo.yml)")
     p.add_argument("--hyperparams", nargs="+", default=None, metavar="KEY:VALUE", help="override hyperparameters, e.g. n_envs:4 learning_rate:lin_3e-4")
     p.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY:VALUE", help="override env kwargs, e.g. family:hard")
@@ -78,6 +83,12 @@ def run(args) -> int:
     """
     from .train import DEFAULT_ENV, EVAL_SUITE, TrainSettings, ship, train
 
+    arm = load_arm(args.arm)
+    env_kwargs = parse_key_values(args.env_kwargs, "--env-kwargs")
+    if arm is not None:
+        if "chain" in env_kwargs:
+            raise UserError("--env-kwargs: chain is set by --arm; give one of them")
+        env_kwargs["chain"] = arm
     if args.algo.lower() != "ppo":
         raise UserError(f"--algo: only ppo is supported, got {args.algo!r}")
     if args.n_timesteps == 0 or args.n_timesteps < -1:
@@ -86,11 +97,12 @@ def run(args) -> int:
         raise UserError(f"--seed: expected a non-negative integer, got {args.seed}")
     env_id = args.env if args.env is not None else DEFAULT_ENV
     eval_suite = args.eval_suite if args.eval_suite is not None else EVAL_SUITE
-    out = args.out or os.path.join(args.log_folder, "ppo", f"{env_id.replace('/', '-')}_{args.seed}")
+    stem = "" if arm is None else os.path.splitext(os.path.basename(args.arm))[0] + "_"
+    out = args.out or os.path.join(args.log_folder, "ppo", f"{env_id.replace('/', '-')}_{stem}{args.seed}")
     settings = TrainSettings(
         env_id=env_id, timesteps=None if args.n_timesteps < 0 else args.n_timesteps, seed=args.seed, out=out,
         conf_file=args.conf_file, hyperparams=parse_key_values(args.hyperparams, "--hyperparams"),
-        env_kwargs=parse_key_values(args.env_kwargs, "--env-kwargs"), eval_freq=args.eval_freq,
+        env_kwargs=env_kwargs, eval_freq=args.eval_freq,
         eval_suite=eval_suite or None, eval_episodes=args.eval_episodes, save_freq=args.save_freq,
         tensorboard=not args.no_tensorboard, tensorboard_log=args.tensorboard_log, progress=args.progress,
         vec_env=args.vec_env, device=args.device, verbose=args.verbose, trained_agent=args.trained_agent,

@@ -9,9 +9,10 @@ Seeds: target t of a suite is solved by every method with the seed ``target_seed
 SeedSequence of (seed, t)), so a target's answer does not depend on ``--limit``, on the order of the
 methods or on the other targets, and ``gsj solve --seed`` can reproduce it.
 
-A suite file (JSON) is a small list of worlds:
+A suite file (JSON) is a small list of worlds, for one arm:
 
     {"name": "my-suite",
+     "arm": "snake8.json",                                                          # optional: an arm file
      "worlds": [
        {"world": "pipe.obj", "target": [x, y, z, ax, ay, az], "name": "pipe"},   # a mesh/URDF and a target
        {"world": "bay.urdf", "pose": [[...], [...], [...], [0, 0, 0, 1]]},           # ... or a full 4x4 pose
@@ -20,7 +21,9 @@ A suite file (JSON) is a small list of worlds:
        {"paper": true}                                                              # Section 4.1's world
      ]}
 
-Relative world paths are relative to the suite file. Targets are tip position and approach vector in
+Relative world and arm paths are relative to the suite file. Every world of the suite is built or
+loaded for the suite's arm: the file's ``"arm"``, else ``load_suite``'s ``chain`` (``gsj evaluate --arm``;
+both given: they must be the same arm), else the paper's 5-joint arm. Targets are tip position and approach vector in
 the base frame; see :func:`target_pose` for the roll.
 """
 
@@ -33,13 +36,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gsj_core import Chain, arm_label
 from gsj_env import Problem
 from gsj_env import worlds as gsj_worlds
 
 from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
-           "target_seed", "run_suite", "summarize", "difficulty_of", "print_table", "write_json",
+           "target_seed", "run_suite", "arm_record", "arm_title", "summarize", "difficulty_of", "print_table", "write_json",
            "RECORD_KEYS", "wilson"]
 
 #: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
@@ -47,7 +51,7 @@ BUILTIN_SUITES = tuple(gsj_worlds.SUITES)
 WORLD_SUFFIXES = (".obj", ".urdf")
 
 #: keys of every per-method record of the evaluation JSON (plus ``targets``, the per-target list)
-RECORD_KEYS = ("method", "planner", "options", "suite", "seed", "n_targets", "n_success", "success_rate",
+RECORD_KEYS = ("method", "planner", "options", "suite", "arm", "seed", "n_targets", "n_success", "success_rate",
                "success_ci95", "collision_rate", "limit_violation_rate", "dead_end_rate", "mean_clearance",
                "min_clearance", "mean_roll_error", "max_roll_error", "solve_ms", "solve_ms_median",
                "solve_ms_max", "queries", "queries_max", "rays")
@@ -130,13 +134,25 @@ def parse_target(values, name: str = "--target") -> np.ndarray:
 # ------------------------------------------------------------------------------------------ suites
 @dataclass
 class Suite:
-    """A named list of worlds."""
+    """A named list of worlds, all for one arm.
+
+    Attributes
+    ----------
+    name : str
+    worlds : sequence of gsj_env.worlds.World
+    chain : gsj_core.Chain or None
+        The arm every world is for; None: the paper's arm.
+    arm_file : str or None
+        The arm file it came from (``--arm`` or the suite file's ``"arm"``).
+    """
 
     name: str
     worlds: list
+    chain: Chain | None = None
+    arm_file: str | None = None
 
 
-def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
+def load_user_world(path: str, pose: np.ndarray, name: str = "--world", chain: Chain | None = None):
     """A user's .obj / .urdf world with a target pose.
 
     Parameters
@@ -147,10 +163,13 @@ def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
         (4, 4) target pose.
     name : str, default "--world"
         The flag, for the error.
+    chain : gsj_core.Chain, optional
+        The arm (``--arm``); None: the paper's arm.
 
     Returns
     -------
     gsj_env.worlds.World
+        Whose ``chain`` is the arm.
 
     Raises
     ------
@@ -167,7 +186,7 @@ def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
     if not os.path.isfile(path):
         raise UserError(f"{name}: not a file: {path}")
     try:
-        return gsj_worlds.load_world(path, target=pose)
+        return gsj_worlds.load_world(path, target=pose, chain=chain)
     except FileNotFoundError as exc:
         raise UserError(f"{name}: file not found: {exc.filename or path}") from None
     except (ValueError, OSError, UnicodeDecodeError) as exc:
@@ -186,7 +205,7 @@ def _one_line(exc) -> str:
     return text[0] if text else type(exc).__name__
 
 
-def _builtin(name: str, limit=None) -> list:
+def _builtin(name: str, limit=None, chain=None) -> list:
     """A built-in suite (gsj_env builds its worlds lazily: only the first ``limit`` are built here; without a
     limit the lazy sequence itself is returned and worlds are built as the evaluation reaches them)."""
     worlds = gsj_worlds
@@ -194,13 +213,35 @@ def _builtin(name: str, limit=None) -> list:
         raise UserError(f"--suite: unknown suite {name!r}; choose from {', '.join(BUILTIN_SUITES)} "
                         f"or a .json / .obj / .urdf file")
     try:
-        ws = worlds.suite(name)
+        ws = worlds.suite(name, chain)
     except (KeyError, ValueError) as exc:
         raise UserError(f"--suite: unknown suite {name!r} ({_one_line(exc)})") from None
+    try:
+        ws[0]                                     # built now: a suite not defined for this arm says so here
+    except ValueError as exc:
+        raise UserError(f"--suite {name}: not available for this arm ({_one_line(exc)})") from None
     return [ws[i] for i in range(min(limit, len(ws)))] if limit is not None else ws
 
 
-def _suite_file(path: str) -> Suite:
+def _suite_arm(data: dict, path: str, chain, arm_file):
+    """The arm of a suite file: its ``"arm"`` (relative to the file), checked against ``chain``."""
+    if "arm" not in data:
+        return chain, arm_file
+    spec = data["arm"]
+    if not isinstance(spec, str) or not spec:
+        raise UserError(f"--suite: {path}: \"arm\": expected the path of an arm file (docs/arms.md)")
+    apath = spec if os.path.isabs(spec) else os.path.join(os.path.dirname(os.path.abspath(path)), spec)
+    try:
+        own = Chain.from_file(apath)
+    except ValueError as exc:
+        raise UserError(f"--suite: {path}: \"arm\": {_one_line(exc)}") from None
+    if chain is not None and not chain.same_as(own):
+        raise UserError(f"--suite: {path} is for the arm {spec} ({arm_label(own)}), but --arm gives another "
+                        f"({arm_label(chain)})")
+    return own, (arm_file if chain is not None else spec)
+
+
+def _suite_file(path: str, chain=None, arm_file=None) -> Suite:
     try:
         with open(path, encoding="utf-8") as fh:
             data = json.load(fh)
@@ -215,6 +256,7 @@ def _suite_file(path: str) -> Suite:
     if not isinstance(data, dict) or not isinstance(data.get("worlds"), list) or not data["worlds"]:
         raise UserError(f"--suite: {path}: expected an object with a non-empty list \"worlds\" (docs/planners.md)")
     base = os.path.dirname(os.path.abspath(path))
+    chain, arm_file = _suite_arm(data, path, chain, arm_file)
     out = []
     for k, entry in enumerate(data["worlds"]):
         where = f"--suite: {path}: worlds[{k}]"
@@ -237,7 +279,7 @@ def _suite_file(path: str) -> Suite:
                 pose = parse_target(t if isinstance(t, list) else [t], name=f"{where}.target")
             else:
                 raise UserError(f"{where}: a world file needs \"target\" [x, y, z, ax, ay, az] or \"pose\" (4x4)")
-            w = load_user_world(wpath, pose, name=f"{where}.world")
+            w = load_user_world(wpath, pose, name=f"{where}.world", chain=chain)
             if entry.get("name"):
                 w = _rename(w, str(entry["name"]))
             out.append(w)
@@ -247,20 +289,23 @@ def _suite_file(path: str) -> Suite:
                 raise UserError(f"{where}.seed: expected an integer")
             worlds = gsj_worlds
             try:
-                out.append(worlds.generate(str(entry["family"]), seed))
+                out.append(worlds.generate(str(entry["family"]), seed, chain=chain))
             except (KeyError, ValueError) as exc:
                 raise UserError(f"{where}.family: {_one_line(exc)}") from None
         elif "suite" in entry:
             limit = entry.get("limit")
             if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
                 raise UserError(f"{where}.limit: expected a positive integer")
-            out.extend(_builtin(str(entry["suite"]), limit))
+            out.extend(_builtin(str(entry["suite"]), limit, chain))
         elif entry.get("paper"):
-            out.append(gsj_worlds.paper_world())
+            try:
+                out.append(gsj_worlds.paper_world(chain))
+            except ValueError as exc:
+                raise UserError(f"{where}.paper: {_one_line(exc)}") from None
         else:
             raise UserError(f"{where}: expected one of the keys \"world\", \"family\", \"suite\", \"paper\"")
     name = data.get("name") or os.path.splitext(os.path.basename(path))[0]
-    return Suite(str(name), out)
+    return Suite(str(name), out, chain, arm_file)
 
 
 def _rename(world, name: str):
@@ -272,7 +317,8 @@ def _rename(world, name: str):
     return world
 
 
-def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
+def load_suite(spec: str, target=None, limit: int | None = None, chain: Chain | None = None,
+               arm_file: str | None = None) -> Suite:
     """The worlds of a ``--suite``.
 
     Parameters
@@ -283,6 +329,11 @@ def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
         (4, 4) pose; required with a world file.
     limit : int, optional
         Keep the first ``limit`` worlds.
+    chain : gsj_core.Chain, optional
+        The arm (``--arm``): the built-in suites are built around its witnesses, user worlds loaded for
+        it. None: the paper's arm, or the suite file's ``"arm"``.
+    arm_file : str, optional
+        Where ``chain`` came from (kept in :attr:`Suite.arm_file` for the reports).
 
     Returns
     -------
@@ -297,16 +348,19 @@ def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
         raise UserError(f"--limit: expected a positive integer, got {limit!r}")
     if not isinstance(spec, str) or not spec:
         raise UserError("--suite: expected a suite name or a file")
+    if chain is not None and not isinstance(chain, Chain):
+        raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
     if spec in BUILTIN_SUITES:
-        suite = Suite(spec, _builtin(spec, limit))
+        suite = Suite(spec, _builtin(spec, limit, chain), chain, arm_file)
     else:
         suffix = os.path.splitext(spec)[1].lower()
         if suffix == ".json":
-            suite = _suite_file(spec)
+            suite = _suite_file(spec, chain, arm_file)
         elif suffix in WORLD_SUFFIXES:
             if target is None:
                 raise UserError(f"--suite {spec}: a world file needs --target X Y Z AX AY AZ")
-            suite = Suite(os.path.splitext(os.path.basename(spec))[0], [load_user_world(spec, target, "--suite")])
+            suite = Suite(os.path.splitext(os.path.basename(spec))[0],
+                          [load_user_world(spec, target, "--suite", chain)], chain, arm_file)
         else:
             raise UserError(f"--suite: unknown suite {spec!r}; choose from {', '.join(BUILTIN_SUITES)} "
                             f"or a .json suite file / .obj / .urdf world")
@@ -361,12 +415,14 @@ def difficulty_of(world) -> float:
 
 @dataclass
 class Run:
-    """One target of a suite: its world, index, seed, and the result of each method (name -> PlanResult)."""
+    """One target of a suite: its world, index, seed, the arm it was solved for, and the result of each
+    method (name -> PlanResult)."""
 
     index: int
     world: object
     seed: int
     results: dict = field(default_factory=dict)
+    chain: Chain | None = None
 
     @property
     def name(self) -> str:
@@ -418,6 +474,7 @@ def run_suite(worlds, planners, seed: int = 0, chain=None, progress: bool = True
         world = worlds[index]                     # built-in suites build their worlds on demand
         run = Run(index, world if keep_worlds else None, target_seed(seed, index))
         with Problem(world, chain) as problem:
+            run.chain = problem.chain
             for planner in planners:
                 try:
                     run.results[planner.name] = planner.plan(problem, seed=run.seed)
@@ -465,7 +522,44 @@ def _fin(x):
     return float(x) if x is not None and math.isfinite(float(x)) else None
 
 
-def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets: bool = True) -> list:
+def arm_record(chain: Chain, arm_file: str | None = None) -> dict:
+    """The arm as the evaluation records hold it.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain
+    arm_file : str, optional
+        The arm file it came from.
+
+    Returns
+    -------
+    dict
+        ``n``, ``label`` (:func:`gsj_core.arm_label`), ``file`` (None: not from a file) and ``spec``
+        (``Chain.to_dict()``: ``Chain.from_dict`` rebuilds the arm exactly).
+    """
+    return {"n": int(chain.n), "label": arm_label(chain), "file": arm_file, "spec": chain.to_dict()}
+
+
+def arm_title(record: dict) -> str:
+    """An :func:`arm_record` as a table title's words: its label, then its file or "the paper's arm".
+
+    Parameters
+    ----------
+    record : dict
+        From :func:`arm_record`.
+
+    Returns
+    -------
+    str
+    """
+    if record["file"]:
+        return f"{record['label']} ({record['file']})"
+    paper = Chain.from_dict(record["spec"]).same_as(Chain.paper())
+    return record["label"] + (" (the paper's arm)" if paper else "")
+
+
+def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets: bool = True,
+              arm_file: str | None = None) -> list:
     """One record (dict) per method, the evaluation JSON.
 
     Parameters
@@ -479,12 +573,15 @@ def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets:
         The evaluation's seed, copied into the records.
     with_targets : bool, default True
         Include the per-target list ``targets``.
+    arm_file : str, optional
+        The arm file of the runs' arm, copied into ``arm``.
 
     Returns
     -------
     list of dict
         The keys of :data:`RECORD_KEYS`:
-        method, planner (name and options), options, suite, seed, n_targets, n_success,
+        method, planner (name and options), options, suite, arm (:func:`arm_record` of the arm the runs
+        were solved for), seed, n_targets, n_success,
         success_rate (collision-free, within the joint box, target met), success_ci95 (Wilson),
         collision_rate (a complete configuration that touches a wall), limit_violation_rate (a complete
         configuration outside the joint box; a configuration can do both), dead_end_rate (no complete
@@ -497,6 +594,10 @@ def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets:
     """
     if not runs:
         return []
+    chains = [r.chain for r in runs]
+    if any(c is None for c in chains) or any(not c.same_as(chains[0]) for c in chains):
+        raise ValueError("runs: expected runs of run_suite, all for one arm (summarize each arm's runs apart)")
+    arm = arm_record(chains[0], arm_file)
     names = list(runs[0].results)
     by_name = {p.name: p for p in (planners or [])}
     records = []
@@ -512,7 +613,7 @@ def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets:
             "method": name,
             "planner": planner.describe() if planner else name,
             "options": planner.options() if planner else {},
-            "suite": suite, "seed": int(seed), "n_targets": n, "n_success": len(ok),
+            "suite": suite, "arm": arm, "seed": int(seed), "n_targets": n, "n_success": len(ok),
             "success_rate": len(ok) / n,
             "success_ci95": list(wilson(len(ok), n)),
             "collision_rate": sum(1 for x in complete if not x.collision_free) / n,

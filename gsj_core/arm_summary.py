@@ -8,7 +8,7 @@ import numpy as np
 from .chain import Chain
 from .distances import distance_bounds
 
-__all__ = ["arm_summary", "format_arm_summary"]
+__all__ = ["arm_summary", "format_arm_summary", "arm_label"]
 
 
 def arm_summary(chain: Chain) -> dict:
@@ -49,6 +49,34 @@ def arm_summary(chain: Chain) -> dict:
 
 def _g(x: float) -> str:
     return f"{x:.6g}"
+
+
+def _span(values, unit: str = "") -> str:
+    """One value when all are equal, else ``lo-hi`` (4 significant digits)."""
+    lo, hi = float(np.min(values)), float(np.max(values))
+    return f"{lo:.4g}{unit}" if lo == hi else f"{lo:.4g}-{hi:.4g}{unit}"
+
+
+def arm_label(chain: Chain) -> str:
+    """A one-line description of an arm, for table titles and messages.
+
+    Parameters
+    ----------
+    chain : Chain
+
+    Returns
+    -------
+    str
+        ``"n = 8, links 1, twist 9 deg, limits 25 deg, radius 0.2"``: one value per quantity when every
+        joint has it, else its range ``lo-hi`` over the joints; the limits are the largest magnitude of
+        ``beta_lo``, ``beta_hi``, ``gamma_lo``, ``gamma_hi`` of each joint (a symmetric box is one number).
+    """
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+    lim = np.rad2deg(np.max(np.abs(np.stack([chain.beta_lo, chain.beta_hi, chain.gamma_lo, chain.gamma_hi])),
+                            axis=0))
+    return (f"n = {chain.n}, links {_span(chain.lengths)}, twist {_span(np.rad2deg(chain.twists), ' deg')}, "
+            f"limits {_span(lim, ' deg')}, radius {chain.link_radius:.4g}")
 
 
 def _pair(p) -> str:

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from gsj_core import Chain, solve
+from gsj_core import Chain, arm_label, solve
 
 from . import geometry as geo
 from .chainconsts import ChainConstants, chain_key
@@ -41,8 +41,10 @@ class Problem:
     world : gsj_env.worlds.World
         The walls (loaded into the Sim) and, unless ``target`` is given, the target.
     chain : gsj_core.Chain, optional
-        Defaults to the chain the world was built for, else ``Chain.paper()``. A world with a witness
-        must match its n.
+        Default: the arm the world is for (``world.chain``; ``constants.chain`` when ``constants`` is
+        given). A World without a chain (built by hand) is for the paper's arm, ``Chain.paper()``. A chain
+        different from ``world.chain`` (:meth:`gsj_core.Chain.same_as`) is refused, and so is one whose n
+        does not match the world's witness.
     margin : float, optional
         The clearance query margin (default gsj_env.sim.DEFAULT_MARGIN).
     sim : gsj_env.sim.Sim, optional
@@ -70,9 +72,13 @@ class Problem:
                  sim: Sim | None = None, constants: ChainConstants | None = None, target=None, gui: bool = False,
                  visual: bool = False):
         if chain is None:
-            chain = constants.chain if constants is not None else (world.chain or Chain.paper())
+            chain = constants.chain if constants is not None else (
+                world.chain if world.chain is not None else Chain.paper())
         if not isinstance(chain, Chain):
             raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+        if world.chain is not None and not chain.same_as(world.chain):
+            raise ValueError(f"chain: the world {world.name!r} is for another arm ({arm_label(world.chain)}), "
+                             f"got {arm_label(chain)}; pass no chain to solve for the world's own arm")
         if world.witness is not None and np.shape(world.witness) != (chain.n + 1, 3):
             raise ValueError(f"chain: the world {world.name!r} was built for n = {np.shape(world.witness)[0] - 1}, "
                              f"not n = {chain.n}")

@@ -21,6 +21,9 @@
 * ``training_world(rng, family="train", chain=None)``: a training world; its index is drawn from ``rng``
   and its split is always "train", whose seed stream is disjoint from every suite's.
 * ``load_world(path, target, chain=None)``: a user .obj / .urdf (gsj_env.worlds.user for the checks).
+
+Every world carries the arm it is for (``World.chain``): the ``chain`` given to these functions, and
+``Chain.paper()``, the paper's 5-joint arm, when ``chain`` is None. ``Problem(world)`` solves for that arm.
 """
 
 from __future__ import annotations
@@ -245,13 +248,16 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
     target : array_like
         (4, 4) tip pose (see :func:`pose_from_approach`).
     chain : gsj_core.Chain, optional
-        Default: the paper's arm.
+        The arm the world is for (its reach and the probe below use it). None means the paper's arm,
+        ``Chain.paper()``.
     name : str, optional
         Default: the file's name.
 
     Returns
     -------
     World
+        Whose ``chain`` is ``chain`` (``Chain.paper()`` when None was given), so that ``Problem(world)``
+        solves for that arm.
 
     Raises
     ------
@@ -269,9 +275,9 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
     if ext == ".obj":
         verts, faces = read_obj(path)
         world = World(name=name or f"user:{base}", target=tgt, meshes=((verts, faces),), split="user",
-                      camera=_camera_from_points(verts))
+                      chain=chain, camera=_camera_from_points(verts))
     elif ext == ".urdf":
-        world = World(name=name or f"user:{base}", target=tgt, urdf=path, split="user",
+        world = World(name=name or f"user:{base}", target=tgt, urdf=path, split="user", chain=chain,
                       camera=_camera_from_points(np.array([[0, 0, 0], tgt[:3, 3]], float)))
     else:
         raise ValueError(f"world: expected a .obj mesh or a .urdf file, got {base!r}")

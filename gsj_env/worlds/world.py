@@ -34,7 +34,9 @@ class World:
     urdf : str or None
         Absolute path of a user URDF (loaded fixed at the base frame).
     chain : gsj_core.Chain or None
-        The chain a procedural world (and its witness) was built for.
+        The arm the world is for: the chain a procedural world (and its witness) was built for, the one a
+        user world was loaded for (``gsj_env.worlds.load_world``). None only for a World built by hand,
+        which means the paper's arm: ``gsj_env.Problem`` then uses ``Chain.paper()``.
     witness : (n+1, 3) array or None
         Joint centres of a within-limits, collision-free configuration reaching ``target``.
     witness_distances, witness_branches : the witness in the closed form's coordinates.
