@@ -238,7 +238,7 @@ def _suite_arm(data: dict, path: str, chain, arm_file):
     if chain is not None and not chain.same_as(own):
         raise UserError(f"--suite: {path} is for the arm {spec} ({arm_label(own)}), but --arm gives another "
                         f"({arm_label(chain)})")
-    return own, (arm_file if chain is not None else spec)
+    return own, (arm_file if chain is not None else os.path.normpath(os.path.join(os.path.dirname(path), spec)))
 
 
 def _suite_file(path: str, chain=None, arm_file=None) -> Suite:

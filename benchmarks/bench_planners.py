@@ -5,8 +5,12 @@ For each suite (default heldout, heldout-hard, paper) every method solves every 
 core. Prints one table per suite and a Markdown table for docs/planners.md / the README; ``--json``
 writes {suite: [records]} (the records of ``gsj evaluate --json``).
 
+``--arm FILE [FILE ...]``: the suites built for each arm file in turn (default the paper's arm);
+the Markdown table then has an arm column.
+
 Usage: .venv/bin/python benchmarks/bench_planners.py [--suites heldout heldout-hard paper]
-       [--methods random,greedy,grid,oracle] [--limit N] [--seed 0] [--json out.json] [--out DIR]
+       [--methods random,greedy,grid,oracle] [--limit N] [--seed 0] [--arm FILE ...] [--json out.json]
+       [--out DIR]
 """
 
 from __future__ import annotations
@@ -24,17 +28,20 @@ import time  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from agents.cli_args import build_planners  # noqa: E402
-from agents.evaluate import load_suite, print_table, run_suite, summarize  # noqa: E402
+from agents.cli_args import build_planners, load_arm  # noqa: E402
+from agents.errors import UserError  # noqa: E402
+from agents.evaluate import arm_title, load_suite, print_table, run_suite, summarize  # noqa: E402
 
 
-def markdown(all_records: dict) -> str:
-    lines = ["| suite | method | success | collision | limits | dead end | mean clearance | ms/target | queries/target |",
-             "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
-    for suite, records in all_records.items():
+def markdown(all_records: dict, with_arm: bool = False) -> str:
+    head = "| arm " if with_arm else ""
+    lines = [head + "| suite | method | success | collision | limits | dead end | mean clearance | ms/target | queries/target |",
+             ("| --- " if with_arm else "") + "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for key, records in all_records.items():
         for r in records:
             clr = "-" if r["mean_clearance"] is None else f"{r['mean_clearance']:.3f}"
-            lines.append(f"| {suite} ({r['n_targets']}) | {r['planner']} | {100 * r['success_rate']:.1f}% | "
+            arm = f"| n = {r['arm']['n']} ({r['arm']['file'] or 'paper'}) " if with_arm else ""
+            lines.append(f"{arm}| {r['suite']} ({r['n_targets']}) | {r['planner']} | {100 * r['success_rate']:.1f}% | "
                          f"{100 * r['collision_rate']:.1f}% | {100 * r['limit_violation_rate']:.1f}% | "
                          f"{100 * r['dead_end_rate']:.1f}% | {clr} | {r['solve_ms']:.1f} | {r['queries']:.0f} |")
     return "\n".join(lines)
@@ -46,32 +53,43 @@ def main(argv=None) -> int:
     ap.add_argument("--methods", default="random,greedy,grid,oracle")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--arm", nargs="+", default=None, metavar="FILE", help="arm files (default the paper's arm)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--out", default=None, help="pictures per suite in DIR/<suite>/")
     args = ap.parse_args(argv)
-    planners = build_planners(args.methods)
+    try:
+        planners = build_planners(args.methods)
+        arms = [(f, load_arm(f)) for f in args.arm] if args.arm else [(None, None)]
+    except UserError as exc:
+        ap.error(str(exc))
     all_records = {}
     t0 = time.perf_counter()
-    for name in args.suites:
-        suite = load_suite(name, limit=args.limit)
-        runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
-        records = summarize(runs, planners, suite=suite.name, seed=args.seed)
-        print_table(records, title=f"{suite.name}: {len(runs)} targets, seed {args.seed}")
-        all_records[suite.name] = records
-        if args.out:
-            from agents.plots import plot_arms, plot_success_vs_difficulty
-
-            d = os.path.join(args.out, suite.name)
-            plot_success_vs_difficulty(records, os.path.join(d, "success_vs_difficulty.png"), title=suite.name)
-            plot_arms(runs, os.path.join(d, "arms.png"), title=suite.name)
+    for arm_file, chain in arms:
+        for name in args.suites:
+            suite = load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
+            runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
+            records = summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=arm_file)
+            print_table(records, title=f"{suite.name}: {len(runs)} targets, seed {args.seed}; "
+                                       f"arm {arm_title(records[0]['arm'])}")
+            key = suite.name if arm_file is None else f"{arm_file}:{suite.name}"
+            all_records[key] = records
+            if args.out:
+                _pictures(runs, records, os.path.join(args.out, key.replace("/", "_").replace(":", "_")), suite.name)
     print()
-    print(markdown(all_records))
+    print(markdown(all_records, with_arm=args.arm is not None))
     print(f"\n{platform.processor() or platform.machine()}, python {platform.python_version()}, "
           f"{time.perf_counter() - t0:.0f} s in all")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(all_records, fh, indent=1)
     return 0
+
+
+def _pictures(runs, records, d, title):
+    from agents.plots import plot_arms, plot_success_vs_difficulty
+
+    plot_success_vs_difficulty(records, os.path.join(d, "success_vs_difficulty.png"), title=title)
+    plot_arms(runs, os.path.join(d, "arms.png"), title=title)
 
 
 if __name__ == "__main__":

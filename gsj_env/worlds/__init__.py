@@ -234,7 +234,8 @@ def _path_world(family, split, index, chain):
 
 def _path_split(split):
     # path worlds get their own seed streams (split ids of tunnel.world_seed)
-    return {"path-train": "path", "path-heldout": "path-heldout", "path-heldout-hard": "path-heldout-hard"}[split]
+    return {"path-train": "path", "path-heldout": "path-heldout", "path-heldout-hard": "path-heldout-hard",
+            "path-validation": "path-validation"}[split]
 
 
 # ------------------------------------------------------------------------------------ user worlds

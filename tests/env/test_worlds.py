@@ -50,7 +50,7 @@ def test_every_suite_world_is_solvable(name):
         assert np.median(clear) > 0.05
 
 
-@pytest.mark.parametrize("name", ["heldout", "heldout-hard", "paper"])
+@pytest.mark.parametrize("name", ["heldout", "heldout-hard", "paper", "validation"])
 def test_every_path_suite_waypoint_is_solvable(name):
     suite = W.path_suite(name)
     assert len(suite) >= (4 if name == "paper" else 50)
