@@ -71,3 +71,15 @@ def test_mixed_arm_rows_and_bounds():
 def test_not_a_chain():
     with pytest.raises(ValueError, match="chain"):
         arm_summary({"n": 5})
+
+
+def test_arm_label():
+    from gsj_core import arm_label
+
+    assert arm_label(Chain.paper()) == "n = 5, links 1, twist 9 deg, limits 25 deg, radius 0.2"
+    tapered = Chain.uniform(10, length=np.linspace(1.0, 0.6, 10), limit=np.deg2rad(30.0), link_radius=0.12)
+    assert arm_label(tapered) == "n = 10, links 0.6-1, twist 9 deg, limits 30 deg, radius 0.12"
+    lop = Chain(4, 1.0, [0.0, 0.1, 0.0, 0.0], -0.2, np.array([0.2, 0.2, 0.3, 0.2]), -0.1, 0.1, 0.3)
+    assert arm_label(lop) == "n = 4, links 1, twist 0-5.73 deg, limits 11.46-17.19 deg, radius 0.3"
+    with pytest.raises(ValueError, match="chain"):
+        arm_label({"n": 5})
