@@ -73,6 +73,8 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
+    from gsj_core import arm_title
+
     from . import evaluate as E
     from .planners import make_planner, parse_spec, uses_model
     from .train import TrainSettings, train
@@ -122,7 +124,7 @@ def run(args) -> int:
         records = E.summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=suite.arm_file)
         all_records += records
         E.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}; "
-                                     f"arm {E.arm_title(records[0]['arm'])}")
+                                     f"arm {arm_title(records[0]['arm'])}")
         _pictures(runs, records, args.out, suite.name)
     E.write_json(all_records, os.path.join(args.out, "evaluation.json"))
     print(f"[3/3] written: {args.out}/evaluation.json and pictures; total {time.perf_counter() - t_all:.0f} s")

@@ -68,7 +68,9 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
-    from .evaluate import arm_title, load_suite, parse_target, print_table, run_suite, summarize, write_json
+    from gsj_core import arm_title
+
+    from .evaluate import load_suite, parse_target, print_table, run_suite, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None

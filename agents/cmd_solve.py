@@ -71,7 +71,9 @@ def run(args) -> int:
     """
     from gsj_env import Problem
 
-    from .evaluate import arm_record, load_user_world, parse_target
+    from gsj_core import arm_record
+
+    from .evaluate import load_user_world, parse_target
 
     seed = int_arg(args.seed, "--seed")
     arm = load_arm(args.arm)
@@ -108,7 +110,7 @@ def run(args) -> int:
 
 
 def _print_text(out: dict, method: str, png) -> None:
-    from .evaluate import arm_title
+    from gsj_core import arm_title
 
     def deg(xs):
         return "[" + ", ".join(f"{math.degrees(x):+.2f}" for x in xs) + "]"

@@ -36,14 +36,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gsj_core import Chain, arm_label
+from gsj_core import Chain, arm_label, arm_record
 from gsj_env import Problem
 from gsj_env import worlds as gsj_worlds
 
 from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
-           "target_seed", "run_suite", "arm_record", "arm_title", "summarize", "difficulty_of", "print_table", "write_json",
+           "target_seed", "run_suite", "summarize", "difficulty_of", "print_table", "write_json",
            "RECORD_KEYS", "wilson"]
 
 #: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
@@ -522,42 +522,6 @@ def _fin(x):
     return float(x) if x is not None and math.isfinite(float(x)) else None
 
 
-def arm_record(chain: Chain, arm_file: str | None = None) -> dict:
-    """The arm as the evaluation records hold it.
-
-    Parameters
-    ----------
-    chain : gsj_core.Chain
-    arm_file : str, optional
-        The arm file it came from.
-
-    Returns
-    -------
-    dict
-        ``n``, ``label`` (:func:`gsj_core.arm_label`), ``file`` (None: not from a file) and ``spec``
-        (``Chain.to_dict()``: ``Chain.from_dict`` rebuilds the arm exactly).
-    """
-    return {"n": int(chain.n), "label": arm_label(chain), "file": arm_file, "spec": chain.to_dict()}
-
-
-def arm_title(record: dict) -> str:
-    """An :func:`arm_record` as a table title's words: its label, then its file or "the paper's arm".
-
-    Parameters
-    ----------
-    record : dict
-        From :func:`arm_record`.
-
-    Returns
-    -------
-    str
-    """
-    if record["file"]:
-        return f"{record['label']} ({record['file']})"
-    paper = Chain.from_dict(record["spec"]).same_as(Chain.paper())
-    return record["label"] + (" (the paper's arm)" if paper else "")
-
-
 def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets: bool = True,
               arm_file: str | None = None) -> list:
     """One record (dict) per method, the evaluation JSON.
@@ -580,7 +544,7 @@ def summarize(runs, planners=None, suite: str = "", seed: int = 0, with_targets:
     -------
     list of dict
         The keys of :data:`RECORD_KEYS`:
-        method, planner (name and options), options, suite, arm (:func:`arm_record` of the arm the runs
+        method, planner (name and options), options, suite, arm (:func:`gsj_core.arm_record` of the arm the runs
         were solved for), seed, n_targets, n_success,
         success_rate (collision-free, within the joint box, target met), success_ci95 (Wilson),
         collision_rate (a complete configuration that touches a wall), limit_violation_rate (a complete

@@ -30,7 +30,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from agents.cli_args import build_planners, load_arm  # noqa: E402
 from agents.errors import UserError  # noqa: E402
-from agents.evaluate import arm_title, load_suite, print_table, run_suite, summarize  # noqa: E402
+from gsj_core import arm_title  # noqa: E402
+from agents.evaluate import load_suite, print_table, run_suite, summarize  # noqa: E402
 
 
 def markdown(all_records: dict, with_arm: bool = False) -> str:

@@ -14,10 +14,11 @@ Where each equation lives:
   baseline      numerical.py dls_ik: damped least squares, the speed yardstick (not in the paper)
   arm files     chain.py     Chain.from_dict / to_dict / from_file / to_file (docs/arms.md)
   URDF          urdf.py      chain_to_urdf, write_urdf (Eq. 1 as URDF joints)
-  summary       arm_summary.py arm_summary, format_arm_summary (n, reach, Eq. 11 bounds)
+  summary       arm_summary.py arm_summary, format_arm_summary (n, reach, Eq. 11 bounds), arm_label,
+                             arm_record, arm_title (the arm in reports)
 """
 
-from .arm_summary import arm_label, arm_summary, format_arm_summary
+from .arm_summary import arm_label, arm_record, arm_summary, arm_title, format_arm_summary
 from .chain import ARM_DEFAULTS, ARM_KEYS, Chain
 from .distances import (DistanceBounds, distance_bounds, distance_index, distance_names, distances_from_joints,
                         lO_bounds, lO_interval, lv2_interval, lv_bounds, placing_circle)
@@ -39,5 +40,5 @@ __all__ = [
     "sphere_intersection", "sphere_intersection_paper", "SphereIntersection", "SphereCircle",
     "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle", "dls_ik", "dls_seed",
     "DLSResult", "ARM_KEYS", "ARM_DEFAULTS", "chain_to_urdf", "write_urdf", "urdf_joint_names", "urdf_frame_names",
-    "arm_summary", "format_arm_summary", "arm_label",
+    "arm_summary", "format_arm_summary", "arm_label", "arm_record", "arm_title",
 ]

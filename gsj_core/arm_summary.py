@@ -8,7 +8,7 @@ import numpy as np
 from .chain import Chain
 from .distances import distance_bounds
 
-__all__ = ["arm_summary", "format_arm_summary", "arm_label"]
+__all__ = ["arm_summary", "format_arm_summary", "arm_label", "arm_record", "arm_title"]
 
 
 def arm_summary(chain: Chain) -> dict:
@@ -116,3 +116,40 @@ def format_arm_summary(chain: Chain, source: str | None = None) -> str:
     for name, (lo, hi) in s["bounds"].items():
         lines.append(f"  {name:<{width}}  {_g(lo):>8} .. {_g(hi)}")
     return "\n".join(lines) + "\n"
+
+
+def arm_record(chain: Chain, arm_file: str | None = None) -> dict:
+    """The arm as the evaluation records and ``gsj solve --json`` hold it.
+
+    Parameters
+    ----------
+    chain : Chain
+    arm_file : str, optional
+        The arm file it came from.
+
+    Returns
+    -------
+    dict
+        ``n``, ``label`` (:func:`arm_label`), ``file`` (None: not from a file) and ``spec``
+        (``Chain.to_dict()``: ``Chain.from_dict`` rebuilds the arm exactly).
+    """
+    return {"n": int(chain.n), "label": arm_label(chain), "file": arm_file, "spec": chain.to_dict()}
+
+
+def arm_title(record: dict) -> str:
+    """An :func:`arm_record` as a table title's words: its label, then its file, or "the paper's arm" for
+    the paper's arm given without a file.
+
+    Parameters
+    ----------
+    record : dict
+        From :func:`arm_record`.
+
+    Returns
+    -------
+    str
+    """
+    if record["file"]:
+        return f"{record['label']} ({record['file']})"
+    paper = Chain.from_dict(record["spec"]).same_as(Chain.paper())
+    return record["label"] + (" (the paper's arm)" if paper else "")

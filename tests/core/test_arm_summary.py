@@ -83,3 +83,15 @@ def test_arm_label():
     assert arm_label(lop) == "n = 4, links 1, twist 0-5.73 deg, limits 11.46-17.19 deg, radius 0.3"
     with pytest.raises(ValueError, match="chain"):
         arm_label({"n": 5})
+
+
+def test_arm_record_and_title():
+    from gsj_core import arm_record, arm_title
+
+    snake = Chain.uniform(8)
+    rec = arm_record(snake, "arms/snake8.json")
+    assert rec["n"] == 8 and rec["file"] == "arms/snake8.json" and Chain.from_dict(rec["spec"]).same_as(snake)
+    assert json.loads(json.dumps(rec)) == rec
+    assert arm_title(rec) == "n = 8, links 1, twist 9 deg, limits 25 deg, radius 0.2 (arms/snake8.json)"
+    assert arm_title(arm_record(Chain.paper())).endswith("radius 0.2 (the paper's arm)")
+    assert arm_title(arm_record(snake)) == "n = 8, links 1, twist 9 deg, limits 25 deg, radius 0.2"
