@@ -69,9 +69,8 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
-    from gsj_env import Problem
-
     from gsj_core import arm_record
+    from gsj_env import Problem
 
     from .evaluate import load_user_world, parse_target
 
