@@ -8,7 +8,7 @@ import numpy as np
 from .chain import Chain
 from .distances import distance_bounds
 
-__all__ = ["arm_summary", "format_arm_summary"]
+__all__ = ["arm_summary", "format_arm_summary", "arm_label", "arm_record", "arm_title"]
 
 
 def arm_summary(chain: Chain) -> dict:
@@ -51,6 +51,34 @@ def _g(x: float) -> str:
     return f"{x:.6g}"
 
 
+def _span(values, unit: str = "") -> str:
+    """One value when all are equal, else ``lo-hi`` (4 significant digits)."""
+    lo, hi = float(np.min(values)), float(np.max(values))
+    return f"{lo:.4g}{unit}" if lo == hi else f"{lo:.4g}-{hi:.4g}{unit}"
+
+
+def arm_label(chain: Chain) -> str:
+    """A one-line description of an arm, for table titles and messages.
+
+    Parameters
+    ----------
+    chain : Chain
+
+    Returns
+    -------
+    str
+        ``"n = 8, links 1, twist 9 deg, limits 25 deg, radius 0.2"``: one value per quantity when every
+        joint has it, else its range ``lo-hi`` over the joints; the limits are the largest magnitude of
+        ``beta_lo``, ``beta_hi``, ``gamma_lo``, ``gamma_hi`` of each joint (a symmetric box is one number).
+    """
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+    lim = np.rad2deg(np.max(np.abs(np.stack([chain.beta_lo, chain.beta_hi, chain.gamma_lo, chain.gamma_hi])),
+                            axis=0))
+    return (f"n = {chain.n}, links {_span(chain.lengths)}, twist {_span(np.rad2deg(chain.twists), ' deg')}, "
+            f"limits {_span(lim, ' deg')}, radius {chain.link_radius:.4g}")
+
+
 def _pair(p) -> str:
     return f"[{_g(p[0])}, {_g(p[1])}]"
 
@@ -88,3 +116,40 @@ def format_arm_summary(chain: Chain, source: str | None = None) -> str:
     for name, (lo, hi) in s["bounds"].items():
         lines.append(f"  {name:<{width}}  {_g(lo):>8} .. {_g(hi)}")
     return "\n".join(lines) + "\n"
+
+
+def arm_record(chain: Chain, arm_file: str | None = None) -> dict:
+    """The arm as the evaluation records and ``gsj solve --json`` hold it.
+
+    Parameters
+    ----------
+    chain : Chain
+    arm_file : str, optional
+        The arm file it came from.
+
+    Returns
+    -------
+    dict
+        ``n``, ``label`` (:func:`arm_label`), ``file`` (None: not from a file) and ``spec``
+        (``Chain.to_dict()``: ``Chain.from_dict`` rebuilds the arm exactly).
+    """
+    return {"n": int(chain.n), "label": arm_label(chain), "file": arm_file, "spec": chain.to_dict()}
+
+
+def arm_title(record: dict) -> str:
+    """An :func:`arm_record` as a table title's words: its label, then its file, or "the paper's arm" for
+    the paper's arm given without a file.
+
+    Parameters
+    ----------
+    record : dict
+        From :func:`arm_record`.
+
+    Returns
+    -------
+    str
+    """
+    if record["file"]:
+        return f"{record['label']} ({record['file']})"
+    paper = Chain.from_dict(record["spec"]).same_as(Chain.paper())
+    return record["label"] + (" (the paper's arm)" if paper else "")

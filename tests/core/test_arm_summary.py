@@ -71,3 +71,27 @@ def test_mixed_arm_rows_and_bounds():
 def test_not_a_chain():
     with pytest.raises(ValueError, match="chain"):
         arm_summary({"n": 5})
+
+
+def test_arm_label():
+    from gsj_core import arm_label
+
+    assert arm_label(Chain.paper()) == "n = 5, links 1, twist 9 deg, limits 25 deg, radius 0.2"
+    tapered = Chain.uniform(10, length=np.linspace(1.0, 0.6, 10), limit=np.deg2rad(30.0), link_radius=0.12)
+    assert arm_label(tapered) == "n = 10, links 0.6-1, twist 9 deg, limits 30 deg, radius 0.12"
+    lop = Chain(4, 1.0, [0.0, 0.1, 0.0, 0.0], -0.2, np.array([0.2, 0.2, 0.3, 0.2]), -0.1, 0.1, 0.3)
+    assert arm_label(lop) == "n = 4, links 1, twist 0-5.73 deg, limits 11.46-17.19 deg, radius 0.3"
+    with pytest.raises(ValueError, match="chain"):
+        arm_label({"n": 5})
+
+
+def test_arm_record_and_title():
+    from gsj_core import arm_record, arm_title
+
+    snake = Chain.uniform(8)
+    rec = arm_record(snake, "arms/snake8.json")
+    assert rec["n"] == 8 and rec["file"] == "arms/snake8.json" and Chain.from_dict(rec["spec"]).same_as(snake)
+    assert json.loads(json.dumps(rec)) == rec
+    assert arm_title(rec) == "n = 8, links 1, twist 9 deg, limits 25 deg, radius 0.2 (arms/snake8.json)"
+    assert arm_title(arm_record(Chain.paper())).endswith("radius 0.2 (the paper's arm)")
+    assert arm_title(arm_record(snake)) == "n = 8, links 1, twist 9 deg, limits 25 deg, radius 0.2"
