@@ -7,7 +7,7 @@ The narrow space: "a cylindrical surface with a radius of 0.55" (Section 4.1). T
 where the cylinder is. Here its axis runs from the base origin O_0 through the target point p_5,
 from 0.5 below the base to 0.5 beyond the target (:func:`narrow_space`). With the paper's distances every
 within-limits branch keeps the link axes within 0.263 of that axis, so the links (envelope 0.2) clear the
-wall by at least 0.087 (checked by ``tests/test_paper.py``; ``docs/paper.md`` discusses the placement and
+wall by at least 0.087 (checked by ``tests/paper/test_paper_section41.py``; ``docs/paper.md`` discusses the placement and
 the paper's Eq. (16), whose printed 2 delta no radius-0.55 cylinder can give these configurations).
 """
 
