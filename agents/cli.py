@@ -14,7 +14,7 @@ import sys
 from .errors import UserError
 
 #: subcommand modules, in the order shown by --help
-SUBCOMMANDS = ["demo", "train", "evaluate", "solve", "paper"]
+SUBCOMMANDS = ["demo", "train", "evaluate", "solve", "paper", "tune"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -3,6 +3,8 @@
     gsj evaluate --suite heldout --methods random,greedy,grid,oracle --json out.json --out eval/
     gsj evaluate --suite my_suite.json --methods greedy:k=32,oracle --limit 20 --seed 1
     gsj evaluate --suite pipe.obj --target 0.3 0 4.2 0 0 1 --methods oracle
+    gsj evaluate --suite heldout-hard --methods oracle,policy-search --workers 2     # 2 processes
+    gsj evaluate --suite heldout-hard --methods oracle --ray local                   # Ray (the [ray] extra)
 
 See docs/planners.md for the metrics, the JSON records and the suite-file format.
 """
@@ -42,6 +44,11 @@ def register(subparsers) -> None:
     p.add_argument("--target", nargs="+", metavar="V", help="X Y Z AX AY AZ, for a .obj/.urdf --suite")
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods (policy, policy-search)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--workers", metavar="N", default=None,
+                   help="solve the targets in N local processes (or N Ray actors with --ray); same answers")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
+                   help="solve the targets as Ray actors: 'local' (the default) starts a Ray here, "
+                        "ADDRESS joins a cluster (ray start --head); needs the [ray] extra")
     p.set_defaults(func=run)
 
 
@@ -73,9 +80,16 @@ def run(args) -> int:
         check_writable(args.json, "--json")
     if args.out:
         check_dir(args.out, "--out")
+    workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
     suite = load_suite(args.suite, target=target, limit=limit)
-    runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
-                    desc=f"{suite.name}")
+    if args.ray is not None or (workers or 1) > 1:
+        from .parallel import run_suite_parallel
+
+        runs = run_suite_parallel(suite, args.methods, args.model, seed=seed, workers=workers, ray=args.ray,
+                                  progress=not args.no_progress, desc=f"{suite.name}", keep_worlds=bool(args.out))
+    else:
+        runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
+                         desc=f"{suite.name}")
     records = summarize(runs, planners, suite=suite.name, seed=seed)
     print_table(records, title=f"suite {suite.name}: {len(runs)} targets, seed {seed}")
     if args.json:

@@ -39,8 +39,8 @@ from gsj_env import worlds as gsj_worlds
 from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
-           "target_seed", "run_suite", "summarize", "difficulty_of", "print_table", "write_json",
-           "RECORD_KEYS", "wilson"]
+           "target_seed", "solve_target", "progress_postfix", "run_suite", "summarize", "difficulty_of",
+           "print_table", "write_json", "RECORD_KEYS", "wilson"]
 
 #: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
 BUILTIN_SUITES = tuple(gsj_worlds.SUITES)
@@ -130,10 +130,16 @@ def parse_target(values, name: str = "--target") -> np.ndarray:
 # ------------------------------------------------------------------------------------------ suites
 @dataclass
 class Suite:
-    """A named list of worlds."""
+    """A named list of worlds.
+
+    ``source`` is how :func:`load_suite` was called (``spec``, ``target``, ``limit``; file paths made
+    absolute), so that another process can rebuild the same worlds (:mod:`agents.parallel`); None for a
+    suite built by hand.
+    """
 
     name: str
     worlds: list
+    source: dict | None = None
 
 
 def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
@@ -314,6 +320,8 @@ def load_suite(spec: str, target=None, limit: int | None = None) -> Suite:
         raise UserError(f"--suite {spec}: holds no worlds")
     if limit is not None and len(suite.worlds) > limit:
         suite.worlds = [suite.worlds[i] for i in range(limit)]
+    suite.source = {"spec": spec if spec in BUILTIN_SUITES else os.path.abspath(spec),
+                    "target": None if target is None else np.asarray(target, dtype=float).tolist(), "limit": limit}
     return suite
 
 
@@ -361,29 +369,98 @@ def difficulty_of(world) -> float:
 
 @dataclass
 class Run:
-    """One target of a suite: its world, index, seed, and the result of each method (name -> PlanResult)."""
+    """One target of a suite: its world, index, seed, and the result of each method (name -> PlanResult).
+
+    ``world_name`` and ``world_difficulty`` hold the world's name and :func:`difficulty_of` so that a run
+    whose world was not kept (``world`` None, e.g. one solved in another process) still reports them.
+    """
 
     index: int
     world: object
     seed: int
     results: dict = field(default_factory=dict)
+    world_name: str | None = None
+    world_difficulty: float | None = None
+
+    def __post_init__(self):
+        if self.world is not None:
+            if self.world_name is None:
+                self.world_name = self.world.name
+            if self.world_difficulty is None:
+                self.world_difficulty = difficulty_of(self.world)
 
     @property
     def name(self) -> str:
-        """The world's name (``world-<index>`` when the world was not kept)."""
-        return self.world.name if self.world is not None else f"world-{self.index}"
+        """The world's name (``world-<index>`` when it is not known)."""
+        return self.world_name if self.world_name is not None else f"world-{self.index}"
 
     @property
     def difficulty(self) -> float:
-        """The world's :func:`difficulty_of`."""
-        return difficulty_of(self.world)
+        """The world's :func:`difficulty_of` (NaN when it is not known)."""
+        return float("nan") if self.world_difficulty is None else float(self.world_difficulty)
+
+
+def solve_target(worlds, index: int, planners, seed: int = 0, chain=None, keep_world: bool = True) -> Run:
+    """Solve target ``index`` of ``worlds`` with every planner (one pybullet Problem shared by them).
+
+    Parameters
+    ----------
+    worlds : sequence of gsj_env.worlds.World
+    index : int
+    planners : list of agents.planners.Planner
+    seed : int, default 0
+        The evaluation's seed; the target is solved with :func:`target_seed` (seed, index).
+    chain : gsj_core.Chain, optional
+        Default the world's (or the paper's) arm.
+    keep_world : bool, default True
+        Keep the world in the :class:`Run` (its name and difficulty are kept either way).
+
+    Returns
+    -------
+    Run
+
+    Raises
+    ------
+    UserError
+        When a learned planner's model does not match the environment.
+    """
+    world = worlds[index]                     # built-in suites build their worlds on demand
+    run = Run(index, world, target_seed(seed, index))
+    with Problem(world, chain) as problem:
+        for planner in planners:
+            try:
+                run.results[planner.name] = planner.plan(problem, seed=run.seed)
+            except ModelMismatch as exc:
+                raise UserError(f"method {planner.name!r}: the model does not match the environment: {exc}") \
+                    from None
+    if not keep_world:
+        run.world = None
+    return run
+
+
+def progress_postfix(runs, names) -> str:
+    """The progress bar's text: each method's success rate so far (``greedy 40% oracle 90%``).
+
+    Parameters
+    ----------
+    runs : list of Run
+    names : list of str
+        The methods' labels.
+
+    Returns
+    -------
+    str
+    """
+    done = {k: sum(r.results[k].success for r in runs) for k in names}
+    return " ".join(f"{k} {100 * v / max(len(runs), 1):.0f}%" for k, v in done.items())
 
 
 def run_suite(worlds, planners, seed: int = 0, chain=None, progress: bool = True, desc: str = "targets",
              keep_worlds: bool = True) -> list:
-    """Solve every world with every planner.
+    """Solve every world with every planner, in this process (:mod:`agents.parallel` for more).
 
-    One pybullet Problem per world, shared by the methods (their counters read per method).
+    One pybullet Problem per world, shared by the methods (their counters read per method):
+    :func:`solve_target` per world.
 
     Parameters
     ----------
@@ -415,20 +492,10 @@ def run_suite(worlds, planners, seed: int = 0, chain=None, progress: bool = True
     runs = []
     bar = tqdm(total=len(worlds), desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
     for index in range(len(worlds)):
-        world = worlds[index]                     # built-in suites build their worlds on demand
-        run = Run(index, world if keep_worlds else None, target_seed(seed, index))
-        with Problem(world, chain) as problem:
-            for planner in planners:
-                try:
-                    run.results[planner.name] = planner.plan(problem, seed=run.seed)
-                except ModelMismatch as exc:
-                    raise UserError(f"method {planner.name!r}: the model does not match the environment: {exc}") \
-                        from None
-        runs.append(run)
+        runs.append(solve_target(worlds, index, planners, seed, chain, keep_worlds))
         bar.update(1)
         if progress:
-            done = {p.name: sum(r.results[p.name].success for r in runs) for p in planners}
-            bar.set_postfix_str(" ".join(f"{k} {100 * v / len(runs):.0f}%" for k, v in done.items()), refresh=False)
+            bar.set_postfix_str(progress_postfix(runs, [p.name for p in planners]), refresh=False)
     bar.close()
     return runs
 

@@ -274,7 +274,9 @@ class TrainSettings:
     """One training run. ``timesteps`` None: the YAML's ``n_timesteps``. ``hyperparams``: overrides of
     the YAML entry (``--hyperparams``). ``env_kwargs``: overrides of the YAML's ``env_kwargs``.
     ``eval_freq``/``save_freq`` in total env steps (<= 0 disables). ``tensorboard`` False: no TB logs.
-    ``vec_env``: "dummy" | "subproc". ``eval_suite``: suite of the EvalCallback (None: no evaluation)."""
+    ``vec_env``: "dummy" | "subproc". ``eval_suite``: suite of the EvalCallback (None: no evaluation).
+    ``on_eval``: called as ``on_eval(timesteps, success_rate)`` after each evaluation (``gsj tune`` reports
+    the trials' scores through it)."""
 
     env_id: str = DEFAULT_ENV
     timesteps: int | None = None
@@ -296,6 +298,7 @@ class TrainSettings:
     trained_agent: str | None = None
     mix_env_kwargs: dict = field(default_factory=dict)
     mix_envs: int = 0
+    on_eval: object = None
 
 
 @dataclass
@@ -394,9 +397,10 @@ def train(s: TrainSettings) -> TrainResult:
             eval_env = DummyVecEnv([lambda: Monitor(make_env(s.env_id, ekw), info_keywords=("is_success",))])
             eval_env.seed(s.seed + 10_000)
             n_eval = s.eval_episodes or suite_size(eval_env.envs[0], s.eval_suite)
+            after = _AfterEval(s.on_eval) if s.on_eval is not None else None
             eval_cb = EvalCallback(eval_env, n_eval_episodes=n_eval, eval_freq=max(1, s.eval_freq // parts["n_envs"]),
                                    best_model_save_path=os.path.join(s.out, "best"), log_path=os.path.join(s.out, "eval"),
-                                   deterministic=True, verbose=s.verbose)
+                                   deterministic=True, verbose=s.verbose, callback_after_eval=after)
             callbacks.append(eval_cb)
         if s.save_freq > 0:
             callbacks.append(CheckpointCallback(max(1, s.save_freq // parts["n_envs"]), os.path.join(s.out, "checkpoints"),
@@ -445,6 +449,19 @@ def train(s: TrainSettings) -> TrainResult:
         venv.close()
         if eval_env is not None:
             eval_env.close()
+
+
+def _AfterEval(on_eval):
+    """An SB3 callback, run by the EvalCallback after each evaluation: ``on_eval(timesteps, success_rate)``."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class AfterEval(BaseCallback):
+        def _on_step(self) -> bool:
+            succ = self.parent.evaluations_successes[-1] if self.parent.evaluations_successes else []
+            on_eval(int(self.num_timesteps), float(np.mean(succ)) if len(succ) else float("nan"))
+            return True
+
+    return AfterEval()
 
 
 def _warm_start(model, path: str) -> None:

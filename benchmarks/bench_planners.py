@@ -1,12 +1,14 @@
 """The classical planners on the built-in suites: success, decision time and collision queries per target.
 
 For each suite (default heldout, heldout-hard, paper) every method solves every target with the seed
-``target_seed(seed, t)`` (agents.evaluate), exactly as ``gsj evaluate`` does, in one process on one
-core. Prints one table per suite and a Markdown table for docs/planners.md / the README; ``--json``
+``target_seed(seed, t)`` (agents.evaluate), exactly as ``gsj evaluate`` does: in one process on one
+core, or with ``--workers N`` in N processes and with ``--ray [ADDRESS|local]`` as Ray actors
+(agents.parallel; the same answers). Prints one table per suite and a Markdown table for docs/planners.md / the README; ``--json``
 writes {suite: [records]} (the records of ``gsj evaluate --json``).
 
 Usage: .venv/bin/python benchmarks/bench_planners.py [--suites heldout heldout-hard paper]
        [--methods random,greedy,grid,oracle] [--limit N] [--seed 0] [--json out.json] [--out DIR]
+       [--workers N] [--ray [ADDRESS|local]]
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from agents.cli_args import build_planners  # noqa: E402
 from agents.evaluate import load_suite, print_table, run_suite, summarize  # noqa: E402
+from agents.parallel import run_suite_parallel  # noqa: E402
 
 
 def markdown(all_records: dict) -> str:
@@ -48,13 +51,20 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", default=None)
     ap.add_argument("--out", default=None, help="pictures per suite in DIR/<suite>/")
+    ap.add_argument("--workers", type=int, default=None, help="N local processes (or N Ray actors with --ray)")
+    ap.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
+                    help="Ray actors: 'local' starts a Ray here, ADDRESS joins a cluster")
     args = ap.parse_args(argv)
     planners = build_planners(args.methods)
     all_records = {}
     t0 = time.perf_counter()
     for name in args.suites:
         suite = load_suite(name, limit=args.limit)
-        runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
+        if args.ray is not None or (args.workers or 1) > 1:
+            runs = run_suite_parallel(suite, args.methods, seed=args.seed, workers=args.workers, ray=args.ray,
+                                      desc=name, keep_worlds=bool(args.out))
+        else:
+            runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
         records = summarize(runs, planners, suite=suite.name, seed=args.seed)
         print_table(records, title=f"{suite.name}: {len(runs)} targets, seed {args.seed}")
         all_records[suite.name] = records
@@ -66,8 +76,9 @@ def main(argv=None) -> int:
             plot_arms(runs, os.path.join(d, "arms.png"), title=suite.name)
     print()
     print(markdown(all_records))
-    print(f"\n{platform.processor() or platform.machine()}, python {platform.python_version()}, "
-          f"{time.perf_counter() - t0:.0f} s in all")
+    where = f"Ray {args.ray}" if args.ray is not None else f"{args.workers or 1} process(es)"
+    print(f"\n{platform.processor() or platform.machine()}, python {platform.python_version()}, {where}, "
+          f"{time.perf_counter() - t0:.0f} s in all (load average {os.getloadavg()[0]:.2f})")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(all_records, fh, indent=1)

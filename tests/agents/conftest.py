@@ -103,3 +103,23 @@ def bad(capsys):
 def pipe_kit():
     """The pipe's helpers: ``joints(chain=None)``, ``obj(path, centres, ...)``, ``target(chain=None)``."""
     return SimpleNamespace(joints=witness_joints, obj=pipe_obj, target=pipe_target, radius=PIPE_RADIUS)
+
+
+@pytest.fixture(scope="session")
+def local_ray():
+    """One local Ray (2 CPUs) shared by the tests of a session (a start costs seconds).
+
+    Skips without Ray (the ``[ray]`` extra) unless ``GSJ_REQUIRE_RAY=1`` (CI: ``.ci/run``), where a missing
+    Ray fails."""
+    import os
+
+    if os.environ.get("GSJ_REQUIRE_RAY") == "1":
+        import ray
+    else:
+        ray = pytest.importorskip("ray", reason="the [ray] extra is not installed")
+    started = not ray.is_initialized()
+    if started:
+        ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
+    yield ray
+    if started:
+        ray.shutdown()

@@ -1,0 +1,104 @@
+"""``gsj evaluate --workers N`` / ``--ray``: the same per-target answers as one process, the same JSON and pictures."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from agents.cli import main
+from agents.cli_args import build_planners
+from agents.errors import UserError
+from agents.evaluate import Suite, load_suite, run_suite, summarize
+from agents.parallel import run_suite_parallel
+
+METHODS = "random:budget=10,greedy,oracle:budget=3000"
+TIMES = ("solve_ms", "solve_ms_median", "solve_ms_max")
+
+
+def _without_times(records):
+    """The records with the decision times (the only thing allowed to differ) removed."""
+    out = []
+    for r in records:
+        r = {k: v for k, v in r.items() if k not in TIMES}
+        r["targets"] = [{k: v for k, v in t.items() if k != "solve_ms"} for t in r["targets"]]
+        out.append(r)
+    return out
+
+
+def _same_answers(a, b):
+    assert [r.index for r in a] == [r.index for r in b] == list(range(len(a)))
+    for x, y in zip(a, b):
+        assert (x.name, x.seed) == (y.name, y.seed)
+        assert x.difficulty == y.difficulty or (np.isnan(x.difficulty) and np.isnan(y.difficulty))
+        assert list(x.results) == list(y.results)
+        for k in x.results:
+            p, q = x.results[k], y.results[k]
+            assert (p.success, p.reason, p.queries, p.seed) == (q.success, q.reason, q.queries, q.seed)
+            for field in ("distances", "branches", "beta", "gamma"):
+                assert np.array_equal(getattr(p, field), getattr(q, field)), (k, field)
+
+
+@pytest.fixture(scope="module")
+def serial():
+    """heldout-hard's first 5 targets and the paper's world, solved in this process."""
+    suite = load_suite("heldout-hard", limit=5)
+    planners = build_planners(METHODS)
+    return suite, planners, run_suite(suite.worlds, planners, seed=4, progress=False)
+
+
+def test_two_processes_give_the_answers_of_one(serial):
+    suite, planners, one = serial
+    two = run_suite_parallel(suite, METHODS, seed=4, workers=2, progress=False)
+    _same_answers(one, two)
+    assert all(r.world is not None for r in two)          # rebuilt in this process (pictures)
+    assert _without_times(summarize(one, planners, suite.name, 4)) == _without_times(summarize(two, planners, suite.name, 4))
+
+
+def test_ray_gives_the_answers_of_one(serial, local_ray):
+    suite, planners, one = serial
+    ray_runs = run_suite_parallel(suite, METHODS, seed=4, ray="local", progress=False, keep_worlds=False)
+    _same_answers(one, ray_runs)
+    assert all(r.world is None for r in ray_runs)
+    assert local_ray.is_initialized()                     # a Ray this call did not start is left running
+
+
+def test_cli_workers_and_ray_write_the_same_json_and_pictures(tmp_path, capsys, pipe_kit, local_ray):
+    """A suite file mixing built-in worlds and a user's mesh with a relative path (rebuilt by the workers)."""
+    pipe_kit.obj(tmp_path / "pipe.obj", pipe_kit.joints())
+    (tmp_path / "mixed.json").write_text(json.dumps({
+        "name": "mixed", "worlds": [{"suite": "heldout", "limit": 2},
+                                    {"world": "pipe.obj", "target": pipe_kit.target(), "name": "pipe"},
+                                    {"paper": True}]}))
+    outs = {}
+    for label, extra in (("one", []), ("two", ["--workers", "2"]), ("ray", ["--ray", "--workers", "2"])):
+        out = tmp_path / f"{label}.json"
+        code = main(["evaluate", "--suite", str(tmp_path / "mixed.json"), "--methods", METHODS, "--json", str(out),
+                     "--out", str(tmp_path / label), "--no-progress", "--seed", "1", *extra])
+        assert code == 0, capsys.readouterr().err
+        outs[label] = _without_times(json.loads(out.read_text()))
+        for name in ("success_vs_difficulty.png", "arms.png"):
+            assert (tmp_path / label / name).stat().st_size > 20000
+    assert outs["one"] == outs["two"] == outs["ray"]
+    assert [t["world"] for t in outs["two"][0]["targets"]][2:] == ["pipe", "paper"]
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "two"])
+def test_bad_workers(value, bad):
+    bad(["evaluate", "--suite", "heldout", "--methods", "greedy", "--limit", "2", "--workers", value], "--workers")
+
+
+def test_bad_workers_in_the_library(serial):
+    with pytest.raises(UserError, match="--workers"):
+        run_suite_parallel(serial[0], METHODS, workers=0, progress=False)
+
+
+def test_a_suite_built_by_hand_is_refused(serial):
+    with pytest.raises(UserError, match="load_suite"):
+        run_suite_parallel(Suite("by-hand", list(serial[0].worlds)), METHODS, workers=2, progress=False)
+
+
+def test_a_bad_method_fails_before_any_worker(serial):
+    with pytest.raises(UserError, match="method"):
+        run_suite_parallel(serial[0], "no-such-method", workers=2, progress=False)
