@@ -362,6 +362,7 @@ def tune_sweep(s: TuneSettings) -> TuneResult:
     entry, yaml_space = load_tune_conf(conf, env_id)
     space = parse_search_space(yaml_space, s.search)
     out = os.path.abspath(s.out)
+    _check_out(out, s.resume)
     base_yaml = write_best_yaml(os.path.join(out, "base.yml"), env_id, entry,
                                 header=f"the base of the sweep {out} (from {conf}, without {SEARCH_KEY})")
     hp = load_hyperparams(env_id, base_yaml)
@@ -382,12 +383,8 @@ def tune_sweep(s: TuneSettings) -> TuneResult:
         trainable = tune.with_resources(tune.with_parameters(_trial, base=base), {"cpu": s.cpus_per_trial})
         storage, name = os.path.dirname(out), os.path.basename(out)
         if s.resume:
-            if not tune.Tuner.can_restore(out):
-                raise UserError(f"--resume: {out} holds no sweep to resume")
             tuner = tune.Tuner.restore(out, trainable, resume_errored=True)
         else:
-            if os.path.exists(os.path.join(out, "tuner.pkl")):
-                raise UserError(f"--out: {out} holds a sweep already (--resume to continue it, or another --out)")
             sched = (ASHAScheduler(time_attr="timesteps", max_t=timesteps, grace_period=grace,
                                    reduction_factor=s.reduction_factor) if s.scheduler == "asha" else FIFOScheduler())
             tuner = tune.Tuner(
@@ -402,6 +399,18 @@ def tune_sweep(s: TuneSettings) -> TuneResult:
 
             ray.shutdown()
     return _summarize(grid, space, env_id, entry, s, out, timesteps)
+
+
+def _check_out(out: str, resume: bool) -> None:
+    """A new sweep needs a folder without one; ``resume`` needs one (Tune's ``tuner.pkl``)."""
+    try:
+        from ray.tune import Tuner
+    except ImportError:
+        raise UserError("gsj tune: Ray Tune is not installed (pip install -c constraints.txt -e \".[ray]\")") from None
+    if resume and not Tuner.can_restore(out):
+        raise UserError(f"--resume: {out} holds no sweep to resume")
+    if not resume and os.path.exists(os.path.join(out, "tuner.pkl")):
+        raise UserError(f"--out: {out} holds a sweep already (--resume to continue it, or another --out)")
 
 
 def _summarize(grid, space: dict, env_id: str, entry: dict, s: TuneSettings, out: str, max_t: int) -> TuneResult:
