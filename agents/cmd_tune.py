@@ -32,7 +32,7 @@ def register(subparsers) -> None:
     p.add_argument("--env", default=None, help="gsj/TunnelReach-v0 (default) or gsj/TunnelPath-v0")
     p.add_argument("--conf-file", default=None,
                    help="rl-zoo YAML, optionally with a search_space mapping in the env's entry "
-                        "(default agents/hyperparams/ppo.yml)")
+                        "(default agents/hyperparams/tune_ppo.yml: the shipped recipe and a search space)")
     p.add_argument("--search", nargs="+", default=None, metavar="KEY:DIST",
                    help="e.g. learning_rate:loguniform(1e-4,1e-3) n_steps:choice([128,256]) "
                         "env_kwargs.refresh_every:choice([500,1000]); DIST: uniform, loguniform, quniform, "

@@ -45,7 +45,7 @@ import yaml
 from .errors import UserError
 from .zoo import PPO_KEYS, ZOO_KEYS
 
-__all__ = ["DISTRIBUTIONS", "SEARCH_KEY", "parse_distribution", "parse_search_space", "split_config",
+__all__ = ["DEFAULT_TUNE_CONF", "DISTRIBUTIONS", "SEARCH_KEY", "parse_distribution", "parse_search_space", "split_config",
            "TuneSettings", "TuneResult", "load_tune_conf", "best_entry", "write_best_yaml", "tune_sweep", "print_results"]
 
 #: the distributions of a search space: name -> (argument description, ray.tune function name)
@@ -57,6 +57,13 @@ DISTRIBUTIONS = {
     "choice": ("[A, B, ...]", "choice"),
     "grid": ("[A, B, ...] (every value, num_samples times each)", "grid_search"),
 }
+def DEFAULT_TUNE_CONF() -> str:
+    """Path of the shipped sweep ``agents/hyperparams/tune_ppo.yml`` (the shipped recipe and a search space)."""
+    from importlib import resources
+
+    return str(resources.files("agents").joinpath("hyperparams", "tune_ppo.yml"))
+
+
 #: the key of a YAML entry holding its search space
 SEARCH_KEY = "search_space"
 _ENV_PREFIX = "env_kwargs."
@@ -271,7 +278,8 @@ class TuneSettings:
     """One sweep. ``timesteps``: per trial (None: the YAML's n_timesteps). ``eval_freq``: env steps between
     the trials' evaluations (their reports). ``scheduler``: "asha" | "fifo". ``grace_period``: ASHA's first
     rung in env steps (None: ``eval_freq``). ``out``: the sweep's folder (Tune's experiment). ``ray``: None or
-    "local" starts a Ray here, else a cluster's address. ``search``: ``--search`` items."""
+    "local" starts a Ray here, else a cluster's address. ``search``: ``--search`` items. ``conf_file`` None:
+    :func:`DEFAULT_TUNE_CONF`."""
 
     conf_file: str | None = None
     env_id: str | None = None
@@ -347,7 +355,7 @@ def tune_sweep(s: TuneSettings) -> TuneResult:
     """
     from .parallel import LOCAL_RAY, ray_connect
     from .train import DEFAULT_ENV, ENV_IDS, EVAL_SUITE
-    from .zoo import DEFAULT_CONF, load_hyperparams, split_hyperparams
+    from .zoo import load_hyperparams, split_hyperparams
 
     env_id = s.env_id or DEFAULT_ENV
     if env_id not in ENV_IDS:
@@ -358,7 +366,7 @@ def tune_sweep(s: TuneSettings) -> TuneResult:
             raise UserError(f"{name}: expected an integer >= {low}, got {v!r}")
     if s.scheduler not in ("asha", "fifo"):
         raise UserError(f"--scheduler: expected 'asha' or 'fifo', got {s.scheduler!r}")
-    conf = os.path.abspath(s.conf_file or DEFAULT_CONF())
+    conf = os.path.abspath(s.conf_file or DEFAULT_TUNE_CONF())
     entry, yaml_space = load_tune_conf(conf, env_id)
     space = parse_search_space(yaml_space, s.search)
     out = os.path.abspath(s.out)

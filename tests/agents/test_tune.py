@@ -99,6 +99,15 @@ def test_bad_search_spaces(items, word):
     assert word in str(exc.value)
 
 
+def test_the_shipped_sweep_is_the_shipped_recipe_and_a_space():
+    from agents.tune import DEFAULT_TUNE_CONF
+    from agents.zoo import DEFAULT_CONF
+
+    entry, space = load_tune_conf(DEFAULT_TUNE_CONF(), ENV)
+    assert entry == yaml.safe_load(open(DEFAULT_CONF(), encoding="utf-8"))[ENV]
+    assert len(parse_search_space(space, [])) == 5
+
+
 def test_best_yaml_is_read_by_gsj_train(tmp_path, capsys):
     conf = tmp_path / "tiny.yml"
     conf.write_text(TINY)
