@@ -13,6 +13,7 @@ entry and/or ``--search KEY:DIST`` (agents.tune, docs/training.md).
 from __future__ import annotations
 
 import argparse
+import sys
 
 from .cli_args import int_arg
 
@@ -101,5 +102,8 @@ def run(args) -> int:
         max_concurrent=int_arg(args.max_concurrent, "--max-concurrent"), verbose=int_arg(args.verbose, "--verbose"))
     res = tune_sweep(s)
     print_results(res)
+    if res.unfinished:
+        print(f"the sweep was interrupted: {res.unfinished} trial(s) unfinished, the best YAML is of the trials so far; "
+              f"gsj tune --out {res.experiment} --resume continues it", file=sys.stderr)
     print(f"best: {res.best_yaml}  (gsj train --conf-file {res.best_yaml})")
     return 0

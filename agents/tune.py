@@ -36,6 +36,7 @@ from __future__ import annotations
 import ast
 import copy
 import json
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -305,8 +306,10 @@ class TuneSettings:
 @dataclass
 class TuneResult:
     """What :func:`tune_sweep` returns: one row per trial (``trial``, ``status``, the searched values,
-    ``timesteps``, ``success`` (last), ``best_success``; status "done", "stopped" (by ASHA) or "error"), the
-    best trial's config and score, the best YAML's path, the sweep's folder."""
+    ``timesteps``, ``success`` (last), ``best_success``; status "done", "stopped" (short of the steps: by ASHA,
+    or interrupted after a report), "unfinished" (no report yet) or "error"), the best trial's config and
+    score, the best YAML's path, the sweep's folder, and ``unfinished``: the trials without a report plus
+    those not started (an interrupted sweep; ``resume`` continues it)."""
 
     rows: list
     keys: list
@@ -314,6 +317,7 @@ class TuneResult:
     best_success: float
     best_yaml: str
     experiment: str
+    unfinished: int = 0
 
 
 def _trial(config: dict, base: dict) -> None:
@@ -428,15 +432,19 @@ def _summarize(grid, space: dict, env_id: str, entry: dict, s: TuneSettings, out
         df = r.metrics_dataframe
         scores = [] if df is None or "success" not in df else [float(x) for x in df["success"]]
         steps = int(r.metrics.get("timesteps", 0)) if r.metrics else 0
-        status = "error" if r.error else ("done" if steps >= max_t else "stopped")
+        status = "error" if r.error else ("done" if steps >= max_t else "stopped" if steps else "unfinished")
         rows.append({"trial": str((r.metrics or {}).get("trial_id") or os.path.basename(r.path or "?")),
                      "status": status, **{k: _plain(r.config.get(k)) for k in keys}, "timesteps": steps,
                      "success": scores[-1] if scores else None, "best_success": max(scores) if scores else None,
                      "config": {k: _plain(v) for k, v in r.config.items()}})
+    expected = s.num_samples * math.prod(len(args[0]) for name, args in space.values() if name == "grid")
+    unfinished = sum(row["status"] == "unfinished" for row in rows) + max(expected - len(rows), 0)
     scored = [row for row in rows if row["success"] is not None]
     if not scored:
         errors = [str(r.error).strip().splitlines()[-1] for r in grid if r.error]
-        raise UserError(f"gsj tune: no trial reported a score ({errors[0] if errors else 'no trial ran'})")
+        if errors:
+            raise UserError(f"no trial reported a score; a trial failed: {errors[0]}")
+        raise UserError(f"no trial reported a score{' (interrupted: --resume continues the sweep)' if unfinished else ''}")
     best = min(scored, key=lambda row: (-row["success"], -row["timesteps"], row["trial"]))
     rows.sort(key=lambda row: (row["success"] is None, -(row["success"] or 0.0), -row["timesteps"], row["trial"]))
     with open(os.path.join(out, "results.json"), "w", encoding="utf-8") as fh:
@@ -446,7 +454,7 @@ def _summarize(grid, space: dict, env_id: str, entry: dict, s: TuneSettings, out
     write_best_yaml(path, env_id, best_entry(entry, best["config"]),
                     header=f"best trial {best['trial']} of the sweep {out}: validation success {best['success']:.3f} "
                            f"after {best['timesteps']} steps\ngsj train --conf-file {path}")
-    return TuneResult(rows, keys, best["config"], best["success"], path, out)
+    return TuneResult(rows, keys, best["config"], best["success"], path, out, unfinished)
 
 
 def print_results(res: TuneResult, console=None) -> None:
