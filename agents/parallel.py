@@ -29,7 +29,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from .errors import UserError
 
-__all__ = ["EvalWorker", "run_suite_parallel", "ray_connect", "LOCAL_RAY"]
+__all__ = ["EvalWorker", "run_suite_parallel", "ray_connect", "check_ray_address", "LOCAL_RAY"]
 
 #: the ``--ray`` value that starts a Ray on this machine (any other value is a cluster's address)
 LOCAL_RAY = "local"
@@ -98,7 +98,8 @@ def ray_connect(address: str, workers: int | None = None) -> bool:
     Parameters
     ----------
     address : str
-        :data:`LOCAL_RAY`, or a cluster's address (``HOST:PORT`` of ``ray start --head``, or ``auto``).
+        :data:`LOCAL_RAY`, or a cluster's address (``HOST:PORT`` of ``ray start --head``, or ``auto``); a
+        ``HOST:PORT`` where nothing listens fails at once.
     workers : int, optional
         With ``"local"``: the CPUs of the Ray started (default all of this machine's).
 
@@ -119,6 +120,8 @@ def ray_connect(address: str, workers: int | None = None) -> bool:
         raise UserError("--ray: Ray is not installed (pip install -c constraints.txt -e \".[ray]\")") from None
     if ray.is_initialized():
         return False
+    if address != LOCAL_RAY and address != "auto":
+        check_ray_address(address)
     kwargs = {"include_dashboard": False, "logging_level": "ERROR", "log_to_driver": False}
     try:
         if address == LOCAL_RAY:
@@ -128,6 +131,35 @@ def ray_connect(address: str, workers: int | None = None) -> bool:
     except (ConnectionError, RuntimeError, ValueError) as exc:
         raise UserError(f"--ray {address}: cannot connect ({str(exc).strip().splitlines()[0]})") from None
     return True
+
+
+def check_ray_address(address: str, timeout: float = 5.0) -> None:
+    """Fail fast (Ray itself retries for minutes) when nothing listens at a cluster's ``HOST:PORT``.
+
+    Parameters
+    ----------
+    address : str
+        ``HOST:PORT``; ``ray://``, ``http(s)://`` addresses are left to Ray.
+    timeout : float, default 5.0
+        Seconds to wait for the TCP connection.
+
+    Raises
+    ------
+    UserError
+        Naming ``--ray``: not ``HOST:PORT``, or nothing listens there.
+    """
+    import socket
+
+    host, sep, port = address.rpartition(":")
+    if address.startswith(("ray://", "http://", "https://")):
+        return                                         # a Ray client / dashboard address: Ray checks it
+    if not sep or not host or not port.isdigit():
+        raise UserError(f"--ray: expected 'local', 'auto' or a cluster's HOST:PORT (ray start --head), got {address!r}")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise UserError(f"--ray {address}: nothing answers there ({exc.strerror or exc}); "
+                        f"is the head started (ray start --head --port={port})?") from None
 
 
 def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int = 0, chain=None,
@@ -181,6 +213,7 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     names = [p.name for p in build_planners(methods, model)]          # fails here, not in a worker
     n = len(suite.worlds)
     args = (suite.source, methods, model, int(seed), chain)
+    started = ray_connect(ray, workers) if ray is not None else False       # before the bar: errors are one line
     bar = tqdm(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
     runs = []
 
@@ -194,9 +227,13 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         if ray is None:
             _local(args, n, workers or 1, start_method, collect)
         else:
-            _ray(args, n, workers, ray, collect)
+            _ray(args, n, workers, collect)
     finally:
         bar.close()
+        if started:
+            import ray as ray_module
+
+            ray_module.shutdown()
     runs.sort(key=lambda r: r.index)
     if keep_worlds:
         for run in runs:
@@ -220,27 +257,22 @@ def _local(args, n: int, workers: int, start_method: str, collect) -> None:
             raise
 
 
-def _ray(args, n: int, workers: int | None, address: str, collect) -> None:
+def _ray(args, n: int, workers: int | None, collect) -> None:
     import ray
     from ray.util import ActorPool
 
-    started = ray_connect(address, workers)
+    count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+    actor = ray.remote(num_cpus=1)(EvalWorker)
+    actors = [actor.remote(*args) for _ in range(min(count, n))]
+    pool = ActorPool(actors)
     try:
-        count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
-        actor = ray.remote(num_cpus=1)(EvalWorker)
-        actors = [actor.remote(*args) for _ in range(min(count, n))]
-        pool = ActorPool(actors)
-        try:
-            for run in pool.map_unordered(lambda a, i: a.solve.remote(i), range(n)):
-                collect(run)
-        except ray.exceptions.RayTaskError as exc:
-            cause = exc.as_instanceof_cause()
-            if isinstance(cause, UserError):
-                raise UserError(str(cause).splitlines()[0]) from None
-            raise
-        finally:
-            for a in actors:
-                ray.kill(a)
+        for run in pool.map_unordered(lambda a, i: a.solve.remote(i), range(n)):
+            collect(run)
+    except ray.exceptions.RayTaskError as exc:
+        cause = exc.as_instanceof_cause()
+        if isinstance(cause, UserError):
+            raise UserError(str(cause).splitlines()[0]) from None
+        raise
     finally:
-        if started:
-            ray.shutdown()
+        for a in actors:
+            ray.kill(a)

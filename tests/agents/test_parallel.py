@@ -11,7 +11,7 @@ from agents.cli import main
 from agents.cli_args import build_planners
 from agents.errors import UserError
 from agents.evaluate import Suite, load_suite, run_suite, summarize
-from agents.parallel import run_suite_parallel
+from agents.parallel import check_ray_address, run_suite_parallel
 
 METHODS = "random:budget=10,greedy,oracle:budget=3000"
 TIMES = ("solve_ms", "solve_ms_median", "solve_ms_max")
@@ -102,3 +102,12 @@ def test_a_suite_built_by_hand_is_refused(serial):
 def test_a_bad_method_fails_before_any_worker(serial):
     with pytest.raises(UserError, match="method"):
         run_suite_parallel(serial[0], "no-such-method", workers=2, progress=False)
+
+
+
+@pytest.mark.parametrize("address, word", [("127.0.0.1:1", "nothing answers"), ("nohostport", "HOST:PORT"),
+                                           ("host:port", "HOST:PORT")])
+def test_an_unreachable_cluster_fails_at_once(address, word):
+    with pytest.raises(UserError, match="--ray") as exc:
+        check_ray_address(address, timeout=2.0)
+    assert word in str(exc.value)
