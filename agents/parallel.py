@@ -17,8 +17,11 @@ path, once, then solves the indices it is given one at a time (the targets' cost
 handed out as workers free up). A run comes back without its world (name and difficulty kept); when
 ``keep_worlds`` is set (pictures) the main process rebuilds the worlds of the runs.
 
-On a Ray cluster every node needs gsj installed (the same version) and the world files at the same
-absolute paths (README, "A Ray cluster").
+Local workers are started with ``spawn`` (fresh interpreters: nothing of this process is inherited), so a
+script that calls :func:`run_suite_parallel` with local processes needs the ``if __name__ == "__main__":``
+guard (``gsj`` and ``benchmarks/`` have it). On a Ray cluster every node needs gsj installed (the same
+version) and the world and model files at the same absolute paths (README, "More cores, a Ray cluster,
+sweeps").
 """
 
 from __future__ import annotations
