@@ -49,16 +49,13 @@ def test_uniform_and_its_samples(a, b):
 
 @settings(max_examples=30, deadline=None)
 @given(st.floats(1e-8, 1e3), st.floats(1.01, 1e3), st.integers(0, 2**31 - 1))
-def test_loguniform_samples_lie_in_the_range(lo, ratio, seed):
-    from ray import tune  # noqa: F401  (the domain is ray's)
-
-    from agents.tune import _domain
+def test_loguniform_samples_lie_in_the_range(local_ray, lo, ratio, seed):
+    import numpy as np
+    from ray import tune
 
     name, args = parse_distribution(f"loguniform({lo!r}, {lo * ratio!r})", "--search x")
-    import numpy as np
-
     np.random.seed(seed % 2**32)
-    x = _domain(name, args).sample()
+    x = getattr(tune, DISTRIBUTIONS[name][1])(*args).sample()          # the domain gsj tune builds
     assert lo * (1 - 1e-12) <= x <= lo * ratio * (1 + 1e-12)
 
 
