@@ -7,6 +7,8 @@
 
 ``--arm FILE``: the suite's worlds are built (procedural suites, around witnesses of that arm) or loaded
 for the user's arm; the table title and the JSON records name it.
+    gsj evaluate --suite heldout-hard --methods oracle,policy-search --workers 2     # 2 processes
+    gsj evaluate --suite heldout-hard --methods oracle --ray local                   # Ray (the [ray] extra)
 
 See docs/planners.md for the metrics, the JSON records and the suite-file format.
 """
@@ -47,6 +49,11 @@ def register(subparsers) -> None:
     add_arm_argument(p)
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods (policy, policy-search)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--workers", metavar="N", default=None,
+                   help="solve the targets in N local processes (or N Ray actors with --ray); same answers")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
+                   help="solve the targets as Ray actors: 'local' (the default) starts a Ray here, "
+                        "ADDRESS joins a cluster (ray start --head); needs the [ray] extra")
     p.set_defaults(func=run)
 
 
@@ -81,9 +88,17 @@ def run(args) -> int:
         check_writable(args.json, "--json")
     if args.out:
         check_dir(args.out, "--out")
+    workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
     suite = load_suite(args.suite, target=target, limit=limit, chain=arm, arm_file=args.arm)
-    runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
-                    desc=f"{suite.name}")
+    if args.ray is not None or (workers or 1) > 1:
+        from .parallel import run_suite_parallel
+
+        runs = run_suite_parallel(suite, args.methods, args.model, seed=seed, chain=arm, workers=workers,
+                                  ray=args.ray, progress=not args.no_progress, desc=f"{suite.name}",
+                                  keep_worlds=bool(args.out))
+    else:
+        runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
+                         desc=f"{suite.name}")
     records = summarize(runs, planners, suite=suite.name, seed=seed, arm_file=suite.arm_file)
     print_table(records, title=f"suite {suite.name}: {len(runs)} targets, seed {seed}; arm {arm_title(records[0]['arm'])}")
     if args.json:

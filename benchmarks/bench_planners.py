@@ -1,8 +1,9 @@
 """The classical planners on the built-in suites: success, decision time and collision queries per target.
 
 For each suite (default heldout, heldout-hard, paper) every method solves every target with the seed
-``target_seed(seed, t)`` (agents.evaluate), exactly as ``gsj evaluate`` does, in one process on one
-core. Prints one table per suite and a Markdown table for docs/planners.md / the README; ``--json``
+``target_seed(seed, t)`` (agents.evaluate), exactly as ``gsj evaluate`` does: in one process on one
+core, or with ``--workers N`` in N processes and with ``--ray [ADDRESS|local]`` as Ray actors
+(agents.parallel; the same answers). Prints one table per suite and a Markdown table for docs/planners.md / the README; ``--json``
 writes {suite: [records]} (the records of ``gsj evaluate --json``).
 
 ``--arm FILE [FILE ...]``: the suites built for each arm file in turn (default the paper's arm);
@@ -10,7 +11,7 @@ the Markdown table then has an arm column.
 
 Usage: .venv/bin/python benchmarks/bench_planners.py [--suites heldout heldout-hard paper]
        [--methods random,greedy,grid,oracle] [--limit N] [--seed 0] [--arm FILE ...] [--json out.json]
-       [--out DIR]
+       [--out DIR] [--workers N] [--ray [ADDRESS|local]]
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from agents.cli_args import build_planners, load_arm  # noqa: E402
 from agents.errors import UserError  # noqa: E402
 from gsj_core import arm_title  # noqa: E402
 from agents.evaluate import load_suite, print_table, run_suite, summarize  # noqa: E402
+from agents.parallel import run_suite_parallel  # noqa: E402
 
 
 def markdown(all_records: dict, with_arm: bool = False) -> str:
@@ -57,6 +59,9 @@ def main(argv=None) -> int:
     ap.add_argument("--arm", nargs="+", default=None, metavar="FILE", help="arm files (default the paper's arm)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--out", default=None, help="pictures per suite in DIR/<suite>/")
+    ap.add_argument("--workers", type=int, default=None, help="N local processes (or N Ray actors with --ray)")
+    ap.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
+                    help="Ray actors: 'local' starts a Ray here, ADDRESS joins a cluster")
     args = ap.parse_args(argv)
     try:
         planners = build_planners(args.methods)
@@ -68,7 +73,11 @@ def main(argv=None) -> int:
     for arm_file, chain in arms:
         for name in args.suites:
             suite = load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
-            runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
+            if args.ray is not None or (args.workers or 1) > 1:
+                runs = run_suite_parallel(suite, args.methods, seed=args.seed, chain=chain, workers=args.workers,
+                                          ray=args.ray, desc=name, keep_worlds=bool(args.out))
+            else:
+                runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
             records = summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=arm_file)
             print_table(records, title=f"{suite.name}: {len(runs)} targets, seed {args.seed}; "
                                        f"arm {arm_title(records[0]['arm'])}")
@@ -78,8 +87,9 @@ def main(argv=None) -> int:
                 _pictures(runs, records, os.path.join(args.out, key.replace("/", "_").replace(":", "_")), suite.name)
     print()
     print(markdown(all_records, with_arm=args.arm is not None))
-    print(f"\n{platform.processor() or platform.machine()}, python {platform.python_version()}, "
-          f"{time.perf_counter() - t0:.0f} s in all")
+    where = f"Ray {args.ray}" if args.ray is not None else f"{args.workers or 1} process(es)"
+    print(f"\n{platform.processor() or platform.machine()}, python {platform.python_version()}, {where}, "
+          f"{time.perf_counter() - t0:.0f} s in all (load average {os.getloadavg()[0]:.2f})")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(all_records, fh, indent=1)
