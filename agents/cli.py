@@ -1,8 +1,10 @@
 """The ``gsj`` command line: one subcommand per module of ``agents``.
 
 Each subcommand module exposes ``register(subparsers)`` which adds its parser and sets ``func``; a
-function returning an int exit code. User errors raise :class:`agents.errors.UserError` and are
-printed as one line (no traceback), exit code 2.
+function returning an int exit code. The exit codes (:mod:`agents.errors`, README.md "Exit codes", the
+epilog of every ``--help``): 0 done (``solve``: solved), 1 no solution found, 2 bad input (a
+:class:`agents.errors.UserError`, one line, no traceback), 3 an unexpected internal error (one line; the
+traceback with ``--debug``), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -10,30 +12,43 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import traceback
 
-from .errors import UserError
+from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_USER, UserError
+
+__all__ = ["SUBCOMMANDS", "build_parser", "main", "console"]
 
 #: subcommand modules, in the order shown by --help
 SUBCOMMANDS = ["demo", "train", "evaluate", "solve", "paper"]
 
+_DEBUG_HELP = "on an internal error print the full traceback (exit code 3 either way)"
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``gsj`` parser with every subcommand of :data:`SUBCOMMANDS`.
+
+    Every parser gets ``--debug`` and the exit codes as its epilog.
 
     Returns
     -------
     argparse.ArgumentParser
     """
     parser = argparse.ArgumentParser(prog="gsj", description="Closed-form IK of hyper-redundant arms, "
-                                     "narrow-space Gymnasium environments, and agents that learn the distances.")
+                                     "narrow-space Gymnasium environments, and agents that learn the distances.",
+                                     epilog=EXIT_CODES_HELP)
+    parser.add_argument("--debug", action="store_true", default=False, help=_DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in SUBCOMMANDS:
         importlib.import_module(f"agents.cmd_{name}").register(sub)
+    for sp in sub.choices.values():
+        sp.epilog = f"{sp.epilog}\n\n{EXIT_CODES_HELP}" if sp.epilog else EXIT_CODES_HELP
+        # SUPPRESS: a subcommand's default must not overwrite a `gsj --debug CMD` given before it
+        sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=_DEBUG_HELP)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``gsj`` with ``argv`` (default ``sys.argv[1:]``).
+    """Run ``gsj`` with ``argv`` (default ``sys.argv[1:]``) in this process.
 
     Parameters
     ----------
@@ -42,23 +57,51 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit code: the subcommand's (0 on success), 2 for a user error or no subcommand, 130 when
+        The subcommand's exit code (0 done, 1 no solution), 2 for a user error or no subcommand, 3 for an
+        unexpected internal error (one line on stderr; the traceback too with ``--debug``), 130 when
         interrupted.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
-        return 2
+        return EXIT_USER
     try:
         return int(args.func(args) or 0)
     except UserError as exc:
         print(f"gsj {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_USER
     except KeyboardInterrupt:
         print(f"gsj {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except Exception as exc:          # noqa: BLE001 - the documented exit code 3, never a bare traceback
+        if args.debug:
+            traceback.print_exc()
+        text = str(exc).strip().splitlines()
+        detail = f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+        hint = "" if args.debug else " (rerun with --debug for the traceback)"
+        print(f"gsj {args.command}: internal error: {detail}{hint}", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def console(argv: list[str] | None = None) -> int:
+    """The console entry point (``gsj``, ``python -m agents.cli``): :func:`main` with pybullet's
+    C-level banners and ``b3Warning`` lines kept off stdout and stderr (:class:`agents.console.PybulletFilter`).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+
+    Returns
+    -------
+    int
+        :func:`main`'s exit code.
+    """
+    from .console import PybulletFilter
+
+    with PybulletFilter():
+        return main(argv)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(console())

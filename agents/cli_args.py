@@ -44,7 +44,7 @@ def int_arg(value, name: str, minimum: int = 0) -> int:
     return v
 
 
-def build_planners(methods: str, model: str | None = None) -> list:
+def build_planners(methods: str, model: str | None = None, flag: str = "--methods") -> list:
     """Planners from a comma-separated list of method specs (``--methods`` / ``--method``).
 
     Labels stay unique: a repeated name gets its full spec as its label.
@@ -54,7 +54,9 @@ def build_planners(methods: str, model: str | None = None) -> list:
     methods : str
         ``NAME[:key=value...]`` specs separated by commas (:func:`agents.planners.parse_spec`).
     model : str, optional
-        ``--model``: the model file given to the learned methods.
+        ``--model``: the model file given to the learned methods (refused when no listed method takes one).
+    flag : str, default "--methods"
+        The flag as the user typed it (``"--method"`` for ``gsj solve``), named in every error.
 
     Returns
     -------
@@ -63,24 +65,34 @@ def build_planners(methods: str, model: str | None = None) -> list:
     Raises
     ------
     UserError
-        For an empty list, a spec listed twice, or anything :func:`agents.planners.make_planner` refuses.
+        For an empty list, a spec listed twice, ``--model`` with no learned method, or anything
+        :func:`agents.planners.make_planner` refuses (prefixed with ``flag``).
     """
-    from .planners import make_planner, parse_spec, uses_model
+    from .planners import available, make_planner, parse_spec, uses_model
 
     specs = [s.strip() for s in (methods or "").split(",") if s.strip()]
     if not specs:
-        raise UserError("--methods: expected at least one method")
-    names = [parse_spec(s)[0] for s in specs]
+        raise UserError(f"{flag}: expected at least one method, got {methods!r}")
+    try:
+        names = [parse_spec(s)[0] for s in specs]
+    except UserError as exc:
+        raise UserError(f"{flag}: {exc}") from None
+    if model is not None and not any(uses_model(n) for n in names):
+        learned = ", ".join(n for n in available() if uses_model(n))
+        raise UserError(f"--model: {flag} {methods} takes no model file (only {learned} do)")
     planners = []
     for spec, name in zip(specs, names):
         extra = {"model": model} if model is not None and uses_model(name) else {}
-        planner = make_planner(spec, **extra)
+        try:
+            planner = make_planner(spec, **extra)
+        except UserError as exc:
+            raise UserError(f"{flag}: {exc}") from None
         if names.count(name) > 1:
             planner.name = spec
         planners.append(planner)
     labels = [p.name for p in planners]
     if len(set(labels)) != len(labels):
-        raise UserError(f"--methods: a method is listed twice ({methods})")
+        raise UserError(f"{flag}: a method is listed twice ({methods})")
     return planners
 
 
@@ -129,7 +141,7 @@ def check_writable(path: str, name: str) -> None:
     Raises
     ------
     UserError
-        When ``path`` is a folder or its folder cannot be created or written.
+        When ``path`` is a folder, a read-only file, or its folder cannot be created or written.
     """
     d = os.path.dirname(os.path.abspath(path))
     if os.path.isdir(path):
@@ -138,9 +150,22 @@ def check_writable(path: str, name: str) -> None:
         try:
             os.makedirs(d, exist_ok=True)
         except OSError as exc:
-            raise UserError(f"{name}: cannot create {d}: {exc.strerror or exc}") from None
-    if not os.access(d, os.W_OK):
-        raise UserError(f"{name}: cannot write in {d}")
+            raise UserError(f"{name}: cannot create the folder of {path}: {exc.strerror or exc}") from None
+    if os.path.exists(path) and not os.access(path, os.W_OK):
+        raise UserError(f"{name}: cannot write {path} (read-only)")
+    _probe_write(d, path, name)
+
+
+def _probe_write(d: str, path: str, name: str) -> None:
+    """Create and remove a file in ``d``: the only test of writability that holds for every user."""
+    import tempfile
+
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".gsj-write-test-", dir=d)
+    except OSError as exc:
+        raise UserError(f"{name}: cannot write in the folder of {path} ({exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(tmp)
 
 
 def check_dir(path: str, name: str = "--out") -> None:
@@ -155,7 +180,7 @@ def check_dir(path: str, name: str = "--out") -> None:
     Raises
     ------
     UserError
-        When ``path`` exists and is not a folder, or cannot be created.
+        When ``path`` exists and is not a folder, or cannot be created or written in.
     """
     if os.path.exists(path) and not os.path.isdir(path):
         raise UserError(f"{name}: {path} exists and is not a directory")
@@ -163,3 +188,4 @@ def check_dir(path: str, name: str = "--out") -> None:
         os.makedirs(path, exist_ok=True)
     except OSError as exc:
         raise UserError(f"{name}: cannot create {path}: {exc.strerror or exc}") from None
+    _probe_write(path, path, name)

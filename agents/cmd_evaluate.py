@@ -13,6 +13,7 @@ import os
 import sys
 
 from .cli_args import build_planners, check_dir, check_writable, int_arg
+from .errors import UserError
 
 __all__ = ["register", "run", "DEFAULT_METHODS"]
 
@@ -63,12 +64,15 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
-    from .evaluate import load_suite, parse_target, print_table, run_suite, summarize, write_json
+    from .evaluate import WORLD_SUFFIXES, load_suite, parse_target, print_table, run_suite, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
     planners = build_planners(args.methods, args.model)
     target = parse_target(args.target) if args.target is not None else None
+    if target is not None and os.path.splitext(args.suite)[1].lower() not in WORLD_SUFFIXES:
+        raise UserError(f"--target: only for a world file --suite ({', '.join(WORLD_SUFFIXES)}); "
+                        f"--suite {args.suite} brings its own targets")
     if args.json:
         check_writable(args.json, "--json")
     if args.out:

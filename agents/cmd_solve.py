@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-from .cli_args import build_planners, int_arg
+from .cli_args import build_planners, check_writable, int_arg
 from .errors import ModelMismatch, UserError
 
 __all__ = ["register", "run", "DEFAULT_METHOD"]
@@ -73,9 +73,11 @@ def run(args) -> int:
     pose = parse_target(args.target)
     if "," in args.method:
         raise UserError(f"--method: expected one method, got {args.method!r}")
-    planner = build_planners(args.method, args.model)[0]
-    if args.png and not args.png.lower().endswith(".png"):
-        raise UserError(f"--png: expected a file name ending in .png, got {args.png!r}")
+    planner = build_planners(args.method, args.model, flag="--method")[0]
+    if args.png is not None:
+        if not args.png.lower().endswith(".png"):
+            raise UserError(f"--png: expected a file name ending in .png, got {args.png!r}")
+        check_writable(args.png, "--png")          # before solving: never a solve, then a failed write
     world = load_user_world(args.world, pose, name="--world")
     try:
         problem = Problem(world)

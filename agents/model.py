@@ -20,6 +20,7 @@ probe :func:`observation_probe`) or another observation size.
 from __future__ import annotations
 
 import os
+import zipfile
 from importlib import resources
 
 import numpy as np
@@ -52,6 +53,11 @@ ACTIVATIONS = {
 }
 _TORCH_NAMES = {"Tanh": "tanh", "ReLU": "relu", "ELU": "elu", "LeakyReLU": "leaky_relu", "SiLU": "silu",
                 "Identity": "identity"}
+
+
+def _first_line(exc) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else "no detail"
 
 
 def default_model_path() -> str:
@@ -253,9 +259,15 @@ class NumpyPolicy:
         ------
         ModelMismatch
             When the file lacks one of the arrays :meth:`save` writes.
+        UserError
+            When the file cannot be read (truncated, corrupt, not an ``.npz``), naming it.
         """
-        with np.load(path, allow_pickle=False) as z:
-            d = {k: z[k] for k in z.files}
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                d = {k: z[k] for k in z.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:   # truncated, corrupt, not an npz
+            raise UserError(f"model file {path}: unreadable, truncated or not a numpy .npz "
+                            f"({type(exc).__name__}: {_first_line(exc)})") from None
         try:
             pi = [(d[f"pi{k}_W"], d[f"pi{k}_b"]) for k in range(sum(1 for x in d if x.startswith("pi") and x.endswith("_W")))]
             vf = [(d[f"vf{k}_W"], d[f"vf{k}_b"]) for k in range(sum(1 for x in d if x.startswith("vf") and x.endswith("_W")))]
@@ -361,7 +373,9 @@ def load_policy(model_path: str | None = None) -> NumpyPolicy:
     FileNotFoundError
         When neither the zip nor its ``.npz`` exists.
     ModelMismatch
-        For a file that is not a policy (or unreadable metadata).
+        For unreadable metadata or a network the numpy policy cannot run.
+    UserError
+        For a model file (zip or ``.npz``) that cannot be read, naming it.
     """
     path = model_path or default_model_path()
     path = os.fspath(path)
@@ -379,8 +393,9 @@ def load_policy(model_path: str | None = None) -> NumpyPolicy:
 
         try:
             model = PPO.load(path, device="cpu")
-        except Exception as exc:   # a zip that SB3 cannot read: bad file, other algorithm
-            raise ModelMismatch(f"{path}: not a loadable PPO model ({type(exc).__name__}: {exc})") from None
+        except Exception as exc:   # a zip that SB3 cannot read: truncated or corrupt file, other algorithm
+            raise UserError(f"model file {path}: not a loadable PPO model ({type(exc).__name__}: "
+                            f"{_first_line(exc)})") from None
         pol = NumpyPolicy.from_sb3(model, meta)
         if not meta:
             pol.meta = {"obs_shape": [int(x) for x in model.observation_space.shape],

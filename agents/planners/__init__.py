@@ -7,7 +7,8 @@
 
 Built-in methods: ``random``, ``greedy``, ``grid``, ``oracle``. The learned methods ``policy`` and
 ``policy-search`` are registered lazily by module path: ``agents/planners/policy.py`` and
-``agents/planners/policy_search.py`` each define ``make(**options) -> Planner``; the registry imports
+``agents/planners/policy_search.py`` each define ``make(**options) -> Planner`` and ``OPTIONS`` (the
+option specs, :mod:`agents.planners.options`, checked before ``make`` is called); the registry imports
 them only when asked, so a missing module (or a missing model file, which the module reports by raising
 FileNotFoundError) becomes one clear :class:`agents.errors.UserError`.
 
@@ -19,14 +20,14 @@ float, true/false, or kept as strings.
 from __future__ import annotations
 
 import importlib
-import inspect
 from dataclasses import dataclass
 
 from ..errors import UserError
 from .base import ModelMismatch, Planner, PlanResult, Proposal, make_rng
+from .options import Option, check_options
 
 __all__ = ["REGISTRY", "available", "make_planner", "parse_spec", "Planner", "PlanResult", "Proposal",
-           "ModelMismatch", "make_rng", "uses_model"]
+           "ModelMismatch", "make_rng", "uses_model", "Option", "check_options"]
 
 
 @dataclass(frozen=True)
@@ -121,21 +122,18 @@ def parse_spec(spec: str) -> tuple[str, dict]:
     return name.strip(), options
 
 
-def _factory(name: str):
+def _module(name: str):
+    """The module of a registered method (imported on demand)."""
     if name not in REGISTRY:
         raise UserError(f"method: unknown method {name!r}; choose from {', '.join(REGISTRY)}")
     entry = REGISTRY[name]
     try:
-        module = importlib.import_module(entry.module)
+        return importlib.import_module(entry.module)
     except ModuleNotFoundError as exc:
         if exc.name == entry.module:
             hint = " (the learned methods come with the trained policy; see `gsj train`)" if entry.learned else ""
             raise UserError(f"method {name!r}: its module {entry.module} is not installed{hint}") from None
         raise
-    factory = getattr(module, entry.attr, None)
-    if factory is None:
-        raise UserError(f"method {name!r}: {entry.module} has no {entry.attr}() factory")
-    return factory
 
 
 def make_planner(spec: str, **options) -> Planner:
@@ -160,22 +158,21 @@ def make_planner(spec: str, **options) -> Planner:
         module or model file, a model that does not match.
     """
     name, spec_options = parse_spec(spec)
-    factory = _factory(name)
+    module = _module(name)
+    entry = REGISTRY[name]
+    for attr in (entry.attr, "OPTIONS"):      # the contract of a method's module (module doc)
+        if attr not in vars(module):
+            raise UserError(f"method {name!r}: {entry.module} defines no {attr}")
+    factory = getattr(module, entry.attr)
     opts = {**spec_options, **options}
     if not uses_model(name) and "model" in opts:
         if opts["model"] is not None:
             raise UserError(f"method {name!r}: takes no model file (only {', '.join(k for k in REGISTRY if uses_model(k))} do)")
         del opts["model"]
     try:
-        sig = inspect.signature(factory)
-    except (TypeError, ValueError):
-        sig = None
-    if sig is not None and not any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values()):
-        unknown = [k for k in opts if k not in sig.parameters]
-        if unknown:
-            known = [k for k in sig.parameters if not k.startswith("_")]
-            raise UserError(f"method {name!r}: unknown option(s) {', '.join(unknown)}; "
-                            f"it takes {', '.join(known) or 'none'}")
+        opts = check_options(module.OPTIONS, opts)
+    except ValueError as exc:
+        raise UserError(f"method {name!r}: {exc}") from None
     try:
         planner = factory(**opts)
     except FileNotFoundError as exc:
@@ -185,14 +182,14 @@ def make_planner(spec: str, **options) -> Planner:
         raise UserError(f"method {name!r}: the model does not match the environment: {exc}") from None
     except (ValueError, TypeError) as exc:
         raise UserError(f"method {name!r}: {exc}") from None
-    except UserError:
-        raise
+    except UserError as exc:                # e.g. an unreadable model file, named by agents.model
+        raise UserError(f"method {name!r}: {exc}") from None
     except Exception as exc:                # a learned model file that cannot be read (zip, pickle, torch ...)
         if not REGISTRY[name].learned:
             raise
         text = str(exc).strip().splitlines()
-        raise UserError(f"method {name!r}: cannot load the model ({type(exc).__name__}: "
-                        f"{text[0] if text else 'no detail'})") from None
+        raise UserError(f"method {name!r}: cannot load the model {opts.get('model') or '(the shipped one)'} "
+                        f"({type(exc).__name__}: {text[0] if text else 'no detail'})") from None
     if not isinstance(planner, Planner):
         raise UserError(f"method {name!r}: its factory returned {type(planner).__name__}, not a Planner")
     planner.name = name

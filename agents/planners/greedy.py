@@ -13,8 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from .base import Planner, Proposal, Walk, int_option
+from .options import Option, bool_option
 
-__all__ = ["GreedyPlanner", "make"]
+__all__ = ["GreedyPlanner", "make", "OPTIONS"]
 
 
 class GreedyPlanner(Planner):
@@ -32,7 +33,7 @@ class GreedyPlanner(Planner):
 
     def __init__(self, k: int = 16, prefer_limits: bool = True):
         self.k = int_option("k", k)
-        self.prefer_limits = bool(prefer_limits)
+        self.prefer_limits = bool_option("prefer_limits", prefer_limits)
 
     def options(self) -> dict:
         """The planner's settings: ``k``, ``prefer_limits``."""
@@ -70,3 +71,7 @@ def make(k: int = 16, prefer_limits: bool = True) -> GreedyPlanner:
     GreedyPlanner
     """
     return GreedyPlanner(k=k, prefer_limits=prefer_limits)
+
+
+#: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
+OPTIONS = {"k": Option("int", low=1), "prefer_limits": Option("bool")}

@@ -39,8 +39,9 @@ import numpy as np
 from gsj_core import distance_bounds, lO_interval, lv2_interval
 
 from .base import DepthFirst, Planner, Proposal, Walk, clearance_floor, float_option, int_option
+from .options import Option
 
-__all__ = ["GridPlanner", "make", "grid_points"]
+__all__ = ["GridPlanner", "make", "OPTIONS", "grid_points"]
 
 
 def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
@@ -208,3 +209,8 @@ def make(step: float = 0.005, budget: int = 100000, branch: int = 0, min_clearan
     GridPlanner
     """
     return GridPlanner(step=step, budget=budget, branch=branch, min_clearance=min_clearance)
+
+
+#: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
+OPTIONS = {"step": Option("float", low=0.0, strict=True), "budget": Option("int", low=1),
+           "branch": Option("int", low=0), "min_clearance": Option("float", low=0.0)}

@@ -17,8 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from .base import DepthFirst, Planner, Proposal, Walk, clearance_floor, float_option, int_option
+from .options import Option
 
-__all__ = ["OraclePlanner", "make"]
+__all__ = ["OraclePlanner", "make", "OPTIONS"]
 
 
 class _Search(DepthFirst):
@@ -119,3 +120,8 @@ def make(budget: int = 20000, k: int = 16, branch: int = 4, min_clearance: float
     OraclePlanner
     """
     return OraclePlanner(budget=budget, k=k, branch=branch, min_clearance=min_clearance)
+
+
+#: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
+OPTIONS = {"budget": Option("int", low=1), "k": Option("int", low=1), "branch": Option("int", low=1),
+           "min_clearance": Option("float", low=0.0)}

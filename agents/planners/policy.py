@@ -20,8 +20,9 @@ from gsj_env import Problem
 from ..errors import ModelMismatch
 from ..model import Observer, check_model, default_model_path, load_policy, warm_up
 from .base import Planner, Proposal
+from .options import Option
 
-__all__ = ["PolicyPlanner", "make"]
+__all__ = ["PolicyPlanner", "make", "OPTIONS"]
 
 
 # ------------------------------------------------------------------------------------- planner
@@ -100,3 +101,7 @@ def make(model: str | None = None) -> PolicyPlanner:
     PolicyPlanner
     """
     return PolicyPlanner(model=model)
+
+
+#: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
+OPTIONS = {"model": Option("path", none_ok=True)}

@@ -50,8 +50,9 @@ from gsj_env.sim import COLLISION_TOL
 from ..errors import ModelMismatch
 from ..model import Observer, check_model, default_model_path, load_policy, warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
+from .options import Option, bool_option
 
-__all__ = ["PolicySearchPlanner", "make", "STRATEGY_DEFAULTS"]
+__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS"]
 
 #: ``beam`` and ``samples`` when not given, per strategy (chosen on hard validation worlds,
 #: docs/training.md): the beam search wants many partial arms and few draws each; the depth-first
@@ -119,14 +120,14 @@ class PolicySearchPlanner(Planner):
         self.observer = Observer()
         defaults = STRATEGY_DEFAULTS[strategy]
         self.beam = int_option("beam", defaults["beam"] if beam is None else beam)
-        self.samples = int_option("samples", defaults["samples"] if samples is None else samples, minimum=0)
+        self.samples = int_option("samples", defaults["samples"] if samples is None else samples)
         self.spread = float_option("spread", spread, 0.0, strict=False)
         self.min_std = float_option("min_std", min_std, 0.0, strict=False)
         self.rounds = int_option("rounds", rounds)
         self.cap = float_option("cap", cap)
         self.limit_weight = float_option("limit_weight", limit_weight, 0.0, strict=False)
         self.value_weight = float_option("value_weight", value_weight, 0.0, strict=False)
-        self.policy_first = bool(policy_first)
+        self.policy_first = bool_option("policy_first", policy_first)
         self.strategy = strategy
         self.budget = int_option("budget", budget)
         self.repair = int_option("repair", repair, minimum=0)
@@ -412,3 +413,13 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
     return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
                                rounds=rounds, cap=cap, limit_weight=limit_weight, value_weight=value_weight,
                                policy_first=policy_first, strategy=strategy, budget=budget, repair=repair)
+
+
+#: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
+OPTIONS = {
+    "model": Option("path", none_ok=True), "beam": Option("int", low=1, none_ok=True),
+    "samples": Option("int", low=1, none_ok=True), "spread": Option("float", low=0.0),
+    "min_std": Option("float", low=0.0), "rounds": Option("int", low=1), "cap": Option("float", low=0.0, strict=True),
+    "limit_weight": Option("float", low=0.0), "value_weight": Option("float", low=0.0),
+    "policy_first": Option("bool"), "strategy": Option("choice", choices=("beam", "dfs")),
+    "budget": Option("int", low=1), "repair": Option("int", low=0)}

@@ -13,8 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from .base import Planner, Proposal, Walk, int_option
+from .options import Option
 
-__all__ = ["RandomPlanner", "make"]
+__all__ = ["RandomPlanner", "make", "OPTIONS"]
 
 
 class RandomPlanner(Planner):
@@ -82,3 +83,7 @@ def make(budget: int = 100) -> RandomPlanner:
     RandomPlanner
     """
     return RandomPlanner(budget=budget)
+
+
+#: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
+OPTIONS = {"budget": Option("int", low=1)}

@@ -15,7 +15,7 @@ import pytest
 from gsj_core import Chain, angles_from_joints, solve
 
 from agents.errors import UserError
-from agents.planners import REGISTRY, ModelMismatch, Planner, Proposal, available, make_planner, parse_spec
+from agents.planners import REGISTRY, ModelMismatch, Option, Planner, Proposal, available, make_planner, parse_spec
 from agents.planners.base import Walk, make_rng
 from agents.planners.grid import grid_points
 
@@ -104,6 +104,7 @@ def test_learned_module_contract(monkeypatch, tmp_path):
 
     mod = types.ModuleType("agents.planners._fake_policy")
     mod.make = make
+    mod.OPTIONS = {"model": Option("path", none_ok=True)}
     monkeypatch.setitem(sys.modules, mod.__name__, mod)
     monkeypatch.setitem(REGISTRY, "policy", Entry(mod.__name__, learned=True))
     with pytest.raises(UserError, match="model file not found"):

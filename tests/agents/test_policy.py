@@ -64,10 +64,10 @@ def test_missing_and_bad_model_files(tmp_path):
         P.load_policy(str(tmp_path / "none.zip"))
     bad = tmp_path / "bad.zip"
     bad.write_bytes(b"not a zip")
-    with pytest.raises(ModelMismatch, match="not a loadable PPO model"):
-        P.load_policy(str(bad))
     from agents.planners import make_planner
     from agents.errors import UserError
+    with pytest.raises(UserError, match="bad.zip: not a loadable PPO model"):   # unreadable: not a mismatch
+        P.load_policy(str(bad))
     with pytest.raises(UserError, match="model file not found"):
         make_planner("policy", model=str(tmp_path / "none.zip"))
 

@@ -1,0 +1,128 @@
+"""The process-level console of the ``gsj`` command: pybullet's C-level chatter kept off the terminal.
+
+pybullet writes from C, straight to file descriptors 1 and 2 (its ``pybullet build time`` banner, and
+``b3Warning[...]`` / ``b3Error[...]`` / ``b3Printf`` headers each followed by one message line, often
+without a newline, so that gsj's own one-line error ran into it). :class:`PybulletFilter` points fds 1
+and 2 at pipes read by a thread, which drops exactly those lines and forwards every other byte, and gives
+Python's ``sys.stdout`` / ``sys.stderr`` the original descriptors: gsj's output is not filtered at all.
+
+Used only by the console entry point (:func:`agents.cli.console`); an in-process ``agents.cli.main``
+(tests, notebooks) leaves the descriptors alone.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+import sys
+import threading
+
+__all__ = ["PybulletFilter", "is_pybullet_line"]
+
+#: a line pybullet prints on its own (dropped), and the headers whose next line is their message
+_BANNER = re.compile(rb"^(pybullet build time:|argv\[0\]=|startThreads|Warning: .*TinyRenderer)")
+_HEADER = re.compile(rb"^b3(Warning|Error|Printf)\[.*\]:?\s*$")
+_INLINE = re.compile(rb"^b3(Warning|Error|Printf)\b")
+
+
+def is_pybullet_line(line: bytes) -> bool:
+    """Whether one output line is pybullet's own (a banner, or a ``b3Warning[...]`` header line).
+
+    Parameters
+    ----------
+    line : bytes
+        One line, without its newline.
+
+    Returns
+    -------
+    bool
+    """
+    s = line.lstrip()
+    return bool(_BANNER.match(s) or _INLINE.match(s))
+
+
+class _Pump(threading.Thread):
+    """Copies ``src`` (a pipe) to ``dst`` (a file descriptor), line by line, without pybullet's lines."""
+
+    def __init__(self, src: int, dst: int):
+        super().__init__(daemon=True)
+        self.src, self.dst = src, dst
+
+    def run(self) -> None:
+        buf, skip_next = b"", False
+        while True:
+            chunk = os.read(self.src, 65536)
+            if not chunk:
+                break
+            buf += chunk
+            *lines, buf = buf.split(b"\n")
+            for ln in lines:
+                skip_next = self._emit(ln + b"\n", skip_next)
+        if buf:
+            self._emit(buf, skip_next)
+        os.close(self.src)
+
+    def _emit(self, line: bytes, skip_next: bool) -> bool:
+        body = line.rstrip(b"\r\n")
+        if skip_next:                 # the message line of a b3Warning[...]: header
+            return False
+        if _HEADER.match(body.lstrip()):
+            return True
+        if is_pybullet_line(body):
+            return False
+        os.write(self.dst, line)
+        return False
+
+
+class PybulletFilter:
+    """Context manager: fds 1 and 2 filtered of pybullet's lines while it is active.
+
+    Python's ``sys.stdout`` and ``sys.stderr`` write to duplicates of the original descriptors (not
+    filtered); child processes and C code write to the pipes (filtered). On exit everything written is
+    forwarded before the descriptors are restored.
+    """
+
+    def __init__(self):
+        self._saved = {}
+        self._pumps = []
+        self._streams = None
+
+    def __enter__(self) -> "PybulletFilter":
+        for s in (sys.stdout, sys.stderr):
+            s.flush()
+        self._streams = (sys.stdout, sys.stderr)
+        new = []
+        for fd in (1, 2):
+            keep = os.dup(fd)
+            r, w = os.pipe()
+            os.dup2(w, fd)
+            os.close(w)
+            self._saved[fd] = keep
+            pump = _Pump(r, keep)
+            pump.start()
+            self._pumps.append(pump)
+            new.append(io.TextIOWrapper(io.FileIO(os.dup(keep), "w"), encoding=sys.stdout.encoding or "utf-8",
+                                        errors="backslashreplace", line_buffering=True, write_through=True))
+        sys.stdout, sys.stderr = new
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for s in (sys.stdout, sys.stderr):
+            try:
+                s.flush()
+            except (OSError, ValueError):
+                pass
+        out, err = sys.stdout, sys.stderr
+        sys.stdout, sys.stderr = self._streams
+        for fd, keep in self._saved.items():
+            os.dup2(keep, fd)           # closes the pipe's write end held by fd: the pump sees EOF
+        for pump in self._pumps:
+            pump.join(timeout=5.0)
+        for fd, keep in self._saved.items():
+            os.close(keep)
+        for s in (out, err):
+            try:
+                s.close()
+            except (OSError, ValueError):
+                pass
