@@ -15,6 +15,7 @@ import argparse
 import os
 import time
 
+from .cli_args import check_dir
 from .errors import UserError
 
 __all__ = ["register", "run", "DEFAULTS"]
@@ -70,7 +71,7 @@ def run(args) -> int:
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
     from . import evaluate as E
-    from .planners import make_planner, parse_spec, uses_model
+    from .planners import check_spec, make_planner, parse_spec, uses_model
     from .train import TrainSettings, train
 
     if args.timesteps < 1:
@@ -85,7 +86,18 @@ def run(args) -> int:
         raise UserError("--suites: expected at least one suite")
     if not specs:
         raise UserError("--methods: expected at least one method")
-    os.makedirs(args.out, exist_ok=True)
+    check_dir(args.out, "--out")
+    loaded = {}
+    for name in suites:                         # every suite and method checked before the training
+        try:
+            loaded[name] = E.load_suite(name, limit=args.limit)
+        except UserError as exc:
+            raise UserError(f"--suites: {exc}") from None
+    for spec in specs:
+        try:
+            check_spec(spec)
+        except UserError as exc:
+            raise UserError(f"--methods: {exc}") from None
     t_all = time.perf_counter()
 
     model = None
@@ -107,7 +119,7 @@ def run(args) -> int:
 
     all_records = []
     for k, suite_name in enumerate(suites):
-        suite = E.load_suite(suite_name, limit=args.limit)
+        suite = loaded[suite_name]
         print(f"[2/3] evaluating {', '.join(p.describe() if not uses_model(p.name) else p.name for p in planners)} "
               f"on {suite.name} ({len(suite.worlds)} targets) ...")
         runs = E.run_suite(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)

@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 
-from .cli_args import parse_key_values
-from .errors import UserError
+from .cli_args import check_writable, parse_key_values
+from .errors import EXIT_INTERRUPTED, UserError
 
 __all__ = ["register", "run"]
 
@@ -47,6 +48,9 @@ def register(subparsers) -> None:
     p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every N env steps (<= 0: no checkpoints)")
     p.add_argument("-f", "--log-folder", default="runs", help="root of run folders when --out is not given (default runs)")
     p.add_argument("--out", default=None, help="run folder (default LOG_FOLDER/ppo/<env>_<seed>)")
+    p.add_argument("--resume", default=None, metavar="RUN",
+                   help="continue the run in folder RUN (its model.zip, optimizer state and step count; the other "
+                        "settings from its model.json; -n sets a new total) - e.g. after Ctrl-C, which saves the model")
     p.add_argument("--export", default=None, metavar="FILE.zip", help="also copy the final model (+ .json, .npz) here")
     p.add_argument("-tb", "--tensorboard-log", default=None, help="TensorBoard folder (default OUT/tb)")
     p.add_argument("--no-tensorboard", action="store_true", help="write no TensorBoard logs")
@@ -69,14 +73,14 @@ def run(args) -> int:
     Returns
     -------
     int
-        0.
+        0, or 130 when Ctrl-C / SIGTERM stopped the training (the model is saved; ``--resume`` continues).
 
     Raises
     ------
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
-    from .train import DEFAULT_ENV, EVAL_SUITE, TrainSettings, ship, train
+    from .train import DEFAULT_ENV, EVAL_SUITE, TrainSettings, resume_settings, train
 
     if args.algo.lower() != "ppo":
         raise UserError(f"--algo: only ppo is supported, got {args.algo!r}")
@@ -84,6 +88,14 @@ def run(args) -> int:
         raise UserError(f"--n-timesteps: expected a positive integer, got {args.n_timesteps}")
     if args.seed < 0:
         raise UserError(f"--seed: expected a non-negative integer, got {args.seed}")
+    if args.export is not None:                 # checked before the training, not after it
+        if not args.export.endswith(".zip"):
+            raise UserError(f"--export: expected a path ending in .zip, got {args.export!r}")
+        check_writable(args.export, "--export")
+    if args.resume is not None:
+        settings = resume_settings(args.resume, None if args.n_timesteps < 0 else args.n_timesteps, args.progress)
+        t0 = time.perf_counter()
+        return _report(train(settings), settings, args.export, t0)
     env_id = args.env if args.env is not None else DEFAULT_ENV
     eval_suite = args.eval_suite if args.eval_suite is not None else EVAL_SUITE
     out = args.out or os.path.join(args.log_folder, "ppo", f"{env_id.replace('/', '-')}_{args.seed}")
@@ -96,14 +108,22 @@ def run(args) -> int:
         vec_env=args.vec_env, device=args.device, verbose=args.verbose, trained_agent=args.trained_agent,
         mix_env_kwargs=parse_key_values(args.mix_env_kwargs, "--mix-env-kwargs"), mix_envs=args.mix_envs)
     t0 = time.perf_counter()
-    res = train(settings)
+    return _report(train(settings), settings, args.export, t0)
+
+
+def _report(res, settings, export, t0) -> int:
+    from .train import ship
+
+    if res.interrupted:
+        print(f"interrupted at {res.timesteps:,} steps: model saved with its metadata; continue with "
+              f"gsj train --resume {settings.out}", file=sys.stderr)
     print(f"trained {res.timesteps:,} steps in {res.train_seconds / 60:.1f} min ({res.steps_per_second:,.0f} steps/s)")
     if res.best_eval_success is not None:
         print(f"eval success ({settings.eval_suite}, deterministic): last {res.last_eval_success:.1%}, "
               f"best {res.best_eval_success:.1%}")
     print(f"model: {res.model_path}  (metadata {res.metadata_path})")
-    if args.export:
-        for path in ship(res.model_path, args.export):
+    if export and not res.interrupted:
+        for path in ship(res.model_path, export):
             print(f"exported: {path}")
     print(f"total {time.perf_counter() - t0:.0f} s")
-    return 0
+    return EXIT_INTERRUPTED if res.interrupted else 0

@@ -36,6 +36,7 @@ import numpy as np
 from gsj_env import Problem
 from gsj_env import worlds as gsj_worlds
 
+from .atomic import write_json_atomic
 from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "load_suite", "load_user_world",
@@ -84,9 +85,10 @@ def target_pose(position, approach) -> np.ndarray:
     a = np.asarray(approach, dtype=float).reshape(3)
     if not np.all(np.isfinite(p)) or not np.all(np.isfinite(a)):
         raise ValueError("target: expected finite numbers")
-    if float(np.linalg.norm(a)) < 1e-9:
+    scale = float(np.abs(a).max())
+    if scale == 0.0 or scale * float(np.linalg.norm(a / scale)) < 1e-9:
         raise ValueError("target: the approach vector AX AY AZ must not be zero")
-    return gsj_worlds.pose_from_approach(p, a)
+    return gsj_worlds.pose_from_approach(p, a / scale)    # scaled first: no overflow for huge components
 
 
 def parse_target(values, name: str = "--target") -> np.ndarray:
@@ -556,9 +558,7 @@ def write_json(records, path: str) -> None:
     try:
         d = os.path.dirname(os.path.abspath(path))
         os.makedirs(d, exist_ok=True)
-        with open(path, "w", encoding="utf-8") as fh:
-            json.dump(records, fh, indent=1, allow_nan=False)
-            fh.write("\n")
+        write_json_atomic(path, records, indent=1, allow_nan=False)
     except OSError as exc:
         raise UserError(f"--json: cannot write {path}: {exc.strerror or exc}") from None
 

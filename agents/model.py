@@ -30,6 +30,7 @@ from gsj_core import Chain
 from gsj_env import Problem
 from gsj_env.observation import ReachObservation
 
+from .atomic import atomic_path
 from .errors import ModelMismatch, UserError
 from .metadata import read_metadata
 
@@ -237,7 +238,8 @@ class NumpyPolicy:
             arrays[f"vf{k}_W"], arrays[f"vf{k}_b"] = W, b
         arrays = {k: v.astype(np.float32) for k, v in arrays.items()}
         arrays["activation"] = np.array(self.activation)
-        np.savez(path, **arrays)
+        with atomic_path(path) as tmp:          # never a half-written .npz that then loads
+            np.savez(tmp, **arrays)
         return path
 
     @classmethod

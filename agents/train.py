@@ -18,7 +18,6 @@ all derive from ``TrainSettings.seed``; with one torch thread the same seed give
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from dataclasses import dataclass, field
@@ -29,14 +28,17 @@ import numpy as np
 import gsj_env
 from gsj_env.envs.tunnel_path import TunnelPathEnv
 
+from .atomic import atomic_path, copy_atomic, write_json_atomic
+from .cli_args import check_dir
 from .errors import UserError
 from .metadata import metadata_path, read_metadata
 from .model import chain_dict, export_numpy, observation_probe
+from .runs import interrupt_on_signals, run_model, signals_ignored, zip_timesteps
 from .zoo import import_path, load_hyperparams, split_hyperparams
 
 __all__ = ["DEFAULT_ENV", "ENV_IDS", "EVAL_SUITE", "TrainSettings", "TrainResult", "train", "make_env",
            "make_training_env", "measure_vec_env", "env_facts", "suite_size", "model_metadata", "write_metadata",
-           "ship"]
+           "ship", "resume_settings", "RESUMABLE"]
 
 #: the env ids gsj_env registers (``gsj_env.ENV_IDS``); the first is the default
 ENV_IDS = gsj_env.ENV_IDS
@@ -46,13 +48,15 @@ DEFAULT_ENV = ENV_IDS[0]
 EVAL_SUITE = "validation"
 
 # ------------------------------------------------------------------------------------ environments
-def make_env(env_id: str, env_kwargs: dict | None = None):
+def make_env(env_id: str, env_kwargs: dict | None = None, flag: str = "--env-kwargs"):
     """``gym.make(env_id, **env_kwargs)`` of a gsj env.
 
     Parameters
     ----------
     env_id : str
     env_kwargs : dict, optional
+    flag : str, default "--env-kwargs"
+        The flag the kwargs came from, named in the error.
 
     Returns
     -------
@@ -61,14 +65,17 @@ def make_env(env_id: str, env_kwargs: dict | None = None):
     Raises
     ------
     UserError
-        For an unknown id or bad keyword arguments.
+        For an unknown id, an unknown keyword or a bad value (the env's own ValueError), naming ``flag``.
     """
     try:
         return gym.make(env_id, **(env_kwargs or {}))
     except gym.error.Error as exc:
         raise UserError(f"--env {env_id}: {exc}") from None
     except TypeError as exc:
-        raise UserError(f"env_kwargs for {env_id}: {exc}") from None
+        text = str(exc).split(" was raised from the environment creator")[0]
+        raise UserError(f"{flag} for {env_id}: {text}") from None
+    except ValueError as exc:              # the env's own check of a value: family, pool_size, margin ...
+        raise UserError(f"{flag} for {env_id}: {exc}") from None
 
 
 class _EnvFactory:
@@ -249,7 +256,7 @@ def _jsonable(v):
 
 
 def write_metadata(model_path: str, meta: dict) -> str:
-    """Write the metadata beside a model (:func:`agents.metadata.metadata_path`).
+    """Write the metadata beside a model (:func:`agents.metadata.metadata_path`), atomically.
 
     Parameters
     ----------
@@ -261,11 +268,7 @@ def write_metadata(model_path: str, meta: dict) -> str:
     str
         The JSON's path.
     """
-    path = metadata_path(model_path)
-    with open(path, "w", encoding="utf-8") as fh:
-        json.dump(meta, fh, indent=1, sort_keys=False)
-        fh.write("\n")
-    return path
+    return write_json_atomic(metadata_path(model_path), meta, indent=1, sort_keys=False)
 
 
 # -------------------------------------------------------------------------------------------- train
@@ -274,7 +277,9 @@ class TrainSettings:
     """One training run. ``timesteps`` None: the YAML's ``n_timesteps``. ``hyperparams``: overrides of
     the YAML entry (``--hyperparams``). ``env_kwargs``: overrides of the YAML's ``env_kwargs``.
     ``eval_freq``/``save_freq`` in total env steps (<= 0 disables). ``tensorboard`` False: no TB logs.
-    ``vec_env``: "dummy" | "subproc". ``eval_suite``: suite of the EvalCallback (None: no evaluation)."""
+    ``vec_env``: "dummy" | "subproc". ``eval_suite``: suite of the EvalCallback (None: no evaluation).
+    ``resume``: a run folder whose ``model.zip`` (and its optimizer state and step count) training continues
+    from, up to ``timesteps`` in total (:func:`resume_settings` reads the rest from its metadata)."""
 
     env_id: str = DEFAULT_ENV
     timesteps: int | None = None
@@ -296,6 +301,13 @@ class TrainSettings:
     trained_agent: str | None = None
     mix_env_kwargs: dict = field(default_factory=dict)
     mix_envs: int = 0
+    resume: str | None = None
+
+
+#: the fields of :class:`TrainSettings` stored in a model's metadata (``settings``) for ``--resume``
+RESUMABLE = ("env_id", "timesteps", "seed", "conf_file", "hyperparams", "env_kwargs", "eval_freq", "eval_suite",
+             "eval_episodes", "save_freq", "tensorboard", "tensorboard_log", "vec_env", "device", "verbose",
+             "trained_agent", "mix_env_kwargs", "mix_envs")
 
 
 @dataclass
@@ -314,6 +326,9 @@ class TrainResult:
         ``OUT/eval/evaluations.npz``.
     metadata : dict
         :func:`model_metadata`.
+    interrupted : bool
+        Stopped by Ctrl-C or SIGTERM: the model and its metadata (``"interrupted": true``) were saved at
+        ``timesteps`` steps; ``gsj train --resume OUT`` continues.
     """
     model_path: str
     metadata_path: str
@@ -324,6 +339,7 @@ class TrainResult:
     last_eval_success: float | None
     eval_log: str | None
     metadata: dict
+    interrupted: bool = False
 
 
 def _check_settings(s: TrainSettings):
@@ -337,14 +353,32 @@ def _check_settings(s: TrainSettings):
         raise UserError(f"--device: only cpu is supported (an MLP this small trains fastest there), got {s.device!r}")
     if s.vec_env not in ("dummy", "subproc"):
         raise UserError(f"--vec-env: expected 'dummy' or 'subproc', got {s.vec_env!r}")
+    if s.eval_episodes is not None and (isinstance(s.eval_episodes, bool) or not isinstance(s.eval_episodes, int)
+                                        or s.eval_episodes < 1):
+        raise UserError(f"--eval-episodes: expected a positive integer, got {s.eval_episodes!r}")
+    if s.eval_suite:
+        names = gsj_env.worlds.PATH_SUITES if s.env_id == "gsj/TunnelPath-v0" else gsj_env.worlds.SUITES
+        if s.eval_suite not in names:
+            raise UserError(f"--eval-suite: expected one of {', '.join(names)} (or '' for none), got {s.eval_suite!r}")
+    if isinstance(s.mix_envs, bool) or not isinstance(s.mix_envs, int) or s.mix_envs < 0:
+        raise UserError(f"--mix-envs: expected an integer >= 0, got {s.mix_envs!r}")
+    if s.mix_envs and not s.mix_env_kwargs:
+        raise UserError("--mix-envs: needs --mix-env-kwargs (what the mixed sub-envs change, e.g. family:hard)")
+    if s.mix_env_kwargs and not s.mix_envs:
+        raise UserError("--mix-env-kwargs: given without --mix-envs N (how many sub-envs use them); it would be ignored")
+    if s.resume is None:
+        check_dir(s.out, "--out")
 
 
 def train(s: TrainSettings) -> TrainResult:
     """Train PPO as ``s`` says.
 
-    Writes the model, its metadata and numpy export, the EvalCallback's logs and best model (every world
-    of ``s.eval_suite`` per evaluation unless ``s.eval_episodes`` says otherwise, :func:`suite_size`),
-    checkpoints, TensorBoard logs.
+    Every setting, env kwarg (also the mixed sub-envs' and the eval env's) and output folder is checked
+    before the first step. Writes the model, its metadata and numpy export (each atomically,
+    :mod:`agents.atomic`), the EvalCallback's logs and best model (every world of ``s.eval_suite`` per
+    evaluation unless ``s.eval_episodes`` says otherwise, :func:`suite_size`), checkpoints, TensorBoard
+    logs. Ctrl-C or SIGTERM during the training stops it, and the model is saved with its metadata as at
+    the end (rl-baselines3-zoo does the same); ``s.resume`` continues such a run.
 
     Parameters
     ----------
@@ -353,6 +387,7 @@ def train(s: TrainSettings) -> TrainResult:
     Returns
     -------
     TrainResult
+        ``interrupted`` True when a signal stopped the training (the model is saved all the same).
 
     Raises
     ------
@@ -370,27 +405,37 @@ def train(s: TrainSettings) -> TrainResult:
     timesteps = s.timesteps if s.timesteps is not None else parts["n_timesteps"]
     if timesteps is None:
         raise UserError("--n-timesteps: not given and the hyperparameter file has no n_timesteps")
+    timesteps = int(timesteps)
     env_kwargs = {**parts["env_kwargs"], **(s.env_kwargs or {})}
     if "suite" in env_kwargs:
-        raise UserError("env_kwargs: 'suite' is for evaluation only (the held-out worlds are never drawn in training)")
-    os.makedirs(s.out, exist_ok=True)
+        raise UserError("--env-kwargs: 'suite' is for evaluation only (the held-out worlds are never drawn in training)")
+    if s.mix_env_kwargs and s.mix_envs > parts["n_envs"]:
+        raise UserError(f"--mix-envs: expected an integer in [0, n_envs={parts['n_envs']}], got {s.mix_envs}")
+    prev_model = run_model(s.resume) if s.resume else None
+    if prev_model is not None and not (0 <= zip_timesteps(prev_model) < timesteps):
+        raise UserError(f"--resume {s.resume}: the run is at {zip_timesteps(prev_model):,} steps; give "
+                        f"-n/--n-timesteps larger than that to continue it (the total, not the extra steps)")
+    make_env(s.env_id, env_kwargs).close()                       # every kwarg checked before any long work
+    if s.mix_env_kwargs:
+        make_env(s.env_id, {**env_kwargs, **s.mix_env_kwargs}, "--mix-env-kwargs").close()
+    ekw = None
+    if s.eval_suite and s.eval_freq > 0:
+        ekw = {k: v for k, v in env_kwargs.items() if k not in ("family", "difficulty", "world_pool")}
+        ekw["suite"] = s.eval_suite
+        ekw["suite_order"] = "cycle"       # every world of the suite once per evaluation, in order
+        make_env(s.env_id, ekw, "--eval-suite/--env-kwargs").close()
 
-    if s.mix_envs and not s.mix_env_kwargs:
-        raise UserError("--mix-envs: needs --mix-env-kwargs (what the mixed sub-envs change, e.g. family:hard)")
     venv = make_training_env(s.env_id, parts["n_envs"], s.seed, env_kwargs, s.vec_env, s.mix_env_kwargs,
-                        s.mix_envs if s.mix_env_kwargs else 0)
+                             s.mix_envs if s.mix_env_kwargs else 0)
     callbacks = []
     eval_cb = None
     eval_env = None
     try:
         facts = env_facts(venv.envs[0] if s.vec_env == "dummy" else make_env(s.env_id, env_kwargs))
-        if s.eval_suite and s.eval_freq > 0:
+        if ekw is not None:
             from stable_baselines3.common.monitor import Monitor
             from stable_baselines3.common.vec_env import DummyVecEnv
 
-            ekw = {k: v for k, v in env_kwargs.items() if k not in ("family", "difficulty", "world_pool")}
-            ekw["suite"] = s.eval_suite
-            ekw["suite_order"] = "cycle"       # every world of the suite once per evaluation, in order
             eval_env = DummyVecEnv([lambda: Monitor(make_env(s.env_id, ekw), info_keywords=("is_success",))])
             eval_env.seed(s.seed + 10_000)
             n_eval = s.eval_episodes or suite_size(eval_env.envs[0], s.eval_suite)
@@ -410,41 +455,97 @@ def train(s: TrainSettings) -> TrainResult:
         tb = None
         if s.tensorboard:
             tb = s.tensorboard_log or os.path.join(s.out, "tb")
-        try:
-            model = PPO(env=venv, seed=s.seed, device="cpu", tensorboard_log=tb, verbose=s.verbose, **parts["model"])
-        except TypeError as exc:
-            raise UserError(f"hyperparameters: {exc}") from None
-        if s.trained_agent:
+        if prev_model is not None:
+            model = PPO.load(prev_model, env=venv, device="cpu", tensorboard_log=tb, verbose=s.verbose)
+        else:
+            try:
+                model = PPO(env=venv, seed=s.seed, device="cpu", tensorboard_log=tb, verbose=s.verbose, **parts["model"])
+            except TypeError as exc:
+                raise UserError(f"hyperparameters: {exc}") from None
+        if s.trained_agent and prev_model is None:
             _warm_start(model, s.trained_agent)
         t0 = time.perf_counter()
-        model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), progress_bar=s.progress,
-                    tb_log_name="PPO")
+        interrupted = False
+        with interrupt_on_signals():
+            try:
+                model.learn(total_timesteps=timesteps - model.num_timesteps, callback=CallbackList(callbacks),
+                            progress_bar=s.progress, tb_log_name="PPO", reset_num_timesteps=prev_model is None)
+            except KeyboardInterrupt:          # Ctrl-C or SIGTERM: save what was learned (below), as rl-zoo does
+                interrupted = True
         seconds = time.perf_counter() - t0
-        model_path = os.path.join(s.out, "model.zip")
-        model.save(model_path)
-        best, last, eval_log = _eval_summary(eval_cb)
-        extra = {"n_envs": parts["n_envs"], "vec_env": s.vec_env, "eval_suite": s.eval_suite}
-        if s.mix_env_kwargs and s.mix_envs:
-            extra["mix"] = {"env_kwargs": s.mix_env_kwargs, "envs": s.mix_envs}
-        if s.trained_agent:
-            prev = read_metadata(s.trained_agent) or {}
-            extra["trained_agent"] = {"path": s.trained_agent, "env_kwargs": prev.get("env_kwargs"),
-                                      "timesteps": prev.get("timesteps"), "train_seconds": prev.get("train_seconds")}
-        meta = model_metadata(s.env_id, env_kwargs, facts, hp, s.seed, model.num_timesteps, seconds,
-                              extra={**extra,
-                                     "best_eval_success": best, "last_eval_success": last})
-        mpath = write_metadata(model_path, meta)
-        _export(model_path)
-        best_zip = os.path.join(s.out, "best", "best_model.zip")
-        if eval_cb is not None and os.path.isfile(best_zip):
-            write_metadata(best_zip, {**meta, "checkpoint": "best"})
-            _export(best_zip)
-        return TrainResult(model_path, mpath, int(model.num_timesteps), seconds, model.num_timesteps / max(seconds, 1e-9),
-                           best, last, eval_log, meta)
+        with signals_ignored():               # a second Ctrl-C must not cut the saving short
+            return _save_run(s, model, hp, parts, env_kwargs, facts, timesteps, seconds, eval_cb, interrupted)
     finally:
         venv.close()
         if eval_env is not None:
             eval_env.close()
+
+
+def _save_run(s, model, hp, parts, env_kwargs, facts, timesteps, seconds, eval_cb, interrupted) -> TrainResult:
+    """model.zip, model.json, model.npz (each atomic) and the best model's metadata; the TrainResult."""
+    model_path = os.path.join(s.out, "model.zip")
+    prev = read_metadata(model_path) if s.resume else None
+    with atomic_path(model_path) as tmp:
+        model.save(tmp)
+    if prev:                                   # a resumed run: the wall-clock time of every part
+        seconds += float(prev.get("train_seconds") or 0.0)
+    best, last, eval_log = _eval_summary(eval_cb)
+    extra = {"n_envs": parts["n_envs"], "vec_env": s.vec_env, "eval_suite": s.eval_suite,
+             "target_timesteps": timesteps, "interrupted": interrupted,
+             "settings": {k: getattr(s, k) for k in RESUMABLE} | {"timesteps": timesteps},
+             "resumed": (prev or {}).get("resumed", 0) + 1 if s.resume else 0}
+    if s.mix_env_kwargs and s.mix_envs:
+        extra["mix"] = {"env_kwargs": s.mix_env_kwargs, "envs": s.mix_envs}
+    if s.trained_agent:
+        ta = read_metadata(s.trained_agent) or {}
+        extra["trained_agent"] = {"path": s.trained_agent, "env_kwargs": ta.get("env_kwargs"),
+                                  "timesteps": ta.get("timesteps"), "train_seconds": ta.get("train_seconds")}
+    meta = model_metadata(s.env_id, env_kwargs, facts, hp, s.seed, model.num_timesteps, seconds,
+                          extra={**extra, "best_eval_success": best, "last_eval_success": last})
+    mpath = write_metadata(model_path, meta)
+    _export(model_path)
+    best_zip = os.path.join(s.out, "best", "best_model.zip")
+    if eval_cb is not None and os.path.isfile(best_zip):
+        write_metadata(best_zip, {**meta, "checkpoint": "best"})
+        _export(best_zip)
+    return TrainResult(model_path, mpath, int(model.num_timesteps), seconds, model.num_timesteps / max(seconds, 1e-9),
+                       best, last, eval_log, meta, interrupted)
+
+
+def resume_settings(run: str, timesteps: int | None = None, progress: bool = True) -> TrainSettings:
+    """The settings of the run in folder ``run`` (its ``model.json``), to continue it (``gsj train --resume``).
+
+    Parameters
+    ----------
+    run : str
+        A run folder written by :func:`train` (``model.zip`` and ``model.json``).
+    timesteps : int, optional
+        The new total of env steps (default the run's own target).
+    progress : bool, default True
+
+    Returns
+    -------
+    TrainSettings
+        With ``out`` and ``resume`` set to ``run``.
+
+    Raises
+    ------
+    UserError
+        When ``run`` is not such a folder, or its metadata has no ``settings`` (trained before
+        ``--resume`` existed: ``-i/--trained-agent`` warm-starts from it instead).
+    """
+    run_model(run)
+    meta = read_metadata(os.path.join(run, "model.zip"))
+    if not meta:
+        raise UserError(f"--resume {run}: no model.json beside model.zip (needed to continue the run)")
+    settings = meta.get("settings")
+    if not isinstance(settings, dict) or set(settings) - set(RESUMABLE):
+        raise UserError(f"--resume {run}: model.json holds no resumable settings (a run of an older gsj; "
+                        "use -i/--trained-agent to warm-start from it)")
+    out = TrainSettings(**settings, out=run, resume=run, progress=progress)
+    if timesteps is not None:
+        out.timesteps = timesteps
+    return out
 
 
 def _warm_start(model, path: str) -> None:
@@ -495,8 +596,6 @@ def ship(model_path: str, dest: str) -> list[str]:
     UserError
         When ``dest`` does not end in ``.zip``.
     """
-    import shutil
-
     if not dest.endswith(".zip"):
         raise UserError(f"--export: expected a path ending in .zip, got {dest!r}")
     os.makedirs(os.path.dirname(os.path.abspath(dest)), exist_ok=True)
@@ -504,7 +603,7 @@ def ship(model_path: str, dest: str) -> list[str]:
     written = []
     for ext in (".zip", ".json", ".npz"):
         if os.path.isfile(src_root + ext):
-            shutil.copyfile(src_root + ext, dst_root + ext)
+            copy_atomic(src_root + ext, dst_root + ext)
             written.append(dst_root + ext)
     return written
 

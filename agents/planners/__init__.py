@@ -27,7 +27,7 @@ from .base import ModelMismatch, Planner, PlanResult, Proposal, make_rng
 from .options import Option, check_options
 
 __all__ = ["REGISTRY", "available", "make_planner", "parse_spec", "Planner", "PlanResult", "Proposal",
-           "ModelMismatch", "make_rng", "uses_model", "Option", "check_options"]
+           "ModelMismatch", "make_rng", "uses_model", "Option", "check_options", "check_spec"]
 
 
 @dataclass(frozen=True)
@@ -134,6 +134,34 @@ def _module(name: str):
             hint = " (the learned methods come with the trained policy; see `gsj train`)" if entry.learned else ""
             raise UserError(f"method {name!r}: its module {entry.module} is not installed{hint}") from None
         raise
+
+
+def check_spec(spec: str) -> tuple[str, dict]:
+    """A method spec checked without building the planner (no model file is read).
+
+    Parameters
+    ----------
+    spec : str
+        ``name[:key=value...]``.
+
+    Returns
+    -------
+    tuple of (str, dict)
+        The name and the checked options.
+
+    Raises
+    ------
+    UserError
+        For an unknown method, an unknown option or a value its ``OPTIONS`` table refuses.
+    """
+    name, opts = parse_spec(spec)
+    module = _module(name)
+    if "OPTIONS" not in vars(module):
+        raise UserError(f"method {name!r}: {REGISTRY[name].module} defines no OPTIONS")
+    try:
+        return name, check_options(module.OPTIONS, opts)
+    except ValueError as exc:
+        raise UserError(f"method {name!r}: {exc}") from None
 
 
 def make_planner(spec: str, **options) -> Planner:

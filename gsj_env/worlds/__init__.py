@@ -300,32 +300,33 @@ def _check_reach(chain, tgt):
     p = tgt[:3, 3]
     a = tgt[:3, 2] / np.linalg.norm(tgt[:3, 2])
     pn1 = p - chain.lengths[-1] * a
-    r = float(np.linalg.norm(pn1))
+    big = float(np.abs(pn1).max())
+    r = big * float(np.linalg.norm(pn1 / big)) if big > 0 else 0.0     # no overflow for huge coordinates
     far = float(chain.lengths[:-1].sum())
     if r > far + 1e-9:
         raise ValueError(f"target: out of reach (the last joint O_(n-1) = p_n - l_n a_n is {r:.4g} from the base; "
                          f"the other links reach {far:.4g})")
 
 
-def _probe(prob, samples: int = 256):
-    """Out of reach unless some of ``samples`` random actions complete the arm (admissible intervals)."""
+def _probe(prob):
+    """Out of reach only by a proof: the first section (i = n-2) has no admissible placement under bounds
+    that every configuration in the joint box meets.
+
+    The bounds: the bend cone of UJ n (Eq. 11's exact l_v bound, the box lies inside the cone), |O_i| <= l_1
+    + ... + l_i, and |O_i| >= the exact Eq. 11 value for i <= 2 (>= 0 beyond: the library's numerical
+    minimum over the box is an estimate, not a bound). Anything not refused here is a planner's "no
+    solution found", never "out of reach"."""
+    from ..geometry import section_interval
+
+    c = prob.consts
+    i = prob.sections[0]
     J0 = prob.start()
-    if not prob.interval(prob.sections[0], J0).ok:
-        raise ValueError("target: out of reach (no admissible placement of the first section: the Eq. 11 "
-                         "intervals are empty for this target)")
-    rng = np.random.default_rng(0)
-    for _ in range(samples):
-        J = J0
-        done = True
-        for s in prob.sections:
-            pl = prob.place(s, J, rng.uniform(-1, 1, 3))
-            if not pl.ok:
-                done = False
-                break
-            J = prob.with_joint(J, s, pl.joint)
-        if done:
-            return
-    raise ValueError(f"target: out of reach (none of {samples} random distance choices completes the arm)")
+    lo = c.lO_min.get(i, 0.0) if i <= 2 else 0.0
+    iv = section_interval(i, [float(x) for x in J0[i + 1]], [float(x) for x in J0[i + 2]], c.lengths[i],
+                          c.lengths[i + 1], c.max_bend[i + 1], lo, c.lO_max.get(i, 0.0), c.lengths[0])
+    if not iv.ok:
+        raise ValueError("target: out of reach (no configuration in the joint box places the first section: "
+                         "the Eq. 10-11 intervals of its distances are empty for this target)")
 
 
 def _camera_from_points(pts):

@@ -6,9 +6,10 @@ checks on loading (each a ValueError naming the argument):
 * the file: exists, is .obj or .urdf, parses, has at least one triangle (faces may be polygons, which
   are fanned; ``v/vt/vn`` and negative indices are accepted), finite coordinates, indices in range;
 * the target: a 4x4 homogeneous transform with an orthonormal rotation (det +1);
-* out of reach: the last joint O_{n-1} = p_n - l_n a_n (Eq. 4) farther from the base than the other
-  links can reach, or no admissible placement of the first section (Eq. 11 intervals empty), or none
-  of 256 random distance choices completing the arm;
+* out of reach, only by a proof: the last joint O_{n-1} = p_n - l_n a_n (Eq. 4) farther from the base
+  than the other links can reach, or no admissible placement of the first section under bounds every
+  configuration meets (Eq. 10-11 intervals empty); any other target is loaded, and a planner that finds
+  nothing says "no solution found";
 * inside a wall: the last link (fixed by the target) touches the walls, the base touches them, or the
   segment base -> target crosses the mesh an odd number of times (the target lies inside a closed
   solid).
