@@ -1,8 +1,8 @@
 """The process-level console of the ``gsj`` command: pybullet's C-level chatter kept off the terminal.
 
 pybullet writes from C, straight to file descriptors 1 and 2 (its ``pybullet build time`` banner, and
-``b3Warning[...]`` / ``b3Error[...]`` / ``b3Printf`` headers each followed by one message line, often
-without a newline, so that gsj's own one-line error ran into it). :class:`PybulletFilter` points fds 1
+``b3Warning[...]`` / ``b3Error[...]`` / ``b3Printf`` headers (sometimes after a stray character) each
+followed by one message line, often without a newline, so that gsj's own one-line error ran into it). :class:`PybulletFilter` points fds 1
 and 2 at pipes read by a thread, which drops exactly those lines and forwards every other byte, and gives
 Python's ``sys.stdout`` / ``sys.stderr`` the original descriptors: gsj's output is not filtered at all.
 
@@ -22,8 +22,8 @@ __all__ = ["PybulletFilter", "is_pybullet_line"]
 
 #: a line pybullet prints on its own (dropped), and the headers whose next line is their message
 _BANNER = re.compile(rb"^(pybullet build time:|argv\[0\]=|startThreads|Warning: .*TinyRenderer)")
-_HEADER = re.compile(rb"^b3(Warning|Error|Printf)\[.*\]:?\s*$")
-_INLINE = re.compile(rb"^b3(Warning|Error|Printf)\b")
+_HEADER = re.compile(rb"b3(Warning|Error|Printf)\[[^\]]*\]:?\s*$")
+_INLINE = re.compile(rb"b3(Warning|Error|Printf)\[")
 
 
 def is_pybullet_line(line: bytes) -> bool:
@@ -39,7 +39,7 @@ def is_pybullet_line(line: bytes) -> bool:
     bool
     """
     s = line.lstrip()
-    return bool(_BANNER.match(s) or _INLINE.match(s))
+    return bool(_BANNER.match(s) or _INLINE.search(s))
 
 
 class _Pump(threading.Thread):
@@ -67,7 +67,7 @@ class _Pump(threading.Thread):
         body = line.rstrip(b"\r\n")
         if skip_next:                 # the message line of a b3Warning[...]: header
             return False
-        if _HEADER.match(body.lstrip()):
+        if _HEADER.search(body):
             return True
         if is_pybullet_line(body):
             return False

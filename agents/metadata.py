@@ -54,7 +54,7 @@ def read_metadata(model_path: str) -> dict | None:
     try:
         with open(path, encoding="utf-8") as fh:
             meta = json.load(fh)
-    except (OSError, json.JSONDecodeError) as exc:
+    except (OSError, ValueError) as exc:          # JSONDecodeError and UnicodeDecodeError are ValueErrors
         raise UserError(f"model metadata {path}: unreadable ({exc})") from None
     if not isinstance(meta, dict):
         raise UserError(f"model metadata {path}: expected a JSON object")

@@ -306,6 +306,13 @@ def _check_reach(chain, tgt):
     if r > far + 1e-9:
         raise ValueError(f"target: out of reach (the last joint O_(n-1) = p_n - l_n a_n is {r:.4g} from the base; "
                          f"the other links reach {far:.4g})")
+    # each UJ turns the link axis by at most its bend cone (Eq. 11), so the angle between the base's z axis
+    # and a_n is at most their sum (the triangle inequality on the sphere of directions)
+    turn = float(np.arccos(np.clip(a[2], -1.0, 1.0)))
+    most = float(np.sum(chain.max_bend))
+    if turn > most + 1e-9:
+        raise ValueError(f"target: out of reach (the approach vector is {np.degrees(turn):.1f} deg from the base's "
+                         f"z axis; the {chain.n} joints bend it {np.degrees(most):.1f} deg at most)")
 
 
 def _probe(prob):

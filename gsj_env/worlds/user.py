@@ -7,7 +7,8 @@ checks on loading (each a ValueError naming the argument):
   are fanned; ``v/vt/vn`` and negative indices are accepted), finite coordinates, indices in range;
 * the target: a 4x4 homogeneous transform with an orthonormal rotation (det +1);
 * out of reach, only by a proof: the last joint O_{n-1} = p_n - l_n a_n (Eq. 4) farther from the base
-  than the other links can reach, or no admissible placement of the first section under bounds every
+  than the other links can reach, or a_n turned from the base's z axis by more than the joints' bend
+  cones add up to, or no admissible placement of the first section under bounds every
   configuration meets (Eq. 10-11 intervals empty); any other target is loaded, and a planner that finds
   nothing says "no solution found";
 * inside a wall: the last link (fixed by the target) touches the walls, the base touches them, or the
