@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import textwrap
 import traceback
 
 from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_USER, UserError
@@ -41,7 +42,10 @@ def build_parser() -> argparse.ArgumentParser:
     for name in SUBCOMMANDS:
         importlib.import_module(f"agents.cmd_{name}").register(sub)
     for sp in sub.choices.values():
-        sp.epilog = f"{sp.epilog}\n\n{EXIT_CODES_HELP}" if sp.epilog else EXIT_CODES_HELP
+        text = EXIT_CODES_HELP
+        if issubclass(sp.formatter_class, argparse.RawDescriptionHelpFormatter):   # printed as is: wrap it here
+            text = textwrap.fill(text, 79)
+        sp.epilog = f"{sp.epilog}\n\n{text}" if sp.epilog else text
         # SUPPRESS: a subcommand's default must not overwrite a `gsj --debug CMD` given before it
         sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=_DEBUG_HELP)
     return parser

@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 
 from .cli_args import check_dir
-from .errors import UserError
+from .errors import EXIT_INTERRUPTED, UserError
 
 __all__ = ["register", "run", "DEFAULTS"]
 
@@ -63,7 +64,7 @@ def run(args) -> int:
     Returns
     -------
     int
-        0.
+        0, or 130 when the training was interrupted (its model saved).
 
     Raises
     ------
@@ -107,6 +108,9 @@ def run(args) -> int:
                                   hyperparams={"n_envs": DEFAULTS["n_envs"]}, eval_freq=0, save_freq=0,
                                   progress=args.progress))
         model = res.model_path
+        if res.interrupted:                     # Ctrl-C / SIGTERM: the model is saved, nothing is evaluated
+            print(f"gsj demo: interrupted at {res.timesteps:,} steps; the model is saved: {model}", file=sys.stderr)
+            return EXIT_INTERRUPTED
         print(f"      {res.timesteps:,} steps in {res.train_seconds:.0f} s -> {model}")
     else:
         print("[1/3] no training (" + ("--shipped: the shipped policy" if args.shipped else "no learned method") + ")")
