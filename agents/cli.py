@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import textwrap
 import traceback
 
-from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_USER, UserError
+from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE, EXIT_USER, UserError
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main", "console"]
 
@@ -63,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     int
         The subcommand's exit code (0 done, 1 no solution), 2 for a user error or no subcommand, 3 for an
         unexpected internal error (one line on stderr; the traceback too with ``--debug``), 130 when
-        interrupted.
+        interrupted, 141 when the output pipe was closed by its reader.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -78,6 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"gsj {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:           # the reader went away (`gsj solve ... | head`): not an error of gsj
+        sys.stdout = open(os.devnull, "w", encoding="utf-8")     # nothing more to flush into the closed pipe
+        return EXIT_PIPE
     except Exception as exc:          # noqa: BLE001 - the documented exit code 3, never a bare traceback
         if args.debug:
             traceback.print_exc()

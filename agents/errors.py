@@ -7,17 +7,19 @@ Exit codes (README.md, "Exit codes"; every ``gsj ... --help`` ends with them):
 * :data:`EXIT_NO_SOLUTION` 1: ``gsj solve`` found no solution (the answer says why);
 * :data:`EXIT_USER` 2: bad input (one line naming the flag or file, before any long work);
 * :data:`EXIT_INTERNAL` 3: an unexpected internal error (one line; the traceback with ``--debug``);
-* :data:`EXIT_INTERRUPTED` 130: stopped by Ctrl-C or SIGTERM (``gsj train`` saves its model first).
+* :data:`EXIT_INTERRUPTED` 130: stopped by Ctrl-C or SIGTERM (``gsj train`` saves its model first);
+* :data:`EXIT_PIPE` 141: the reader of the output went away (``gsj solve ... | head -3``), no message.
 """
 
 __all__ = ["UserError", "ModelMismatch", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_USER", "EXIT_INTERNAL",
-           "EXIT_INTERRUPTED", "EXIT_CODES_HELP"]
+           "EXIT_INTERRUPTED", "EXIT_PIPE", "EXIT_CODES_HELP"]
 
 EXIT_OK = 0
 EXIT_NO_SOLUTION = 1
 EXIT_USER = 2
 EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130
+EXIT_PIPE = 141
 
 #: the epilog of every ``gsj`` parser (the README's "Exit codes" section says the same)
 EXIT_CODES_HELP = ("exit codes: 0 done (solve: solved), 1 no solution found, 2 bad input (one line naming the "

@@ -261,3 +261,12 @@ def test_console_filter_forwards_everything_else():
     assert is_pybullet_line(b"b3Warning[examples/Importers/ImportURDFDemo/BulletUrdfImporter.cpp,126]:")
     assert not is_pybullet_line(b"gsj solve: error: --world: x")
     assert not is_pybullet_line(b"method        greedy")
+
+
+def test_closed_output_pipe_is_not_an_internal_error(pipe, pipe_kit):
+    proc = subprocess.Popen([sys.executable, "-m", "agents.cli", "solve", "--world", pipe, *_target(pipe_kit),
+                             "--method", "greedy"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    proc.stdout.close()                                           # the reader went away before any output
+    err = proc.stderr.read().decode()
+    proc.wait(timeout=120)
+    assert proc.returncode == 141 and "internal error" not in err and "Traceback" not in err
