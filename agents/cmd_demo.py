@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 
-from .cli_args import add_arm_argument, load_arm
-from .errors import UserError
+from .cli_args import add_arm_argument, check_dir, load_arm
+from .errors import EXIT_INTERRUPTED, UserError
 
 __all__ = ["register", "run", "DEFAULTS"]
 
@@ -66,7 +67,7 @@ def run(args) -> int:
     Returns
     -------
     int
-        0.
+        0, or 130 when the training was interrupted (its model saved).
 
     Raises
     ------
@@ -76,7 +77,7 @@ def run(args) -> int:
     from gsj_core import arm_title
 
     from . import evaluate as E
-    from .planners import make_planner, parse_spec, uses_model
+    from .planners import check_spec, make_planner, parse_spec, uses_model
     from .train import TrainSettings, train
 
     arm = load_arm(args.arm)
@@ -92,10 +93,19 @@ def run(args) -> int:
         raise UserError("--suites: expected at least one suite")
     if not specs:
         raise UserError("--methods: expected at least one method")
-    os.makedirs(args.out, exist_ok=True)
+    check_dir(args.out, "--out")
+    loaded = {}
+    for name in suites:                         # every suite and method checked before the training
+        try:
+            loaded[name] = E.load_suite(name, limit=args.limit, chain=arm, arm_file=args.arm)
+        except UserError as exc:
+            raise UserError(f"--suites: {exc}") from None
+    for spec in specs:
+        try:
+            check_spec(spec)
+        except UserError as exc:
+            raise UserError(f"--methods: {exc}") from None
     t_all = time.perf_counter()
-    # the suites first (a suite not defined for --arm, e.g. "paper" for n != 5, is refused before training)
-    loaded = [E.load_suite(name, limit=args.limit, chain=arm, arm_file=args.arm) for name in suites]
 
     model = None
     if any(uses_model(parse_spec(s)[0]) for s in specs) and not args.shipped:
@@ -106,6 +116,9 @@ def run(args) -> int:
                                   env_kwargs={} if arm is None else {"chain": arm},
                                   progress=args.progress))
         model = res.model_path
+        if res.interrupted:                     # Ctrl-C / SIGTERM: the model is saved, nothing is evaluated
+            print(f"gsj demo: interrupted at {res.timesteps:,} steps; the model is saved: {model}", file=sys.stderr)
+            return EXIT_INTERRUPTED
         print(f"      {res.timesteps:,} steps in {res.train_seconds:.0f} s -> {model}")
     else:
         print("[1/3] no training (" + ("--shipped: the shipped policy" if args.shipped else "no learned method") + ")")
@@ -117,7 +130,7 @@ def run(args) -> int:
         planners.append(make_planner(spec, **opts))
 
     all_records = []
-    for suite in loaded:
+    for suite in loaded.values():
         print(f"[2/3] evaluating {', '.join(p.describe() if not uses_model(p.name) else p.name for p in planners)} "
               f"on {suite.name} ({len(suite.worlds)} targets) ...")
         runs = E.run_suite(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)

@@ -19,6 +19,7 @@ import os
 import sys
 
 from .cli_args import add_arm_argument, build_planners, check_dir, check_writable, int_arg, load_arm
+from .errors import UserError
 
 __all__ = ["register", "run", "DEFAULT_METHODS"]
 
@@ -77,13 +78,16 @@ def run(args) -> int:
     """
     from gsj_core import arm_title
 
-    from .evaluate import load_suite, parse_target, print_table, run_suite, summarize, write_json
+    from .evaluate import WORLD_SUFFIXES, load_suite, parse_target, print_table, run_suite, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
     arm = load_arm(args.arm)
     planners = build_planners(args.methods, args.model)
     target = parse_target(args.target) if args.target is not None else None
+    if target is not None and os.path.splitext(args.suite)[1].lower() not in WORLD_SUFFIXES:
+        raise UserError(f"--target: only for a world file --suite ({', '.join(WORLD_SUFFIXES)}); "
+                        f"--suite {args.suite} brings its own targets")
     if args.json:
         check_writable(args.json, "--json")
     if args.out:
