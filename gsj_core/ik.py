@@ -16,6 +16,14 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
    l_v use the cone inscribed in each joint's box (a bend inside it keeps |beta|, |gamma| within the
    box), the later ones the whole Eq. (11) interval. The very first draw puts every distance at the
    top of its interval: the stretched arm, the only answer for a pose at full reach.
+   For n > 5 every other draw follows a **reference curve** instead (:func:`reference_curve`): the
+   cubic Hermite curve leaving O_0 along the base axis z and reaching O_{n-1} (Eq. 4) along the
+   approach a, its two tangent lengths drawn in [0.5, 1.5] |O_{n-1}|, the reference centres spaced on it
+   by arc length in proportion to the link lengths. :func:`coords_near` turns it into coordinates and
+   branches, section by section (the distances the reference point would give from the centres
+   already placed, clamped to the intervals; the branch on the reference point's side), and the
+   coordinates are jittered by up to +-0.15 and kept in [0.02, 0.98], where the roll's secant can move.
+   Independent draws rarely give a long arm a coherent shape; the curve does.
 2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
    ``ROUND`` (ended early once ``KEEP`` lie within the box), ordered by their residual (the roll error,
    with ``roll=True``, and how far the angles lie outside the box). With ``roll=True`` every draw
@@ -669,7 +677,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                     if not coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr):
                         continue
                     for k in range(m):                # inside the cube, where the roll's secant can move
-                        cand_u[kept, k] = min(max(cand_u[kept, k] + 0.1 * (_uniform(state) - 0.5), 0.02), 0.98)
+                        cand_u[kept, k] = min(max(cand_u[kept, k] + 0.3 * (_uniform(state) - 0.5), 0.02), 0.98)
                 if _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll, res):
                     cand_r[kept] = _sq(res)
                     cand_in[kept] = _done(res, np.inf)
@@ -771,7 +779,8 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
     -----
     The limits of the search (``benchmarks/README.md`` has the rates): the draws are independent, so
     poses that need a coherent shape of a long arm (n = 12 curled into an arc, or a nearly stretched
-    arm, where most draws meet an empty interval) may be reported unsolved though reachable; a
+    arm, where most draws meet an empty interval) may be reported unsolved though reachable (the
+    reference-curve draws for n > 5 make this rarer); a
     success is never wrong. For n = 3 the one distance cannot close the roll in general.
     """
     if not isinstance(chain, Chain):

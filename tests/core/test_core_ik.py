@@ -6,7 +6,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from gsj_core import Chain, IKSolution, Solution, forward, ik, paper, solve
+from gsj_core import Chain, IKSolution, Solution, distances_from_joints, forward, ik, joint_centres, paper, solve
+from gsj_core.ik import build, coords_near, ik_bounds, reference_curve
+from gsj_core.kernels import chain_params
 
 LIM24 = np.deg2rad(24)
 
@@ -63,14 +65,15 @@ def test_ik_rate_for_n8(forward_reference):
 
 
 def test_ik_rate_for_n12(forward_reference):
-    """n = 12, angles uniform in +-24 deg: the rates of the draws-and-refine search (benchmarks/README.md)."""
+    """n = 12, angles uniform in +-24 deg: the rates of the search with the reference-curve draws
+    (benchmarks/README.md has the rates with and without them)."""
     c = Chain.uniform(12)
     rng = np.random.default_rng(12)
     beta, gamma = rng.uniform(-LIM24, LIM24, (2, 40, 12))
     T = forward(c, beta, gamma)[:, -1]
     five = ik(c, T, roll=False, seed=0)
     six = ik(c, T, seed=0)
-    assert five.success.mean() >= 0.6 and six.success.mean() >= 0.5
+    assert five.success.mean() >= 0.95 and six.success.mean() >= 0.9
     _check_answers(c, T, five, forward_reference, roll=False)
     _check_answers(c, T, six, forward_reference)
 
@@ -167,3 +170,57 @@ def test_ik_bad_input(kwargs, word):
     chain, pose = args.pop("chain"), args.pop("pose")
     with pytest.raises(ValueError, match=word):
         ik(chain, pose, **args)
+
+
+@pytest.mark.parametrize("n", [5, 8, 12])
+def test_coords_near_a_true_configuration_rebuilds_it(n):
+    """The reference-curve draws' map: with the joint centres of random in-limit angles (bent: a straight
+    arm is the collinear case of Eq. 7-9) as the reference, coords_near gives coordinates that build
+    those very centres, and its distances are those of the configuration (distances_from_joints)."""
+    c = Chain.uniform(n)
+    prm, bnd = chain_params(c), ik_bounds(c)
+    m = c.n_distances
+    rng = np.random.default_rng(n)
+    for beta, gamma in rng.uniform(-np.deg2rad(20), np.deg2rad(20), (10, 2, n)):
+        J = joint_centres(c, beta, gamma)
+        t = np.ascontiguousarray(forward(c, beta, gamma)[-1].reshape(16))
+        u, br, p, dist = np.empty(m), np.empty(n - 2, bool), np.empty((n + 1, 3)), np.empty(m)
+        ctr = np.zeros(1, np.int64)
+        assert coords_near(prm, bnd, t, np.array(J), u, br, p, dist, ctr)
+        d_true, b_true = distances_from_joints(c, J)
+        np.testing.assert_allclose(dist, d_true, atol=1e-9)
+        # sections n-2 .. 2 follow the reference's side; section 1 keeps build's rule (the side nearer
+        # the base axis), so O_1 is the configuration's own or its mirror in the plane (O_0, O_2, O_3)
+        np.testing.assert_array_equal(br[:-1], b_true[:-1])
+        rows = slice(0, n + 1) if br[-1] == b_true[-1] else slice(2, n + 1)
+        np.testing.assert_allclose(p[rows], J[rows], atol=1e-9)
+        assert np.all((u >= 0) & (u <= 1))
+        p2, dist2 = np.empty((n + 1, 3)), np.empty(m)
+        assert build(prm, bnd, t, u, br.copy(), p2, dist2, ctr)        # the coordinates alone rebuild it
+        np.testing.assert_allclose(p2, p, atol=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(n=st.sampled_from([6, 8, 12]), s0=st.floats(0.1, 3.0), s1=st.floats(0.1, 3.0), data=st.data())
+def test_reference_curve_points_lie_on_the_hermite_curve_spaced_by_length(n, s0, s1, data):
+    """reference_curve against a dense numpy evaluation of the same cubic Hermite curve: ends at O_0 and
+    O_{n-1} (Eq. 4), the points on the curve, their arc-length positions in proportion to the links."""
+    c = Chain.uniform(n, length=data.draw(st.floats(0.5, 2.0)))
+    lim = np.deg2rad(20)
+    beta = data.draw(arrays(float, (n,), elements=st.floats(-lim, lim)))
+    gamma = data.draw(arrays(float, (n,), elements=st.floats(-lim, lim)))
+    F = forward(c, beta, gamma)
+    T = F[-1]
+    q = T[:3, 3] - c.lengths[-1] * T[:3, 2]
+    ref = np.full((n + 1, 3), np.nan)
+    reference_curve(chain_params(c), np.ascontiguousarray(T.reshape(16)), s0, s1, ref)
+    np.testing.assert_allclose(ref[0], 0, atol=1e-15)
+    np.testing.assert_allclose(ref[n - 1], q, atol=1e-12)
+    s = np.linspace(0, 1, 200001)[:, None]
+    curve = ((-2 * s ** 3 + 3 * s ** 2) * q + (s ** 3 - 2 * s ** 2 + s) * s0 * np.array([0, 0, 1.0])
+             + (s ** 3 - s ** 2) * s1 * T[:3, 2])
+    arc = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(curve, axis=0), axis=1))])
+    near = np.array([np.argmin(np.linalg.norm(curve - r, axis=1)) for r in ref[1:n - 1]])
+    assert np.linalg.norm(curve[near] - ref[1:n - 1], axis=1).max() < 1e-4        # on the curve
+    want = np.cumsum(c.lengths[:n - 2]) / c.lengths[:n - 1].sum()
+    np.testing.assert_allclose(arc[near] / arc[-1], want, atol=0.01)            # 32-chord arc length
