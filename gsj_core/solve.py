@@ -111,7 +111,15 @@ def roll_angle(rotation, target_rotation) -> np.ndarray:
 
 
 def _broadcast(chain: Chain, tip_pose, distances, branches):
-    """Shape checks and broadcasting; the value checks run compiled (kernels.check_inputs)."""
+    """Shape checks and broadcasting; the value checks run compiled (kernels.check_inputs).
+
+    One target given as numpy arrays of the exact dtypes and shapes skips the conversions (the
+    one-target-per-call path); anything else goes through them."""
+    if (type(tip_pose) is np.ndarray and type(distances) is np.ndarray and type(branches) is np.ndarray
+            and tip_pose.shape == (4, 4) and distances.shape == (chain.n_distances,)
+            and branches.shape == (chain.n_sections,) and tip_pose.dtype == np.float64
+            and distances.dtype == np.float64 and branches.dtype == np.bool_):
+        return (), tip_pose, distances, branches
     tip = float_array("tip_pose", tip_pose)
     trailing_shape("tip_pose", tip, (4, 4), "homogeneous 4x4 transforms")
     dist = float_array("distances", distances)
