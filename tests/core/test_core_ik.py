@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from gsj_core import Chain, IKSolution, Solution, distances_from_joints, forward, ik, joint_centres, paper, solve
-from gsj_core.ik import build, coords_near, ik_bounds, reference_curve
+from gsj_core.ik import ik_bounds
+from gsj_core.ik_coords import build, coords_near, reference_curve
 from gsj_core.kernels import chain_params
 
 LIM24 = np.deg2rad(24)
