@@ -16,7 +16,8 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
    l_v use the cone inscribed in each joint's box (a bend inside it keeps |beta|, |gamma| within the
    box), the later ones the whole Eq. (11) interval. The very first draw puts every distance at the
    top of its interval: the stretched arm, the only answer for a pose at full reach.
-   For n > 5 every other draw follows a **reference curve** instead (:func:`gsj_core.ik_coords.reference_curve`): the
+   For n > 5 (for n <= 5 from the third round on, when the independent draws have not succeeded)
+   every other draw follows a **reference curve** instead (:func:`gsj_core.ik_coords.reference_curve`): the
    cubic Hermite curve leaving O_0 along the base axis z and reaching O_{n-1} (Eq. 4) along the
    approach a, its two tangent lengths drawn in [0.5, 1.5] |O_{n-1}|, the reference centres spaced on it
    by arc length in proportion to the link lengths. :func:`gsj_core.ik_coords.coords_near` turns it into coordinates and
@@ -426,7 +427,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                 if a == 1:                            # the first draw: every distance at its largest
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
                         cand_u[kept, k] = 1.0
-                elif a % 2 == 0 and n > 5:            # around a reference curve (module doc)
+                elif a % 2 == 0 and (n > 5 or rounds >= 2):   # around a reference curve (module doc)
                     s0 = chord * (0.5 + splitmix_uniform(state))
                     s1 = chord * (0.5 + splitmix_uniform(state))
                     reference_curve(params, t, s0, s1, ref)
@@ -537,7 +538,7 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
     The limits of the search (``benchmarks/README.md`` has the rates): the draws are independent, so
     poses that need a coherent shape of a long arm (n = 12 curled into an arc, or a nearly stretched
     arm, where most draws meet an empty interval) may be reported unsolved though reachable (the
-    reference-curve draws for n > 5 make this rarer); a
+    reference-curve draws make this rarer); a
     success is never wrong. For n = 3 the one distance cannot close the roll in general.
     """
     if not isinstance(chain, Chain):
