@@ -16,6 +16,15 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
    l_v use the cone inscribed in each joint's box (a bend inside it keeps |beta|, |gamma| within the
    box), the later ones the whole Eq. (11) interval. The very first draw puts every distance at the
    top of its interval: the stretched arm, the only answer for a pose at full reach.
+   For n > 5 (for n <= 5 from the third round on, when the independent draws have not succeeded)
+   every other draw follows a **reference curve** instead (:func:`gsj_core.ik_coords.reference_curve`): the
+   cubic Hermite curve leaving O_0 along the base axis z and reaching O_{n-1} (Eq. 4) along the
+   approach a, its two tangent lengths drawn in [0.5, 1.5] |O_{n-1}|, the reference centres spaced on it
+   by arc length in proportion to the link lengths. :func:`gsj_core.ik_coords.coords_near` turns it into coordinates and
+   branches, section by section (the distances the reference point would give from the centres
+   already placed, clamped to the intervals; the branch on the reference point's side), and the
+   coordinates are jittered by up to +-0.15 and kept in [0.02, 0.98], where the roll's secant can move.
+   Independent draws rarely give a long arm a coherent shape; the curve does.
 2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
    ``ROUND`` (ended early once ``KEEP`` lie within the box), ordered by their residual (the roll error,
    with ``roll=True``, and how far the angles lie outside the box). With ``roll=True`` every draw
@@ -42,8 +51,8 @@ from numba import njit
 from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
-from .kernels import (INPUT_OK, angles_target, chain_params, check_inputs, place_section, solve_target,
-                      tool_errors, within_box)
+from .ik_coords import build, coords_near, place_tip, reference_curve, splitmix_uniform
+from .kernels import INPUT_OK, angles_target, chain_params, check_inputs, solve_target, tool_errors, within_box
 from .solve import Solution, solution_from_buffers
 
 __all__ = ["IKSolution", "ik", "ik_bounds"]
@@ -119,108 +128,6 @@ def ik_bounds(chain: Chain) -> np.ndarray:
         out.setflags(write=False)
         _BOUNDS[chain] = out
     return out
-
-
-@njit(**_JIT)
-def _uniform(state):
-    """splitmix64: the next float in [0, 1) of the stream ``state`` (uint64 array of one)."""
-    z = state[0] + np.uint64(0x9E3779B97F4A7C15)
-    state[0] = z
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
-    return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-@njit(**_JIT)
-def _range_to_circle(cx, cy, cz, ax, ay, az, rad, qx, qy, qz):
-    """Smallest and largest distance from q to the circle (centre c, unit axis a, radius rad)."""
-    mx, my, mz = cx - qx, cy - qy, cz - qz
-    mm = mx * mx + my * my + mz * mz
-    h = mx * ax + my * ay + mz * az
-    rho = np.sqrt(max(mm - h * h, 0.0))
-    base = mm + rad * rad
-    two = 2.0 * rad * rho
-    return np.sqrt(max(base - two, 0.0)), np.sqrt(max(base + two, 0.0))
-
-
-@njit(**_JIT)
-def build(params, bnd, t, u, br, p, dist, ctr):
-    """Place O_{n-1} .. O_1 (Eq. 4, 7-9) from the coordinates ``u`` in [0, 1] (module doc).
-
-    Parameters
-    ----------
-    params : numpy.ndarray
-        (7, n) from :func:`gsj_core.kernels.chain_params`.
-    bnd : numpy.ndarray
-        (5, n-2) from :func:`ik_bounds`.
-    t : numpy.ndarray
-        (16,) the target, row-major.
-    u : numpy.ndarray
-        (2n-5,) coordinates, one per distance in the paper's order.
-    br : numpy.ndarray
-        (n-2,) bool branches; the entry of section 1 is written (module doc).
-    p : numpy.ndarray
-        (n+1, 3) output: the joint centres.
-    dist : numpy.ndarray
-        (2n-5,) output: the distances.
-    ctr : numpy.ndarray
-        (1,) int64, incremented: the count of configurations built.
-
-    Returns
-    -------
-    bool
-        False when a placing circle lies beyond reach or a section fails.
-    """
-    n = params.shape[1]
-    ctr[0] += 1
-    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
-    ln = params[0, n - 1]
-    p[0, 0] = p[0, 1] = p[0, 2] = 0.0
-    p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
-    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
-    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
-    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
-    for i in range(n - 2, 0, -1):
-        k = n - 2 - i
-        c1x, c1y, c1z = p[i + 1, 0], p[i + 1, 1], p[i + 1, 2]
-        if i > 1:
-            lv = bnd[0, k] + u[2 * k] * (bnd[1, k] - bnd[0, k])
-            r1 = params[0, i]
-            vx, vy, vz = p[i + 2, 0] - c1x, p[i + 2, 1] - c1y, p[i + 2, 2] - c1z
-            dd = np.sqrt(vx * vx + vy * vy + vz * vz)
-            vx, vy, vz = vx / dd, vy / dd, vz / dd
-            h = (r1 * r1 - lv * lv + dd * dd) / (2.0 * dd)       # placing circle (distances.placing_circle)
-            rad = np.sqrt(max(r1 * r1 - h * h, 0.0))
-            dmin, dmax = _range_to_circle(c1x + h * vx, c1y + h * vy, c1z + h * vz, vx, vy, vz, rad, 0.0, 0.0, 0.0)
-            lo, hi = max(dmin, bnd[2, k]), min(dmax, bnd[3, k])                      # Eq. (10)-(11)
-            if not lo <= hi:
-                if not dmax < bnd[2, k]:              # O_i out of reach of the first i links
-                    return False
-                lo = hi = dmax                        # below the Eq. (11) bound: the nearest, left to the box
-            r0 = lo + u[2 * k + 1] * (hi - lo)
-            dist[2 * k + 1] = r0
-        else:
-            r0, r1 = params[0, 0], params[0, 1]
-            dd = np.sqrt(c1x * c1x + c1y * c1y + c1z * c1z)
-            vx, vy, vz = c1x / dd, c1y / dd, c1z / dd
-            h = (r0 * r0 - r1 * r1 + dd * dd) / (2.0 * dd)       # circle (O_0, l_1), (O_2, l_2)
-            rad = np.sqrt(max(r0 * r0 - h * h, 0.0))
-            dmin, dmax = _range_to_circle(h * vx, h * vy, h * vz, vx, vy, vz, rad, p[3, 0], p[3, 1], p[3, 2])
-            lo, hi = max(dmin, bnd[0, k]), min(dmax, bnd[1, k])                      # distances.lv2_interval
-            if not lo <= hi:
-                if not dmax < bnd[0, k]:
-                    return False
-                lo = hi = dmax                        # joint 3 bent beyond its cone: the least, left to the box
-            lv = lo + u[2 * k] * (hi - lo)
-            # the branch of section 1: the side of the plane (O_0, O_2, O_3) nearer the base axis z (joint 1
-            # bends least there); written into br, the branch drawn for it is not used
-            br[k] = p[2, 0] * p[3, 1] - p[2, 1] * p[3, 0] >= 0.0       # z component of O_2 x O_3
-        dist[2 * k] = lv
-        ok, _ = place_section(params, i, p, r0, lv, br[k])
-        if not ok:
-            return False
-    return True
 
 
 @njit(**_JIT)
@@ -488,15 +395,18 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     work_res = np.empty((2, 2 * n + 1))
     work_jac = np.empty((2 * n + 1, m))
     res = work_res[0]
+    ref = np.empty((n + 1, 3))
     for b in range(tip.shape[0]):
         t = tip[b]
         ctr[0] = 0
         state[0] = np.uint64(seed)
         bits = t.view(np.uint64)
         for k in range(12):                           # the stream: seed and the pose's own bits
-            _uniform(state)
+            splitmix_uniform(state)
             state[0] ^= bits[k]
-        _uniform(state)
+        splitmix_uniform(state)
+        place_tip(params, t, ref)
+        chord = np.sqrt(ref[n - 1, 0] ** 2 + ref[n - 1, 1] ** 2 + ref[n - 1, 2] ** 2)     # |O_{n-1}|
         found = False
         a = 0
         rounds = 0
@@ -509,14 +419,23 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                 a += 1
                 inscribed = a <= samples // 2
                 for k in range(n - 2):
-                    cand_br[kept, k] = _uniform(state) < 0.5
+                    cand_br[kept, k] = splitmix_uniform(state) < 0.5
                     lo = (bnd[4, k] - bnd[0, k]) / (bnd[1, k] - bnd[0, k]) if inscribed else 0.0
-                    cand_u[kept, 2 * k] = lo + (1.0 - lo) * _uniform(state)
+                    cand_u[kept, 2 * k] = lo + (1.0 - lo) * splitmix_uniform(state)
                     if 2 * k + 1 < m:
-                        cand_u[kept, 2 * k + 1] = _uniform(state)
+                        cand_u[kept, 2 * k + 1] = splitmix_uniform(state)
                 if a == 1:                            # the first draw: every distance at its largest
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
                         cand_u[kept, k] = 1.0
+                elif a % 2 == 0 and (n > 5 or rounds >= 2):   # around a reference curve (module doc)
+                    s0 = chord * (0.5 + splitmix_uniform(state))
+                    s1 = chord * (0.5 + splitmix_uniform(state))
+                    reference_curve(params, t, s0, s1, ref)
+                    if not coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr):
+                        continue
+                    for k in range(m):                # inside the cube, where the roll's secant can move
+                        jitter = 0.3 * (splitmix_uniform(state) - 0.5)
+                        cand_u[kept, k] = min(max(cand_u[kept, k] + jitter, 0.02), 0.98)
                 if _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll, res):
                     cand_r[kept] = _sq(res)
                     cand_in[kept] = _done(res, np.inf)
@@ -618,7 +537,8 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
     -----
     The limits of the search (``benchmarks/README.md`` has the rates): the draws are independent, so
     poses that need a coherent shape of a long arm (n = 12 curled into an arc, or a nearly stretched
-    arm, where most draws meet an empty interval) may be reported unsolved though reachable; a
+    arm, where most draws meet an empty interval) may be reported unsolved though reachable (the
+    reference-curve draws make this rarer); a
     success is never wrong. For n = 3 the one distance cannot close the roll in general.
     """
     if not isinstance(chain, Chain):
