@@ -458,7 +458,8 @@ class DepthFirst:
     ``COLLISION_TOL``, below which the verification counts a collision) are pruned and the rest visited by decreasing
     clearance (at most ``branch`` per node; 0 = all). At the last section a candidate is a solution when
     its links clear and the complete configuration is inside the joint box (no query). The best complete
-    attempt seen is kept for the report. ``planner`` supplies ``budget``, ``branch``, ``min_clearance``.
+    attempt seen is kept for the report. ``planner`` supplies ``budget``, ``branch``, ``min_clearance``;
+    the budget holds inside a node too (:meth:`within_budget`): a search never spends more queries than it.
     One instance per target: no state between targets.
     """
 
@@ -471,10 +472,40 @@ class DepthFirst:
         self.dead_ends = 0
         self.root_dead = False
         self.best, self.best_score = None, -np.inf
+        self.budget_cut = 0
 
     def spent(self) -> int:
         """Collision queries spent by this search so far."""
         return int(self.problem.query_count) - self.q0
+
+    def within_budget(self, section: int, cand: np.ndarray) -> np.ndarray:
+        """The candidates of a node whose queries fit in what is left of the budget.
+
+        Each candidate costs one query per link it fixes (two at section 1). When they do not all fit,
+        an evenly spaced subset of them (in their proposed order, first and last kept) is queried, and
+        ``budget_cut`` counts the candidates left out, so that a report can say so.
+
+        Parameters
+        ----------
+        section : int
+        cand : numpy.ndarray
+            (K, 3) candidate positions of O_section.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K', 3), K' <= K; empty when not even one candidate fits.
+        """
+        cost = 2 if section == 1 else 1
+        left = max(int(self.p.budget) - self.spent(), 0) // cost
+        K = cand.shape[0]
+        if K <= left:
+            return cand
+        self.budget_cut += K - left
+        if left == 0:
+            return cand[:0]
+        pick = np.unique(np.round(np.linspace(0, K - 1, left)).astype(np.int64))
+        return cand[pick]
 
     def candidates_at(self, section: int, J: np.ndarray) -> np.ndarray:
         """Candidate positions of O_section at a node (a subclass: grid points or random samples).
@@ -516,6 +547,9 @@ class DepthFirst:
             self.dead_ends += 1
             if depth == 0:
                 self.root_dead = True
+            return None
+        cand = self.within_budget(section, cand)
+        if cand.shape[0] == 0:
             return None
         self.candidates += cand.shape[0]
         clear = Walk.candidate_clearance(self.problem, section, cand, J)          # Eq. (12)-(16)

@@ -40,7 +40,11 @@ from gsj_core import distance_bounds, lO_interval, lv2_interval
 
 from .base import DepthFirst, Planner, Proposal, Walk, clearance_floor, float_option, int_option
 
-__all__ = ["GridPlanner", "make", "grid_points"]
+__all__ = ["GridPlanner", "make", "grid_points", "grid_pairs", "MAX_GRID_PAIRS"]
+
+#: the most (l_v, l_O) grid pairs one node may hold: a node builds arrays of ~100 bytes per pair (the
+#: Eq. 10 mask, both branches, the placements), so this keeps a node under ~1 GB
+MAX_GRID_PAIRS = 10_000_000
 
 
 def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
@@ -63,6 +67,35 @@ def grid_points(lo: float, hi: float, step: float) -> np.ndarray:
         return np.zeros(0)
     count = int(np.floor((hi - lo) / step + 1e-9)) + 1
     return lo + step * np.arange(count)
+
+
+def grid_pairs(bounds, step: float) -> int:
+    """The most (l_v, l_O) grid points one node of the search holds (Eq. 14 over the Eq. 11 ranges).
+
+    Section i >= 2 crosses the l_{v,i+1} grid with the l_{O,i} grid; section 1 has the l_{v,2} grid only.
+
+    Parameters
+    ----------
+    bounds : gsj_core.DistanceBounds
+        Eq. (11) ranges (``lv_min``, ``lv_max``, ``lO_min``, ``lO_max``: dicts section -> bound).
+    step : float
+        > 0.
+
+    Returns
+    -------
+    int
+        Max over the sections (a Python int: no overflow for any step).
+    """
+    def count(lo, hi):
+        lo, hi = float(lo), float(hi)
+        return 0 if not hi >= lo else int((hi - lo) // step) + 1
+
+    best = 0
+    for s in bounds.lv_min:
+        nv = count(bounds.lv_min[s], bounds.lv_max[s])
+        no = count(bounds.lO_min[s], bounds.lO_max[s]) if s in bounds.lO_min else 1
+        best = max(best, nv * no)
+    return best
 
 
 def place_distances_batch(problem, section: int, J: np.ndarray, lv, lO, br):
@@ -175,14 +208,26 @@ class GridPlanner(Planner):
         return self._bounds[key]
 
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
-        """The grid search of Figure 7 (see :meth:`Planner.propose` for the parameters)."""
-        search = _Search(self, problem, self.bounds(problem.chain))
+        """The grid search of Figure 7 (see :meth:`Planner.propose` for the parameters).
+
+        Raises
+        ------
+        ValueError
+            Naming ``step``, before any query, when one node's grid would exceed MAX_GRID_PAIRS.
+        """
+        bounds = self.bounds(problem.chain)
+        pairs = grid_pairs(bounds, self.step)
+        if pairs > MAX_GRID_PAIRS:
+            finest = self.step * (pairs / MAX_GRID_PAIRS) ** 0.5
+            raise ValueError(f"step: {self.step:g} makes {pairs:.3g} grid points per node for this arm, more than "
+                             f"the {MAX_GRID_PAIRS:.0e} that fit in memory; use step >= {finest:.2g}")
+        search = _Search(self, problem, bounds)
         tip = Walk.measure_tip_clearance(problem)
         if tip <= clearance_floor(self.min_clearance):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)
         found = search.expand(0, problem.start())
-        info = {"nodes": search.nodes, "candidates": search.candidates}
+        info = {"nodes": search.nodes, "candidates": search.candidates, "budget_cut": search.budget_cut}
         if found is not None:
             return Proposal(found, attempts=search.nodes, info=info)
         budget_hit = search.spent() >= self.budget
