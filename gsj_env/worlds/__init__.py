@@ -20,12 +20,14 @@
   checkpoint selection, like the reach suite of that name).
 * ``training_world(rng, family="train", chain=None)``: a training world; its index is drawn from ``rng``
   and its split is always "train", whose seed stream is disjoint from every suite's.
-* ``load_world(path, target, chain=None)``: a user .obj / .urdf (gsj_env.worlds.user for the checks).
+* ``load_world(path, target, chain=None)``: a user mesh (.obj, .stl, .ply, .glb, .gltf: gsj_env.worlds.meshio)
+  or .urdf (gsj_env.worlds.user for the checks, gsj_env.worlds.walls for "inside a wall").
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -34,11 +36,14 @@ from gsj_core import Chain, forward
 
 from .cylinder import paper_path_worlds, paper_world
 from .tunnel import FAMILIES, Family, build_tunnel, world_seed
-from .user import validate_pose, pose_from_approach, read_obj, resolve_path, segment_crossings
+from .meshio import MESH_FORMATS, ConcaveMeshWarning, read_mesh, urdf_convex_hull_meshes
+from .user import validate_pose, pose_from_approach, resolve_path
+from .walls import INSIDE, ON_WALL, locate_point, mesh_parts
 from .world import World
 
 __all__ = ["World", "Family", "FAMILIES", "SUITES", "PATH_SUITES", "generate", "suite", "suite_names", "path_suite",
-           "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "validate_pose", "world_seed"]
+           "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "validate_pose", "world_seed",
+           "MESH_FORMATS", "ConcaveMeshWarning"]
 
 #: name -> (family, split, size)
 SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldout-hard", 200), "paper": None,
@@ -241,7 +246,8 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
     Parameters
     ----------
     path : str or os.PathLike
-        A static mesh (.obj) or a URDF of the narrow space, in the arm's base frame.
+        A static mesh (one of MESH_FORMATS: .obj, .stl, .ply, .glb, .gltf) or a URDF of the narrow space,
+        in the arm's base frame.
     target : array_like
         (4, 4) tip pose (see :func:`pose_from_approach`).
     chain : gsj_core.Chain, optional
@@ -256,9 +262,15 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
     Raises
     ------
     ValueError
-        A malformed or empty mesh, a target out of reach or inside a wall (gsj_env.worlds.user).
+        A malformed or empty mesh, a target out of reach, on a wall or inside a closed part of the walls
+        (gsj_env.worlds.user, gsj_env.worlds.walls).
     FileNotFoundError
         A missing file.
+
+    Warns
+    -----
+    ConcaveMeshWarning
+        A URDF collision mesh that is concave without ``concave="yes"`` (pybullet uses its convex hull).
     """
     from ..problem import Problem
     chain = _chain(chain)
@@ -266,34 +278,53 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
     tgt = validate_pose("target", target)
     ext = os.path.splitext(path)[1].lower()
     base = os.path.basename(path)
-    if ext == ".obj":
-        verts, faces = read_obj(path)
+    if ext in MESH_FORMATS:
+        verts, faces = read_mesh(path)
         world = World(name=name or f"user:{base}", target=tgt, meshes=((verts, faces),), split="user",
                       camera=_camera_from_points(verts))
     elif ext == ".urdf":
+        for link, mesh in urdf_convex_hull_meshes(path):
+            warnings.warn(f"world: {base}: link {link!r}: the collision mesh {mesh!r} is concave and lacks "
+                          f'concave="yes": pybullet uses its convex hull', ConcaveMeshWarning, stacklevel=2)
         world = World(name=name or f"user:{base}", target=tgt, urdf=path, split="user",
                       camera=_camera_from_points(np.array([[0, 0, 0], tgt[:3, 3]], float)))
     else:
-        raise ValueError(f"world: expected a .obj mesh or a .urdf file, got {base!r}")
+        raise ValueError(f"world: expected a mesh ({', '.join(MESH_FORMATS)}) or a .urdf file, got {base!r}")
     _check_reach(chain, tgt)
+    if world.meshes:
+        _check_inside(world.meshes[0], tgt[:3, 3])
     prob = Problem(world, chain)
     try:
         from ..sim import COLLISION_TOL
         if prob.tip_clearance <= COLLISION_TOL:
-            raise ValueError("target: inside a wall (the last link, fixed by the target pose, touches the walls; "
+            raise ValueError("target: too close to a wall (the last link, fixed by the target pose, touches a wall; "
                              f"clearance {prob.tip_clearance:.4g})")
         base_c = prob.sim.segment_clearance((0.0, 0.0, 0.0), (0.0, 0.0, 1e-6), 1e-6)
         if base_c <= COLLISION_TOL:
-            raise ValueError("world: the arm's base O_0 (the origin) touches or lies inside a wall")
-        if world.meshes:
-            v, f = world.meshes[0]
-            if segment_crossings(np.zeros(3), tgt[:3, 3], v, f) % 2 == 1:
-                raise ValueError("target: inside a wall (the target lies inside a closed part of the mesh: the "
-                                 "segment from the base crosses it an odd number of times)")
+            raise ValueError("world: the arm's base O_0 (the origin) touches a wall")
         _probe(prob)
     finally:
         prob.close()
     return world
+
+
+def _check_inside(mesh, p):
+    """Target and base against the closed parts of the mesh (gsj_env.worlds.walls: triangulation-free).
+
+    A closed part containing both the base and the target is an enclosure the arm works in, not a wall."""
+    parts = mesh_parts(*mesh)
+    where_t, in_t = locate_point(p, parts)
+    if where_t == ON_WALL:
+        raise ValueError(f"target: on a wall (the target point {np.round(p, 6).tolist()} lies on a triangle of the mesh)")
+    where_b, in_b = locate_point(np.zeros(3), parts)
+    if where_b == ON_WALL:
+        raise ValueError("world: the arm's base O_0 (the origin) lies on a wall")
+    if where_t == INSIDE and np.any(in_t & ~in_b):
+        raise ValueError(f"target: inside a wall (the target point {np.round(p, 6).tolist()} lies inside a closed "
+                         "part of the mesh that does not contain the base)")
+    if where_b == INSIDE and np.any(in_b & ~in_t):
+        raise ValueError("world: the arm's base O_0 (the origin) lies inside a closed part of the mesh that does "
+                         "not contain the target")
 
 
 def _check_reach(chain, tgt):

@@ -1,17 +1,18 @@
-"""User worlds: a static mesh (.obj) or a URDF of a narrow space, in the arm's base frame, plus a target.
+"""User worlds: a static mesh or a URDF of a narrow space, in the arm's base frame, plus a target.
 
 The mesh is used as a concave triangle mesh (exact, slower than the box worlds: see gsj_env.sim). The
 checks on loading (each a ValueError naming the argument):
 
-* the file: exists, is .obj or .urdf, parses, has at least one triangle (faces may be polygons, which
-  are fanned; ``v/vt/vn`` and negative indices are accepted), finite coordinates, indices in range;
+* the file: exists, is a mesh (.obj here; .stl, .ply, .glb, .gltf through gsj_env.worlds.meshio) or a
+  .urdf, parses, has at least one triangle (.obj faces may be polygons, which are fanned; ``v/vt/vn``
+  and negative indices are accepted), finite coordinates, indices in range;
 * the target: a 4x4 homogeneous transform with an orthonormal rotation (det +1);
 * out of reach: the last joint O_{n-1} = p_n - l_n a_n (Eq. 4) farther from the base than the other
   links can reach, or no admissible placement of the first section (Eq. 11 intervals empty), or none
   of 256 random distance choices completing the arm;
-* inside a wall: the last link (fixed by the target) touches the walls, the base touches them, or the
-  segment base -> target crosses the mesh an odd number of times (the target lies inside a closed
-  solid).
+* walls: the target or the base on a wall, or inside a closed part of the mesh that does not hold the
+  other (gsj_env.worlds.walls: independent of the triangulation, open parts have no inside); the last
+  link (fixed by the target) or the base touching the walls.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import os
 
 import numpy as np
 
-__all__ = ["read_obj", "pose_from_approach", "validate_pose", "segment_crossings"]
+__all__ = ["read_obj", "pose_from_approach", "validate_pose", "resolve_path"]
 
 
 def read_obj(path: str) -> tuple:
@@ -153,40 +154,6 @@ def pose_from_approach(position, approach) -> np.ndarray:
     t = np.eye(4)
     t[:3, 0], t[:3, 1], t[:3, 2], t[:3, 3] = nn, s, a, p
     return t
-
-
-def segment_crossings(a, b, verts, faces) -> int:
-    """How many triangles the segment a -> b crosses (Moller-Trumbore, numpy).
-
-    Parameters
-    ----------
-    a, b : array_like
-        (3,) the segment's ends.
-    verts : numpy.ndarray
-        (V, 3).
-    faces : numpy.ndarray
-        (F, 3) int.
-
-    Returns
-    -------
-    int
-    """
-    a = np.asarray(a, float)
-    d = np.asarray(b, float) - a
-    v0 = verts[faces[:, 0]]
-    e1 = verts[faces[:, 1]] - v0
-    e2 = verts[faces[:, 2]] - v0
-    p = np.cross(d, e2)
-    det = np.einsum("ij,ij->i", e1, p)
-    ok = np.abs(det) > 1e-14
-    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-    s = a - v0
-    u = np.einsum("ij,ij->i", s, p) * inv
-    q = np.cross(s, e1)
-    v = (q @ d) * inv
-    t = np.einsum("ij,ij->i", e2, q) * inv
-    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1)
-    return int(hit.sum())
 
 
 def resolve_path(path) -> str:

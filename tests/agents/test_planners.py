@@ -236,7 +236,7 @@ def test_oracle_budget_is_respected(small_suite):
     planner = make_planner("oracle:budget=100:k=8")
     with Problem(world) as prob:
         res = planner.plan(prob, seed=0)
-    assert res.queries <= 100 + 2 * 8          # at most one node beyond the budget
+    assert res.queries <= 100                  # the budget holds inside a node too
 
 
 def test_grid_budget_is_respected(small_suite):
@@ -244,7 +244,7 @@ def test_grid_budget_is_respected(small_suite):
     with Problem(small_suite[-1]) as prob:
         res = planner.plan(prob, seed=0)
     assert res.success or "budget" in res.reason or res.reason
-    assert res.queries <= 300 + 2 * res.info.get("candidates", 0)
+    assert res.queries <= 300
 
 
 def test_result_json(small_suite):

@@ -237,8 +237,11 @@ def test_user_world_errors(tmp_path):
     with pytest.raises(ValueError, match="not a text"):
         W.load_world(tmp_path / "bin.obj", T, chain)
     (tmp_path / "w.stl").write_text("solid x\n")
-    with pytest.raises(ValueError, match=r"\.obj mesh or a \.urdf"):
+    with pytest.raises(ValueError, match=r"w\.stl"):
         W.load_world(tmp_path / "w.stl", T, chain)
+    (tmp_path / "w.dxf").write_text("0\nSECTION\n")
+    with pytest.raises(ValueError, match=r"\.gltf\) or a \.urdf"):
+        W.load_world(tmp_path / "w.dxf", T, chain)
     (tmp_path / "broken.urdf").write_text("<robot><link")
     with pytest.raises(ValueError, match="URDF"):
         W.load_world(tmp_path / "broken.urdf", T, chain)
@@ -254,15 +257,15 @@ def test_user_world_errors(tmp_path):
         W.load_world(pipe, near, chain)
     wall = T.copy()
     wall[:3, 3] = [0.5, 0.0, 4.0]                                      # the last link crosses the pipe wall
-    with pytest.raises(ValueError, match="inside a wall"):
+    with pytest.raises(ValueError, match="touches a wall"):
         W.load_world(pipe, wall, chain)
     (tmp_path / "block.obj").write_text(
         "v -0.3 -0.3 3.6\nv 0.3 -0.3 3.6\nv 0.3 0.3 3.6\nv -0.3 0.3 3.6\n"
         "v -0.3 -0.3 4.4\nv 0.3 -0.3 4.4\nv 0.3 0.3 4.4\nv -0.3 0.3 4.4\n"
         "f 1 2 3 4\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")
     inside = _straight_target(chain)
-    inside[:3, 3] = [0.0, 0.0, 4.9]
-    with pytest.raises(ValueError, match="inside a wall"):
+    inside[:3, 3] = [0.0, 0.0, 4.9]                                    # above the block, the last link in it
+    with pytest.raises(ValueError, match="touches a wall"):
         W.load_world(tmp_path / "block.obj", inside, chain)
     for bad in (np.eye(3), np.full((4, 4), np.nan), np.diag([1.0, 1.0, -1.0, 1.0]), "x"):
         with pytest.raises(ValueError, match="target"):
