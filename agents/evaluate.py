@@ -44,7 +44,7 @@ __all__ = ["BUILTIN_SUITES", "Suite", "Run", "target_pose", "parse_target", "loa
 
 #: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
 BUILTIN_SUITES = tuple(gsj_worlds.SUITES)
-WORLD_SUFFIXES = (".obj", ".urdf")
+WORLD_SUFFIXES = tuple(gsj_worlds.MESH_FORMATS) + (".urdf",)
 
 #: keys of every per-method record of the evaluation JSON (plus ``targets``, the per-target list)
 RECORD_KEYS = ("method", "planner", "options", "suite", "seed", "n_targets", "n_success", "success_rate",
@@ -137,7 +137,7 @@ class Suite:
 
 
 def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
-    """A user's .obj / .urdf world with a target pose.
+    """A user's world file (a mesh of gsj_env.worlds.MESH_FORMATS or a .urdf) with a target pose.
 
     Parameters
     ----------
@@ -158,10 +158,11 @@ def load_user_world(path: str, pose: np.ndarray, name: str = "--world"):
         One line naming ``name``: a missing, unreadable or malformed file, or a target gsj_env rejects.
     """
     if not isinstance(path, str) or not path:
-        raise UserError(f"{name}: expected a path to a .obj or .urdf file")
+        raise UserError(f"{name}: expected a path to a mesh ({', '.join(gsj_worlds.MESH_FORMATS)}) or .urdf file")
     suffix = os.path.splitext(path)[1].lower()
     if suffix not in WORLD_SUFFIXES:
-        raise UserError(f"{name}: {path!r} is not a .obj or .urdf world file")
+        raise UserError(f"{name}: {path!r} is not a world file (a mesh: {', '.join(gsj_worlds.MESH_FORMATS)}; "
+                        "or a .urdf)")
     if not os.path.exists(path):
         raise UserError(f"{name}: file not found: {path}")
     if not os.path.isfile(path):
@@ -192,7 +193,7 @@ def _builtin(name: str, limit=None) -> list:
     worlds = gsj_worlds
     if name not in BUILTIN_SUITES:
         raise UserError(f"--suite: unknown suite {name!r}; choose from {', '.join(BUILTIN_SUITES)} "
-                        f"or a .json / .obj / .urdf file")
+                        f"or a .json suite / a mesh / a .urdf file")
     try:
         ws = worlds.suite(name)
     except (KeyError, ValueError) as exc:
