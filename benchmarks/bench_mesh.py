@@ -16,7 +16,7 @@ Interleaved: each world runs every kind in turn before the next world, so drifts
 hit all kinds alike. Prints a Markdown table (benchmarks/README.md).
 
 Usage: .venv/bin/python benchmarks/bench_mesh.py [--suite heldout] [--worlds 5]
-       [--triangles 10000 100000 1000000] [--methods policy-search,oracle] [--json out.json]
+       [--triangles 10000 100000 1000000] [--methods policy-search,oracle] [--repeats 30] [--json out.json]
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ import json  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -120,12 +121,12 @@ def per_ray_us(prob, repeats=30):
     return dt / max(prob.ray_count - r0, 1) * 1e6
 
 
-def measure(world, planners, seed):
+def measure(world, planners, seed, repeats=30):
     out = {}
     with Problem(world) as prob:
         witness = world.witness
-        out["us_query"] = per_query_us(prob, witness)
-        out["us_ray"] = per_ray_us(prob)
+        out["us_query"] = per_query_us(prob, witness, repeats)
+        out["us_ray"] = per_ray_us(prob, repeats)
         for pl in planners:
             prob.reset_counts()
             res = pl.plan(prob, seed=seed)
@@ -140,6 +141,7 @@ def main(argv=None) -> int:
     ap.add_argument("--triangles", type=int, nargs="+", default=[10000, 100000, 1000000])
     ap.add_argument("--methods", default="policy-search,oracle")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeats", type=int, default=30, help="repetitions of the per-query / per-ray timings")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     planners = build_planners(args.methods)
@@ -150,7 +152,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(min(args.worlds, len(suite))):
             box = suite[i]
-            rows["boxes"].append(measure(box, planners, args.seed))
+            rows["boxes"].append(measure(box, planners, args.seed, args.repeats))
             for f in args.triangles:
                 v, fc = pipe_mesh(box.centreline, box.radius, f)
                 path = os.path.join(tmp, f"pipe{i}_{f}.obj")
@@ -161,13 +163,13 @@ def main(argv=None) -> int:
                 except ValueError as exc:
                     print(f"world {i} pipe-{f}: skipped ({exc})", file=sys.stderr)
                     continue
-                world = world.__class__(**{**world.__dict__, "witness": box.witness})
+                world = replace(world, witness=box.witness)
                 load_s[f"pipe-{f}"].append(time.perf_counter() - t)
                 with Problem(world) as prob:
                     if prob.check(box.witness).collides:
                         print(f"world {i} pipe-{f}: skipped (the witness touches the smooth pipe)", file=sys.stderr)
                         continue
-                rows[f"pipe-{f}"].append(measure(world, planners, args.seed))
+                rows[f"pipe-{f}"].append(measure(world, planners, args.seed, args.repeats))
             print(f"world {i} done", file=sys.stderr, flush=True)
     names = [p.name for p in planners]
     lines = ["| world | worlds | load s | us/query | us/ray | " + " | ".join(f"{n} ms/target (success, queries, rays)" for n in names) + " |",
