@@ -16,8 +16,11 @@ Why boxes: against a static concave triangle mesh, Bullet tests every triangle w
 capsule's axis-aligned box (enlarged by the margin), hundreds for an oblique link inside a tube. The
 procedural worlds are therefore built from convex boxes (compounds of <= MAX_COMPOUND boxes per
 multibody link, pybullet's compound limit), for which the query is an order of magnitude cheaper; its
-cost grows with the margin (more boxes within reach). User meshes (.obj) stay concave triangle meshes
-(correct, slower); user URDFs are loaded as given. The costs measured are in docs/env.md.
+cost grows with the margin (more boxes within reach). User meshes stay concave triangle meshes (exact):
+up to 2 LEAF_TRIANGLES triangles as one body; denser ones cut into leaves of LEAF_TRIANGLES triangles,
+each its own body, queried by branch and bound on bounds that never exceed a leaf's distance
+(gsj_env.meshleaves: the same answer as the whole mesh, only the leaves near it queried). User URDFs are
+loaded as given. The costs measured are in docs/env.md and benchmarks/README.md.
 
 Rays (the environments' sensing) are cast with ``rayTestBatch`` against the world only: the arm's
 capsules belong to collision group 2 and rays use the mask of group 1. A triangle mesh of the same walls
@@ -45,6 +48,7 @@ import pybullet as pb
 from gsj_core import Chain
 
 from .geometry import link_quaternion
+from .meshleaves import LEAF_TRIANGLES, Leaves, segment_leaf_bounds, split_leaves
 
 __all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "has_display"]
 
@@ -82,12 +86,13 @@ class Check:
 
 
 class _Slot:
-    __slots__ = ("bodies", "offset", "key")
+    __slots__ = ("bodies", "offset", "key", "leaves")
 
-    def __init__(self, bodies, offset, key):
+    def __init__(self, bodies, offset, key, leaves=None):
         self.bodies = bodies
         self.offset = offset
         self.key = key
+        self.leaves = leaves          # None, or (leaf bodies, gsj_env.meshleaves.Leaves)
 
 
 class Sim:
@@ -237,8 +242,14 @@ class Sim:
         boxes, groups = world.boxes, world.groups
         if boxes is not None and len(boxes):
             bodies += self._build_boxes(boxes, groups, offset, world.box_colours)
+        leaf_bodies, leaf_sets = [], []
         for verts, faces in world.meshes:
-            bodies.append(self._build_mesh(verts, faces, offset))
+            if len(faces) > 2 * LEAF_TRIANGLES:
+                lb, ls = self._build_leaves(verts, faces, offset)
+                leaf_bodies += lb
+                leaf_sets.append(ls)
+            else:
+                bodies.append(self._build_mesh(verts, faces, offset))
         if world.urdf is not None:
             try:
                 body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
@@ -248,7 +259,12 @@ class Sim:
             for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
                 pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
             bodies.append(body)
-        slot = _Slot(tuple(bodies), offset, key)
+        leaves = None
+        if leaf_bodies:
+            leaves = (tuple(leaf_bodies), Leaves([f for ls in leaf_sets for f in ls.faces],
+                                                 *[np.concatenate([getattr(ls, k) for ls in leaf_sets])
+                                                   for k in ("centre", "radius", "normal", "lo", "hi")]))
+        slot = _Slot(tuple(bodies), offset, key, leaves)
         self._slots.append(slot)
         # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
         # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
@@ -340,14 +356,37 @@ class Sim:
             bodies.append(body)
         return bodies
 
-    def _build_mesh(self, verts, faces, offset):
+    def _build_leaves(self, verts, faces, offset):
+        """A dense mesh as leaves (gsj_env.meshleaves): one exact concave mesh body per leaf, and when
+        visual one body carrying the whole mesh's visual shape (no collision shape)."""
+        c = self.client
+        verts = np.asarray(verts, float)
+        leaves = split_leaves(verts, faces)
+        bodies = []
+        for lf in leaves.faces:
+            used, local = np.unique(lf, return_inverse=True)
+            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts[used].tolist(),
+                                          indices=local.reshape(-1).tolist(), flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
+                                          physicsClientId=c)
+            if col < 0:
+                raise ValueError("world: pybullet rejected a piece of the mesh")
+            body = pb.createMultiBody(0, col, -1, basePosition=offset, physicsClientId=c)
+            pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
+            pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
+            bodies.append(body)
+        if self.visual:
+            self._build_mesh(verts, faces, offset, collision=False)
+        return bodies, leaves
+
+    def _build_mesh(self, verts, faces, offset, collision: bool = True):
         c = self.client
         visual = self.visual
         verts = np.asarray(verts, float)
         faces = np.asarray(faces, np.int64)
         if len(verts) <= 20000 and faces.size <= 60000:
-            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
-                                          flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+            col = -1 if not collision else pb.createCollisionShape(
+                pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
+                flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
             vis = -1
             if visual:
                 vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
@@ -358,17 +397,19 @@ class Sim:
                 with os.fdopen(fd, "w") as fh:
                     fh.write("".join(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in verts))
                     fh.write("".join(f"f {a + 1} {b + 1} {d + 1}\n" for a, b, d in faces))
-                col = pb.createCollisionShape(pb.GEOM_MESH, fileName=path, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
-                                              physicsClientId=c)
+                col = -1 if not collision else pb.createCollisionShape(
+                    pb.GEOM_MESH, fileName=path, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
                 vis = -1
                 if visual:
                     vis = pb.createVisualShape(pb.GEOM_MESH, fileName=path, rgbaColor=[0.6, 0.65, 0.7, 1.0],
                                                physicsClientId=c)
             finally:
                 os.unlink(path)
-        if col < 0:
+        if collision and col < 0:
             raise ValueError("world: pybullet rejected the mesh")
         body = pb.createMultiBody(0, col, vis, basePosition=offset, physicsClientId=c)
+        if not collision:
+            return body
         pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
         # exact geometry: pybullet pads triangle meshes by a 0.001 collision margin (distances 0.001 short);
         # (not for boxes: a zero margin makes rays miss compounds, and box edges stay rounded anyway)
@@ -413,6 +454,29 @@ class Sim:
         best = self.margin
         for wb in self._active.bodies:
             for pt in pb.getClosestPoints(body, wb, self.margin, physicsClientId=c):
+                if pt[8] < best:
+                    best = pt[8]
+        leaves = self._active.leaves
+        if leaves is not None:
+            best = self._leaf_clearance(body, leaves, (ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz),
+                                        (dx / d, dy / d, dz / d) if d > 0.0 else (0.0, 0.0, 1.0), float(length), best)
+        return best
+
+    def _leaf_clearance(self, body, leaves, mid, direction, length, best):
+        """Branch and bound over a dense mesh's leaves (gsj_env.meshleaves): exact, leaves near the answer only."""
+        leaf_bodies, bounds = leaves
+        half = 0.5 * length
+        p0 = [mid[k] - half * direction[k] for k in range(3)]
+        p1 = [mid[k] + half * direction[k] for k in range(3)]
+        lb = segment_leaf_bounds(p0, p1, bounds, float(self.chain.link_radius))
+        cand = np.flatnonzero(lb < best)
+        if cand.size == 0:
+            return best
+        c = self.client
+        for k in cand[np.argsort(lb[cand], kind="stable")].tolist():
+            if lb[k] >= best:
+                break
+            for pt in pb.getClosestPoints(body, leaf_bodies[k], max(best, 1e-9), physicsClientId=c):
                 if pt[8] < best:
                     best = pt[8]
         return best
