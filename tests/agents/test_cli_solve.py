@@ -84,9 +84,15 @@ def test_missing_world(capsys, tmp_path, bad, pipe_kit):
 
 
 def test_world_wrong_suffix(capsys, tmp_path, bad, pipe_kit):
-    p = tmp_path / "w.stl"
+    p = tmp_path / "w.step"
+    p.write_text("ISO-10303-21;\n")
+    bad(["solve", "--world", str(p), *_target_args(pipe_kit)], "--world", ".obj", ".stl", ".urdf")
+
+
+def test_world_empty_stl(capsys, tmp_path, bad, pipe_kit):
+    p = tmp_path / "w.stl"                       # .stl is read (trimesh): an empty one names the file
     p.write_text("solid x\nendsolid x\n")
-    bad(["solve", "--world", str(p), *_target_args(pipe_kit)], "--world", ".obj")
+    bad(["solve", "--world", str(p), *_target_args(pipe_kit)], "--world", "w.stl", "no triangles")
 
 
 @pytest.mark.parametrize("text", ["this is not an obj file\n", "", "v 0 0 0\nv 1 0 0\n", "v 0 0 0\nf 1 2 3\n",
