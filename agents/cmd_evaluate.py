@@ -2,7 +2,7 @@
 
     gsj evaluate --suite heldout --methods random,greedy,grid,oracle --json out.json --out eval/
     gsj evaluate --suite my_suite.json --methods greedy:k=32,oracle --limit 20 --seed 1
-    gsj evaluate --suite pipe.obj --target 0.3 0 4.2 0 0 1 --methods oracle
+    gsj evaluate --suite examples/pipe.obj --target 1.1046 -0.9718 4.7188 0.3554 -0.3255 0.8762 --methods oracle
     gsj evaluate --suite heldout --arm examples/arms/snake8.json --methods greedy,oracle --limit 10
 
 ``--arm FILE``: the suite's worlds are built (procedural suites, around witnesses of that arm) or loaded
@@ -38,7 +38,7 @@ def register(subparsers) -> None:
                               description="Solve every target of a suite with each method; print a table, "
                               "write the per-method records (JSON) and pictures.")
     p.add_argument("--suite", default="heldout",
-                   help="heldout | heldout-hard | paper | validation | a .json suite file | a .obj/.urdf world (with --target)")
+                   help="heldout | heldout-hard | paper | validation | a .json suite file | a world file: mesh (.obj .stl .ply .glb .gltf) or .urdf (with --target)")
     p.add_argument("--methods", default=DEFAULT_METHODS,
                    help="comma-separated methods, each NAME or NAME:key=value[:key=value] "
                         f"(default {DEFAULT_METHODS}; also policy, policy-search)")
@@ -46,7 +46,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", metavar="DIR", help="write pictures (success vs difficulty, solved arms) to DIR")
     p.add_argument("--limit", metavar="N", help="evaluate the first N targets only")
     p.add_argument("--seed", metavar="S", default="0", help="base seed (target t uses a seed derived from S, t)")
-    p.add_argument("--target", nargs="+", metavar="V", help="X Y Z AX AY AZ, for a .obj/.urdf --suite")
+    p.add_argument("--target", nargs="+", metavar="V", help="X Y Z AX AY AZ, for a world-file --suite")
     add_arm_argument(p)
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods (policy, policy-search)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

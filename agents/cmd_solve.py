@@ -1,6 +1,6 @@
 """``gsj solve``: one world and one target from the command line.
 
-    gsj solve --world bay.obj --target 0.5 -1.6 4.5 0.26 -0.44 0.86 [--method oracle] [--json] [--png arm.png]
+    gsj solve --world examples/pipe.obj --target 1.1046 -0.9718 4.7188 0.3554 -0.3255 0.8762 [--method oracle] [--json] [--png arm.png]
     gsj solve --arm examples/arms/snake8.json --world pipe8.obj --target ...
 
 ``--arm FILE`` solves for the user's arm (docs/arms.md); without it, for the paper's 5-joint arm.
@@ -37,7 +37,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("solve", help="solve one world and target",
                               description="Closed-form IK of the arm in a user's world: the chosen method picks "
                               "the distances; prints the joint angles (or why there is no solution).")
-    p.add_argument("--world", required=True, metavar="FILE", help="the walls: a .obj mesh or .urdf, base frame")
+    p.add_argument("--world", required=True, metavar="FILE", help="the walls: a mesh (.obj .stl .ply .glb .gltf) or a .urdf, in the base frame")
     p.add_argument("--target", required=True, nargs="+", metavar="V",
                    help="X Y Z AX AY AZ: tip position and approach vector in the base frame")
     p.add_argument("--method", default=DEFAULT_METHOD,

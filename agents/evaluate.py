@@ -332,7 +332,7 @@ def load_suite(spec: str, target=None, limit: int | None = None, chain: Chain | 
     Parameters
     ----------
     spec : str
-        A name of :data:`BUILTIN_SUITES`, a .json suite file (module doc) or a .obj/.urdf world.
+        A name of :data:`BUILTIN_SUITES`, a .json suite file (module doc) or a world file (a mesh of gsj_env.worlds.MESH_FORMATS or a .urdf).
     target : numpy.ndarray, optional
         (4, 4) pose; required with a world file.
     limit : int, optional
