@@ -77,6 +77,7 @@ def run(args) -> int:
     from gsj_core import arm_title
 
     from . import evaluate as E
+    from . import report as R
     from .planners import check_spec, make_planner, parse_spec, uses_model
     from .train import TrainSettings, train
 
@@ -134,12 +135,12 @@ def run(args) -> int:
         print(f"[2/3] evaluating {', '.join(p.describe() if not uses_model(p.name) else p.name for p in planners)} "
               f"on {suite.name} ({len(suite.worlds)} targets) ...")
         runs = E.run_suite(suite.worlds, planners, seed=args.seed, progress=args.progress, desc=suite.name)
-        records = E.summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=suite.arm_file)
+        records = R.summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=suite.arm_file)
         all_records += records
-        E.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}; "
+        R.print_table(records, title=f"{suite.name}: {len(suite.worlds)} held-out targets, seed {args.seed}; "
                                      f"arm {arm_title(records[0]['arm'])}")
         _pictures(runs, records, args.out, suite.name)
-    E.write_json(all_records, os.path.join(args.out, "evaluation.json"))
+    R.write_json(all_records, os.path.join(args.out, "evaluation.json"))
     print(f"[3/3] written: {args.out}/evaluation.json and pictures; total {time.perf_counter() - t_all:.0f} s")
     return 0
 

@@ -78,7 +78,8 @@ def run(args) -> int:
     """
     from gsj_core import arm_title
 
-    from .evaluate import WORLD_SUFFIXES, load_suite, parse_target, print_table, run_suite, summarize, write_json
+    from .evaluate import WORLD_SUFFIXES, load_suite, parse_target, run_suite
+    from .report import print_table, summarize, write_json
 
     seed = int_arg(args.seed, "--seed")
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None

@@ -258,7 +258,7 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
     Parameters
     ----------
     records : list of dict
-        :func:`agents.evaluate.summarize` (with targets).
+        :func:`agents.report.summarize` (with targets).
     path : str
         The PNG to write.
     title : str, optional

@@ -32,7 +32,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from agents.cli_args import build_planners, load_arm  # noqa: E402
 from agents.errors import UserError  # noqa: E402
 from gsj_core import arm_title  # noqa: E402
-from agents.evaluate import load_suite, print_table, run_suite, summarize  # noqa: E402
+from agents.evaluate import load_suite, run_suite  # noqa: E402
+from agents.report import print_table, summarize  # noqa: E402
 from agents.parallel import run_suite_parallel  # noqa: E402
 
 

@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     from gsj_env import Problem, Sim, worlds
 
     from agents.errors import UserError
-    from agents.evaluate import wilson
+    from agents.report import wilson
     from agents.planners import make_planner
 
     try:

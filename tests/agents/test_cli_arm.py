@@ -190,7 +190,8 @@ def test_evaluate_paper_suite_for_another_arm_is_refused(bad):
 
 def test_summarize_refuses_runs_of_several_arms():
     from agents.cli_args import build_planners
-    from agents.evaluate import run_suite, summarize
+    from agents.evaluate import run_suite
+    from agents.report import summarize
     from gsj_env import worlds as W
 
     planners = build_planners("greedy")

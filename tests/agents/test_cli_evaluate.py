@@ -8,7 +8,8 @@ import math
 import pytest
 
 from agents.cli import main
-from agents.evaluate import RECORD_KEYS, load_suite, target_seed
+from agents.evaluate import load_suite, target_seed
+from agents.report import RECORD_KEYS
 
 pytest.importorskip("gsj_env")
 

@@ -10,7 +10,8 @@ import pytest
 from agents.cli import main
 from agents.cli_args import build_planners
 from agents.errors import UserError
-from agents.evaluate import Suite, load_suite, run_suite, summarize
+from agents.evaluate import Suite, load_suite, run_suite
+from agents.report import summarize
 from agents.parallel import check_ray_address, run_suite_parallel
 
 METHODS = "random:budget=10,greedy,oracle:budget=3000"
