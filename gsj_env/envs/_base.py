@@ -12,6 +12,11 @@ World sources (keyword arguments, at most one of ``world`` / ``suite``; otherwis
   worlds are built the first time they are picked and kept in the env's pybullet client; every
   ``refresh_every`` episodes a new pool is drawn (endless variety; pybullet is reset when too many
   worlds are loaded, since it frees collision shapes only on resetSimulation).
+* ``arms`` (training families only): a distribution of arms (``"mixed"``, a dict of ranges or a
+  :class:`gsj_env.arms.ArmSampler`). Every new pool also draws a new arm from the pool's generator; the
+  pool's worlds are built around witnesses of that arm and the env's Sim is rebuilt for it (its capsules
+  are the arm's), so ``env.unwrapped.chain`` changes at such resets. Only for a layout whose size does not
+  depend on n (TunnelReach's observation version 2).
 
 Randomness comes only from ``np_random`` (seeded by ``reset(seed=...)``) and explicit world seeds:
 ``reset(seed=s)`` gives the same episode.
@@ -29,6 +34,7 @@ import gymnasium as gym
 from gsj_core import Chain
 
 from .. import worlds as W
+from ..arms import arm_sampler
 from ..problem import ChainConstants, Problem, chain_key
 from ..sim import Check, Sim
 
@@ -173,6 +179,8 @@ class TunnelEnvBase(gym.Env):
     suite_order : {"random", "cycle"}
     render_size : tuple of int
         (width, height) of ``render()`` in pixels, each in [16, 4096].
+    arms : str or dict or gsj_env.arms.ArmSampler, optional
+        A distribution of arms for the training family (module doc); None: the one ``chain``.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
@@ -181,7 +189,7 @@ class TunnelEnvBase(gym.Env):
     def __init__(self, chain: Chain | None = None, world=None, target=None, suite: str | None = None,
                  family: str = "train", render_mode: str | None = None, margin: float = ENV_MARGIN,
                  pool_size: int = 16, refresh_every: int = 4000, suite_order: str = "random",
-                 render_size: tuple = (480, 360)):
+                 render_size: tuple = (480, 360), arms=None):
         super().__init__()
         self.sim = None              # close() after a failed __init__
         if chain is None:
@@ -200,6 +208,13 @@ class TunnelEnvBase(gym.Env):
         if (not isinstance(render_size, (tuple, list)) or len(render_size) != 2
                 or not all(isinstance(x, (int, np.integer)) and 16 <= x <= 4096 for x in render_size)):
             raise ValueError(f"render_size: expected (width, height) integers in [16, 4096], got {render_size!r}")
+        self.arms = None
+        if arms is not None:
+            if world is not None or suite is not None:
+                raise ValueError("arms: only with a training family (not with world or suite)")
+            if self._path_worlds:
+                raise ValueError("arms: TunnelPath's action size depends on n; only TunnelReach takes arms")
+            self.arms = arm_sampler(arms)
         self.chain = chain
         self.consts = chain_constants(chain)
         self.render_mode = render_mode
@@ -290,6 +305,8 @@ class TunnelEnvBase(gym.Env):
             self._pool = None
             self._episodes = 0
         if self._pool is None or self._episodes >= self.refresh_every:
+            if self.arms is not None:
+                self._use_chain(self.arms.sample(self._pool_rng))
             self._pool = [int(i) for i in self._pool_rng.integers(0, W.TRAIN_INDEX_RANGE, self.pool_size)]
             self._episodes = 0
         if index is not None:
@@ -301,7 +318,23 @@ class TunnelEnvBase(gym.Env):
         self._episodes += 1
         split = "path-train" if self._path_worlds else "train"
         fam = self.family
-        return self._problem_for(("family", fam, idx), lambda: W.generate(fam, idx, split, self.chain))
+        chain = self.chain
+        return self._problem_for(("family", fam, idx), lambda: W.generate(fam, idx, split, chain))
+
+    def _use_chain(self, chain: Chain) -> None:
+        """Switch the env to another arm (``arms``): its constants, a new Sim (the old one closed, its
+        worlds forgotten), then :meth:`_chain_changed` for the subclass's own per-arm state."""
+        self.chain = chain
+        self.consts = chain_constants(chain)
+        old = self.sim
+        old.close()                  # first: pybullet allows one GUI client per process
+        self.sim = Sim(chain, self.margin, gui=old.gui, visual=old.visual)
+        self._problems = {}
+        self.problem = None
+        self._chain_changed()
+
+    def _chain_changed(self) -> None:
+        """Hook: the subclass rebuilds what depends on the arm (called by :meth:`_use_chain`)."""
 
     # ------------------------------------------------------------------ public helpers
     def check(self, joints) -> Check:

@@ -16,7 +16,7 @@ from gymnasium import spaces
 from gsj_core import Chain
 
 from .. import geometry as geo
-from ..observation import ReachObservation
+from ..observation import OBS_VERSION, layout
 from ..sim import COLLISION_TOL
 from ._base import ENV_MARGIN, TunnelEnvBase, clip_action, parse_action, reward_weights
 
@@ -99,16 +99,25 @@ class TunnelReachEnv(TunnelEnvBase):
         Weights replacing some of ``DEFAULT_REWARD``.
     render_size : tuple of int
         (width, height) of ``render()``.
+    obs_version : int
+        The observation layout (gsj_env.observation.LAYOUTS): 2 (default, :data:`OBS_VERSION`: the
+        same size for every n) or 1 (the layout of the n = 5 model shipped before it).
+    arms : str or dict or gsj_env.arms.ArmSampler, optional
+        A distribution of arms for the training family (gsj_env.envs._base); needs ``obs_version`` 2.
     """
 
     def __init__(self, chain: Chain | None = None, world=None, target=None, suite: str | None = None,
                  family: str = "train", render_mode: str | None = None, margin: float = ENV_MARGIN,
                  pool_size: int = 16, refresh_every: int = 4000, suite_order: str = "random",
-                 reward: dict | None = None, render_size: tuple = (480, 360)):
+                 reward: dict | None = None, render_size: tuple = (480, 360), obs_version: int = OBS_VERSION,
+                 arms=None):
+        if arms is not None and obs_version != 2:
+            raise ValueError(f"obs_version: arms need the layout of the same size for every n (2), got {obs_version!r}")
+        self.obs_version = obs_version
         super().__init__(chain, world, target, suite, family, render_mode, margin, pool_size, refresh_every,
-                         suite_order, render_size)
+                         suite_order, render_size, arms)
         self.reward_weights = reward_weights(DEFAULT_REWARD, reward, positive=("clearance_ref", "limits_ref"))
-        self.obs_spec = ReachObservation(self.consts)
+        self.obs_spec = layout(obs_version, self.consts)
         self.observation_space = self.obs_spec.space
         self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
         n = self.chain.n
@@ -117,6 +126,11 @@ class TunnelReachEnv(TunnelEnvBase):
         self._done = True
 
     # ------------------------------------------------------------------ helpers
+    def _chain_changed(self):
+        """A new arm (``arms``): its observation spec (the same space) and n."""
+        self.obs_spec = layout(self.obs_version, self.consts)
+        self._n = self.chain.n
+
     def _render_joints(self):
         return np.array(self._rows, float) if self._rows is not None else self.problem.start()
 
@@ -163,12 +177,7 @@ class TunnelReachEnv(TunnelEnvBase):
     def _terminal_obs(self):
         """The observation returned when the episode ends: the last one with the section block 0 and the
         rays 1 (no rays cast), as gsj_env.observation documents for an ended episode."""
-        obs = self._last_obs.copy()
-        b = self.obs_spec.blocks
-        obs[b["section"]] = 0.0
-        obs[b["interval"]] = 0.0
-        obs[b["rays"]] = 1.0
-        return obs
+        return self.obs_spec.ended(self._last_obs)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple:
