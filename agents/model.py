@@ -13,8 +13,10 @@ time, or, for a zip without one (e.g. trained by rl-baselines3-zoo), from the zi
 ``tests/agents/test_policy.py`` checks that numpy and torch give the same action.
 
 A model is refused with :class:`~agents.errors.ModelMismatch` (one line on the command line) when it was
-trained for another chain, another observation layout (``gsj_env.OBS_VERSION``, and the observation
-probe :func:`observation_probe`) or another observation size.
+trained for another chain, an observation layout this gsj_env does not build (``gsj_env.observation.
+LAYOUTS``; the model's JSON names its ``obs_version``, and the observation probe :func:`observation_probe`)
+or another observation size. A model trained on a distribution of arms (``env_kwargs["arms"]`` in its
+JSON, observation version 2) is not tied to one chain: :func:`multi_arm`.
 """
 
 from __future__ import annotations
@@ -27,14 +29,14 @@ import numpy as np
 import gsj_env
 from gsj_core import Chain
 from gsj_env import Problem
-from gsj_env.observation import ReachObservation
+from gsj_env.observation import LAYOUTS, layout
 
 from .errors import ModelMismatch, UserError
 from .metadata import read_metadata
 
 __all__ = ["NumpyPolicy", "ACTIVATIONS", "DEFAULT_MODEL", "default_model_path", "npz_path", "export_numpy",
            "load_policy", "check_model", "Observer", "warm_up", "observation_probe", "chain_dict",
-           "PROBE_TOL"]
+           "PROBE_TOL", "model_obs_version", "multi_arm"]
 
 #: the shipped model (agents/models/), trained by the command in docs/training.md
 DEFAULT_MODEL = "tunnelreach_ppo.zip"
@@ -409,7 +411,7 @@ def chain_dict(chain: Chain) -> dict:
             "gamma_hi": [float(x) for x in chain.gamma_hi], "link_radius": float(chain.link_radius)}
 
 
-def observation_probe(chain: Chain | None = None) -> list:
+def observation_probe(chain: Chain | None = None, version=gsj_env.OBS_VERSION) -> list:
     """A fingerprint of the observation layout and computation (rays included).
 
     The first observation of the paper's world (the Section 4.1 pose in its cylinder,
@@ -421,6 +423,8 @@ def observation_probe(chain: Chain | None = None) -> list:
     ----------
     chain : gsj_core.Chain, optional
         Default the paper's arm.
+    version : int or str
+        The observation layout (``gsj_env.observation.LAYOUTS``; default ``gsj_env.OBS_VERSION``).
 
     Returns
     -------
@@ -429,20 +433,67 @@ def observation_probe(chain: Chain | None = None) -> list:
     Raises
     ------
     ValueError
-        For a chain the paper's world is not defined for (n != 5).
+        For a chain the paper's world is not defined for (n != 5), or an unknown version.
     """
     world = gsj_env.worlds.paper_world(chain)
     with Problem(world, chain) as prob:
-        obs = Observer()(prob, prob.sections[0], prob.start())
+        obs = Observer(version)(prob, prob.sections[0], prob.start())
     return [round(float(x), 4) for x in obs]
+
+
+def model_obs_version(policy: NumpyPolicy) -> int:
+    """The observation layout a model was trained on: its JSON's ``obs_version``.
+
+    A zip without metadata (e.g. trained by rl-baselines3-zoo on the registered env) was trained on the
+    env's default layout, ``gsj_env.OBS_VERSION``.
+
+    Parameters
+    ----------
+    policy : NumpyPolicy
+
+    Returns
+    -------
+    int
+        A key of ``gsj_env.observation.LAYOUTS``.
+
+    Raises
+    ------
+    ModelMismatch
+        For a version this gsj_env does not build.
+    """
+    ver = policy.meta.get("obs_version", gsj_env.OBS_VERSION)
+    try:
+        v = int(ver)
+    except (TypeError, ValueError):
+        v = None
+    if v not in LAYOUTS:
+        raise ModelMismatch(f"{policy.meta.get('path', 'the model')} was trained with observation version {ver!r}, "
+                            f"this gsj_env builds {sorted(LAYOUTS)}: retrain it (docs/training.md)")
+    return v
+
+
+def multi_arm(policy: NumpyPolicy) -> bool:
+    """Whether a model was trained on a distribution of arms (``arms`` in its JSON's ``env_kwargs``, an
+    observation of the same size for every n): it is then not tied to the chain its JSON names.
+
+    Parameters
+    ----------
+    policy : NumpyPolicy
+
+    Returns
+    -------
+    bool
+    """
+    return "arms" in (policy.meta.get("env_kwargs") or {})
 
 
 def check_model(policy: NumpyPolicy, problem: Problem) -> None:
     """Refuse a model that was not trained for this problem's chain and observation.
 
-    Compares the metadata's chain, ``obs_version`` (against ``gsj_env.OBS_VERSION``) and
-    ``obs_probe`` (against :func:`observation_probe`, within :data:`PROBE_TOL`; once per loaded
-    model), and the action size (3 per section).
+    Compares the metadata's chain (not for a :func:`multi_arm` model), ``obs_version`` (a layout of
+    ``gsj_env.observation.LAYOUTS``, :func:`model_obs_version`) and ``obs_probe`` (against
+    :func:`observation_probe` in that layout, within :data:`PROBE_TOL`, for the problem's chain, or the
+    paper's arm for a multi-arm model; once per loaded model), and the action size (3 per section).
 
     Parameters
     ----------
@@ -458,7 +509,8 @@ def check_model(policy: NumpyPolicy, problem: Problem) -> None:
     where = meta.get("path", "the model")
     chain = problem.chain
     mc = meta.get("chain")
-    if mc:
+    multi = multi_arm(policy)
+    if mc and not multi:
         if int(mc.get("n", -1)) != chain.n:
             raise ModelMismatch(f"{where} was trained for an arm of n = {mc.get('n')} joints, this problem has n = {chain.n}")
         for key in ("lengths", "twists", "beta_lo", "beta_hi", "gamma_lo", "gamma_hi"):
@@ -469,13 +521,10 @@ def check_model(policy: NumpyPolicy, problem: Problem) -> None:
                                     f"vs {np.round(have, 4).tolist()})")
         if abs(float(mc.get("link_radius", chain.link_radius)) - chain.link_radius) > 1e-9:
             raise ModelMismatch(f"{where} was trained for link radius {mc['link_radius']}, the arm has {chain.link_radius}")
-    ver = meta.get("obs_version")
-    if ver is not None and str(ver) != str(gsj_env.OBS_VERSION):
-        raise ModelMismatch(f"{where} was trained with observation version {ver!r}, the environment now "
-                            f"builds {gsj_env.OBS_VERSION!r}: retrain it (docs/training.md)")
+    version = model_obs_version(policy)
     probe = meta.get("obs_probe")
     if probe is not None and not policy.probe_checked:
-        now = observation_probe(chain)
+        now = observation_probe(Chain.paper() if multi else chain, version)
         if len(now) != len(probe) or np.max(np.abs(np.asarray(now) - np.asarray(probe))) > PROBE_TOL:
             raise ModelMismatch(f"{where} was trained on another observation (its probe state, the paper's world, "
                                 f"is observed differently by this gsj_env): retrain it (docs/training.md)")
@@ -488,15 +537,24 @@ def check_model(policy: NumpyPolicy, problem: Problem) -> None:
 class Observer:
     """The observation the environment returns in a state (section, J), for any Problem.
 
-    ``Problem.observe(section, J, spec)`` with the observation spec (``gsj_env.observation.
-    ReachObservation``) built once per chain constants and kept. ``tests/agents/test_policy.py`` checks
-    the equality with the env's own observations along env episodes.
+    ``Problem.observe(section, J, spec)`` with the observation spec of the layout ``version``
+    (``gsj_env.observation.layout``) built once per chain constants and kept.
+    ``tests/agents/test_policy.py`` checks the equality with the env's own observations along env episodes.
+
+    Parameters
+    ----------
+    version : int or str
+        The layout (a key of ``gsj_env.observation.LAYOUTS``; default ``gsj_env.OBS_VERSION``): a
+        model's :func:`model_obs_version`.
     """
 
-    def __init__(self):
+    def __init__(self, version=gsj_env.OBS_VERSION):
+        self.version = int(version)
+        if self.version not in LAYOUTS:
+            raise ValueError(f"version: expected one of {sorted(LAYOUTS)}, got {version!r}")
         self._specs = {}
 
-    def spec(self, problem: Problem) -> ReachObservation:
+    def spec(self, problem: Problem):
         """The observation spec of ``problem``'s chain (built on first use, then kept).
 
         Parameters
@@ -505,12 +563,12 @@ class Observer:
 
         Returns
         -------
-        gsj_env.observation.ReachObservation
+        gsj_env.observation.ReachObservation or gsj_env.observation.ArmObservation
         """
         key = id(problem.consts)
         spec = self._specs.get(key)
         if spec is None or spec[0] is not problem.consts:
-            spec = (problem.consts, ReachObservation(problem.consts))
+            spec = (problem.consts, layout(self.version, problem.consts))
             self._specs = {key: spec}
         return spec[1]
 

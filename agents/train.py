@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 import gsj_env
+from gsj_core import Chain
 from gsj_env.envs.tunnel_path import TunnelPathEnv
 
 from .errors import UserError
@@ -172,19 +173,25 @@ def env_facts(env) -> dict:
     Returns
     -------
     dict
-        ``obs_shape``, ``action_shape``, ``obs_version`` (``gsj_env.OBS_VERSION``), ``chain``
-        (:func:`agents.model.chain_dict`), ``obs_probe`` (:func:`agents.model.observation_probe`; for a
-        chain the paper's world is not defined for, ``obs_probe_error`` says why there is none).
+        ``obs_shape``, ``action_shape``, ``obs_version`` (the env's ``obs_version``), ``chain``
+        (:func:`agents.model.chain_dict`), ``obs_probe`` (:func:`agents.model.observation_probe` in that
+        layout; for a chain the paper's world is not defined for, ``obs_probe_error`` says why there is
+        none); for an env drawing its arms (``arms``), ``arms`` (the ranges) and the probe of the paper's
+        arm.
     """
-    chain = env.unwrapped.chain
+    u = env.unwrapped
+    chain = u.chain
     facts = {
         "obs_shape": list(env.observation_space.shape),
         "action_shape": list(env.action_space.shape),
-        "obs_version": str(gsj_env.OBS_VERSION),
+        "obs_version": str(u.obs_version),
         "chain": chain_dict(chain),
     }
+    if u.arms is not None:
+        facts["arms"] = u.arms.to_dict()
+        chain = Chain.paper()
     try:
-        facts["obs_probe"] = observation_probe(chain)
+        facts["obs_probe"] = observation_probe(chain, u.obs_version)
     except ValueError as exc:       # a chain the paper's world is not defined for (n != 5): said in the JSON
         facts["obs_probe_error"] = f"{type(exc).__name__}: {exc}"
     return facts
@@ -388,7 +395,8 @@ def train(s: TrainSettings) -> TrainResult:
             from stable_baselines3.common.monitor import Monitor
             from stable_baselines3.common.vec_env import DummyVecEnv
 
-            ekw = {k: v for k, v in env_kwargs.items() if k not in ("family", "difficulty", "world_pool")}
+            # (a training distribution of arms is evaluated on the suite of the env's first chain)
+            ekw = {k: v for k, v in env_kwargs.items() if k not in ("family", "difficulty", "world_pool", "arms")}
             ekw["suite"] = s.eval_suite
             ekw["suite_order"] = "cycle"       # every world of the suite once per evaluation, in order
             eval_env = DummyVecEnv([lambda: Monitor(make_env(s.env_id, ekw), info_keywords=("is_success",))])

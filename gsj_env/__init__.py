@@ -11,6 +11,7 @@ inverse kinematics of gsj_core (Lou et al., Appl. Sci. 2021, 11, 1277).
 * The tolerances of the verdicts: :data:`COLLISION_TOL` (a link collides at or below it),
   :data:`POSITION_TOL` / :data:`APPROACH_TOL` (the target is met: ``Evaluation.target_met``),
   :data:`LIMIT_TOL` (the joint box); the observation layout's :data:`OBS_VERSION`.
+* :class:`ArmSampler` (gsj_env.arms): a distribution of arms for training one policy on many (``arms=``).
 
 docs/env.md documents the whole API.
 """
@@ -18,11 +19,12 @@ docs/env.md documents the whole API.
 import gymnasium as _gym
 
 from . import worlds
+from .arms import ArmSampler
 from .observation import OBS_VERSION
 from .problem import APPROACH_TOL, LIMIT_TOL, POSITION_TOL, ChainConstants, Evaluation, Placement, Placements, Problem, Tip
 from .sim import COLLISION_TOL, Check, Sim
 
-__all__ = ["Problem", "Tip", "Placement", "Placements", "Evaluation", "ChainConstants", "Sim", "Check", "worlds",
+__all__ = ["ArmSampler", "Problem", "Tip", "Placement", "Placements", "Evaluation", "ChainConstants", "Sim", "Check", "worlds",
            "ENV_IDS", "REACH_ID", "PATH_ID", "OBS_VERSION", "COLLISION_TOL", "POSITION_TOL", "APPROACH_TOL",
            "LIMIT_TOL"]
 

@@ -640,8 +640,8 @@ class Problem:
             The section about to be placed, 1..n-2.
         J : array_like
             (n+1, 3) the joints placed so far (NaN rows elsewhere).
-        spec : gsj_env.observation.ReachObservation, optional
-            The layout (default: this chain's, built once).
+        spec : gsj_env.observation.ReachObservation or gsj_env.observation.ArmObservation, optional
+            The layout (default: this chain's in the default layout OBS_VERSION, built once).
 
         Returns
         -------
@@ -652,8 +652,8 @@ class Problem:
         if spec is None:
             spec = self._obs_spec
             if spec is None:
-                from .observation import ReachObservation
-                spec = self._obs_spec = ReachObservation(self.consts)
+                from .observation import OBS_VERSION, layout
+                spec = self._obs_spec = layout(OBS_VERSION, self.consts)
         arr = _rows(J, self.n)
         return spec.build(self, section, [tuple(float(x) for x in row) for row in arr])
 

@@ -18,7 +18,7 @@ import numpy as np
 from gsj_env import Problem
 
 from ..errors import ModelMismatch
-from ..model import Observer, check_model, default_model_path, load_policy, warm_up
+from ..model import Observer, check_model, default_model_path, load_policy, model_obs_version, warm_up
 from .base import Planner, Proposal
 
 __all__ = ["PolicyPlanner", "make"]
@@ -47,7 +47,7 @@ class PolicyPlanner(Planner):
     def __init__(self, model: str | None = None):
         self.model_path = os.fspath(model) if model is not None else default_model_path()
         self.policy = load_policy(self.model_path)
-        self.observer = Observer()
+        self.observer = Observer(model_obs_version(self.policy))
 
     def options(self) -> dict:
         """The planner's settings: ``{"model": path}``."""

@@ -48,7 +48,7 @@ import numpy as np
 from gsj_env.sim import COLLISION_TOL
 
 from ..errors import ModelMismatch
-from ..model import Observer, check_model, default_model_path, load_policy, warm_up
+from ..model import Observer, check_model, default_model_path, load_policy, model_obs_version, warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
 
 __all__ = ["PolicySearchPlanner", "make", "STRATEGY_DEFAULTS"]
@@ -116,7 +116,7 @@ class PolicySearchPlanner(Planner):
             raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
         self.model_path = os.fspath(model) if model is not None else default_model_path()
         self.policy = load_policy(self.model_path)
-        self.observer = Observer()
+        self.observer = Observer(model_obs_version(self.policy))
         defaults = STRATEGY_DEFAULTS[strategy]
         self.beam = int_option("beam", defaults["beam"] if beam is None else beam)
         self.samples = int_option("samples", defaults["samples"] if samples is None else samples, minimum=0)

@@ -35,6 +35,7 @@ from gsj_core import Chain
 
 from .. import worlds as W
 from ..arms import arm_sampler
+from ..observation import OBS_VERSION
 from ..problem import ChainConstants, Problem, chain_key
 from ..sim import Check, Sim
 
@@ -185,6 +186,8 @@ class TunnelEnvBase(gym.Env):
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
     _path_worlds = False
+    #: the observation layout's version (gsj_env.observation; TunnelReach sets its own per instance)
+    obs_version = OBS_VERSION
 
     def __init__(self, chain: Chain | None = None, world=None, target=None, suite: str | None = None,
                  family: str = "train", render_mode: str | None = None, margin: float = ENV_MARGIN,

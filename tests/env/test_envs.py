@@ -292,9 +292,9 @@ def test_training_env_draws_only_training_worlds():
 
 def test_observation_is_local():
     """The observation is expressed in the placement frame: turning the whole problem about the base z
-    axis leaves everything but the base-frame blocks unchanged."""
+    axis leaves everything but the base-frame blocks unchanged (layout 1, the shipped n = 5 model's)."""
     from gsj_env.observation import ReachObservation
-    env = gym.make("gsj/TunnelReach-v0", suite="paper").unwrapped
+    env = gym.make("gsj/TunnelReach-v0", suite="paper", obs_version=1).unwrapped
     obs, _ = env.reset(options={"index": 0})
     spec = env.obs_spec
     blocks = spec.blocks
