@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+import gsj_env
 from agents import model as P
 from agents.errors import ModelMismatch
 
@@ -95,6 +96,41 @@ def test_mismatched_model_is_refused(tmp_path):
         P.check_model(pol, _fake_problem(Chain.uniform(5, length=1.2)))
     with pytest.raises(ModelMismatch, match="observation version"):
         P.check_model(pol, _fake_problem(Chain.paper()))
+
+
+def test_multi_arm_model_is_not_tied_to_one_chain(tmp_path):
+    from gsj_core import Chain
+    from stable_baselines3 import PPO
+
+    model = PPO("MlpPolicy", _BoxEnv(), seed=0, device="cpu", policy_kwargs=dict(net_arch=[8]))
+    path = str(tmp_path / "m.zip")
+    model.save(path)
+    chain5 = P.chain_dict(Chain.paper())
+    (tmp_path / "m.json").write_text(json.dumps({"chain": chain5, "obs_version": "2",
+                                                 "env_kwargs": {"arms": "mixed"}}))
+    pol = P.load_policy(path)
+    assert P.multi_arm(pol) and P.model_obs_version(pol) == 2
+    for n in (4, 8, 12, 16):
+        P.check_model(pol, _fake_problem(Chain.uniform(n)))
+    # the same model without arms: tied to its chain
+    (tmp_path / "m.json").write_text(json.dumps({"chain": chain5, "obs_version": "2"}))
+    pol = P.load_policy(path)
+    assert not P.multi_arm(pol)
+    with pytest.raises(ModelMismatch, match="n = 8"):
+        P.check_model(pol, _fake_problem(Chain.uniform(8)))
+    (tmp_path / "m.json").write_text(json.dumps({"obs_version": "7", "env_kwargs": {"arms": "mixed"}}))
+    with pytest.raises(ModelMismatch, match="observation version '7'"):
+        P.check_model(P.load_policy(path), _fake_problem(Chain.uniform(8)))
+    (tmp_path / "m.json").unlink()
+    assert P.model_obs_version(P.load_policy(path)) == gsj_env.OBS_VERSION   # no JSON: the env's default
+
+
+def test_shipped_model_names_its_layout():
+    _shipped_or_skip()
+    pol = P.load_policy()
+    assert P.model_obs_version(pol) == 1 and not P.multi_arm(pol)
+    with pytest.raises(ValueError, match="version"):
+        P.Observer(3)
 
 
 def _shipped_or_skip():
@@ -209,14 +245,16 @@ def test_policy_search_depth_first_variant():
     assert solved >= 3
 
 
-def test_observer_reproduces_the_env_observation():
+@pytest.mark.parametrize("kwargs, version", [({"suite": "heldout", "obs_version": 1}, 1), ({"suite": "heldout"}, 2),
+                                             ({"arms": "mixed", "pool_size": 2, "refresh_every": 3}, 2)])
+def test_observer_reproduces_the_env_observation(kwargs, version):
     gym_env = pytest.importorskip("gsj_env")
     import gymnasium as gym
     from agents.model import Observer
 
-    env = gym.make("gsj/TunnelReach-v0", suite="heldout")
+    env = gym.make("gsj/TunnelReach-v0", **kwargs)
     u = env.unwrapped
-    obs_fn = Observer()
+    obs_fn = Observer(version)
     rng = np.random.default_rng(0)
     checked = 0
     for ep in range(8):
