@@ -36,10 +36,13 @@ from .metadata import read_metadata
 
 __all__ = ["NumpyPolicy", "ACTIVATIONS", "DEFAULT_MODEL", "default_model_path", "npz_path", "export_numpy",
            "load_policy", "check_model", "Observer", "warm_up", "observation_probe", "chain_dict",
-           "PROBE_TOL", "model_obs_version", "multi_arm"]
+           "PROBE_TOL", "model_obs_version", "multi_arm", "ARMS_MODEL", "shipped_model_paths", "ModelSet"]
 
 #: the shipped model (agents/models/), trained by the command in docs/training.md
 DEFAULT_MODEL = "tunnelreach_ppo.zip"
+#: the shipped policy for arms other than the one DEFAULT_MODEL was trained for (one policy for n = 4..16,
+#: observation version 2; docs/training.md), used when that file is shipped
+ARMS_MODEL = "tunnelreach_ppo_arms.zip"
 #: largest difference between a model's stored observation probe and today's (the probe is rounded to 1e-4)
 PROBE_TOL = 2e-4
 
@@ -65,6 +68,21 @@ def default_model_path() -> str:
         ``agents/models/tunnelreach_ppo.zip`` inside the installed package.
     """
     return str(resources.files("agents").joinpath("models", DEFAULT_MODEL))
+
+
+def shipped_model_paths() -> list:
+    """The shipped policies in the order the planners try them: :data:`DEFAULT_MODEL` (the paper's arm),
+    then :data:`ARMS_MODEL` (any other arm) when it is shipped.
+
+    Returns
+    -------
+    list of str
+    """
+    out = [default_model_path()]
+    arms = str(resources.files("agents").joinpath("models", ARMS_MODEL))
+    if os.path.isfile(arms) or os.path.isfile(npz_path(arms)):
+        out.append(arms)
+    return out
 
 
 def npz_path(model_path: str) -> str:
@@ -607,3 +625,57 @@ def warm_up(problem: Problem, observer: Observer) -> None:
     observer(problem, problem.sections[0], problem.start())
     problem.query_count = q
     problem.ray_count = r
+
+
+class ModelSet:
+    """The model(s) a learned planner may use: one given file, or the shipped ones
+    (:func:`shipped_model_paths`), of which each problem gets the first that fits it.
+
+    Parameters
+    ----------
+    model : str or os.PathLike, optional
+        One model file; default the shipped models.
+
+    Attributes
+    ----------
+    entries : list of tuple
+        (path, NumpyPolicy, Observer in the model's layout), in the order tried.
+    """
+
+    def __init__(self, model=None):
+        paths = [os.fspath(model)] if model is not None else shipped_model_paths()
+        self.entries = []
+        for path in paths:
+            pol = load_policy(path)
+            self.entries.append((path, pol, Observer(model_obs_version(pol))))
+
+    def pick(self, problem: Problem) -> tuple:
+        """The first model that fits ``problem`` (:func:`check_model` and the observation size).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Returns
+        -------
+        tuple
+            (path, NumpyPolicy, Observer).
+
+        Raises
+        ------
+        ModelMismatch
+            The first model's reason when none fits.
+        """
+        first = None
+        for path, pol, obs in self.entries:
+            try:
+                check_model(pol, problem)
+                got = obs.spec(problem).size
+                if got != pol.obs_dim:
+                    raise ModelMismatch(f"{path}: trained on observations of size {pol.obs_dim}, the environment "
+                                        f"builds {got}: retrain it (docs/training.md)")
+            except ModelMismatch as exc:
+                first = first or exc
+                continue
+            return path, pol, obs
+        raise first

@@ -11,14 +11,11 @@ The model's pieces (the numpy network, loading, the checks, the observation) liv
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from gsj_env import Problem
 
-from ..errors import ModelMismatch
-from ..model import Observer, check_model, default_model_path, load_policy, model_obs_version, warm_up
+from ..model import ModelSet, warm_up
 from .base import Planner, Proposal
 
 __all__ = ["PolicyPlanner", "make"]
@@ -31,7 +28,8 @@ class PolicyPlanner(Planner):
     Parameters
     ----------
     model : str or os.PathLike, optional
-        The SB3 zip of the policy (default the shipped model, :func:`agents.model.default_model_path`).
+        The SB3 zip of the policy (default the shipped models, :func:`agents.model.shipped_model_paths`:
+        the paper's arm's model where it applies, else the multi-arm model when shipped).
 
     Raises
     ------
@@ -45,9 +43,8 @@ class PolicyPlanner(Planner):
     stochastic = False
 
     def __init__(self, model: str | None = None):
-        self.model_path = os.fspath(model) if model is not None else default_model_path()
-        self.policy = load_policy(self.model_path)
-        self.observer = Observer(model_obs_version(self.policy))
+        self.models = ModelSet(model)
+        self.model_path, self.policy, self.observer = self.models.entries[0]
 
     def options(self) -> dict:
         """The planner's settings: ``{"model": path}``."""
@@ -56,7 +53,8 @@ class PolicyPlanner(Planner):
     def check_problem(self, problem: Problem) -> None:
         """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
 
-        :func:`agents.model.check_model`, the observation size, then :func:`agents.model.warm_up`.
+        :meth:`agents.model.ModelSet.pick` (:func:`agents.model.check_model` and the observation size: the
+        model used from now on), then :func:`agents.model.warm_up`.
 
         Parameters
         ----------
@@ -66,12 +64,7 @@ class PolicyPlanner(Planner):
         ------
         ModelMismatch
         """
-        check_model(self.policy, problem)
-        dim = self.policy.obs_dim
-        got = self.observer.spec(problem).size
-        if got != dim:
-            raise ModelMismatch(f"{self.model_path}: trained on observations of size {dim}, the environment "
-                                f"builds {got}: retrain it (docs/training.md)")
+        self.model_path, self.policy, self.observer = self.models.pick(problem)
         warm_up(problem, self.observer)
 
     def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:

@@ -47,8 +47,7 @@ import numpy as np
 
 from gsj_env.sim import COLLISION_TOL
 
-from ..errors import ModelMismatch
-from ..model import Observer, check_model, default_model_path, load_policy, model_obs_version, warm_up
+from ..model import ModelSet, warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
 
 __all__ = ["PolicySearchPlanner", "make", "STRATEGY_DEFAULTS"]
@@ -110,13 +109,10 @@ class PolicySearchPlanner(Planner):
                  spread: float = 1.0, min_std: float = 0.15, rounds: int = 4, cap: float = 0.1,
                  limit_weight: float = 0.5, value_weight: float = 0.01, policy_first: bool = True,
                  strategy: str = "beam", budget: int = 5000, repair: int = 32):
-        import os
-
         if strategy not in STRATEGY_DEFAULTS:
             raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
-        self.model_path = os.fspath(model) if model is not None else default_model_path()
-        self.policy = load_policy(self.model_path)
-        self.observer = Observer(model_obs_version(self.policy))
+        self.models = ModelSet(model)
+        self.model_path, self.policy, self.observer = self.models.entries[0]
         defaults = STRATEGY_DEFAULTS[strategy]
         self.beam = int_option("beam", defaults["beam"] if beam is None else beam)
         self.samples = int_option("samples", defaults["samples"] if samples is None else samples, minimum=0)
@@ -150,11 +146,7 @@ class PolicySearchPlanner(Planner):
         ------
         ModelMismatch
         """
-        check_model(self.policy, problem)
-        got = self.observer.spec(problem).size
-        if got != self.policy.obs_dim:
-            raise ModelMismatch(f"{self.model_path}: trained on observations of size {self.policy.obs_dim}, "
-                                f"the environment builds {got}: retrain it (docs/training.md)")
+        self.model_path, self.policy, self.observer = self.models.pick(problem)
         warm_up(problem, self.observer)
 
     # ------------------------------------------------------------------ helpers
