@@ -268,3 +268,32 @@ def test_observer_reproduces_the_env_observation(kwargs, version):
             o, r, done, tr, info = env.step(rng.uniform(-0.5, 0.5, 3).astype(np.float32))
     env.close()
     assert checked >= 8
+
+
+def test_model_set_gives_each_problem_the_first_model_that_fits(tmp_path, monkeypatch):
+    """The shipped models in order: the n = 5 model (layout 1) for the paper's arm, the multi-arm model
+    (layout 2) for any other arm; with one given file, that file or its mismatch."""
+    from gsj_core import Chain
+    from gsj_env import Problem, worlds
+    from stable_baselines3 import PPO
+
+    paths = []
+    for name, dim, meta in (("five", 58, {"chain": P.chain_dict(Chain.paper()), "obs_version": "1"}),
+                            ("arms", 62, {"chain": P.chain_dict(Chain.paper()), "obs_version": "2",
+                                          "env_kwargs": {"arms": "mixed"}})):
+        model = PPO("MlpPolicy", _BoxEnv(dim), seed=0, device="cpu", policy_kwargs=dict(net_arch=[8]))
+        path = str(tmp_path / f"{name}.zip")
+        model.save(path)
+        (tmp_path / f"{name}.json").write_text(json.dumps(meta))
+        paths.append(path)
+    monkeypatch.setattr(P, "shipped_model_paths", lambda: list(paths))
+    ms = P.ModelSet()
+    c8 = Chain.uniform(8)
+    with Problem(worlds.paper_world()) as p5, Problem(worlds.generate("train", 0, "validation", c8), c8) as p8:
+        path, pol, obs = ms.pick(p5)
+        assert path == paths[0] and obs.version == 1 and obs.spec(p5).size == 58
+        path, pol, obs = ms.pick(p8)
+        assert path == paths[1] and obs.version == 2 and obs.spec(p8).size == 62
+        with pytest.raises(ModelMismatch, match="n = 5 joints"):
+            P.ModelSet(paths[0]).pick(p8)
+        assert P.ModelSet(paths[1]).pick(p5)[0] == paths[1]
