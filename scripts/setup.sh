@@ -10,6 +10,6 @@ fi
 stamp=.venv/.gsj-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ]; then
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -c constraints.txt -e ".[dev,ray]"
+  .venv/bin/python -m pip install -q -c constraints.txt -e ".[dev,ray,peers]"
   touch "$stamp"
 fi

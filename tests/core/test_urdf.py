@@ -1,6 +1,7 @@
 """URDF export (gsj_core.urdf): read back by an independent parser here, by pybullet and by Robotics Toolbox,
 the frames equal gsj_core.forward (Eq. 1-3) and the limits the chain's."""
 
+import os
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -197,8 +198,11 @@ def test_pybullet_collision_geometry_is_the_capsule(client, tmp_path):
 
 # ------------------------------------------------------------- Robotics Toolbox (optional extra [peers])
 def test_robotics_toolbox_fkine_equals_forward(tmp_path):
-    rtb = pytest.importorskip("roboticstoolbox", reason="roboticstoolbox-python is not installed (optional "
-                                                       "extra [peers]): the URDF is not checked in Robotics Toolbox")
+    if os.environ.get("GSJ_REQUIRE_PEERS") == "1":        # CI (.ci/run) installs the extra: a missing one fails
+        import roboticstoolbox as rtb
+    else:
+        rtb = pytest.importorskip("roboticstoolbox", reason="roboticstoolbox-python is not installed (optional "
+                                                           "extra [peers]): the URDF is not checked in Robotics Toolbox")
     from roboticstoolbox.models.URDF.URDFRobot import URDF_read
     for chain in (Chain.paper(), random_chain(8, 1), random_chain(12, 2)):
         links, name, _ = URDF_read(write_urdf(chain, tmp_path / f"arm{chain.n}.urdf"))
