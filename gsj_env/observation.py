@@ -111,20 +111,8 @@ class ReachObservation:
                   ("joints_local", 3 * n, -2.0, 2.0), ("placed", n, 0.0, 1.0), ("interval", 2, 0.0, 1.0),
                   ("reach", 2, 0.0, 2.0), ("target_base", 6, -2.0, 2.0),
                   ("frame_base", 6, -1.0, 1.0), ("rays", self.n_rays, 0.0, 1.0)]
-        self.blocks = {}
-        low, high, k = [], [], 0
-        for name, size, lo, hi in blocks:
-            self.blocks[name] = slice(k, k + size)
-            low += [lo] * size
-            high += [hi] * size
-            k += size
-        self.size = k
-        self.low = np.array(low, np.float32)
-        self.high = np.array(high, np.float32)
+        self.blocks, self.size, self.low, self.high = _bounds(blocks)
         self.space = spaces.Box(self.low, self.high, dtype=np.float32)
-        self._lowl = low
-        self._highl = high
-
 
     def ended(self, obs: np.ndarray) -> np.ndarray:
         """A copy of ``obs`` as an ended episode shows it: the section and interval blocks 0, the rays 1.
@@ -138,12 +126,7 @@ class ReachObservation:
         -------
         numpy.ndarray
         """
-        out = obs.copy()
-        b = self.blocks
-        out[b["section"]] = 0.0
-        out[b["interval"]] = 0.0
-        out[b["rays"]] = 1.0
-        return out
+        return _ended(obs, self.blocks, "section")
 
     def build(self, problem, section: int, rows, iv=None, done: bool = False) -> np.ndarray:
         """The observation before placing ``section``.
@@ -235,6 +218,15 @@ class ReachObservation:
         return obs
 
 
+def _ended(obs, blocks, first):
+    """A copy of ``obs`` with blocks ``first`` and ``interval`` 0 and ``rays`` 1 (an ended episode)."""
+    out = obs.copy()
+    out[blocks[first]] = 0.0
+    out[blocks["interval"]] = 0.0
+    out[blocks["rays"]] = 1.0
+    return out
+
+
 def _bounds(blocks):
     """(blocks dict, size, low, high) of a list of (name, size, lo, hi)."""
     out, low, high, k = {}, [], [], 0
@@ -309,7 +301,6 @@ class ArmObservation:
              ("arm", 10, 0.0, 4.0), ("rays", self.n_rays, 0.0, 1.0)])
         self.space = spaces.Box(self.low, self.high, dtype=np.float32)
 
-
     def ended(self, obs: np.ndarray) -> np.ndarray:
         """A copy of ``obs`` as an ended episode shows it: the progress and interval blocks 0, the rays 1.
 
@@ -322,12 +313,7 @@ class ArmObservation:
         -------
         numpy.ndarray
         """
-        out = obs.copy()
-        b = self.blocks
-        out[b["progress"]] = 0.0
-        out[b["interval"]] = 0.0
-        out[b["rays"]] = 1.0
-        return out
+        return _ended(obs, self.blocks, "progress")
 
     def build(self, problem, section: int, rows, iv=None, done: bool = False) -> np.ndarray:
         """The observation before placing ``section`` (the same arguments as :meth:`ReachObservation.build`).
