@@ -15,6 +15,7 @@ import os
 import sys
 import textwrap
 import traceback
+import warnings
 
 from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE, EXIT_USER, UserError
 
@@ -52,6 +53,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _warning_line(command: str):
+    """A ``warnings.showwarning`` that prints ``gsj COMMAND: warning: MESSAGE`` as one line on stderr
+    (Python's default adds the file, line number and source line of the code that warned)."""
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        print(f"gsj {command}: warning: {text}", file=sys.stderr if file is None else file)
+
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``gsj`` with ``argv`` (default ``sys.argv[1:]``) in this process.
 
@@ -72,7 +84,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_USER
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line(args.command)
+            return int(args.func(args) or 0)
     except UserError as exc:
         print(f"gsj {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USER

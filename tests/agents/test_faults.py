@@ -287,3 +287,19 @@ def test_closed_output_pipe_is_not_an_internal_error(pipe, pipe_kit):
     err = proc.stderr.read().decode()
     proc.wait(timeout=120)
     assert proc.returncode == 141 and "internal error" not in err and "Traceback" not in err
+
+
+def test_warnings_are_one_line_on_the_console(tmp_path):
+    """A warning of gsj (here: a URDF's concave collision mesh without concave="yes") reaches the console
+    as one ``gsj CMD: warning: ...`` line, not Python's file/line/source-echo format."""
+    ex = os.path.join(ROOT, "examples")
+    urdf = tmp_path / "bay.urdf"
+    urdf.write_text(open(os.path.join(ex, "bay.urdf")).read().replace(' concave="yes"', "")
+                    .replace("bay_walls.obj", os.path.join(ex, "bay_walls.obj")))
+    proc = _gsj(["solve", "--world", str(urdf), "--target", "0", "0", "4.6", "0", "0", "1", "--method", "greedy"])
+    out, err = proc.communicate(timeout=120)
+    assert "Traceback" not in err and "UserWarning" not in err and "warnings.warn" not in err, err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert all(ln.startswith("gsj solve: ") for ln in lines), err
+    warned = [ln for ln in lines if ln.startswith("gsj solve: warning: ")]
+    assert len(warned) == 1 and 'concave="yes"' in warned[0], err
