@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
 import textwrap
 import traceback
@@ -19,7 +20,7 @@ import warnings
 
 from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE, EXIT_USER, UserError
 
-__all__ = ["SUBCOMMANDS", "build_parser", "main", "console"]
+__all__ = ["SUBCOMMANDS", "build_parser", "main", "console", "protect_negative_numbers"]
 
 #: subcommand modules, in the order shown by --help
 SUBCOMMANDS = ["demo", "train", "evaluate", "solve", "arm", "paper", "tune"]
@@ -64,6 +65,38 @@ def _warning_line(command: str):
     return show
 
 
+#: the negative numbers argparse itself reads as values (its own rule): "-1", "-0.5"
+_PLAIN_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$")
+
+
+def protect_negative_numbers(argv: list[str]) -> list[str]:
+    """``argv`` with every other negative number (``-1e3``, ``-1.7e308``, ``-inf``) prefixed by a space.
+
+    argparse takes a word starting with ``-`` for an option unless it looks like ``-1`` or ``-0.5``, so
+    ``--target -1e3 0 4 0 0 1`` failed with "expected at least one argument". A leading space makes the
+    word a value; ``float`` ignores it, so the number is read exactly as typed.
+
+    Parameters
+    ----------
+    argv : list of str
+
+    Returns
+    -------
+    list of str
+    """
+    out = []
+    for word in argv:
+        if len(word) > 1 and word[0] == "-" and word[1] != "-" and not _PLAIN_NEGATIVE.match(word):
+            try:
+                float(word)
+            except ValueError:
+                out.append(word)
+                continue
+            word = " " + word
+        out.append(word)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``gsj`` with ``argv`` (default ``sys.argv[1:]``) in this process.
 
@@ -79,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         interrupted, 141 when the output pipe was closed by its reader.
     """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(protect_negative_numbers(sys.argv[1:] if argv is None else list(argv)))
     if args.command is None:
         parser.print_help()
         return EXIT_USER

@@ -108,7 +108,7 @@ def parse_target(values, name: str = "--target") -> np.ndarray:
     UserError
         Naming ``name``, for a wrong count, non-numbers, NaN/inf or a zero approach vector.
     """
-    vals = list(values) if values is not None else []
+    vals = [v.strip() if isinstance(v, str) else v for v in values] if values is not None else []
     if len(vals) != 6:
         raise UserError(f"{name}: expected 6 numbers X Y Z AX AY AZ (tip position and approach vector), "
                         f"got {len(vals)}")

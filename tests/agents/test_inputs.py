@@ -149,3 +149,34 @@ def test_demo_out_is_a_file(tmp_path, bad):
     f = tmp_path / "file"
     f.write_text("x")
     bad(["demo", "--out", str(f)], "--out")
+
+
+# ------------------------------------------------------------------------ negative numbers on the command line
+@pytest.mark.parametrize("word,value", [("-1e3", -1000.0), ("-1.7e308", -1.7e308), ("-2.5E-1", -0.25),
+                                        ("-inf", float("-inf")), ("-1", -1.0), ("-0.5", -0.5)])
+def test_negative_numbers_are_values(word, value):
+    """argparse alone reads ``-1e3`` as an unknown option ("expected at least one argument")."""
+    from agents.cli import build_parser, protect_negative_numbers
+
+    args = build_parser().parse_args(protect_negative_numbers(
+        ["solve", "--world", "w.obj", "--target", word, "0", "4", "0", "0", "1", "--json"]))
+    assert float(args.target[0]) == value and args.target[1:] == ["0", "4", "0", "0", "1"] and args.json
+
+
+@pytest.mark.parametrize("word", ["-n", "-i", "-v", "--json", "-", "-1e3x"])
+def test_options_are_left_alone(word):
+    from agents.cli import protect_negative_numbers
+
+    assert protect_negative_numbers([word]) == [word]
+
+
+def test_huge_negative_target_is_out_of_reach_not_a_usage_error(pipe, capsys):
+    code = main(["solve", "--world", pipe, "--target", "-1.7e308", "0", "4", "0", "0", "1"])
+    err = capsys.readouterr().err.strip()
+    assert code == EXIT_USER and len(err.splitlines()) == 1 and "out of reach" in err, err
+
+
+def test_infinite_target_names_the_values_as_typed(pipe, capsys):
+    code = main(["solve", "--world", pipe, "--target", "0", "-inf", "4", "0", "0", "1"])
+    err = capsys.readouterr().err.strip()
+    assert code == EXIT_USER and "--target" in err and "0 -inf 4 0 0 1" in err, err
