@@ -32,7 +32,7 @@ from gsj_core import Chain
 from gsj_env import Problem
 from gsj_env.observation import LAYOUTS, layout
 
-from .atomic import atomic_path
+from gsj_core.atomic import atomic_path
 from .errors import ModelMismatch, UserError
 from .metadata import read_metadata
 

@@ -14,6 +14,8 @@ import os
 
 import numpy as np
 
+from gsj_core.atomic import atomic_path
+
 __all__ = ["plot_success_vs_difficulty", "plot_arms", "plot_solution", "wall_triangles", "METHOD_COLOURS"]
 
 #: fixed colours so that a method looks the same in every picture
@@ -88,7 +90,8 @@ def _pyplot():
 def _save(fig, path: str) -> str:
     d = os.path.dirname(os.path.abspath(path))
     os.makedirs(d, exist_ok=True)
-    fig.savefig(path, dpi=130, bbox_inches="tight")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=130, bbox_inches="tight")
     _pyplot().close(fig)
     return path
 

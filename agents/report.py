@@ -11,7 +11,7 @@ import numpy as np
 
 from gsj_core import arm_record
 
-from .atomic import write_json_atomic
+from gsj_core.atomic import write_json_atomic
 from .errors import UserError
 
 __all__ = ["RECORD_KEYS", "wilson", "summarize", "write_json", "print_table"]

@@ -29,7 +29,7 @@ import gsj_env
 from gsj_core import Chain
 from gsj_env.envs.tunnel_path import TunnelPathEnv
 
-from .atomic import atomic_path, copy_atomic, write_json_atomic
+from gsj_core.atomic import atomic_path, copy_atomic, write_json_atomic
 from .cli_args import check_dir
 from .errors import UserError
 from .metadata import metadata_path, read_metadata

@@ -43,6 +43,8 @@ from dataclasses import dataclass, field
 
 import yaml
 
+from gsj_core.atomic import write_json_atomic, write_text_atomic
+
 from .errors import UserError
 from .zoo import PPO_KEYS, ZOO_KEYS
 
@@ -267,10 +269,8 @@ def write_best_yaml(path: str, env_id: str, entry: dict, header: str = "") -> st
         ``path``.
     """
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w", encoding="utf-8") as fh:
-        for line in header.splitlines():
-            fh.write(f"# {line}\n")
-        yaml.safe_dump({env_id: entry}, fh, sort_keys=False, default_flow_style=False)
+    text = "".join(f"# {line}\n" for line in header.splitlines())
+    write_text_atomic(path, text + yaml.safe_dump({env_id: entry}, sort_keys=False, default_flow_style=False))
     return path
 
 
@@ -447,9 +447,7 @@ def _summarize(grid, space: dict, env_id: str, entry: dict, s: TuneSettings, out
         raise UserError(f"no trial reported a score{' (interrupted: --resume continues the sweep)' if unfinished else ''}")
     best = min(scored, key=lambda row: (-row["success"], -row["timesteps"], row["trial"]))
     rows.sort(key=lambda row: (row["success"] is None, -(row["success"] or 0.0), -row["timesteps"], row["trial"]))
-    with open(os.path.join(out, "results.json"), "w", encoding="utf-8") as fh:
-        json.dump(rows, fh, indent=1)
-        fh.write("\n")
+    write_json_atomic(os.path.join(out, "results.json"), rows, indent=1)
     path = s.best_yaml or os.path.join(out, "best.yml")
     write_best_yaml(path, env_id, best_entry(entry, best["config"]),
                     header=f"best trial {best['trial']} of the sweep {out}: validation success {best['success']:.3f} "

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import finite_array
+from .atomic import write_text_atomic
 from .arm_file import ARM_DEFAULTS, ARM_KEYS, ArmKeyError, arm_kwargs, arm_text, read_arm_mapping
 
 __all__ = ["Chain", "ARM_KEYS", "ARM_DEFAULTS"]
@@ -297,8 +298,7 @@ class Chain:
         """
         text = arm_text(path, self.to_dict(degrees=degrees))
         try:
-            with open(path, "w", encoding="utf-8") as fh:
-                fh.write(text)
+            write_text_atomic(os.fspath(path), text)
         except OSError as exc:
             raise ValueError(f"{os.fspath(path)}: cannot write the arm file ({exc.strerror or exc})") from None
 

@@ -27,6 +27,7 @@ import re
 
 import numpy as np
 
+from .atomic import write_text_atomic
 from .chain import Chain
 
 __all__ = ["chain_to_urdf", "write_urdf", "capsule_inertia", "urdf_joint_names", "urdf_frame_names"]
@@ -226,8 +227,7 @@ def write_urdf(chain: Chain, path: str | os.PathLike, name: str = "gsj_arm", den
     """
     text = chain_to_urdf(chain, name=name, density=density)
     try:
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        write_text_atomic(os.fspath(path), text)
     except OSError as exc:
         raise ValueError(f"{os.fspath(path)}: cannot write the URDF ({exc.strerror or exc})") from None
     return os.fspath(path)

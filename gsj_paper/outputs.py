@@ -1,5 +1,6 @@
 """The files of ``gsj paper``: every figure drawn (matplotlib, Agg), ``summary.json`` (strict JSON),
-``claims.md`` and ``data.npz`` written into one directory (:func:`write_outputs`, :data:`OUTPUTS`)."""
+``claims.md`` and ``data.npz`` written into one directory (:func:`write_outputs`, :data:`OUTPUTS`), each atomically
+(:mod:`gsj_core.atomic`)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import json
 import os
 
 import numpy as np
+
+from gsj_core.atomic import atomic_path, write_text_atomic
 
 from . import fig08, fig09, fig10_13
 from .claims import claims_markdown
@@ -57,8 +60,9 @@ def write_summary(summary: dict, rows: list[dict], path: str) -> None:
     doc = dict(summary)
     doc["claims"] = rows
     doc = _clean(json.loads(json.dumps(doc, default=_json_default)))
-    with open(path, "w") as fh:
-        json.dump(doc, fh, indent=1, allow_nan=False)
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as fh:
+            json.dump(doc, fh, indent=1, allow_nan=False)
 
 
 def _arrays(rep: Reproduction) -> dict:
@@ -104,7 +108,8 @@ def write_outputs(rep: Reproduction, rows: list[dict], out: str, dpi: int) -> li
 
     def save(fig, name):
         path = os.path.join(out, name)
-        fig.savefig(path, dpi=dpi)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=dpi)
         plt.close(fig)
         paths.append(path)
 
@@ -116,9 +121,9 @@ def write_outputs(rep: Reproduction, rows: list[dict], out: str, dpi: int) -> li
         save(fig10_13.draw(rep.paths[nm], space, fig_no, arm["limit_deg"], arm["delta"]), fname)
     write_summary(rep.summary, rows, os.path.join(out, "summary.json"))
     paths.append(os.path.join(out, "summary.json"))
-    with open(os.path.join(out, "claims.md"), "w") as fh:
-        fh.write(claims_markdown(rows))
+    write_text_atomic(os.path.join(out, "claims.md"), claims_markdown(rows))
     paths.append(os.path.join(out, "claims.md"))
-    np.savez_compressed(os.path.join(out, "data.npz"), **_arrays(rep))
+    with atomic_path(os.path.join(out, "data.npz")) as tmp:
+        np.savez_compressed(tmp, **_arrays(rep))
     paths.append(os.path.join(out, "data.npz"))
     return paths

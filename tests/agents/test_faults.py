@@ -103,7 +103,7 @@ def test_resume_of_an_arm_run_trains_the_same_arm(tmp_path):
 
 # ------------------------------------------------------------------------------------------ atomic
 def test_atomic_write_keeps_the_old_file_on_a_crash(tmp_path):
-    from agents.atomic import atomic_path, write_json_atomic
+    from gsj_core.atomic import atomic_path, write_json_atomic
 
     path = tmp_path / "x.json"
     write_json_atomic(str(path), {"a": 1})
@@ -114,6 +114,58 @@ def test_atomic_write_keeps_the_old_file_on_a_crash(tmp_path):
             raise RuntimeError("crash")
     assert json.loads(path.read_text()) == {"a": 1}
     assert os.listdir(tmp_path) == ["x.json"]
+
+
+def test_atomic_file_gets_the_umask_permissions(tmp_path):
+    from gsj_core.atomic import write_text_atomic
+
+    old = os.umask(0o022)
+    try:
+        write_text_atomic(str(tmp_path / "a.txt"), "x")
+        assert (os.stat(tmp_path / "a.txt").st_mode & 0o777) == 0o644          # mkstemp alone gives 0o600
+    finally:
+        os.umask(old)
+
+
+def _crash_on_replace(monkeypatch):
+    import gsj_core.atomic as A
+
+    def boom(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(A.os, "replace", boom)
+
+
+@pytest.mark.parametrize("what", ["arm", "urdf", "paper-json", "tune-yaml"])
+def test_every_writer_keeps_the_old_file_on_a_crash(tmp_path, monkeypatch, what):
+    """Arm files, URDFs, the paper's outputs and the sweep's best YAML are written through gsj_core.atomic:
+    a failure at the last moment leaves the previous file whole and no temporary file behind."""
+    from gsj_core import Chain, write_urdf
+
+    chain = Chain.paper()
+    path = tmp_path / {"arm": "arm.json", "urdf": "arm.urdf", "paper-json": "summary.json",
+                       "tune-yaml": "best.yml"}[what]
+    path.write_text("previous")
+
+    def write():
+        if what == "arm":
+            chain.to_file(path)
+        elif what == "urdf":
+            write_urdf(chain, path)
+        elif what == "paper-json":
+            from gsj_paper.outputs import write_summary
+            write_summary({"a": 1.0}, [], str(path))
+        else:
+            from agents.tune import write_best_yaml
+            write_best_yaml(str(path), "gsj/TunnelReach-v0", {"n_envs": 1}, header="h")
+
+    _crash_on_replace(monkeypatch)
+    with pytest.raises((OSError, ValueError)):
+        write()
+    assert path.read_text() == "previous" and sorted(os.listdir(tmp_path)) == [path.name]
+    monkeypatch.undo()
+    write()
+    assert path.read_text() != "previous"
 
 
 # --------------------------------------------------------------------------- corrupt and truncated files

@@ -1,7 +1,9 @@
 """Atomic file writes: a file appears complete or not at all (temp file in the same folder + ``os.replace``).
 
-Every model, numpy export and JSON file the agents layer writes goes through :func:`atomic_path`, so a
-crash, a full disk or a signal in the middle of a write never leaves a half-written file that then loads.
+Every file gsj writes for a user (arm files and URDFs here, the paper reproduction's outputs, models,
+numpy exports, JSON results and pictures in agents) goes through :func:`atomic_path`, so a crash, a full
+disk or a signal in the middle of a write never leaves a half-written file that then loads. The file gets
+the permissions a plain ``open(path, "w")`` would give it (``0o666`` less the umask).
 
     with atomic_path("runs/x/model.zip") as tmp:   # tmp: runs/x/.model.zip.<random>.zip
         model.save(tmp)
@@ -14,7 +16,7 @@ import json
 import os
 import tempfile
 
-__all__ = ["atomic_path", "write_json_atomic", "copy_atomic"]
+__all__ = ["atomic_path", "write_json_atomic", "write_text_atomic", "copy_atomic"]
 
 
 @contextlib.contextmanager
@@ -40,11 +42,39 @@ def atomic_path(path: str):
     os.close(fd)
     try:
         yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())            # mkstemp's file is 0o600
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_text_atomic(path: str, text: str) -> str:
+    """Write ``text`` (UTF-8) to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str
+    text : str
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+    return path
 
 
 def write_json_atomic(path: str, obj, **dump_kwargs) -> str:
