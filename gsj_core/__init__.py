@@ -11,6 +11,8 @@ Where each equation lives:
   Eq. (7)-(9)   spheres.py   sphere_intersection (robust), sphere_intersection_paper (as printed);
                 kernels.py   intersect, place_section (compiled, per section)
   Eq. (10)-(11) distances.py distance_bounds, lO_interval, lv2_interval
+  paths         continuity.py solve_continuous: Eq. (4), (7)-(9) with each root nearest a reference
+                             configuration (the branch by continuity, MATH.md)
   Eq. (17)-(19) solve.py     angles_from_joints, solve; kernels.py angles_target
   roll          roll.py      zero_roll (beyond the paper)
   free-space IK ik.py        ik: distances and branches chosen, the roll closed (beyond the paper)
@@ -23,6 +25,7 @@ Where each equation lives:
 
 from .arm_summary import arm_label, arm_record, arm_summary, arm_title, format_arm_summary
 from .chain import ARM_DEFAULTS, ARM_KEYS, Chain
+from .continuity import ContinuousSolution, solve_continuous
 from .distances import (DistanceBounds, distance_bounds, distance_index, distance_names, distances_from_joints,
                         lO_bounds, lO_interval, lv2_interval, lv_bounds, placing_circle)
 from .forward import forward, joint_centres, link_transform
@@ -45,5 +48,5 @@ __all__ = [
     "sphere_circle", "circle_distance_range", "point_on_circle", "circle_angle", "dls_ik", "dls_seed",
     "DLSResult", "ARM_KEYS", "ARM_DEFAULTS", "chain_to_urdf", "write_urdf", "urdf_joint_names", "urdf_frame_names",
     "arm_summary", "format_arm_summary", "arm_label", "arm_record", "arm_title",
-    "ik", "IKSolution", "ik_bounds",
+    "ik", "IKSolution", "ik_bounds", "solve_continuous", "ContinuousSolution",
 ]

@@ -1,0 +1,315 @@
+"""``continuation``: the paper's rule along a path (Section 4.2-4.3), made to survive the walls.
+
+The first waypoint is solved by a reach planner (``start``, default ``oracle``). From then on, at every
+waypoint:
+
+1. **Keep the distances** of the previous waypoint and let the closed form give the next configuration
+   (Eq. 4, 7-9), each section's root of Eq. (9) chosen by continuity, the one nearest the previous
+   joint (MATH.md: the +/- label is not continuous along a path): :func:`gsj_core.continuity.solve_continuous`.
+2. Where that configuration does not exist, leaves the joint box, moves a joint by more than
+   ``max_step_deg`` or touches a wall, **search nearby distances**: ``samples`` random directions (from
+   the path's seed) and the 2(2n-5) coordinate directions on each of ``rings`` spheres around the previous
+   distances, of radii ``radius`` / 2^(rings-1) .. ``radius`` in units of each distance's Eq. (11) range;
+   all solved at once (roots by continuity), the ones inside the joint box and within ``max_step_deg`` of
+   the previous angles are checked against the walls in order of joint change (the largest
+   |delta beta|, |delta gamma|), link by link (n-1 collision queries at most per candidate, stopping at
+   the first link that touches), until one clears every link or ``budget`` queries are spent at this
+   waypoint.
+
+A waypoint with no such configuration ends that direction of the attempt. An attempt starts from one
+waypoint (:func:`start_index`: the first, then the last, then the middle), solved by the start planner
+(``Planner.plan``: its answer verified, the verification's queries counted here), and follows the path
+from there forwards to the end and backwards to the first waypoint. When an attempt leaves a waypoint
+unsolved, the next starts afresh (the same generator drawing on), ``starts`` attempts at most; the
+attempt that solved the longest prefix from waypoint 0 (then the most waypoints) is returned.
+Link n is fixed by each target: its clearance is measured once per waypoint (``Problem.tip_clearance``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gsj_core import angles_from_joints, distance_bounds, distances_from_joints
+from gsj_core import solve_continuous
+
+from ..planners import REGISTRY, make_planner
+from ..planners.base import clearance_floor, float_option, int_option
+from ..planners.options import Option
+from .base import MAX_STEP_DEG, PathPlanner, PathProposal
+
+__all__ = ["ContinuationPlanner", "make", "OPTIONS", "nearby_distances", "start_index"]
+
+
+def start_index(attempt: int, W: int) -> int:
+    """The waypoint an attempt starts from: 0, then the last, then the middle, and round again.
+
+    Parameters
+    ----------
+    attempt : int
+        0, 1, 2, ...
+    W : int
+        Waypoints of the path.
+
+    Returns
+    -------
+    int
+    """
+    return (0, W - 1, W // 2)[attempt % 3]
+
+
+def nearby_distances(previous, span, radius: float, rings: int, samples: int, rng: np.random.Generator) -> np.ndarray:
+    """The candidate distances around ``previous``: itself first, then ring by ring outwards.
+
+    Parameters
+    ----------
+    previous : numpy.ndarray
+        (m,) the previous waypoint's distances (paper order).
+    span : numpy.ndarray
+        (m,) each distance's Eq. (11) range (upper - lower), the unit of the search.
+    radius : float
+        The outermost ring's radius, in units of ``span``.
+    rings : int
+        Rings of radii radius / 2^(rings-1), ..., radius / 2, radius.
+    samples : int
+        Random directions per ring (besides the 2m coordinate directions).
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    numpy.ndarray
+        (1 + rings (samples + 2m), m); rows with a distance <= 0 are left out.
+    """
+    m = len(previous)
+    axes = np.concatenate([np.eye(m), -np.eye(m)])
+    out = [np.asarray(previous, float)[None]]
+    for j in range(rings):
+        r = radius / 2.0 ** (rings - 1 - j)
+        u = rng.standard_normal((samples, m))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        out.append(previous + r * np.concatenate([axes, u]) * span)
+    D = np.concatenate(out)
+    return D[np.all(D > 0.0, axis=1)]
+
+
+class ContinuationPlanner(PathPlanner):
+    """The paper's constant-distance rule with branches by continuity and a nearby search (module doc).
+
+    Parameters
+    ----------
+    start : agents.planners.Planner
+        The reach planner of the first waypoint.
+    budget : int, default 600
+        Collision queries at most per waypoint for the nearby search.
+    radius : float, default 0.2
+        The outermost search ring, in units of each distance's Eq. (11) range.
+    rings : int, default 4
+    samples : int, default 48
+        Random directions per ring.
+    max_step_deg : float, default MAX_STEP_DEG
+        The largest joint change accepted between consecutive waypoints.
+    min_clearance : float, default 0.0
+        Links must clear by more than :func:`agents.planners.base.clearance_floor` of it.
+    starts : int, default 3
+        Attempts of the whole path from fresh start configurations.
+    rounds : int, default 4
+        Refinements of the search around its best candidates (half the radius each time).
+    enough : int, default 16
+        Candidates inside the joint box and within the step that end the refinement.
+    """
+
+    name = "continuation"
+
+    def __init__(self, start, budget: int = 600, radius: float = 0.2, rings: int = 4, samples: int = 48,
+                 max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0, starts: int = 3,
+                 rounds: int = 4, enough: int = 16):
+        from ..planners import Planner
+
+        if not isinstance(start, Planner):
+            raise ValueError(f"start: expected an agents.planners.Planner, got {type(start).__name__}")
+        self.start = start
+        self.budget = int_option("budget", budget)
+        self.radius = float_option("radius", radius)
+        self.rings = int_option("rings", rings)
+        self.samples = int_option("samples", samples, minimum=0)
+        self.max_step_deg = float_option("max_step_deg", max_step_deg)
+        self.min_clearance = float_option("min_clearance", min_clearance, low=0.0, strict=False)
+        self.starts = int_option("starts", starts)
+        self.rounds = int_option("rounds", rounds, minimum=0)
+        self.enough = int_option("enough", enough)
+
+    def options(self) -> dict:
+        """The settings: ``start``, ``budget``, ``radius``, ``rings``, ``samples``, ``max_step_deg``,
+        ``min_clearance``, ``starts``, ``rounds``, ``enough``."""
+        return {"start": self.start.describe(), "budget": self.budget, "radius": self.radius, "rings": self.rings,
+                "samples": self.samples, "max_step_deg": self.max_step_deg, "min_clearance": self.min_clearance,
+                "starts": self.starts, "rounds": self.rounds, "enough": self.enough}
+
+    def check_problem(self, problem) -> None:
+        """The start planner's check."""
+        self.start.check_problem(problem)
+
+    def propose_path(self, problem, tips: list, rng: np.random.Generator) -> PathProposal:
+        """Attempts from up to ``starts`` start configurations (see :meth:`PathPlanner.propose_path`)."""
+        W = len(tips)
+        best, best_key = None, None
+        tried = 0
+        for a in range(self.starts):
+            s = start_index(a, W)
+            tried += 1
+            joints, reasons, stats = self._attempt(problem, tips, rng, s)
+            done = [j is not None for j in joints]
+            key = (int(np.argmin(done)) if not all(done) else W, sum(done))
+            if best is None or key > best_key:
+                best, best_key = (joints, reasons, stats), key
+            if all(done):
+                break
+        joints, reasons, stats = best
+        return PathProposal(joints, reasons, dict(stats, attempts=tried))
+
+    # ------------------------------------------------------------------ one attempt
+    def _attempt(self, problem, tips, rng, s):
+        """From a start configuration at waypoint ``s`` forwards to the end, then backwards to 0."""
+        W = len(tips)
+        chain = problem.chain
+        joints = [None] * W
+        reasons = ["not attempted (a waypoint between it and the start failed)"] * W
+        stats = {"start_waypoint": s, "kept": 0, "searched": 0, "candidates": 0}
+        problem.use_tip(tips[s])
+        res = self.start.plan(problem, seed=rng)
+        if not res.success:
+            reasons[s] = f"start ({self.start.name}): {res.reason or 'no solution'}"
+            return joints, reasons, stats
+        J0 = np.asarray(res.joints, float)
+        joints[s], reasons[s] = J0, ""
+        b = distance_bounds(chain)
+        span = np.maximum(b.upper - b.lower, 1e-9)
+        d0 = distances_from_joints(chain, J0)[0]
+        q0 = np.concatenate(angles_from_joints(chain, J0))
+        floor = clearance_floor(self.min_clearance)
+        for steps in (range(s + 1, W), range(s - 1, -1, -1)):
+            J, d, q, d_before = J0, d0, q0, None
+            for t in steps:
+                problem.use_tip(tips[t])
+                found = self._waypoint(problem, tips[t], J, d, q, d_before, span, floor, rng, stats)
+                if isinstance(found, str):
+                    reasons[t] = found
+                    break
+                d_before = d
+                J, d, q = found
+                joints[t], reasons[t] = J, ""
+        return joints, reasons, stats
+
+    def _candidates(self, chain, tip, J_prev, q_prev, D):
+        """Distances D (K, 2n-5) solved at ``tip`` by continuity: joints, angles, exists, joint step (deg) and
+        how far outside the joint box (deg)."""
+        sol = solve_continuous(chain, tip.pose, D, J_prev)                  # Eq. (4), (7)-(9)
+        ok = sol.feasible
+        full = np.where(ok[:, None, None], sol.joints, J_prev[None])
+        beta, gamma = angles_from_joints(chain, full)                         # Eq. (17)-(19), (6)
+        q = np.concatenate([beta, gamma], axis=1)
+        step = np.degrees(np.abs((q - q_prev + math.pi) % (2 * math.pi) - math.pi).max(axis=1))
+        lo = np.concatenate([chain.beta_lo, chain.gamma_lo])
+        hi = np.concatenate([chain.beta_hi, chain.gamma_hi])
+        excess = np.degrees(np.maximum(np.maximum(q - hi, lo - q), 0.0).max(axis=1))
+        return full, q, ok, step, excess
+
+    def _search(self, chain, tip, J_prev, d_prev, q_prev, d_before, span, rng):
+        """The candidates of one waypoint: rings around the kept distances (and around their linear
+        prediction d + (d - d_before) when there is a previous step), then ``rounds`` refinements around
+        the best few (smallest joint step, the joint box first) at half the radius each time, stopping
+        once ``enough`` candidates lie inside the box within ``max_step_deg``."""
+        centres = [d_prev] if d_before is None else [d_prev, 2.0 * d_prev - d_before]
+        D = np.concatenate([nearby_distances(c, span, self.radius, self.rings, self.samples, rng) for c in centres])
+        full, q, ok, step, excess = self._candidates(chain, tip, J_prev, q_prev, D)
+        parts = [(D, full, q, ok, step, excess)]
+        r = self.radius
+        for _ in range(self.rounds):
+            good = ok & (excess <= 0.0) & (step <= self.max_step_deg)
+            if int(good.sum()) >= self.enough:
+                break
+            D_all = np.concatenate([p[0] for p in parts])
+            score = np.concatenate([np.where(p[3], p[4] + 10.0 * p[5], np.inf) for p in parts])
+            elite = np.argsort(score, kind="stable")[:4]
+            elite = elite[np.isfinite(score[elite])]
+            if not len(elite):
+                break
+            r /= 2.0
+            Dn = np.concatenate([nearby_distances(D_all[e], span, r, 2, self.samples // 2, rng)[1:] for e in elite])
+            if not len(Dn):
+                break
+            res = self._candidates(chain, tip, J_prev, q_prev, Dn)
+            parts.append((Dn,) + res)
+            full, q, ok, step, excess = (np.concatenate([p[k] for p in parts]) for k in range(1, 6))
+        D = np.concatenate([p[0] for p in parts])
+        return D, full, q, ok, step, excess
+
+    def _waypoint(self, problem, tip, J_prev, d_prev, q_prev, d_before, span, floor, rng, stats):
+        """The next configuration (J, distances, angles) or why there is none (str)."""
+        chain = problem.chain
+        n = chain.n
+        q0 = problem.query_count
+        if problem.tip_clearance <= floor:
+            return f"link {n} (fixed by the target) touches a wall (clearance {problem.tip_clearance:.3g})"
+        D, full, q, ok, step, excess = self._search(chain, tip, J_prev, d_prev, q_prev, d_before, span, rng)
+        within = ok & (excess <= 0.0)
+        good = within & (step <= self.max_step_deg)
+        idx = np.flatnonzero(good)
+        order = idx[np.argsort(step[idx], kind="stable")]
+        if good[0]:                                     # the paper's rule first: the distances kept
+            order = np.r_[0, order[order != 0]]
+        stats["candidates"] += len(D)
+        tried = 0
+        for k in order.tolist():
+            if problem.query_count - q0 >= self.budget:
+                break
+            tried += 1
+            rows = full[k].tolist()
+            clear = True
+            for link in range(n - 1, 0, -1):
+                if problem.query_count - q0 >= self.budget:
+                    clear = False
+                    break
+                if problem.segment_clearance(rows[link - 1], rows[link], link) <= floor:
+                    clear = False
+                    break
+            if clear:
+                stats["kept" if k == 0 else "searched"] += 1
+                return full[k], D[k], q[k]
+        return (f"no nearby distances keep the arm clear of the walls, inside the joint box and within "
+                f"{self.max_step_deg:g} deg of the previous waypoint ({len(D)} candidates, {int(ok.sum())} exist, "
+                f"{int(within.sum())} inside the box, {len(order)} within the step, {tried} checked, "
+                f"{problem.query_count - q0} queries)")
+
+
+def make(start: str = "oracle", start_budget: int | None = None, budget: int = 600, radius: float = 0.2,
+         rings: int = 4, samples: int = 48, max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0,
+         starts: int = 3, rounds: int = 4, enough: int = 16) -> ContinuationPlanner:
+    """Registry factory of ``continuation`` (``continuation:budget=300:starts=1``).
+
+    Parameters
+    ----------
+    start : str, default "oracle"
+        The reach planner of the first waypoint (:data:`agents.planners.REGISTRY`).
+    start_budget : int, optional
+        Its ``budget``.
+    budget, radius, rings, samples, max_step_deg, min_clearance, starts, rounds, enough
+        As :class:`ContinuationPlanner`.
+
+    Returns
+    -------
+    ContinuationPlanner
+    """
+    extra = {} if start_budget is None else {"budget": start_budget}
+    return ContinuationPlanner(make_planner(start, **extra), budget=budget, radius=radius, rings=rings,
+                               samples=samples, max_step_deg=max_step_deg, min_clearance=min_clearance,
+                               starts=starts, rounds=rounds, enough=enough)
+
+
+#: the options of :func:`make`, checked by :func:`agents.paths.make_path_planner`
+OPTIONS = {"start": Option("choice", choices=tuple(REGISTRY)), "start_budget": Option("int", low=1, none_ok=True),
+           "budget": Option("int", low=1), "radius": Option("float", low=0.0, strict=True),
+           "rings": Option("int", low=1), "samples": Option("int", low=0), "max_step_deg": Option("float", low=0.0, strict=True),
+           "min_clearance": Option("float", low=0.0), "starts": Option("int", low=1), "rounds": Option("int", low=0),
+           "enough": Option("int", low=1)}
