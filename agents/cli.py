@@ -21,7 +21,7 @@ from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE,
 __all__ = ["SUBCOMMANDS", "build_parser", "main", "console"]
 
 #: subcommand modules, in the order shown by --help
-SUBCOMMANDS = ["demo", "train", "evaluate", "solve", "arm", "paper", "tune"]
+SUBCOMMANDS = ["demo", "train", "evaluate", "solve", "follow", "arm", "paper", "tune"]
 
 _DEBUG_HELP = "on an internal error print the full traceback (exit code 3 either way)"
 

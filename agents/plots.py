@@ -479,3 +479,68 @@ def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
+
+
+# ------------------------------------------------------------------------------------------ shared pieces
+def pyplot():
+    """matplotlib.pyplot with the Agg backend unless one is chosen (for the other drawing modules).
+
+    Returns
+    -------
+    module
+    """
+    return _pyplot()
+
+
+def save_figure(fig, path: str) -> str:
+    """Save ``fig`` to ``path`` (its folder created) at the pictures' resolution and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
+    return _save(fig, path)
+
+
+def draw_scene(ax, world, points, focus=None, radius: float = 1.5) -> None:
+    """A 3D axis made ready for an arm in ``world``: the walls near ``focus`` (cut-away side left out),
+    equal axes around ``points``, the world's camera direction, light panes.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    world : gsj_env.worlds.World
+    points : array_like
+        (..., 3) what must be in view (NaN rows ignored).
+    focus : array_like, optional
+        (M, 3) a polyline; walls farther than ``radius`` from it are not drawn (default ``points``).
+    radius : float, default 1.5
+    """
+    pts = np.asarray(points, float).reshape(-1, 3)
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    _draw_walls(ax, world, pts if focus is None else focus, radius=radius)
+    _set_equal(ax, pts)
+    _side_view(ax, pts, world)
+    _tidy3d(ax)
+
+
+def draw_arm(ax, joints, colour, label=None, lw: float = 3.0, alpha: float = 0.95, style: str = "-") -> None:
+    """An arm (its joint centres joined by the links) on a 3D axis.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    joints : array_like
+        (n+1, 3).
+    colour : str
+    label : str, optional
+    lw, alpha : float
+    style : str, default "-"
+    """
+    _draw_arm(ax, joints, colour, label=label, lw=lw, alpha=alpha, style=style)

@@ -11,6 +11,9 @@
   spheres and capped hoses (cylinders) placed at random (seed 0), none closer than 0.08 to the link
   capsules of the same witness as pipe.obj (same target).
 * ``suite.json``: a suite file of pipe.obj, bay.urdf and engine_bay.obj with their targets.
+* ``pipe_path.json`` and ``pipe_path.csv``: a path for ``gsj follow`` in pipe.obj: the tip goes round a
+  circle of radius PATH_RADIUS about the witness's tip, in the plane normal to its approach vector (held),
+  PATH_POINTS waypoints from the witness's tip and back to it.
 
 Usage: .venv/bin/python examples/make_examples.py [--out examples]
 """
@@ -35,6 +38,9 @@ WITNESS_GAMMA = np.deg2rad([5.0, 9.0, -4.0, 6.0, 8.0])
 #: the witness of bay.urdf: a gentler bend, inside the bay's tube of radius 1.3
 BAY_BETA = np.deg2rad([4.0, -3.0, 5.0, 3.0, -4.0])
 BAY_GAMMA = np.deg2rad([3.0, 5.0, -2.0, 4.0, 3.0])
+#: the example path in pipe.obj: a circle of this radius about the witness's tip, this many waypoints
+PATH_RADIUS = 0.12
+PATH_POINTS = 25
 
 
 def tube(centres, radius, sides, rings_per_segment, before=0.0, after=0.0):
@@ -152,6 +158,20 @@ def engine_bay(witness, link_radius, min_triangles=100_000, gap=0.08, seed=0):
     return merge(parts)
 
 
+def pipe_path(tip):
+    """The waypoints (PATH_POINTS, 6) of pipe_path.*: x y z ax ay az, rounded to 6 decimals. The circle
+    lies on the base's side of the witness's tip (its centre offset from the tip towards the base, in the
+    plane normal to the approach), so that every waypoint is nearer the base than the witness's tip."""
+    p, a = tip[:3, 3], tip[:3, 2]
+    w = -(p - (p @ a) * a)
+    w /= np.linalg.norm(w)                     # in the plane normal to a, towards the base
+    v = np.cross(a, w)
+    ang = np.linspace(0.0, 2.0 * np.pi, PATH_POINTS)
+    centre = p + PATH_RADIUS * w
+    pts = centre - PATH_RADIUS * (np.cos(ang)[:, None] * w + np.sin(ang)[:, None] * v)
+    return np.round(np.hstack([pts, np.tile(a, (PATH_POINTS, 1))]), 6)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=os.path.dirname(os.path.abspath(__file__)))
@@ -189,6 +209,11 @@ def main(argv=None) -> int:
         {"world": "bay.urdf", "pose": bay_pose, "name": "bay"},
         {"world": "engine_bay.obj", "target": target, "name": "engine-bay"}]}
     (out / "suite.json").write_text(json.dumps(suite, indent=1) + "\n", newline="\n")
+    rows = pipe_path(tip)
+    body = ",\n".join("    [" + ", ".join(f"{x:.6f}" for x in r) + "]" for r in rows)
+    (out / "pipe_path.json").write_text('{"waypoints": [\n' + body + "\n]}\n", newline="\n")
+    (out / "pipe_path.csv").write_text("x,y,z,ax,ay,az\n" + "".join(",".join(f"{x:.6f}" for x in r) + "\n"
+                                                                    for r in rows), newline="\n")
     print("target of pipe.obj and engine_bay.obj:", " ".join(f"{x:g}" for x in target))
     return 0
 

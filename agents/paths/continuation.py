@@ -13,15 +13,19 @@ waypoint:
    all solved at once (roots by continuity), the ones inside the joint box and within ``max_step_deg`` of
    the previous angles are checked against the walls in order of joint change (the largest
    |delta beta|, |delta gamma|), link by link (n-1 collision queries at most per candidate, stopping at
-   the first link that touches), until one clears every link or ``budget`` queries are spent at this
-   waypoint.
+   the first link that touches): the first that clears every link by more than ``margin`` is taken;
+   when the clear ones are closer to the walls than that, the clearest is taken once ``patience``
+   further candidates brought no clearer one; at most ``budget`` queries at this waypoint.
 
 A waypoint with no such configuration ends that direction of the attempt. An attempt starts from one
 waypoint (:func:`start_index`: the first, then the last, then the middle), solved by the start planner
 (``Planner.plan``: its answer verified, the verification's queries counted here), and follows the path
 from there forwards to the end and backwards to the first waypoint. When an attempt leaves a waypoint
 unsolved, the next starts afresh (the same generator drawing on), ``starts`` attempts at most; the
-attempt that solved the longest prefix from waypoint 0 (then the most waypoints) is returned.
+attempt that solved the longest prefix from waypoint 0 (then the most waypoints) is returned. Its
+``info``: ``start_waypoint``, ``kept`` (waypoints where the distances were kept), ``searched``,
+``candidates``, ``attempts``, and ``start_ms`` / ``start_queries``, what the start planner took over all
+attempts (the rest of ``solve_ms`` / ``queries`` is the continuation itself).
 Link n is fixed by each target: its clearance is measured once per waypoint (``Problem.tip_clearance``).
 """
 
@@ -117,13 +121,18 @@ class ContinuationPlanner(PathPlanner):
         Refinements of the search around its best candidates (half the radius each time).
     enough : int, default 16
         Candidates inside the joint box and within the step that end the refinement.
+    margin : float, default 0.02
+        A candidate whose links all clear by more than this is taken at once; below it, the clear
+        candidates are compared and the clearest taken once ``patience`` further candidates brought
+        no clearer one (keeps the arm off the walls without giving up the order of joint change).
+    patience : int, default 6
     """
 
     name = "continuation"
 
     def __init__(self, start, budget: int = 600, radius: float = 0.2, rings: int = 4, samples: int = 48,
                  max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0, starts: int = 3,
-                 rounds: int = 4, enough: int = 16):
+                 rounds: int = 4, enough: int = 16, margin: float = 0.02, patience: int = 6):
         from ..planners import Planner
 
         if not isinstance(start, Planner):
@@ -138,13 +147,16 @@ class ContinuationPlanner(PathPlanner):
         self.starts = int_option("starts", starts)
         self.rounds = int_option("rounds", rounds, minimum=0)
         self.enough = int_option("enough", enough)
+        self.margin = float_option("margin", margin, low=0.0, strict=False)
+        self.patience = int_option("patience", patience)
 
     def options(self) -> dict:
         """The settings: ``start``, ``budget``, ``radius``, ``rings``, ``samples``, ``max_step_deg``,
-        ``min_clearance``, ``starts``, ``rounds``, ``enough``."""
+        ``min_clearance``, ``starts``, ``rounds``, ``enough``, ``margin``, ``patience``."""
         return {"start": self.start.describe(), "budget": self.budget, "radius": self.radius, "rings": self.rings,
                 "samples": self.samples, "max_step_deg": self.max_step_deg, "min_clearance": self.min_clearance,
-                "starts": self.starts, "rounds": self.rounds, "enough": self.enough}
+                "starts": self.starts, "rounds": self.rounds, "enough": self.enough, "margin": self.margin,
+                "patience": self.patience}
 
     def check_problem(self, problem) -> None:
         """The start planner's check."""
@@ -154,11 +166,13 @@ class ContinuationPlanner(PathPlanner):
         """Attempts from up to ``starts`` start configurations (see :meth:`PathPlanner.propose_path`)."""
         W = len(tips)
         best, best_key = None, None
-        tried = 0
+        tried, start_ms, start_q = 0, 0.0, 0
         for a in range(self.starts):
             s = start_index(a, W)
             tried += 1
             joints, reasons, stats = self._attempt(problem, tips, rng, s)
+            start_ms += stats["start_ms"]
+            start_q += stats["start_queries"]
             done = [j is not None for j in joints]
             key = (int(np.argmin(done)) if not all(done) else W, sum(done))
             if best is None or key > best_key:
@@ -166,7 +180,7 @@ class ContinuationPlanner(PathPlanner):
             if all(done):
                 break
         joints, reasons, stats = best
-        return PathProposal(joints, reasons, dict(stats, attempts=tried))
+        return PathProposal(joints, reasons, dict(stats, attempts=tried, start_ms=start_ms, start_queries=start_q))
 
     # ------------------------------------------------------------------ one attempt
     def _attempt(self, problem, tips, rng, s):
@@ -178,6 +192,7 @@ class ContinuationPlanner(PathPlanner):
         stats = {"start_waypoint": s, "kept": 0, "searched": 0, "candidates": 0}
         problem.use_tip(tips[s])
         res = self.start.plan(problem, seed=rng)
+        stats["start_ms"], stats["start_queries"] = res.solve_ms, res.queries
         if not res.success:
             reasons[s] = f"start ({self.start.name}): {res.reason or 'no solution'}"
             return joints, reasons, stats
@@ -261,22 +276,30 @@ class ContinuationPlanner(PathPlanner):
             order = np.r_[0, order[order != 0]]
         stats["candidates"] += len(D)
         tried = 0
+        best, best_c, since = None, -math.inf, 0
         for k in order.tolist():
-            if problem.query_count - q0 >= self.budget:
+            if problem.query_count - q0 >= self.budget or (best is not None and since >= self.patience):
                 break
             tried += 1
+            since += 1
             rows = full[k].tolist()
-            clear = True
+            c_min = math.inf
             for link in range(n - 1, 0, -1):
                 if problem.query_count - q0 >= self.budget:
-                    clear = False
+                    c_min = -math.inf
                     break
-                if problem.segment_clearance(rows[link - 1], rows[link], link) <= floor:
-                    clear = False
+                c_min = min(c_min, problem.segment_clearance(rows[link - 1], rows[link], link))
+                if c_min <= floor:
                     break
-            if clear:
-                stats["kept" if k == 0 else "searched"] += 1
-                return full[k], D[k], q[k]
+            if c_min <= floor:
+                continue
+            if c_min > best_c:
+                best, best_c, since = k, c_min, 0
+            if c_min > self.margin:
+                break
+        if best is not None:
+            stats["kept" if best == 0 else "searched"] += 1
+            return full[best], D[best], q[best]
         return (f"no nearby distances keep the arm clear of the walls, inside the joint box and within "
                 f"{self.max_step_deg:g} deg of the previous waypoint ({len(D)} candidates, {int(ok.sum())} exist, "
                 f"{int(within.sum())} inside the box, {len(order)} within the step, {tried} checked, "
@@ -285,7 +308,8 @@ class ContinuationPlanner(PathPlanner):
 
 def make(start: str = "oracle", start_budget: int | None = None, budget: int = 600, radius: float = 0.2,
          rings: int = 4, samples: int = 48, max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0,
-         starts: int = 3, rounds: int = 4, enough: int = 16) -> ContinuationPlanner:
+         starts: int = 3, rounds: int = 4, enough: int = 16, margin: float = 0.02,
+         patience: int = 6) -> ContinuationPlanner:
     """Registry factory of ``continuation`` (``continuation:budget=300:starts=1``).
 
     Parameters
@@ -294,7 +318,7 @@ def make(start: str = "oracle", start_budget: int | None = None, budget: int = 6
         The reach planner of the first waypoint (:data:`agents.planners.REGISTRY`).
     start_budget : int, optional
         Its ``budget``.
-    budget, radius, rings, samples, max_step_deg, min_clearance, starts, rounds, enough
+    budget, radius, rings, samples, max_step_deg, min_clearance, starts, rounds, enough, margin, patience
         As :class:`ContinuationPlanner`.
 
     Returns
@@ -304,7 +328,7 @@ def make(start: str = "oracle", start_budget: int | None = None, budget: int = 6
     extra = {} if start_budget is None else {"budget": start_budget}
     return ContinuationPlanner(make_planner(start, **extra), budget=budget, radius=radius, rings=rings,
                                samples=samples, max_step_deg=max_step_deg, min_clearance=min_clearance,
-                               starts=starts, rounds=rounds, enough=enough)
+                               starts=starts, rounds=rounds, enough=enough, margin=margin, patience=patience)
 
 
 #: the options of :func:`make`, checked by :func:`agents.paths.make_path_planner`
@@ -312,4 +336,4 @@ OPTIONS = {"start": Option("choice", choices=tuple(REGISTRY)), "start_budget": O
            "budget": Option("int", low=1), "radius": Option("float", low=0.0, strict=True),
            "rings": Option("int", low=1), "samples": Option("int", low=0), "max_step_deg": Option("float", low=0.0, strict=True),
            "min_clearance": Option("float", low=0.0), "starts": Option("int", low=1), "rounds": Option("int", low=0),
-           "enough": Option("int", low=1)}
+           "enough": Option("int", low=1), "margin": Option("float", low=0.0), "patience": Option("int", low=1)}

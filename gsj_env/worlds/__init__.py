@@ -46,7 +46,7 @@ from .world import World
 
 __all__ = ["World", "Family", "FAMILIES", "SUITES", "PATH_SUITES", "generate", "suite", "suite_names", "path_suite",
            "training_world", "paper_world", "paper_path_worlds", "load_world", "pose_from_approach", "validate_pose", "world_seed",
-           "MESH_FORMATS", "ConcaveMeshWarning"]
+           "MESH_FORMATS", "ConcaveMeshWarning", "check_reach"]
 
 #: name -> (family, split, size)
 SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldout-hard", 200), "paper": None,
@@ -297,7 +297,7 @@ def load_world(path, target, chain: Chain | None = None, name: str | None = None
                       camera=_camera_from_points(np.array([[0, 0, 0], tgt[:3, 3]], float)))
     else:
         raise ValueError(f"world: expected a mesh ({', '.join(MESH_FORMATS)}) or a .urdf file, got {base!r}")
-    _check_reach(chain, tgt)
+    check_reach(chain, tgt)
     if world.meshes:
         _check_inside(world.meshes[0], tgt[:3, 3])
     prob = Problem(world, chain)
@@ -334,7 +334,21 @@ def _check_inside(mesh, p):
                          "not contain the target")
 
 
-def _check_reach(chain, tgt):
+def check_reach(chain: Chain, tgt) -> None:
+    """Refuse a target out of reach by a proof: O_(n-1) = p_n - l_n a_n (Eq. 4) beyond the other links'
+    length, or an approach vector turned further from the base's z axis than the bend cones (Eq. 11) allow.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain
+    tgt : numpy.ndarray
+        (4, 4) a validated tip pose (:func:`validate_pose`).
+
+    Raises
+    ------
+    ValueError
+        ``target: out of reach (...)``.
+    """
     p = tgt[:3, 3]
     a = tgt[:3, 2] / np.linalg.norm(tgt[:3, 2])
     pn1 = p - chain.lengths[-1] * a
