@@ -508,7 +508,7 @@ def save_figure(fig, path: str) -> str:
     return _save(fig, path)
 
 
-def draw_scene(ax, world, points, focus=None, radius: float = 1.5) -> None:
+def draw_scene(ax, world, points, focus=None, radius: float = 1.5, max_polys: int = 4000) -> None:
     """A 3D axis made ready for an arm in ``world``: the walls near ``focus`` (cut-away side left out),
     equal axes around ``points``, the world's camera direction, light panes.
 
@@ -521,10 +521,12 @@ def draw_scene(ax, world, points, focus=None, radius: float = 1.5) -> None:
     focus : array_like, optional
         (M, 3) a polyline; walls farther than ``radius`` from it are not drawn (default ``points``).
     radius : float, default 1.5
+    max_polys : int, default 4000
+        At most this many wall polygons (evenly thinned beyond).
     """
     pts = np.asarray(points, float).reshape(-1, 3)
     pts = pts[np.all(np.isfinite(pts), axis=1)]
-    _draw_walls(ax, world, pts if focus is None else focus, radius=radius)
+    _draw_walls(ax, world, pts if focus is None else focus, radius=radius, max_polys=max_polys)
     _set_equal(ax, pts)
     _side_view(ax, pts, world)
     _tidy3d(ax)

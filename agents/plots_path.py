@@ -20,6 +20,8 @@ __all__ = ["plot_path", "animate_path", "GIF_SECONDS"]
 GIF_SECONDS = 4.0
 #: frames per second of an animation
 GIF_FPS = 10
+#: wall polygons drawn at most in an animation (a small file)
+GIF_POLYS = 1200
 #: the progress bar appears once an animation has taken this long (s)
 PROGRESS_AFTER = 2.0
 
@@ -149,16 +151,16 @@ def animate_path(world, poses, result, path: str, title: str = "", seconds: floa
     W = result.n_waypoints
     frames = max(2, int(round(seconds * fps)))
     which = np.minimum((np.arange(frames) * W) // frames, W - 1)
-    fig = plt.figure(figsize=(4.6, 4.2), dpi=80)
+    fig = plt.figure(figsize=(4.0, 3.8), dpi=72)
     ax = fig.add_subplot(projection="3d")
     tips, pts = _scene_points(poses, result)
-    draw_scene(ax, world, pts, focus=np.vstack([np.zeros((1, 3)), tips]))
+    draw_scene(ax, world, pts, focus=np.vstack([np.zeros((1, 3)), tips]), max_polys=GIF_POLYS)
     _path_line(ax, tips, result)
     (line,) = ax.plot([], [], [], "-", lw=3.0, color="#1f77b4", solid_capstyle="round")
     (dots,) = ax.plot([], [], [], "o", ms=3.5, color="#1f77b4")
     (tipm,) = ax.plot([], [], [], "*", ms=10, color="black")
-    head = ax.set_title("", fontsize=8)
-    fig.tight_layout()
+    head = fig.text(0.5, 0.985, "", ha="center", va="top", fontsize=7)
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.02, top=0.9)
 
     def draw(k):
         t = int(which[k])
