@@ -9,9 +9,11 @@ waypoint:
 2. Where that configuration does not exist, leaves the joint box, moves a joint by more than
    ``max_step_deg`` or touches a wall, **search nearby distances**: ``samples`` random directions (from
    the path's seed) and the 2(2n-5) coordinate directions on each of ``rings`` spheres around the previous
-   distances, of radii ``radius`` / 2^(rings-1) .. ``radius`` in units of each distance's Eq. (11) range;
-   all solved at once (roots by continuity), the ones inside the joint box and within ``max_step_deg`` of
-   the previous angles are checked against the walls in order of joint change (the largest
+   distances, of radii ``radius`` / 2^(rings-1) .. ``radius`` in units of each distance's Eq. (11) range
+   (and likewise around their linear prediction and around the previous configuration carried into the
+   admissible placements of Eq. 10-11 for the new target, which always exist); all solved at once (roots
+   by continuity), refined ``rounds`` times around the best; the ones inside the joint box and within
+   ``max_step_deg`` of the previous angles are checked against the walls in order of joint change (the largest
    |delta beta|, |delta gamma|), link by link (n-1 collision queries at most per candidate, stopping at
    the first link that touches): the first that clears every link by more than ``margin`` is taken;
    when the clear ones are closer to the walls than that, the clearest is taken once ``patience``
@@ -230,12 +232,32 @@ class ContinuationPlanner(PathPlanner):
         excess = np.degrees(np.maximum(np.maximum(q - hi, lo - q), 0.0).max(axis=1))
         return full, q, ok, step, excess
 
-    def _search(self, chain, tip, J_prev, d_prev, q_prev, d_before, span, rng):
-        """The candidates of one waypoint: rings around the kept distances (and around their linear
-        prediction d + (d - d_before) when there is a previous step), then ``rounds`` refinements around
+    @staticmethod
+    def _projection(problem, J_prev):
+        """The previous configuration carried to the current target through the admissible placements:
+        section by section (i = n-2 .. 1) the action whose direction points at the previous O_i
+        (``Problem.action_for``), placed (``Problem.place``, clipped into [-1, 1]: inside the Eq. 10-11
+        intervals, so the spheres always meet). Its distances, or None at a dead end."""
+        J = problem.start()
+        for i in problem.sections:
+            a, _ = problem.action_for(i, J, J_prev[i])
+            pl = problem.place(i, J, a)
+            if not pl.ok:
+                return None
+            J = problem.with_joint(J, i, pl.joint)
+        return distances_from_joints(problem.chain, J)[0]
+
+    def _search(self, problem, tip, J_prev, d_prev, q_prev, d_before, span, rng):
+        """The candidates of one waypoint: rings around the kept distances, around their linear
+        prediction d + (d - d_before) when there is a previous step, and around the previous configuration
+        carried into the admissible placements (:meth:`_projection`); then ``rounds`` refinements around
         the best few (smallest joint step, the joint box first) at half the radius each time, stopping
         once ``enough`` candidates lie inside the box within ``max_step_deg``."""
+        chain = problem.chain
         centres = [d_prev] if d_before is None else [d_prev, 2.0 * d_prev - d_before]
+        proj = self._projection(problem, J_prev)
+        if proj is not None:
+            centres.append(proj)
         D = np.concatenate([nearby_distances(c, span, self.radius, self.rings, self.samples, rng) for c in centres])
         full, q, ok, step, excess = self._candidates(chain, tip, J_prev, q_prev, D)
         parts = [(D, full, q, ok, step, excess)]
@@ -267,7 +289,7 @@ class ContinuationPlanner(PathPlanner):
         q0 = problem.query_count
         if problem.tip_clearance <= floor:
             return f"link {n} (fixed by the target) touches a wall (clearance {problem.tip_clearance:.3g})"
-        D, full, q, ok, step, excess = self._search(chain, tip, J_prev, d_prev, q_prev, d_before, span, rng)
+        D, full, q, ok, step, excess = self._search(problem, tip, J_prev, d_prev, q_prev, d_before, span, rng)
         within = ok & (excess <= 0.0)
         good = within & (step <= self.max_step_deg)
         idx = np.flatnonzero(good)
