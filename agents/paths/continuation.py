@@ -10,8 +10,9 @@ waypoint:
    ``max_step_deg`` or touches a wall, **search nearby distances**: ``samples`` random directions (from
    the path's seed) and the 2(2n-5) coordinate directions on each of ``rings`` spheres around the previous
    distances, of radii ``radius`` / 2^(rings-1) .. ``radius`` in units of each distance's Eq. (11) range
-   (and likewise around their linear prediction and around the previous configuration carried into the
-   admissible placements of Eq. 10-11 for the new target, which always exist); all solved at once (roots
+   (and likewise around their linear prediction, around the previous configuration carried into the
+   admissible placements of Eq. 10-11 for the new target, which always exist, and around the nearest
+   configuration inside the joint box that damped least squares finds from the previous angles); all solved at once (roots
    by continuity), refined ``rounds`` times around the best; the ones inside the joint box and within
    ``max_step_deg`` of the previous angles are checked against the walls in order of joint change (the largest
    |delta beta|, |delta gamma|), link by link (n-1 collision queries at most per candidate, stopping at
@@ -37,7 +38,7 @@ import math
 
 import numpy as np
 
-from gsj_core import angles_from_joints, distance_bounds, distances_from_joints
+from gsj_core import Chain, angles_from_joints, distance_bounds, distances_from_joints, dls_ik, joint_centres
 from gsj_core import solve_continuous
 
 from ..planners import REGISTRY, make_planner
@@ -45,7 +46,10 @@ from ..planners.base import clearance_floor, float_option, int_option
 from ..planners.options import Option
 from .base import MAX_STEP_DEG, PathPlanner, PathProposal
 
-__all__ = ["ContinuationPlanner", "make", "OPTIONS", "nearby_distances", "start_index"]
+__all__ = ["ContinuationPlanner", "make", "OPTIONS", "nearby_distances", "start_index", "NUMERICAL_INSET"]
+
+#: how far inside the joint box (rad) the numerical predictor keeps its angles
+NUMERICAL_INSET = 1e-4
 
 
 def start_index(attempt: int, W: int) -> int:
@@ -247,6 +251,22 @@ class ContinuationPlanner(PathPlanner):
             J = problem.with_joint(J, i, pl.joint)
         return distances_from_joints(problem.chain, J)[0]
 
+    @staticmethod
+    def _numerical(chain, tip, q_prev):
+        """The configuration nearest the previous one that meets the current target inside the joint box,
+        by damped least squares from the previous angles (gsj_core.dls_ik on the box shrunk by
+        NUMERICAL_INSET, so that the closed form's re-solve of its distances stays inside the true box;
+        the seed clipped into that box): its distances, or None when it does not converge."""
+        e = NUMERICAL_INSET
+        inner = Chain(chain.n, chain.lengths, chain.twists, chain.beta_lo + e, chain.beta_hi - e, chain.gamma_lo + e,
+                      chain.gamma_hi - e, chain.link_radius)
+        lo = np.concatenate([inner.beta_lo, inner.gamma_lo])
+        hi = np.concatenate([inner.beta_hi, inner.gamma_hi])
+        res = dls_ik(inner, tip.pose, q0=np.clip(q_prev, lo, hi), iters=100, tol=1e-7, max_step=0.05)
+        if not bool(res.success):
+            return None
+        return distances_from_joints(chain, joint_centres(chain, res.beta, res.gamma))[0]
+
     def _search(self, problem, tip, J_prev, d_prev, q_prev, d_before, span, rng):
         """The candidates of one waypoint: rings around the kept distances, around their linear
         prediction d + (d - d_before) when there is a previous step, and around the previous configuration
@@ -255,9 +275,9 @@ class ContinuationPlanner(PathPlanner):
         once ``enough`` candidates lie inside the box within ``max_step_deg``."""
         chain = problem.chain
         centres = [d_prev] if d_before is None else [d_prev, 2.0 * d_prev - d_before]
-        proj = self._projection(problem, J_prev)
-        if proj is not None:
-            centres.append(proj)
+        for extra in (self._projection(problem, J_prev), self._numerical(chain, tip, q_prev)):
+            if extra is not None:
+                centres.append(extra)
         D = np.concatenate([nearby_distances(c, span, self.radius, self.rings, self.samples, rng) for c in centres])
         full, q, ok, step, excess = self._candidates(chain, tip, J_prev, q_prev, D)
         parts = [(D, full, q, ok, step, excess)]
