@@ -243,6 +243,7 @@ def draw_paper(res, path):
     names = list(res)
     methods = list(next(iter(res.values()))["methods"])
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), gridspec_kw={"width_ratios": [3, 1]})
+    labelled = [False]
     for ax, group in ((axes[0], [n for n in names if not n.startswith("circle")]),
                       (axes[1], [n for n in names if n.startswith("circle")])):
         y = np.arange(len(group))
@@ -256,7 +257,9 @@ def draw_paper(res, path):
                 ax.plot([b, b], [yy - 0.1, yy + 0.8], "k--", lw=1.0)
             const = PAPER_CONSTANT.get(group[k], (None, None))[1]
             if const is not None:
-                ax.plot([const], [yy + 0.35], "kx", ms=7, label="constant distances (in the cylinder)" if k == 0 else None)
+                ax.plot([const], [yy + 0.35], "kx", ms=7,
+                        label=None if labelled[0] else "constant distances (also in the cylinder; docs/paper.md)")
+                labelled[0] = True
         ax.set_yticks(y + 0.4 - h / 2)
         ax.set_yticklabels(group)
         ax.invert_yaxis()
@@ -283,7 +286,12 @@ def main(argv=None) -> int:
     ap.add_argument("--arc", type=float, default=60.0)
     ap.add_argument("--png", default=None)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--redraw", default=None, metavar="JSON", help="only draw --png from the paper part of a --json file")
     args = ap.parse_args(argv)
+    if args.redraw:
+        with open(args.redraw) as fh:
+            draw_paper(json.load(fh)["paper"], args.png)
+        return 0
     planners = build_path_planners(args.methods)
     print(f"load average {os.getloadavg()}", flush=True)
     out, md = {}, []
