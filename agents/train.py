@@ -388,7 +388,7 @@ def train(s: TrainSettings) -> TrainResult:
 
     Every setting, env kwarg (also the mixed sub-envs' and the eval env's) and output folder is checked
     before the first step. Writes the model, its metadata and numpy export (each atomically,
-    :mod:`agents.atomic`), the EvalCallback's logs and best model (every world of ``s.eval_suite`` per
+    :mod:`gsj_core.atomic`), the EvalCallback's logs and best model (every world of ``s.eval_suite`` per
     evaluation unless ``s.eval_episodes`` says otherwise, :func:`suite_size`), checkpoints, TensorBoard
     logs. Ctrl-C or SIGTERM during the training stops it, and the model is saved with its metadata as at
     the end (rl-baselines3-zoo does the same); ``s.resume`` continues such a run.
