@@ -24,6 +24,8 @@ import os
 
 import numpy as np
 
+from gsj_core.atomic import write_text_atomic
+
 from .errors import UserError
 
 __all__ = ["read_path", "path_poses", "write_path", "PATH_COLUMNS", "MIN_WAYPOINTS"]
@@ -159,5 +161,4 @@ def write_path(path, rows) -> None:
         text = ",".join(PATH_COLUMNS) + "\n" + "".join(",".join(f"{x:.6f}" for x in r) + "\n" for r in arr)
     else:
         raise ValueError(f"path: expected a .json or .csv file name, got {path!r}")
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.write(text)
+    write_text_atomic(path, text)

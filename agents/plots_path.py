@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 
+from gsj_core.atomic import atomic_path
+
 from .plots import draw_arm, draw_scene, pyplot, save_figure
 
 __all__ = ["plot_path", "animate_path", "GIF_SECONDS"]
@@ -193,6 +195,7 @@ def animate_path(world, poses, result, path: str, title: str = "", seconds: floa
         sys.stderr.flush()
 
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    anim.save(path, writer=PillowWriter(fps=fps), progress_callback=report)
+    with atomic_path(path) as tmp:
+        anim.save(tmp, writer=PillowWriter(fps=fps), progress_callback=report)
     plt.close(fig)
     return path
