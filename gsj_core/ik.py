@@ -51,6 +51,7 @@ from numba import njit
 from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
+from .ik_joint import close_pose, distances_of_centres, pose_jacobian, tool_frame
 from .ik_coords import build, coords_near, place_tip, reference_curve, splitmix_uniform
 from .kernels import INPUT_OK, angles_target, chain_params, check_inputs, solve_target, tool_errors, within_box
 from .solve import Solution, solution_from_buffers
@@ -66,6 +67,9 @@ TRIES = 2
 FAST_ROUNDS = 6
 #: a round ends early once this many of its draws lie within the box
 KEEP = 8
+#: Jacobians per joint-space closing of the pose (gsj_core.ik_joint.close_pose), and its tolerance on |err|
+JOINT_ITERS = 20
+JOINT_TOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -130,69 +134,6 @@ def ik_bounds(chain: Chain) -> np.ndarray:
     return out
 
 
-@njit(**_JIT)
-def _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot):
-    """(usable, roll error) of the coordinates u: built, and every angle within the box."""
-    if not build(params, bnd, t, u, br, p, dist, ctr):
-        return False, np.nan
-    px, py, pz = angles_target(params, p, beta, gamma, rot)
-    if not within_box(params, beta, gamma):
-        return False, np.nan
-    roll, _, _ = tool_errors(t, rot, px, py, pz)
-    return True, roll
-
-
-@njit(**_JIT)
-def _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, tol, iters):
-    """The fast path for the roll: from u (usable, roll error r), a secant iteration on r = 0 along the
-    gradient direction of r (forward differences, computed once), every iterate usable. u is updated
-    in place to the best point met; returns its |r|."""
-    m = u.shape[0]
-    g = np.empty(m)
-    trial = np.empty(m)
-    gg = 0.0
-    for k in range(m):
-        for c in range(m):
-            trial[c] = u[c]
-        h = 1e-7 if u[k] + 1e-7 <= 1.0 else -1e-7
-        trial[k] = u[k] + h
-        ok, rk = _evaluate(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot)
-        g[k] = (rk - r) / h if ok else 0.0
-        gg += g[k] * g[k]
-    if not gg > 0.0:
-        return abs(r)
-    gn = np.sqrt(gg)
-    for k in range(m):
-        g[k] /= gn
-    smin, smax = -np.inf, np.inf                      # the line u + s g inside [0, 1]^m
-    for k in range(m):
-        if g[k] > 0:
-            smin, smax = max(smin, -u[k] / g[k]), min(smax, (1.0 - u[k]) / g[k])
-        elif g[k] < 0:
-            smin, smax = max(smin, (1.0 - u[k]) / g[k]), min(smax, -u[k] / g[k])
-    s_best, r_best = 0.0, r
-    s0, r0 = 0.0, r
-    s1 = -r / gn                                      # Newton's step: dr/ds = |grad r|
-    for _ in range(iters):
-        s1 = min(max(s1, smin), smax)
-        for c in range(m):
-            trial[c] = u[c] + s1 * g[c]
-        ok, r1 = _evaluate(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot)
-        if not ok or abs(r1) > 2.0 * abs(r0):
-            s1 = 0.5 * (s0 + s1)                      # left the usable set or diverging: back off
-            if abs(s1 - s0) < 1e-15:
-                break
-            continue
-        if abs(r1) < abs(r_best):
-            s_best, r_best = s1, r1
-        if abs(r1) <= tol or r1 == r0:
-            break
-        s0, r0, s1 = s1, r1, s1 - r1 * (s1 - s0) / (r1 - r0)
-    for c in range(m):
-        u[c] = u[c] + s_best * g[c]
-    return abs(r_best)
-
-
 #: the refinement aims at the box shrunk by this much (radians) and stops once every angle is within
 #: BOX_MARGIN / 10 of that aim: inside the true box by at least 0.9 BOX_MARGIN
 BOX_MARGIN = 1e-6
@@ -203,9 +144,15 @@ def _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
     """Residual of the coordinates u: res[0] the roll error (0 unless ``roll``), res[1 + k] and
     res[1 + n + k] how far beta_k, gamma_k lie outside the box shrunk by BOX_MARGIN. False if the
     coordinates do not build (an empty interval)."""
-    n = params.shape[1]
     if not build(params, bnd, t, u, br, p, dist, ctr):
         return False
+    return _residual_of(params, t, p, beta, gamma, rot, roll, res)
+
+
+@njit(**_JIT)
+def _residual_of(params, t, p, beta, gamma, rot, roll, res):
+    """:func:`_residual` of the configuration already built in ``p``."""
+    n = params.shape[1]
     px, py, pz = angles_target(params, p, beta, gamma, rot)
     r, _, _ = tool_errors(t, rot, px, py, pz)
     res[0] = r if roll else 0.0
@@ -350,6 +297,22 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
 
 
 @njit(**_JIT)
+def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, sec, tol, ctr):
+    """From the angles of a configuration built by the closed form: :func:`gsj_core.ik_joint.close_pose`,
+    then the distances and branches of the centres reached and the verdict of
+    :func:`gsj_core.kernels.solve_target` on them (errors <= 0.1 tol, within the box). ``dist`` and
+    ``br`` hold the distances and branches; beta, gamma, p, rot and sec are overwritten."""
+    if not close_pose(params, goal, not roll, beta, gamma, p, jw, a6, vec, trial, held, JOINT_ITERS, JOINT_TOL,
+                      ctr) <= JOINT_TOL:
+        return False
+    pose_jacobian(params, beta, gamma, goal, not roll, p, vec[0], jw[:, :0])
+    distances_of_centres(p, dist, br)
+    ctr[0] += 1
+    feas, degen, within, rr, pe, ae = solve_target(params, t, dist, br, p, beta, gamma, rot, sec)
+    return within and pe <= 0.1 * tol and ae <= 0.1 * tol and (abs(rr) <= 0.1 * tol or not roll)
+
+
+@njit(**_JIT)
 def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attempts, evals, fout, bout):
     """:func:`ik` for every row of ``tip``.
 
@@ -396,6 +359,12 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     work_jac = np.empty((2 * n + 1, m))
     res = work_res[0]
     ref = np.empty((n + 1, 3))
+    goal = np.empty(12)
+    jw = np.empty((6, 2 * n))
+    a6 = np.empty((6, 6))
+    vec = np.empty((3, 6))
+    trial = np.empty((2, n))
+    held = np.empty(2 * n, np.bool_)
     for b in range(tip.shape[0]):
         t = tip[b]
         ctr[0] = 0
@@ -408,8 +377,10 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         place_tip(params, t, ref)
         chord = np.sqrt(ref[n - 1, 0] ** 2 + ref[n - 1, 1] ** 2 + ref[n - 1, 2] ** 2)     # |O_{n-1}|
         found = False
+        joint = False
         a = 0
         rounds = 0
+        tool_frame(t, goal)
         while a < samples and not found:
             kept = 0
             inside = 0
@@ -427,41 +398,38 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                 if a == 1:                            # the first draw: every distance at its largest
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
                         cand_u[kept, k] = 1.0
-                elif a % 2 == 0 and (n > 5 or rounds >= 2):   # around a reference curve (module doc)
+                if a % 2 == 0:                        # around a reference curve (module doc)
                     s0 = chord * (0.5 + splitmix_uniform(state))
                     s1 = chord * (0.5 + splitmix_uniform(state))
                     reference_curve(params, t, s0, s1, ref)
-                    if not coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr):
+                    if not (coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr)
+                            and _residual_of(params, t, p, beta, gamma, rot, roll, res)):
                         continue
-                    for k in range(m):                # inside the cube, where the roll's secant can move
-                        jitter = 0.3 * (splitmix_uniform(state) - 0.5)
-                        cand_u[kept, k] = min(max(cand_u[kept, k] + jitter, 0.02), 0.98)
-                if _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll, res):
-                    cand_r[kept] = _sq(res)
-                    cand_in[kept] = _done(res, np.inf)
-                    kept += 1
-                    inside += cand_in[kept - 1]
-                    if (not roll and _done(res, tol)) or inside >= KEEP:
-                        break
-            order = np.argsort(cand_r[:kept])
-            if roll:                                  # the secant fast path on every draw within the box
-                for j in order:
-                    if not cand_in[j]:
-                        continue
-                    for k in range(m):
-                        u[k] = cand_u[j, k]
-                    for k in range(n - 2):
-                        br[k] = cand_br[j, k]
-                    ok, r = _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot)
-                    if _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, 0.1 * tol,
-                                   12) <= 0.1 * tol:
-                        if _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res) \
-                                and _done(res, 0.1 * tol):
-                            found = True
-                            break
-                if found or rounds < FAST_ROUNDS:
-                    rounds += 1
+                elif not _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll,
+                                   res):
                     continue
+                cand_r[kept] = _sq(res)
+                cand_in[kept] = _done(res, np.inf)
+                kept += 1
+                if not roll and cand_in[kept - 1]:    # within the box: position and approach are met
+                    for k in range(m):
+                        u[k] = cand_u[kept - 1, k]
+                    for k in range(n - 2):
+                        br[k] = cand_br[kept - 1, k]
+                    found = True
+                    break
+                if _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, sec, tol, ctr):
+                    found = True
+                    joint = True
+                    break
+                inside += 1
+                if inside >= KEEP:
+                    break
+            if found or (roll and rounds < FAST_ROUNDS):
+                rounds += 1
+                continue
+            rounds += 1
+            order = np.argsort(cand_r[:kept])
             for j in order[:TRIES]:                   # Levenberg-Marquardt, the smallest residual first
                 for k in range(m):
                     u[k] = cand_u[j, k]
@@ -474,7 +442,8 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         attempts[b] = a
         evals[b] = ctr[0]
         if found:
-            build(params, bnd, t, u, br, p, dist, ctr)
+            if not joint:
+                build(params, bnd, t, u, br, p, dist, ctr)
             for k in range(m):
                 dist_out[b, k] = dist[k]
         else:
