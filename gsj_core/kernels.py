@@ -420,24 +420,13 @@ def solve_batch(params, tip, dist, br, fout, bout):
     checks = check_inputs(tip, dist)
     n = params.shape[1]
     rot = np.empty((3, 3))
-    p = np.empty((n + 1, 3))
-    beta = np.empty(n)
-    gamma = np.empty(n)
-    sec = np.empty(n - 2, np.bool_)
+    j = 2 * n + 3 * (n + 1)
     for b in range(tip.shape[0]):
-        feas, degen, within, roll, pe, ae = solve_target(params, tip[b], dist[b], br[b], p, beta, gamma, rot, sec)
-        f = fout[b]
-        for k in range(n):
-            f[k] = beta[k]
-            f[n + k] = gamma[k]
-        for k in range(n + 1):
-            for c in range(3):
-                f[2 * n + 3 * k + c] = p[k, c]
-        k = 5 * n + 3
-        f[k], f[k + 1], f[k + 2] = roll, pe, ae
+        f = fout[b]                                   # the outputs written in place: views of the row
+        feas, degen, within, roll, pe, ae = solve_target(params, tip[b], dist[b], br[b], f[j - 3 * (n + 1):j].reshape(
+            (n + 1, 3)), f[:n], f[n:2 * n], rot, bout[b, 3:])
+        f[j], f[j + 1], f[j + 2] = roll, pe, ae
         bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
-        for k in range(n - 2):
-            bout[b, 3 + k] = sec[k]
     return checks
 
 

@@ -7,7 +7,7 @@ Batched over the leading axes of ``tip_pose``, ``distances`` and ``branches`` (b
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -47,18 +47,67 @@ class Solution:
     section_feasible : numpy.ndarray
         (..., n-2) bool: which sections (order i = n-2 .. 1) found their intersection; once one fails,
         every later section is False too (its centres are unknown).
+
+    The fields are views of the two buffers the compiled kernel wrote (a row per target), each made on
+    its first access (a one-target call that reads two fields pays for two views, not ten).
     """
 
-    beta: np.ndarray
-    gamma: np.ndarray
-    joints: np.ndarray
-    feasible: np.ndarray
-    degenerate: np.ndarray
-    within_limits: np.ndarray
-    roll_error: np.ndarray
-    position_error: np.ndarray
-    approach_error: np.ndarray
-    section_feasible: np.ndarray
+    beta: np.ndarray = field(init=False)
+    gamma: np.ndarray = field(init=False)
+    joints: np.ndarray = field(init=False)
+    feasible: np.ndarray = field(init=False)
+    degenerate: np.ndarray = field(init=False)
+    within_limits: np.ndarray = field(init=False)
+    roll_error: np.ndarray = field(init=False)
+    position_error: np.ndarray = field(init=False)
+    approach_error: np.ndarray = field(init=False)
+    section_feasible: np.ndarray = field(init=False)
+
+    def __getattr__(self, name: str):
+        """The view ``name`` of the buffers, made on first access and kept (only the fields above)."""
+        make = _VIEWS.get(name)
+        if make is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        n, lead, fout, bout = self.__dict__["_buffers"]
+        value = make(n, lead, fout, bout)
+        object.__setattr__(self, name, value)
+        return value
+
+
+def _views() -> dict:
+    """name -> function (n, lead, fout, bout) -> the field's view, in the order of kernels.FLOAT_FIELDS /
+    BOOL_FIELDS (float row: beta, gamma, joints, roll, position, approach errors; bool row: feasible,
+    degenerate, within_limits, section_feasible)."""
+    def col(buf, lo, hi, shape):
+        def make(n, lead, fout, bout):
+            b = fout if buf == "f" else bout
+            a, z = lo(n), hi(n)
+            if lead == ():                # one target: views of the row
+                return b[0, a:z].reshape(shape(n))
+            return b[:, a:z].reshape(lead + shape(n))
+        return make
+
+    def scalar(buf, at):
+        def make(n, lead, fout, bout):
+            b = fout if buf == "f" else bout
+            k = at(n)
+            return b[0, k, ...] if lead == () else b[:, k].reshape(lead)
+        return make
+
+    j = lambda n: 2 * n + 3 * (n + 1)                               # noqa: E731
+    return {"beta": col("f", lambda n: 0, lambda n: n, lambda n: (n,)),
+            "gamma": col("f", lambda n: n, lambda n: 2 * n, lambda n: (n,)),
+            "joints": col("f", lambda n: 2 * n, j, lambda n: (n + 1, 3)),
+            "roll_error": scalar("f", j),
+            "position_error": scalar("f", lambda n: j(n) + 1),
+            "approach_error": scalar("f", lambda n: j(n) + 2),
+            "feasible": scalar("b", lambda n: 0),
+            "degenerate": scalar("b", lambda n: 1),
+            "within_limits": scalar("b", lambda n: 2),
+            "section_feasible": col("b", lambda n: 3, lambda n: n + 1, lambda n: (n - 2,))}
+
+
+_VIEWS = _views()
 
 
 def angles_from_joints(chain: Chain, joints) -> tuple[np.ndarray, np.ndarray]:
@@ -235,13 +284,9 @@ def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarra
     Solution
         An instance of ``cls``.
     """
-    j = 2 * n + 3 * (n + 1)
-    if lead == ():           # one target: row views (0-d for the scalars), cheaper than reshapes
-        f, b = fout[0], bout[0]
-        return cls(f[:n], f[n:2 * n], f[2 * n:j].reshape(n + 1, 3), b[0, ...], b[1, ...], b[2, ...],
-                   f[j, ...], f[j + 1, ...], f[j + 2, ...], b[3:], *extra)
-    return cls(fout[:, :n].reshape(lead + (n,)), fout[:, n:2 * n].reshape(lead + (n,)),
-                    fout[:, 2 * n:j].reshape(lead + (n + 1, 3)), bout[:, 0].reshape(lead),
-                    bout[:, 1].reshape(lead), bout[:, 2].reshape(lead), fout[:, j].reshape(lead),
-                    fout[:, j + 1].reshape(lead), fout[:, j + 2].reshape(lead),
-                    bout[:, 3:].reshape(lead + (n - 2,)), *extra)
+    if extra:
+        out = cls(*extra)
+    else:
+        out = object.__new__(cls)
+    object.__setattr__(out, "_buffers", (n, lead, fout, bout))
+    return out
