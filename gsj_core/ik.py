@@ -395,12 +395,12 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                     cand_u[kept, 2 * k] = lo + (1.0 - lo) * splitmix_uniform(state)
                     if 2 * k + 1 < m:
                         cand_u[kept, 2 * k + 1] = splitmix_uniform(state)
-                if a == 1:                            # the first draw: every distance at its largest
+                if a == 2:                            # the second draw: every distance at its largest
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
                         cand_u[kept, k] = 1.0
-                if a % 2 == 0:                        # around a reference curve (module doc)
-                    s0 = chord * (0.5 + splitmix_uniform(state))
-                    s1 = chord * (0.5 + splitmix_uniform(state))
+                if a % 2 == 1:                        # around a reference curve (module doc)
+                    s0 = chord * (0.5 + splitmix_uniform(state)) if a > 1 else chord
+                    s1 = chord * (0.5 + splitmix_uniform(state)) if a > 1 else chord
                     reference_curve(params, t, s0, s1, ref)
                     if not (coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr)
                             and _residual_of(params, t, p, beta, gamma, rot, roll, res)):
