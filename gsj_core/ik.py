@@ -64,7 +64,7 @@ ROUND = 16
 #: refinements tried per round (the draws of smallest residual)
 TRIES = 2
 #: rounds (with ``roll``) that try the secant fast path only, before Levenberg-Marquardt joins in
-FAST_ROUNDS = 6
+FAST_ROUNDS = 20
 #: a round ends early once this many of its draws lie within the box
 KEEP = 8
 #: Jacobians per joint-space closing of the pose (gsj_core.ik_joint.close_pose), and its tolerance on |err|
@@ -297,19 +297,22 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
 
 
 @njit(**_JIT)
-def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, sec, tol, ctr):
+def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, tol, ctr, out):
     """From the angles of a configuration built by the closed form: :func:`gsj_core.ik_joint.close_pose`,
     then the distances and branches of the centres reached and the verdict of
-    :func:`gsj_core.kernels.solve_target` on them (errors <= 0.1 tol, within the box). ``dist`` and
-    ``br`` hold the distances and branches; beta, gamma, p, rot and sec are overwritten."""
+    :func:`gsj_core.kernels.solve_target` on them, written into ``out`` (the Solution row views p, beta,
+    gamma, section_feasible). Returns (success: errors <= 0.1 tol and within the box, then
+    solve_target's tuple). ``dist`` and ``br`` hold the distances and branches; beta, gamma and p are
+    overwritten."""
     if not close_pose(params, goal, not roll, beta, gamma, p, jw, a6, vec, trial, held, JOINT_ITERS, JOINT_TOL,
                       ctr) <= JOINT_TOL:
-        return False
+        return False, (False, False, False, np.nan, np.nan, np.nan)
     pose_jacobian(params, beta, gamma, goal, not roll, p, vec[0], jw[:, :0])
     distances_of_centres(p, dist, br)
     ctr[0] += 1
-    feas, degen, within, rr, pe, ae = solve_target(params, t, dist, br, p, beta, gamma, rot, sec)
-    return within and pe <= 0.1 * tol and ae <= 0.1 * tol and (abs(rr) <= 0.1 * tol or not roll)
+    v = solve_target(params, t, dist, br, out[0], out[1], out[2], rot, out[3])
+    feas, degen, within, rr, pe, ae = v
+    return within and pe <= 0.1 * tol and ae <= 0.1 * tol and (abs(rr) <= 0.1 * tol or not roll), v
 
 
 @njit(**_JIT)
@@ -348,7 +351,6 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     beta = np.empty(n)
     gamma = np.empty(n)
     rot = np.empty((3, 3))
-    sec = np.empty(n - 2, np.bool_)
     state = np.empty(1, np.uint64)
     ctr = np.zeros(1, np.int64)
     cand_u = np.empty((ROUND, m))
@@ -365,8 +367,12 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     vec = np.empty((3, 6))
     trial = np.empty((2, n))
     held = np.empty(2 * n, np.bool_)
+    jr = 2 * n + 3 * (n + 1)
     for b in range(tip.shape[0]):
         t = tip[b]
+        f = fout[b]                                   # the Solution row, written in place
+        out = (f[2 * n:jr].reshape((n + 1, 3)), f[:n], f[n:2 * n], bout[b, 3:])
+        verdict = (False, False, False, np.nan, np.nan, np.nan)
         ctr[0] = 0
         state[0] = np.uint64(seed)
         bits = t.view(np.uint64)
@@ -399,8 +405,8 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
                         cand_u[kept, k] = 1.0
                 if a % 2 == 1:                        # around a reference curve (module doc)
-                    s0 = chord * (0.5 + splitmix_uniform(state)) if a > 1 else chord
-                    s1 = chord * (0.5 + splitmix_uniform(state)) if a > 1 else chord
+                    s0 = chord * (0.5 + splitmix_uniform(state))
+                    s1 = chord * (0.5 + splitmix_uniform(state))
                     reference_curve(params, t, s0, s1, ref)
                     if not (coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr)
                             and _residual_of(params, t, p, beta, gamma, rot, roll, res)):
@@ -418,7 +424,9 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                         br[k] = cand_br[kept - 1, k]
                     found = True
                     break
-                if _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, sec, tol, ctr):
+                ok, verdict = _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot,
+                                         tol, ctr, out)
+                if ok:
                     found = True
                     joint = True
                     break
@@ -451,19 +459,12 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                 dist_out[b, k] = np.nan
         for k in range(n - 2):
             br_out[b, k] = br[k]
-        feas, degen, within, rr, pe, ae = solve_target(params, t, dist_out[b], br, p, beta, gamma, rot, sec)
+        if not joint:                                 # (a joint-space answer was judged into the row already)
+            verdict = solve_target(params, t, dist_out[b], br, out[0], out[1], out[2], rot, out[3])
+        feas, degen, within, rr, pe, ae = verdict
         f = fout[b]
-        for k in range(n):
-            f[k] = beta[k]
-            f[n + k] = gamma[k]
-        for k in range(n + 1):
-            for c in range(3):
-                f[2 * n + 3 * k + c] = p[k, c]
-        k = 5 * n + 3
-        f[k], f[k + 1], f[k + 2] = rr, pe, ae
+        f[jr], f[jr + 1], f[jr + 2] = rr, pe, ae
         bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
-        for k in range(n - 2):
-            bout[b, 3 + k] = sec[k]
 
 
 def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, samples: int = 400,

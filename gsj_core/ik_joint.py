@@ -180,7 +180,8 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
 
     Each step: dq = J^T (J J^T + mu I)^-1 err over the joints not held at a bound, the new angles
     clamped into the joint box; a joint the start or a step takes out of the box is clamped and held
-    at its bound from then on (an active set). A step that does not lower |err| is retried, with the
+    at its bound (an active set), and released when the step with every joint free would move it back
+    into the box. A step that does not lower |err| is retried, with the
     new held set if it grew, else with mu x 10 (up to 8 times); an accepted one divides mu by 10.
 
     Parameters
@@ -231,7 +232,29 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
         free = 0
         for j in range(q):
             free += not held[j]
-        if free < 6 or (it >= SLOW_ITERS and cost > SLOW_COST):   # hopeless: too few joints, or slow
+        if it >= SLOW_ITERS and cost > SLOW_COST:    # hopeless: a start that converges does so fast
+            break
+        if free < q:                                  # release the held joints that the step with every
+            for e in range(6):                        # joint free moves back into the box
+                for f in range(e + 1):
+                    s = 0.0
+                    for j in range(q):
+                        s += jac[e, j] * jac[f, j]
+                    a[e, f] = s
+                a[e, e] += mu
+                y[e] = err[e]
+            if _cholesky_solve6(a, y):
+                for j in range(q):
+                    if held[j]:
+                        d = 0.0
+                        for e in range(6):
+                            d += jac[e, j] * y[e]
+                        qj = beta[j // 2] if j % 2 == 0 else gamma[j // 2]
+                        lo, hi = params[3 + 2 * (j % 2), j // 2], params[4 + 2 * (j % 2), j // 2]
+                        if (qj <= lo and d > 0.0) or (qj >= hi and d < 0.0):
+                            held[j] = False
+                            free += 1
+        if free < 6:                                  # too few joints left for the 6-D error
             break
         accepted = False
         tc = cost
