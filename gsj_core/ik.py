@@ -43,7 +43,7 @@ for a pose does not depend on the batch it was solved in, nor on its place there
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -51,10 +51,10 @@ from numba import njit
 from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
-from .ik_joint import close_pose, distances_of_centres, pose_jacobian, tool_frame
+from .ik_joint import close_pose, distances_of_centres, tool_frame
 from .ik_coords import build, coords_near, place_tip, reference_curve, splitmix_uniform
 from .kernels import INPUT_OK, angles_target, chain_params, check_inputs, solve_target, tool_errors, within_box
-from .solve import Solution, solution_from_buffers
+from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
 
 __all__ = ["IKSolution", "ik", "ik_bounds"]
 
@@ -91,11 +91,22 @@ class IKSolution(Solution):
         (...) int: configurations built for the target (draws, derivatives and steps; the cost).
     """
 
-    distances: np.ndarray
-    branches: np.ndarray
-    success: np.ndarray
-    attempts: np.ndarray
-    evaluations: np.ndarray
+    distances: np.ndarray = field(init=False)
+    branches: np.ndarray = field(init=False)
+    success: np.ndarray = field(init=False)
+    attempts: np.ndarray = field(init=False)
+    evaluations: np.ndarray = field(init=False)
+
+
+#: the fields of IKSolution, views of the buffers of :func:`ik_batch`: the float row continues after the
+#: Solution's 5n+6 columns with the 2n-5 distances, the bool row after its n+1 with the n-2 branches and
+#: success; the int row is (attempts, evaluations)
+IKSolution.VIEWS = {**Solution.VIEWS,
+                    "distances": buffer_column("f", lambda n: 5 * n + 6, lambda n: 7 * n + 1, lambda n: (2 * n - 5,)),
+                    "branches": buffer_column("b", lambda n: n + 1, lambda n: 2 * n - 1, lambda n: (n - 2,)),
+                    "success": buffer_scalar("b", lambda n: 2 * n - 1),
+                    "attempts": buffer_scalar("i", lambda n: 0),
+                    "evaluations": buffer_scalar("i", lambda n: 1)}
 
 
 _BOUNDS: "weakref.WeakKeyDictionary[Chain, np.ndarray]" = weakref.WeakKeyDictionary()
@@ -307,8 +318,7 @@ def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, 
     if not close_pose(params, goal, not roll, beta, gamma, p, jw, a6, vec, trial, held, JOINT_ITERS, JOINT_TOL,
                       ctr) <= JOINT_TOL:
         return False, (False, False, False, np.nan, np.nan, np.nan)
-    pose_jacobian(params, beta, gamma, goal, not roll, p, vec[0], jw[:, :0])
-    distances_of_centres(p, dist, br)
+    distances_of_centres(p, dist, br)                 # p: the centres of the angles returned
     ctr[0] += 1
     v = solve_target(params, t, dist, br, out[0], out[1], out[2], rot, out[3])
     feas, degen, within, rr, pe, ae = v
@@ -316,7 +326,7 @@ def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, 
 
 
 @njit(**_JIT)
-def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attempts, evals, fout, bout):
+def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
     """:func:`ik` for every row of ``tip``.
 
     Parameters
@@ -335,12 +345,11 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         Largest number of draws per target.
     tol : float
         Tolerance of the verdict.
-    dist_out, br_out, attempts, evals : numpy.ndarray
-        (B, 2n-5), (B, n-2) bool, (B,) int64, (B,) int64 outputs: the distances found (NaN where none),
-        the branches, the draws made and the configurations built.
-    fout, bout : numpy.ndarray
-        The Solution buffers of :func:`gsj_core.kernels.solve_batch`, written by
-        :func:`gsj_core.kernels.solve_target` on the distances found.
+    fout, bout, iout : numpy.ndarray
+        (B, 7n+1) float, (B, 2n) bool and (B, 2) int64 outputs: the Solution buffers of
+        :func:`gsj_core.kernels.solve_batch` (written by :func:`gsj_core.kernels.solve_target` on the
+        distances found) followed by the distances (NaN where none were found); the branches and
+        success; the draws made and the configurations built (the layout of ``IKSolution.VIEWS``).
     """
     n = params.shape[1]
     m = 2 * n - 5
@@ -368,6 +377,8 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     trial = np.empty((2, n))
     held = np.empty(2 * n, np.bool_)
     jr = 2 * n + 3 * (n + 1)
+    dist_out = fout[:, 5 * n + 6:]
+    br_out = bout[:, n + 1:2 * n - 1]
     for b in range(tip.shape[0]):
         t = tip[b]
         f = fout[b]                                   # the Solution row, written in place
@@ -447,8 +458,8 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                            work_jac):
                     found = True
                     break
-        attempts[b] = a
-        evals[b] = ctr[0]
+        iout[b, 0] = a
+        iout[b, 1] = ctr[0]
         if found:
             if not joint:
                 build(params, bnd, t, u, br, p, dist, ctr)
@@ -465,6 +476,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         f = fout[b]
         f[jr], f[jr + 1], f[jr + 2] = rr, pe, ae
         bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
+        bout[b, 2 * n - 1] = within and pe <= tol and ae <= tol and (abs(rr) <= tol or not roll)
 
 
 def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, samples: int = 400,
@@ -523,14 +535,18 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
         raise ValueError(f"samples: expected a positive integer, got {samples!r}")
     if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) or not 0 < tol < np.inf:
         raise ValueError(f"tol: expected a positive finite number, got {tol!r}")
-    tip = float_array("pose", pose)
-    trailing_shape("pose", tip, (4, 4), "homogeneous 4x4 transforms")
-    lead = tip.shape[:-2]
-    flat = 1
-    for size in lead:
-        flat *= size
-    tip = np.ascontiguousarray(tip.reshape(flat, 16))
-    code, worst, det_min = check_inputs(tip, np.empty((0, 0)))
+    if type(pose) is np.ndarray and pose.dtype == np.float64 and pose.shape == (4, 4):
+        lead, flat = (), 1                            # one target: no conversions (the per-call path)
+        tip = np.ascontiguousarray(pose.reshape(1, 16))
+    else:
+        tip = float_array("pose", pose)
+        trailing_shape("pose", tip, (4, 4), "homogeneous 4x4 transforms")
+        lead = tip.shape[:-2]
+        flat = 1
+        for size in lead:
+            flat *= size
+        tip = np.ascontiguousarray(tip.reshape(flat, 16))
+    code, worst, det_min = check_inputs(tip, _NO_DISTANCES)
     if code != INPUT_OK:
         raise ValueError("pose: expected finite values, found NaN or inf" if code == 1 else
                          "pose: expected the last row of each transform to be [0, 0, 0, 1]")
@@ -540,18 +556,12 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
     if det_min < 0:
         raise ValueError("pose: expected a proper rotation (det +1), found a reflection")
     n = chain.n
-    dist = np.empty((flat, chain.n_distances))
-    br = np.empty((flat, chain.n_sections), bool)
-    attempts = np.empty(flat, np.int64)
-    evals = np.empty(flat, np.int64)
-    fout = np.empty((flat, 5 * n + 6))
-    bout = np.empty((flat, n + 1), bool)
-    ik_batch(chain_params(chain), ik_bounds(chain), tip, int(seed), bool(roll), int(samples), float(tol), dist, br,
-             attempts, evals, fout, bout)
-    j = 5 * n + 3
-    ok = bout[:, 2] & (fout[:, j + 1] <= tol) & (fout[:, j + 2] <= tol)
-    if roll:
-        ok &= np.abs(fout[:, j]) <= tol
-    extra = (dist.reshape(lead + (chain.n_distances,)), br.reshape(lead + (chain.n_sections,)), ok.reshape(lead),
-             attempts.reshape(lead), evals.reshape(lead))
-    return solution_from_buffers(n, lead, fout, bout, IKSolution, extra)
+    fout = np.empty((flat, 7 * n + 1))
+    bout = np.empty((flat, 2 * n), bool)
+    iout = np.empty((flat, 2), np.int64)
+    ik_batch(chain_params(chain), ik_bounds(chain), tip, int(seed), bool(roll), int(samples), float(tol), fout, bout,
+             iout)
+    return solution_from_buffers(n, lead, fout, bout, IKSolution, iout)
+
+
+_NO_DISTANCES = np.empty((0, 0))

@@ -195,7 +195,7 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
     beta, gamma : numpy.ndarray
         (n,) the start, clamped into the box first; updated in place to the last accepted iterate.
     p : numpy.ndarray
-        (n+1, 3) scratch: the joint centres (those of the last trial on return).
+        (n+1, 3) output: the joint centres of the angles returned when |err| <= tol (else scratch).
     jac, a, vec, trial, held : numpy.ndarray
         Scratch: (6, 2n), (6, 6), (3, 6), (2, n) floats and (2n,) bool.
     iters : int

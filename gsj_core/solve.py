@@ -18,7 +18,8 @@ from .distances import check_joints
 from .kernels import (INPUT_LAST_ROW, INPUT_NONFINITE_DISTANCES, INPUT_NONFINITE_POSE, INPUT_NONPOSITIVE_DISTANCES,
                       INPUT_OK, angles_batch, chain_params, solve_batch)
 
-__all__ = ["Solution", "solve", "angles_from_joints", "roll_angle", "solution_from_buffers"]
+__all__ = ["Solution", "solve", "angles_from_joints", "roll_angle", "solution_from_buffers", "buffer_column",
+           "buffer_scalar"]
 
 
 @dataclass(frozen=True)
@@ -65,34 +66,69 @@ class Solution:
 
     def __getattr__(self, name: str):
         """The view ``name`` of the buffers, made on first access and kept (only the fields above)."""
-        make = _VIEWS.get(name)
+        make = self.VIEWS.get(name)
         if make is None:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        n, lead, fout, bout = self.__dict__["_buffers"]
-        value = make(n, lead, fout, bout)
+        n, lead, fout, bout, iout = self.__dict__["_buffers"]
+        value = make(n, lead, fout, bout, iout)
         object.__setattr__(self, name, value)
         return value
 
 
-def _views() -> dict:
-    """name -> function (n, lead, fout, bout) -> the field's view, in the order of kernels.FLOAT_FIELDS /
-    BOOL_FIELDS (float row: beta, gamma, joints, roll, position, approach errors; bool row: feasible,
-    degenerate, within_limits, section_feasible)."""
-    def col(buf, lo, hi, shape):
-        def make(n, lead, fout, bout):
-            b = fout if buf == "f" else bout
-            a, z = lo(n), hi(n)
-            if lead == ():                # one target: views of the row
-                return b[0, a:z].reshape(shape(n))
-            return b[:, a:z].reshape(lead + shape(n))
-        return make
+def buffer_column(buf: str, lo, hi, shape):
+    """A maker of the view of columns lo(n):hi(n) of buffer ``buf`` ("f", "b" or "i": float, bool, int),
+    shaped lead + shape(n) (:class:`Solution`'s lazily built fields).
 
-    def scalar(buf, at):
-        def make(n, lead, fout, bout):
-            b = fout if buf == "f" else bout
-            k = at(n)
-            return b[0, k, ...] if lead == () else b[:, k].reshape(lead)
-        return make
+    Parameters
+    ----------
+    buf : str
+        "f", "b" or "i".
+    lo, hi : callable
+        n -> first and end column.
+    shape : callable
+        n -> the trailing shape of the field.
+
+    Returns
+    -------
+    callable
+        (n, lead, fout, bout, iout) -> numpy.ndarray.
+    """
+    def make(n, lead, fout, bout, iout):
+        b = fout if buf == "f" else bout if buf == "b" else iout
+        a, z = lo(n), hi(n)
+        if lead == ():                    # one target: views of the row
+            return b[0, a:z].reshape(shape(n))
+        return b[:, a:z].reshape(lead + shape(n))
+    return make
+
+
+def buffer_scalar(buf: str, at):
+    """A maker of the view of column at(n) of buffer ``buf``, shaped lead (0-d for one target).
+
+    Parameters
+    ----------
+    buf : str
+        "f", "b" or "i".
+    at : callable
+        n -> the column.
+
+    Returns
+    -------
+    callable
+        (n, lead, fout, bout, iout) -> numpy.ndarray.
+    """
+    def make(n, lead, fout, bout, iout):
+        b = fout if buf == "f" else bout if buf == "b" else iout
+        k = at(n)
+        return b[0, k, ...] if lead == () else b[:, k].reshape(lead)
+    return make
+
+
+def _views() -> dict:
+    """name -> maker of the field's view, in the order of kernels.FLOAT_FIELDS / BOOL_FIELDS (float
+    row: beta, gamma, joints, roll, position, approach errors; bool row: feasible, degenerate,
+    within_limits, section_feasible)."""
+    col, scalar = buffer_column, buffer_scalar
 
     j = lambda n: 2 * n + 3 * (n + 1)                               # noqa: E731
     return {"beta": col("f", lambda n: 0, lambda n: n, lambda n: (n,)),
@@ -108,6 +144,7 @@ def _views() -> dict:
 
 
 _VIEWS = _views()
+Solution.VIEWS = _VIEWS
 
 
 def angles_from_joints(chain: Chain, joints) -> tuple[np.ndarray, np.ndarray]:
@@ -263,7 +300,7 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
 
 
 def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarray, cls: type = Solution,
-                          extra: tuple = ()) -> Solution:
+                          iout: np.ndarray | None = None) -> Solution:
     """The :class:`Solution` viewing the buffers written by :func:`gsj_core.kernels.solve_batch`.
 
     Parameters
@@ -273,20 +310,18 @@ def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarra
     lead : tuple
         The leading shape of the result (product = number of rows).
     fout, bout : numpy.ndarray
-        (B, 5n+6) float and (B, n+1) bool, in the order of ``kernels.FLOAT_FIELDS`` / ``BOOL_FIELDS``.
+        (B, 5n+6) float and (B, n+1) bool, in the order of ``kernels.FLOAT_FIELDS`` / ``BOOL_FIELDS``
+        (a subclass may read further columns).
     cls : type, optional
-        :class:`Solution` or a subclass whose further fields are ``extra``.
-    extra : tuple, optional
-        Values of the fields that ``cls`` adds, in order.
+        :class:`Solution` or a subclass whose ``VIEWS`` name its further fields.
+    iout : numpy.ndarray or None, optional
+        (B, k) int buffer of a subclass.
 
     Returns
     -------
     Solution
-        An instance of ``cls``.
+        An instance of ``cls``; its fields are made from the buffers on first access.
     """
-    if extra:
-        out = cls(*extra)
-    else:
-        out = object.__new__(cls)
-    object.__setattr__(out, "_buffers", (n, lead, fout, bout))
+    out = object.__new__(cls)
+    object.__setattr__(out, "_buffers", (n, lead, fout, bout, iout))
     return out
