@@ -1,7 +1,8 @@
 """Free-space IK that chooses the distances and branches itself, and closes the roll (beyond the paper).
 
 The closed form (:func:`gsj_core.solve`) meets p_n and a_n for any feasible distances and branches; the
-choice is left to the caller. :func:`ik` makes it, per target, in compiled code (gsj_core.kernels):
+choice is left to the caller. :func:`ik` makes it, per target, in compiled code (gsj_core.kernels),
+trying each draw at once and stopping at the first success:
 
 1. **Never-miss draws in the order of the sections.** The 2n-5 distances are coordinates
    u in [0, 1]^(2n-5): for section i >= 2, l_{v,i+1} = lo + u (hi - lo) on its Eq. (11) interval, then
@@ -10,31 +11,33 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
    for section 1, l_{v,2} on ``distances.lv2_interval``. Every sphere intersection then exists
    (Delta >= 0 in Eq. 9). Where an interval is empty because the placing circle comes no farther than
    the Eq. (11) lower bound, the farthest point is taken (the bound is only necessary: the joint box
-   decides, and the refinement may repair it); where the circle lies beyond reach, the draw fails.
-   The branches of sections n-2 .. 2 are drawn at random; that of section 1 is the side of the plane
-   (O_0, O_2, O_3) towards the base axis, where joint 1 bends least. The first half of the draws of
-   l_v use the cone inscribed in each joint's box (a bend inside it keeps |beta|, |gamma| within the
-   box), the later ones the whole Eq. (11) interval. The very first draw puts every distance at the
-   top of its interval: the stretched arm, the only answer for a pose at full reach.
-   For n > 5 (for n <= 5 from the third round on, when the independent draws have not succeeded)
-   every other draw follows a **reference curve** instead (:func:`gsj_core.ik_coords.reference_curve`): the
-   cubic Hermite curve leaving O_0 along the base axis z and reaching O_{n-1} (Eq. 4) along the
-   approach a, its two tangent lengths drawn in [0.5, 1.5] |O_{n-1}|, the reference centres spaced on it
-   by arc length in proportion to the link lengths. :func:`gsj_core.ik_coords.coords_near` turns it into coordinates and
-   branches, section by section (the distances the reference point would give from the centres
-   already placed, clamped to the intervals; the branch on the reference point's side), and the
-   coordinates are jittered by up to +-0.15 and kept in [0.02, 0.98], where the roll's secant can move.
-   Independent draws rarely give a long arm a coherent shape; the curve does.
-2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
-   ``ROUND`` (ended early once ``KEEP`` lie within the box), ordered by their residual (the roll error,
-   with ``roll=True``, and how far the angles lie outside the box). With ``roll=True`` every draw
-   within the box first tries the fast path: a secant iteration on the roll error r(u) = 0 (MATH.md:
-   one equation in the 2n-5 coordinates) along the gradient of r (forward differences), every
-   iterate feasible and within the box. After ``FAST_ROUNDS`` rounds without success, the ``TRIES``
-   draws of smallest residual of each round also go to Levenberg-Marquardt on the whole residual over
-   u in [0, 1]^(2n-5) (Broyden updates of a forward-difference Jacobian).
+   decides); where the circle lies beyond reach, the draw fails. The branches of sections n-2 .. 2 are
+   drawn at random; that of section 1 is the side of the plane (O_0, O_2, O_3) towards the base axis,
+   where joint 1 bends least. The first half of the draws of l_v use the cone inscribed in each
+   joint's box (a bend inside it keeps |beta|, |gamma| within the box), the later ones the whole
+   Eq. (11) interval. The odd draws (the first one included) follow a **reference curve**
+   (:func:`gsj_core.ik_coords.reference_curve`): the cubic Hermite curve leaving O_0 along the base
+   axis z and reaching O_{n-1} (Eq. 4) along the approach a, its two tangent lengths drawn in
+   [0.5, 1.5] |O_{n-1}|, the reference centres spaced on it by arc length in proportion to the link
+   lengths; :func:`gsj_core.ik_coords.coords_near` turns it into coordinates and branches, section by
+   section (a shape that bends evenly, the one most likely inside the box). The second draw puts
+   every distance at the top of its interval: the stretched arm, the only answer at full reach.
+2. **The roll, in joint space.** With ``roll=True`` each draw that builds goes to
+   :func:`gsj_core.ik_joint.close_pose`: from its angles (Eq. 17-19, 6), damped Gauss-Newton steps on
+   the 6-D pose error of the forward kinematics (Eq. 1-3) with the geometric Jacobian, the joint box
+   kept as an active set. The closed-form start meets position and approach exactly and leaves only
+   the roll (a few degrees), so a start that converges does so in a handful of steps (quadratically);
+   one that does not is dropped after ``ik_joint.SLOW_ITERS`` steps. The answer's centres are turned
+   back into distances and branches (:func:`gsj_core.ik_joint.distances_of_centres`, the inverse map
+   of Eq. 7-9). With ``roll=False`` a draw within the box is an answer as it stands; one outside goes
+   to the same iteration on position and approach only.
 3. **The verdict** is that of :func:`gsj_core.solve` on the distances and branches found (the same
-   compiled code, :func:`gsj_core.kernels.solve_target`), checked against ``tol``.
+   compiled code, :func:`gsj_core.kernels.solve_target`), checked against ``tol``: the closed form,
+   not the iteration, decides a success.
+4. **The fallback.** Draws come in rounds of ``ROUND`` (a round ends once ``KEEP`` have built); after
+   ``FAST_ROUNDS`` rounds without success, the ``TRIES`` draws of smallest residual of each round (the
+   roll error and how far the angles lie outside the box) also go to Levenberg-Marquardt over u in
+   [0, 1]^(2n-5) (Broyden updates of a forward-difference Jacobian).
 
 Each target has its own random stream (splitmix64 of the seed and the bits of the pose), so the answer
 for a pose does not depend on the batch it was solved in, nor on its place there.
@@ -65,7 +68,7 @@ ROUND = 16
 TRIES = 2
 #: rounds (with ``roll``) that try the secant fast path only, before Levenberg-Marquardt joins in
 FAST_ROUNDS = 20
-#: a round ends early once this many of its draws lie within the box
+#: a round ends early once this many of its draws have built
 KEEP = 8
 #: Jacobians per joint-space closing of the pose (gsj_core.ik_joint.close_pose), and its tolerance on |err|
 JOINT_ITERS = 20
@@ -88,7 +91,8 @@ class IKSolution(Solution):
     attempts : numpy.ndarray
         (...) int: draws of distances and branches made for the target.
     evaluations : numpy.ndarray
-        (...) int: configurations built for the target (draws, derivatives and steps; the cost).
+        (...) int: configurations built for the target (draws, forward kinematics of the joint-space
+        steps, derivatives of the fallback, the verdict; the machine-independent cost).
     """
 
     distances: np.ndarray = field(init=False)
@@ -412,10 +416,10 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
                     cand_u[kept, 2 * k] = lo + (1.0 - lo) * splitmix_uniform(state)
                     if 2 * k + 1 < m:
                         cand_u[kept, 2 * k + 1] = splitmix_uniform(state)
-                if a == 2:                            # the second draw: every distance at its largest
+                if a == 4:                            # the fourth draw: every distance at its largest
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
                         cand_u[kept, k] = 1.0
-                if a % 2 == 1:                        # around a reference curve (module doc)
+                if a % 2 == 1 or a == 2:              # around a reference curve (module doc)
                     s0 = chord * (0.5 + splitmix_uniform(state))
                     s1 = chord * (0.5 + splitmix_uniform(state))
                     reference_curve(params, t, s0, s1, ref)
@@ -517,11 +521,11 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
 
     Notes
     -----
-    The limits of the search (``benchmarks/README.md`` has the rates): the draws are independent, so
-    poses that need a coherent shape of a long arm (n = 12 curled into an arc, or a nearly stretched
-    arm, where most draws meet an empty interval) may be reported unsolved though reachable (the
-    reference-curve draws make this rarer); a
-    success is never wrong. For n = 3 the one distance cannot close the roll in general.
+    The limits of the search (``benchmarks/README.md`` has the rates): a nearly stretched arm is the
+    costly case (the joint-space iteration is singular at the straight arm, where no bend of universal
+    joints turns the tool about its axis to first order, and most draws meet an empty interval), and a
+    pose may be reported unsolved though reachable when ``samples`` draws all fail; a success is never
+    wrong. For n = 3 the one distance cannot close the roll in general.
     """
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")

@@ -217,7 +217,7 @@ def reference_curve(params, t, s0, s1, ref):
 
 
 #: the reference curve's arc length is summed over this many chords
-_CURVE_SAMPLES = 32
+_CURVE_SAMPLES = 16
 
 
 @njit(**_JIT)
