@@ -19,6 +19,7 @@ as the packed array of :func:`chain_params`.
 
 from __future__ import annotations
 
+import math
 import weakref
 
 import numpy as np
@@ -204,21 +205,21 @@ def angles_target(params, p, beta, gamma, rot):
     px = py = pz = 0.0
     for k in range(n):
         li = params[0, k]
-        inv_l = 1.0 / li
-        wx = (p[k + 1, 0] - p[k, 0]) * inv_l                                       # Eq. (17)
-        wy = (p[k + 1, 1] - p[k, 1]) * inv_l
-        wz = (p[k + 1, 2] - p[k, 2]) * inv_l
+        wx = p[k + 1, 0] - p[k, 0]                                                 # Eq. (17), unnormalized
+        wy = p[k + 1, 1] - p[k, 1]
+        wz = p[k + 1, 2] - p[k, 2]
         ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
         ay = r01 * wx + r11 * wy + r21 * wz
         az = r02 * wx + r12 * wy + r22 * wz
-        h2 = ax * ax + az * az
-        cg = np.sqrt(h2)
-        beta[k] = np.arctan2(ax, az)                                               # Eq. (6)
-        gamma[k] = np.arctan2(-ay, cg)
-        inv_a = 1.0 / np.sqrt(h2 + ay * ay)
-        inv_cg = 1.0 / cg
-        sb, cb = ax * inv_cg, az * inv_cg
-        sg, cg = -ay * inv_a, cg * inv_a
+        cg = math.hypot(ax, az)
+        beta[k] = math.atan2(ax, az)                                               # Eq. (6)
+        gamma[k] = math.atan2(-ay, cg)
+        na = math.sqrt(cg * cg + ay * ay)
+        if cg > 0.0:
+            sb, cb = ax / cg, az / cg
+        else:                                     # the link along the local y axis: beta = 0
+            sb, cb = 0.0, 1.0
+        sg, cg = -ay / na, cg / na
         ca, sa = params[1, k], params[2, k]
         sgsb, sgcb = sg * sb, sg * cb
         m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)

@@ -37,6 +37,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from gsj_core.kernels import angles_target
+
 __all__ = ["Interval", "section_interval", "place", "place_theta_phi", "place_distances", "action_of",
            "angles_and_tool", "bend_angle", "section_distances", "link_quaternion", "placement_frame", "TINY"]
 
@@ -415,8 +419,10 @@ def section_distances(a, b, c):
 def angles_and_tool(lengths, twists_cs, joints):
     """The joint angles and the tool frame of a configuration, Eq. (17)-(19), (6), (2).
 
-    Float port of gsj_core.solve's angle recovery: the local rotation of each GSJ (Eq. 2) is read off
-    the local approach vector without trigonometry.
+    gsj_core's compiled angle recovery (:func:`gsj_core.kernels.angles_target`, the one implementation;
+    the local rotation of each GSJ, Eq. 2, is read off the local approach vector without trigonometry)
+    on Python floats. :meth:`gsj_env.Problem.evaluate_rows` calls the kernel directly with the chain's
+    packed parameters.
 
     Parameters
     ----------
@@ -431,39 +437,15 @@ def angles_and_tool(lengths, twists_cs, joints):
     -------
     tuple
         (beta, gamma, rotation, position): lists of n floats (rad), the tool rotation as 3x3 nested
-        tuples (columns n, s, a) and its position.
+        lists (columns n, s, a) and its position.
     """
-    r00 = r11 = r22 = 1.0
-    r01 = r02 = r10 = r12 = r20 = r21 = 0.0
-    px = py = pz = 0.0
-    beta, gamma = [], []
-    atan2, hypot, sqrt = math.atan2, math.hypot, math.sqrt
-    for i in range(len(lengths)):
-        li = lengths[i]
-        q0, q1 = joints[i], joints[i + 1]
-        wx, wy, wz = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]           # Eq. (17) (unnormalised)
-        ax = r00 * wx + r10 * wy + r20 * wz                                  # Eq. (19): R^T a
-        ay = r01 * wx + r11 * wy + r21 * wz
-        az = r02 * wx + r12 * wy + r22 * wz
-        cg = hypot(ax, az)
-        beta.append(atan2(ax, az))                                           # Eq. (6)
-        gamma.append(atan2(-ay, cg))
-        na = sqrt(cg * cg + ay * ay)
-        if cg > 0.0:
-            sb, cb = ax / cg, az / cg
-        else:
-            sb, cb = 0.0, 1.0
-        sg, cgn = -ay / na, cg / na
-        ca, sa = twists_cs[i]
-        sgsb, sgcb = sg * sb, sg * cb
-        m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cgn * sb  # Eq. (2)
-        m10, m11, m12 = sa * cgn, ca * cgn, -sg
-        m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cgn * cb
-        r00, r01, r02 = r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21, r00 * m02 + r01 * m12 + r02 * m22
-        r10, r11, r12 = r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21, r10 * m02 + r11 * m12 + r12 * m22
-        r20, r21, r22 = r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21, r20 * m02 + r21 * m12 + r22 * m22
-        px, py, pz = px + li * r02, py + li * r12, pz + li * r22
-    return beta, gamma, ((r00, r01, r02), (r10, r11, r12), (r20, r21, r22)), (px, py, pz)
+    n = len(lengths)
+    params = np.zeros((7, n))
+    params[0] = lengths
+    params[1:3] = np.asarray(twists_cs, float).T
+    beta, gamma, rot = np.empty(n), np.empty(n), np.empty((3, 3))
+    pos = angles_target(params, np.array(joints, float), beta, gamma, rot)
+    return beta.tolist(), gamma.tolist(), rot.tolist(), pos
 
 
 def link_quaternion(ux: float, uy: float, uz: float):

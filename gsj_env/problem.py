@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from gsj_core import Chain, arm_label, solve
+from gsj_core.kernels import angles_target, chain_params
 
 from . import geometry as geo
 from .chainconsts import ChainConstants, chain_key
@@ -583,7 +584,9 @@ class Problem:
         """
         c = self.consts
         n = self.n
-        beta, gamma, r, p = geo.angles_and_tool(c.lengths, c.twists_cs, rows)
+        beta_a, gamma_a, rot = np.empty(n), np.empty(n), np.empty((3, 3))
+        p = angles_target(chain_params(self.chain), np.array(rows, float), beta_a, gamma_a, rot)  # Eq. 17-19, 6
+        beta, gamma, r = beta_a.tolist(), gamma_a.tolist(), rot.tolist()
         excess = 0.0
         for k in range(n):
             excess = max(excess, beta[k] - c.beta_hi[k], c.beta_lo[k] - beta[k], gamma[k] - c.gamma_hi[k],
