@@ -42,7 +42,8 @@ import numpy as np
 from gsj_core.kernels import angles_target
 
 __all__ = ["Interval", "section_interval", "place", "place_theta_phi", "place_distances", "action_of",
-           "angles_and_tool", "bend_angle", "section_distances", "link_quaternion", "placement_frame", "TINY"]
+           "angles_and_tool", "angles_of_rows", "bend_angle", "section_distances", "link_quaternion",
+           "placement_frame", "TINY"]
 
 #: below this (relative) a direction or a sine counts as zero (collinear / straight configurations)
 TINY = 1e-12
@@ -443,8 +444,27 @@ def angles_and_tool(lengths, twists_cs, joints):
     params = np.zeros((7, n))
     params[0] = lengths
     params[1:3] = np.asarray(twists_cs, float).T
+    return angles_of_rows(params, joints)
+
+
+def angles_of_rows(params, joints):
+    """:func:`angles_and_tool` with the chain already packed (:func:`gsj_core.kernels.chain_params`).
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) the packed chain (only the lengths and the twists' cos, sin are read).
+    joints : sequence
+        n+1 joint centres (x, y, z), O_0 first.
+
+    Returns
+    -------
+    tuple
+        As :func:`angles_and_tool`.
+    """
+    n = params.shape[1]
     beta, gamma, rot = np.empty(n), np.empty(n), np.empty((3, 3))
-    pos = angles_target(params, np.array(joints, float), beta, gamma, rot)
+    pos = angles_target(params, np.array(joints, float), beta, gamma, rot)          # Eq. (17)-(19), (6)
     return beta.tolist(), gamma.tolist(), rot.tolist(), pos
 
 

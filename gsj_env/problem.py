@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from gsj_core import Chain, arm_label, solve
-from gsj_core.kernels import angles_target, chain_params
+from gsj_core.kernels import chain_params
 
 from . import geometry as geo
 from .chainconsts import ChainConstants, chain_key
@@ -584,9 +584,7 @@ class Problem:
         """
         c = self.consts
         n = self.n
-        beta_a, gamma_a, rot = np.empty(n), np.empty(n), np.empty((3, 3))
-        p = angles_target(chain_params(self.chain), np.array(rows, float), beta_a, gamma_a, rot)  # Eq. 17-19, 6
-        beta, gamma, r = beta_a.tolist(), gamma_a.tolist(), rot.tolist()
+        beta, gamma, r, p = geo.angles_of_rows(chain_params(self.chain), rows)       # Eq. 17-19, 6 (compiled)
         excess = 0.0
         for k in range(n):
             excess = max(excess, beta[k] - c.beta_hi[k], c.beta_lo[k] - beta[k], gamma[k] - c.gamma_hi[k],
