@@ -1,7 +1,8 @@
 """Free-space IK that chooses the distances and branches itself, and closes the roll (beyond the paper).
 
 The closed form (:func:`gsj_core.solve`) meets p_n and a_n for any feasible distances and branches; the
-choice is left to the caller. :func:`ik` makes it, per target, in compiled code (gsj_core.kernels):
+choice is left to the caller. :func:`ik` makes it, per target, in compiled code (gsj_core.kernels),
+trying each draw at once and stopping at the first success:
 
 1. **Never-miss draws in the order of the sections.** The 2n-5 distances are coordinates
    u in [0, 1]^(2n-5): for section i >= 2, l_{v,i+1} = lo + u (hi - lo) on its Eq. (11) interval, then
@@ -10,31 +11,33 @@ choice is left to the caller. :func:`ik` makes it, per target, in compiled code 
    for section 1, l_{v,2} on ``distances.lv2_interval``. Every sphere intersection then exists
    (Delta >= 0 in Eq. 9). Where an interval is empty because the placing circle comes no farther than
    the Eq. (11) lower bound, the farthest point is taken (the bound is only necessary: the joint box
-   decides, and the refinement may repair it); where the circle lies beyond reach, the draw fails.
-   The branches of sections n-2 .. 2 are drawn at random; that of section 1 is the side of the plane
-   (O_0, O_2, O_3) towards the base axis, where joint 1 bends least. The first half of the draws of
-   l_v use the cone inscribed in each joint's box (a bend inside it keeps |beta|, |gamma| within the
-   box), the later ones the whole Eq. (11) interval. The very first draw puts every distance at the
-   top of its interval: the stretched arm, the only answer for a pose at full reach.
-   For n > 5 (for n <= 5 from the third round on, when the independent draws have not succeeded)
-   every other draw follows a **reference curve** instead (:func:`gsj_core.ik_coords.reference_curve`): the
-   cubic Hermite curve leaving O_0 along the base axis z and reaching O_{n-1} (Eq. 4) along the
-   approach a, its two tangent lengths drawn in [0.5, 1.5] |O_{n-1}|, the reference centres spaced on it
-   by arc length in proportion to the link lengths. :func:`gsj_core.ik_coords.coords_near` turns it into coordinates and
-   branches, section by section (the distances the reference point would give from the centres
-   already placed, clamped to the intervals; the branch on the reference point's side), and the
-   coordinates are jittered by up to +-0.15 and kept in [0.02, 0.98], where the roll's secant can move.
-   Independent draws rarely give a long arm a coherent shape; the curve does.
-2. **The joint box and the roll.** Eq. (17)-(19) and (6) give the angles. Draws come in rounds of
-   ``ROUND`` (ended early once ``KEEP`` lie within the box), ordered by their residual (the roll error,
-   with ``roll=True``, and how far the angles lie outside the box). With ``roll=True`` every draw
-   within the box first tries the fast path: a secant iteration on the roll error r(u) = 0 (MATH.md:
-   one equation in the 2n-5 coordinates) along the gradient of r (forward differences), every
-   iterate feasible and within the box. After ``FAST_ROUNDS`` rounds without success, the ``TRIES``
-   draws of smallest residual of each round also go to Levenberg-Marquardt on the whole residual over
-   u in [0, 1]^(2n-5) (Broyden updates of a forward-difference Jacobian).
+   decides); where the circle lies beyond reach, the draw fails. The branches of sections n-2 .. 2 are
+   drawn at random; that of section 1 is the side of the plane (O_0, O_2, O_3) towards the base axis,
+   where joint 1 bends least. The first half of the draws of l_v use the cone inscribed in each
+   joint's box (a bend inside it keeps |beta|, |gamma| within the box), the later ones the whole
+   Eq. (11) interval. The odd draws (the first one included) follow a **reference curve**
+   (:func:`gsj_core.ik_coords.reference_curve`): the cubic Hermite curve leaving O_0 along the base
+   axis z and reaching O_{n-1} (Eq. 4) along the approach a, its two tangent lengths drawn in
+   [0.5, 1.5] |O_{n-1}|, the reference centres spaced on it by arc length in proportion to the link
+   lengths; :func:`gsj_core.ik_coords.coords_near` turns it into coordinates and branches, section by
+   section (a shape that bends evenly, the one most likely inside the box). The second draw puts
+   every distance at the top of its interval: the stretched arm, the only answer at full reach.
+2. **The roll, in joint space.** With ``roll=True`` each draw that builds goes to
+   :func:`gsj_core.ik_joint.close_pose`: from its angles (Eq. 17-19, 6), damped Gauss-Newton steps on
+   the 6-D pose error of the forward kinematics (Eq. 1-3) with the geometric Jacobian, the joint box
+   kept as an active set. The closed-form start meets position and approach exactly and leaves only
+   the roll (a few degrees), so a start that converges does so in a handful of steps (quadratically);
+   one that does not is dropped after ``ik_joint.SLOW_ITERS`` steps. The answer's centres are turned
+   back into distances and branches (:func:`gsj_core.ik_joint.distances_of_centres`, the inverse map
+   of Eq. 7-9). With ``roll=False`` a draw within the box is an answer as it stands; one outside goes
+   to the same iteration on position and approach only.
 3. **The verdict** is that of :func:`gsj_core.solve` on the distances and branches found (the same
-   compiled code, :func:`gsj_core.kernels.solve_target`), checked against ``tol``.
+   compiled code, :func:`gsj_core.kernels.solve_target`), checked against ``tol``: the closed form,
+   not the iteration, decides a success.
+4. **The fallback.** Draws come in rounds of ``ROUND`` (a round ends once ``KEEP`` have built); after
+   ``FAST_ROUNDS`` rounds without success, the ``TRIES`` draws of smallest residual of each round (the
+   roll error and how far the angles lie outside the box) also go to Levenberg-Marquardt over u in
+   [0, 1]^(2n-5) (Broyden updates of a forward-difference Jacobian).
 
 Each target has its own random stream (splitmix64 of the seed and the bits of the pose), so the answer
 for a pose does not depend on the batch it was solved in, nor on its place there.
@@ -43,7 +46,7 @@ for a pose does not depend on the batch it was solved in, nor on its place there
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -51,9 +54,10 @@ from numba import njit
 from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
+from .ik_joint import close_pose, distances_of_centres, tool_frame
 from .ik_coords import build, coords_near, place_tip, reference_curve, splitmix_uniform
 from .kernels import INPUT_OK, angles_target, chain_params, check_inputs, solve_target, tool_errors, within_box
-from .solve import Solution, solution_from_buffers
+from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
 
 __all__ = ["IKSolution", "ik", "ik_bounds"]
 
@@ -63,9 +67,12 @@ ROUND = 16
 #: refinements tried per round (the draws of smallest residual)
 TRIES = 2
 #: rounds (with ``roll``) that try the secant fast path only, before Levenberg-Marquardt joins in
-FAST_ROUNDS = 6
-#: a round ends early once this many of its draws lie within the box
+FAST_ROUNDS = 20
+#: a round ends early once this many of its draws have built
 KEEP = 8
+#: Jacobians per joint-space closing of the pose (gsj_core.ik_joint.close_pose), and its tolerance on |err|
+JOINT_ITERS = 20
+JOINT_TOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -84,14 +91,26 @@ class IKSolution(Solution):
     attempts : numpy.ndarray
         (...) int: draws of distances and branches made for the target.
     evaluations : numpy.ndarray
-        (...) int: configurations built for the target (draws, derivatives and steps; the cost).
+        (...) int: configurations built for the target (draws, forward kinematics of the joint-space
+        steps, derivatives of the fallback, the verdict; the machine-independent cost).
     """
 
-    distances: np.ndarray
-    branches: np.ndarray
-    success: np.ndarray
-    attempts: np.ndarray
-    evaluations: np.ndarray
+    distances: np.ndarray = field(init=False)
+    branches: np.ndarray = field(init=False)
+    success: np.ndarray = field(init=False)
+    attempts: np.ndarray = field(init=False)
+    evaluations: np.ndarray = field(init=False)
+
+
+#: the fields of IKSolution, views of the buffers of :func:`ik_batch`: the float row continues after the
+#: Solution's 5n+6 columns with the 2n-5 distances, the bool row after its n+1 with the n-2 branches and
+#: success; the int row is (attempts, evaluations)
+IKSolution.VIEWS = {**Solution.VIEWS,
+                    "distances": buffer_column("f", lambda n: 5 * n + 6, lambda n: 7 * n + 1, lambda n: (2 * n - 5,)),
+                    "branches": buffer_column("b", lambda n: n + 1, lambda n: 2 * n - 1, lambda n: (n - 2,)),
+                    "success": buffer_scalar("b", lambda n: 2 * n - 1),
+                    "attempts": buffer_scalar("i", lambda n: 0),
+                    "evaluations": buffer_scalar("i", lambda n: 1)}
 
 
 _BOUNDS: "weakref.WeakKeyDictionary[Chain, np.ndarray]" = weakref.WeakKeyDictionary()
@@ -130,69 +149,6 @@ def ik_bounds(chain: Chain) -> np.ndarray:
     return out
 
 
-@njit(**_JIT)
-def _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot):
-    """(usable, roll error) of the coordinates u: built, and every angle within the box."""
-    if not build(params, bnd, t, u, br, p, dist, ctr):
-        return False, np.nan
-    px, py, pz = angles_target(params, p, beta, gamma, rot)
-    if not within_box(params, beta, gamma):
-        return False, np.nan
-    roll, _, _ = tool_errors(t, rot, px, py, pz)
-    return True, roll
-
-
-@njit(**_JIT)
-def _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, tol, iters):
-    """The fast path for the roll: from u (usable, roll error r), a secant iteration on r = 0 along the
-    gradient direction of r (forward differences, computed once), every iterate usable. u is updated
-    in place to the best point met; returns its |r|."""
-    m = u.shape[0]
-    g = np.empty(m)
-    trial = np.empty(m)
-    gg = 0.0
-    for k in range(m):
-        for c in range(m):
-            trial[c] = u[c]
-        h = 1e-7 if u[k] + 1e-7 <= 1.0 else -1e-7
-        trial[k] = u[k] + h
-        ok, rk = _evaluate(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot)
-        g[k] = (rk - r) / h if ok else 0.0
-        gg += g[k] * g[k]
-    if not gg > 0.0:
-        return abs(r)
-    gn = np.sqrt(gg)
-    for k in range(m):
-        g[k] /= gn
-    smin, smax = -np.inf, np.inf                      # the line u + s g inside [0, 1]^m
-    for k in range(m):
-        if g[k] > 0:
-            smin, smax = max(smin, -u[k] / g[k]), min(smax, (1.0 - u[k]) / g[k])
-        elif g[k] < 0:
-            smin, smax = max(smin, (1.0 - u[k]) / g[k]), min(smax, -u[k] / g[k])
-    s_best, r_best = 0.0, r
-    s0, r0 = 0.0, r
-    s1 = -r / gn                                      # Newton's step: dr/ds = |grad r|
-    for _ in range(iters):
-        s1 = min(max(s1, smin), smax)
-        for c in range(m):
-            trial[c] = u[c] + s1 * g[c]
-        ok, r1 = _evaluate(params, bnd, t, trial, br, p, dist, ctr, beta, gamma, rot)
-        if not ok or abs(r1) > 2.0 * abs(r0):
-            s1 = 0.5 * (s0 + s1)                      # left the usable set or diverging: back off
-            if abs(s1 - s0) < 1e-15:
-                break
-            continue
-        if abs(r1) < abs(r_best):
-            s_best, r_best = s1, r1
-        if abs(r1) <= tol or r1 == r0:
-            break
-        s0, r0, s1 = s1, r1, s1 - r1 * (s1 - s0) / (r1 - r0)
-    for c in range(m):
-        u[c] = u[c] + s_best * g[c]
-    return abs(r_best)
-
-
 #: the refinement aims at the box shrunk by this much (radians) and stops once every angle is within
 #: BOX_MARGIN / 10 of that aim: inside the true box by at least 0.9 BOX_MARGIN
 BOX_MARGIN = 1e-6
@@ -203,9 +159,15 @@ def _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
     """Residual of the coordinates u: res[0] the roll error (0 unless ``roll``), res[1 + k] and
     res[1 + n + k] how far beta_k, gamma_k lie outside the box shrunk by BOX_MARGIN. False if the
     coordinates do not build (an empty interval)."""
-    n = params.shape[1]
     if not build(params, bnd, t, u, br, p, dist, ctr):
         return False
+    return _residual_of(params, t, p, beta, gamma, rot, roll, res)
+
+
+@njit(**_JIT)
+def _residual_of(params, t, p, beta, gamma, rot, roll, res):
+    """:func:`_residual` of the configuration already built in ``p``."""
+    n = params.shape[1]
     px, py, pz = angles_target(params, p, beta, gamma, rot)
     r, _, _ = tool_errors(t, rot, px, py, pz)
     res[0] = r if roll else 0.0
@@ -350,7 +312,25 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
 
 
 @njit(**_JIT)
-def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attempts, evals, fout, bout):
+def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, tol, ctr, out):
+    """From the angles of a configuration built by the closed form: :func:`gsj_core.ik_joint.close_pose`,
+    then the distances and branches of the centres reached and the verdict of
+    :func:`gsj_core.kernels.solve_target` on them, written into ``out`` (the Solution row views p, beta,
+    gamma, section_feasible). Returns (success: errors <= 0.1 tol and within the box, then
+    solve_target's tuple). ``dist`` and ``br`` hold the distances and branches; beta, gamma and p are
+    overwritten."""
+    if not close_pose(params, goal, not roll, beta, gamma, p, jw, a6, vec, trial, held, JOINT_ITERS, JOINT_TOL,
+                      ctr) <= JOINT_TOL:
+        return False, (False, False, False, np.nan, np.nan, np.nan)
+    distances_of_centres(p, dist, br)                 # p: the centres of the angles returned
+    ctr[0] += 1
+    v = solve_target(params, t, dist, br, out[0], out[1], out[2], rot, out[3])
+    feas, degen, within, rr, pe, ae = v
+    return within and pe <= 0.1 * tol and ae <= 0.1 * tol and (abs(rr) <= 0.1 * tol or not roll), v
+
+
+@njit(**_JIT)
+def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
     """:func:`ik` for every row of ``tip``.
 
     Parameters
@@ -369,12 +349,11 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         Largest number of draws per target.
     tol : float
         Tolerance of the verdict.
-    dist_out, br_out, attempts, evals : numpy.ndarray
-        (B, 2n-5), (B, n-2) bool, (B,) int64, (B,) int64 outputs: the distances found (NaN where none),
-        the branches, the draws made and the configurations built.
-    fout, bout : numpy.ndarray
-        The Solution buffers of :func:`gsj_core.kernels.solve_batch`, written by
-        :func:`gsj_core.kernels.solve_target` on the distances found.
+    fout, bout, iout : numpy.ndarray
+        (B, 7n+1) float, (B, 2n) bool and (B, 2) int64 outputs: the Solution buffers of
+        :func:`gsj_core.kernels.solve_batch` (written by :func:`gsj_core.kernels.solve_target` on the
+        distances found) followed by the distances (NaN where none were found); the branches and
+        success; the draws made and the configurations built (the layout of ``IKSolution.VIEWS``).
     """
     n = params.shape[1]
     m = 2 * n - 5
@@ -385,7 +364,6 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     beta = np.empty(n)
     gamma = np.empty(n)
     rot = np.empty((3, 3))
-    sec = np.empty(n - 2, np.bool_)
     state = np.empty(1, np.uint64)
     ctr = np.zeros(1, np.int64)
     cand_u = np.empty((ROUND, m))
@@ -396,8 +374,20 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
     work_jac = np.empty((2 * n + 1, m))
     res = work_res[0]
     ref = np.empty((n + 1, 3))
+    goal = np.empty(12)
+    jw = np.empty((6, 2 * n))
+    a6 = np.empty((6, 6))
+    vec = np.empty((3, 6))
+    trial = np.empty((2, n))
+    held = np.empty(2 * n, np.bool_)
+    jr = 2 * n + 3 * (n + 1)
+    dist_out = fout[:, 5 * n + 6:]
+    br_out = bout[:, n + 1:2 * n - 1]
     for b in range(tip.shape[0]):
         t = tip[b]
+        f = fout[b]                                   # the Solution row, written in place
+        out = (f[2 * n:jr].reshape((n + 1, 3)), f[:n], f[n:2 * n], bout[b, 3:])
+        verdict = (False, False, False, np.nan, np.nan, np.nan)
         ctr[0] = 0
         state[0] = np.uint64(seed)
         bits = t.view(np.uint64)
@@ -408,8 +398,10 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
         place_tip(params, t, ref)
         chord = np.sqrt(ref[n - 1, 0] ** 2 + ref[n - 1, 1] ** 2 + ref[n - 1, 2] ** 2)     # |O_{n-1}|
         found = False
+        joint = False
         a = 0
         rounds = 0
+        tool_frame(t, goal)
         while a < samples and not found:
             kept = 0
             inside = 0
@@ -424,44 +416,43 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                     cand_u[kept, 2 * k] = lo + (1.0 - lo) * splitmix_uniform(state)
                     if 2 * k + 1 < m:
                         cand_u[kept, 2 * k + 1] = splitmix_uniform(state)
-                if a == 1:                            # the first draw: every distance at its largest
+                if a == 4:                            # the fourth draw: every distance at its largest
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
                         cand_u[kept, k] = 1.0
-                elif a % 2 == 0 and (n > 5 or rounds >= 2):   # around a reference curve (module doc)
+                if a % 2 == 1 or a == 2:              # around a reference curve (module doc)
                     s0 = chord * (0.5 + splitmix_uniform(state))
                     s1 = chord * (0.5 + splitmix_uniform(state))
                     reference_curve(params, t, s0, s1, ref)
-                    if not coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr):
+                    if not (coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr)
+                            and _residual_of(params, t, p, beta, gamma, rot, roll, res)):
                         continue
-                    for k in range(m):                # inside the cube, where the roll's secant can move
-                        jitter = 0.3 * (splitmix_uniform(state) - 0.5)
-                        cand_u[kept, k] = min(max(cand_u[kept, k] + jitter, 0.02), 0.98)
-                if _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll, res):
-                    cand_r[kept] = _sq(res)
-                    cand_in[kept] = _done(res, np.inf)
-                    kept += 1
-                    inside += cand_in[kept - 1]
-                    if (not roll and _done(res, tol)) or inside >= KEEP:
-                        break
-            order = np.argsort(cand_r[:kept])
-            if roll:                                  # the secant fast path on every draw within the box
-                for j in order:
-                    if not cand_in[j]:
-                        continue
-                    for k in range(m):
-                        u[k] = cand_u[j, k]
-                    for k in range(n - 2):
-                        br[k] = cand_br[j, k]
-                    ok, r = _evaluate(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot)
-                    if _close_roll(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, r, 0.1 * tol,
-                                   12) <= 0.1 * tol:
-                        if _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res) \
-                                and _done(res, 0.1 * tol):
-                            found = True
-                            break
-                if found or rounds < FAST_ROUNDS:
-                    rounds += 1
+                elif not _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll,
+                                   res):
                     continue
+                cand_r[kept] = _sq(res)
+                cand_in[kept] = _done(res, np.inf)
+                kept += 1
+                if not roll and cand_in[kept - 1]:    # within the box: position and approach are met
+                    for k in range(m):
+                        u[k] = cand_u[kept - 1, k]
+                    for k in range(n - 2):
+                        br[k] = cand_br[kept - 1, k]
+                    found = True
+                    break
+                ok, verdict = _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot,
+                                         tol, ctr, out)
+                if ok:
+                    found = True
+                    joint = True
+                    break
+                inside += 1
+                if inside >= KEEP:
+                    break
+            if found or (roll and rounds < FAST_ROUNDS):
+                rounds += 1
+                continue
+            rounds += 1
+            order = np.argsort(cand_r[:kept])
             for j in order[:TRIES]:                   # Levenberg-Marquardt, the smallest residual first
                 for k in range(m):
                     u[k] = cand_u[j, k]
@@ -471,10 +462,11 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                            work_jac):
                     found = True
                     break
-        attempts[b] = a
-        evals[b] = ctr[0]
+        iout[b, 0] = a
+        iout[b, 1] = ctr[0]
         if found:
-            build(params, bnd, t, u, br, p, dist, ctr)
+            if not joint:
+                build(params, bnd, t, u, br, p, dist, ctr)
             for k in range(m):
                 dist_out[b, k] = dist[k]
         else:
@@ -482,19 +474,13 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, dist_out, br_out, attem
                 dist_out[b, k] = np.nan
         for k in range(n - 2):
             br_out[b, k] = br[k]
-        feas, degen, within, rr, pe, ae = solve_target(params, t, dist_out[b], br, p, beta, gamma, rot, sec)
+        if not joint:                                 # (a joint-space answer was judged into the row already)
+            verdict = solve_target(params, t, dist_out[b], br, out[0], out[1], out[2], rot, out[3])
+        feas, degen, within, rr, pe, ae = verdict
         f = fout[b]
-        for k in range(n):
-            f[k] = beta[k]
-            f[n + k] = gamma[k]
-        for k in range(n + 1):
-            for c in range(3):
-                f[2 * n + 3 * k + c] = p[k, c]
-        k = 5 * n + 3
-        f[k], f[k + 1], f[k + 2] = rr, pe, ae
+        f[jr], f[jr + 1], f[jr + 2] = rr, pe, ae
         bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
-        for k in range(n - 2):
-            bout[b, 3 + k] = sec[k]
+        bout[b, 2 * n - 1] = within and pe <= tol and ae <= tol and (abs(rr) <= tol or not roll)
 
 
 def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, samples: int = 400,
@@ -535,11 +521,11 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
 
     Notes
     -----
-    The limits of the search (``benchmarks/README.md`` has the rates): the draws are independent, so
-    poses that need a coherent shape of a long arm (n = 12 curled into an arc, or a nearly stretched
-    arm, where most draws meet an empty interval) may be reported unsolved though reachable (the
-    reference-curve draws make this rarer); a
-    success is never wrong. For n = 3 the one distance cannot close the roll in general.
+    The limits of the search (``benchmarks/README.md`` has the rates): a nearly stretched arm is the
+    costly case (the joint-space iteration is singular at the straight arm, where no bend of universal
+    joints turns the tool about its axis to first order, and most draws meet an empty interval), and a
+    pose may be reported unsolved though reachable when ``samples`` draws all fail; a success is never
+    wrong. For n = 3 the one distance cannot close the roll in general.
     """
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
@@ -553,14 +539,18 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
         raise ValueError(f"samples: expected a positive integer, got {samples!r}")
     if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) or not 0 < tol < np.inf:
         raise ValueError(f"tol: expected a positive finite number, got {tol!r}")
-    tip = float_array("pose", pose)
-    trailing_shape("pose", tip, (4, 4), "homogeneous 4x4 transforms")
-    lead = tip.shape[:-2]
-    flat = 1
-    for size in lead:
-        flat *= size
-    tip = np.ascontiguousarray(tip.reshape(flat, 16))
-    code, worst, det_min = check_inputs(tip, np.empty((0, 0)))
+    if type(pose) is np.ndarray and pose.dtype == np.float64 and pose.shape == (4, 4):
+        lead, flat = (), 1                            # one target: no conversions (the per-call path)
+        tip = np.ascontiguousarray(pose.reshape(1, 16))
+    else:
+        tip = float_array("pose", pose)
+        trailing_shape("pose", tip, (4, 4), "homogeneous 4x4 transforms")
+        lead = tip.shape[:-2]
+        flat = 1
+        for size in lead:
+            flat *= size
+        tip = np.ascontiguousarray(tip.reshape(flat, 16))
+    code, worst, det_min = check_inputs(tip, _NO_DISTANCES)
     if code != INPUT_OK:
         raise ValueError("pose: expected finite values, found NaN or inf" if code == 1 else
                          "pose: expected the last row of each transform to be [0, 0, 0, 1]")
@@ -570,18 +560,12 @@ def ik(chain: Chain, pose, *, roll: bool = True, seed: int | None = None, sample
     if det_min < 0:
         raise ValueError("pose: expected a proper rotation (det +1), found a reflection")
     n = chain.n
-    dist = np.empty((flat, chain.n_distances))
-    br = np.empty((flat, chain.n_sections), bool)
-    attempts = np.empty(flat, np.int64)
-    evals = np.empty(flat, np.int64)
-    fout = np.empty((flat, 5 * n + 6))
-    bout = np.empty((flat, n + 1), bool)
-    ik_batch(chain_params(chain), ik_bounds(chain), tip, int(seed), bool(roll), int(samples), float(tol), dist, br,
-             attempts, evals, fout, bout)
-    j = 5 * n + 3
-    ok = bout[:, 2] & (fout[:, j + 1] <= tol) & (fout[:, j + 2] <= tol)
-    if roll:
-        ok &= np.abs(fout[:, j]) <= tol
-    extra = (dist.reshape(lead + (chain.n_distances,)), br.reshape(lead + (chain.n_sections,)), ok.reshape(lead),
-             attempts.reshape(lead), evals.reshape(lead))
-    return solution_from_buffers(n, lead, fout, bout, IKSolution, extra)
+    fout = np.empty((flat, 7 * n + 1))
+    bout = np.empty((flat, 2 * n), bool)
+    iout = np.empty((flat, 2), np.int64)
+    ik_batch(chain_params(chain), ik_bounds(chain), tip, int(seed), bool(roll), int(samples), float(tol), fout, bout,
+             iout)
+    return solution_from_buffers(n, lead, fout, bout, IKSolution, iout)
+
+
+_NO_DISTANCES = np.empty((0, 0))

@@ -7,7 +7,7 @@ Batched over the leading axes of ``tip_pose``, ``distances`` and ``branches`` (b
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,7 +18,8 @@ from .distances import check_joints
 from .kernels import (INPUT_LAST_ROW, INPUT_NONFINITE_DISTANCES, INPUT_NONFINITE_POSE, INPUT_NONPOSITIVE_DISTANCES,
                       INPUT_OK, angles_batch, chain_params, solve_batch)
 
-__all__ = ["Solution", "solve", "angles_from_joints", "roll_angle", "solution_from_buffers"]
+__all__ = ["Solution", "solve", "angles_from_joints", "roll_angle", "solution_from_buffers", "buffer_column",
+           "buffer_scalar"]
 
 
 @dataclass(frozen=True)
@@ -47,18 +48,103 @@ class Solution:
     section_feasible : numpy.ndarray
         (..., n-2) bool: which sections (order i = n-2 .. 1) found their intersection; once one fails,
         every later section is False too (its centres are unknown).
+
+    The fields are views of the two buffers the compiled kernel wrote (a row per target), each made on
+    its first access (a one-target call that reads two fields pays for two views, not ten).
     """
 
-    beta: np.ndarray
-    gamma: np.ndarray
-    joints: np.ndarray
-    feasible: np.ndarray
-    degenerate: np.ndarray
-    within_limits: np.ndarray
-    roll_error: np.ndarray
-    position_error: np.ndarray
-    approach_error: np.ndarray
-    section_feasible: np.ndarray
+    beta: np.ndarray = field(init=False)
+    gamma: np.ndarray = field(init=False)
+    joints: np.ndarray = field(init=False)
+    feasible: np.ndarray = field(init=False)
+    degenerate: np.ndarray = field(init=False)
+    within_limits: np.ndarray = field(init=False)
+    roll_error: np.ndarray = field(init=False)
+    position_error: np.ndarray = field(init=False)
+    approach_error: np.ndarray = field(init=False)
+    section_feasible: np.ndarray = field(init=False)
+
+    def __getattr__(self, name: str):
+        """The view ``name`` of the buffers, made on first access and kept (only the fields above)."""
+        make = self.VIEWS.get(name)
+        if make is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        n, lead, fout, bout, iout = self.__dict__["_buffers"]
+        value = make(n, lead, fout, bout, iout)
+        object.__setattr__(self, name, value)
+        return value
+
+
+def buffer_column(buf: str, lo, hi, shape):
+    """A maker of the view of columns lo(n):hi(n) of buffer ``buf`` ("f", "b" or "i": float, bool, int),
+    shaped lead + shape(n) (:class:`Solution`'s lazily built fields).
+
+    Parameters
+    ----------
+    buf : str
+        "f", "b" or "i".
+    lo, hi : callable
+        n -> first and end column.
+    shape : callable
+        n -> the trailing shape of the field.
+
+    Returns
+    -------
+    callable
+        (n, lead, fout, bout, iout) -> numpy.ndarray.
+    """
+    def make(n, lead, fout, bout, iout):
+        b = fout if buf == "f" else bout if buf == "b" else iout
+        a, z = lo(n), hi(n)
+        if lead == ():                    # one target: views of the row
+            return b[0, a:z].reshape(shape(n))
+        return b[:, a:z].reshape(lead + shape(n))
+    return make
+
+
+def buffer_scalar(buf: str, at):
+    """A maker of the view of column at(n) of buffer ``buf``, shaped lead (0-d for one target).
+
+    Parameters
+    ----------
+    buf : str
+        "f", "b" or "i".
+    at : callable
+        n -> the column.
+
+    Returns
+    -------
+    callable
+        (n, lead, fout, bout, iout) -> numpy.ndarray.
+    """
+    def make(n, lead, fout, bout, iout):
+        b = fout if buf == "f" else bout if buf == "b" else iout
+        k = at(n)
+        return b[0, k, ...] if lead == () else b[:, k].reshape(lead)
+    return make
+
+
+def _views() -> dict:
+    """name -> maker of the field's view, in the order of kernels.FLOAT_FIELDS / BOOL_FIELDS (float
+    row: beta, gamma, joints, roll, position, approach errors; bool row: feasible, degenerate,
+    within_limits, section_feasible)."""
+    col, scalar = buffer_column, buffer_scalar
+
+    j = lambda n: 2 * n + 3 * (n + 1)                               # noqa: E731
+    return {"beta": col("f", lambda n: 0, lambda n: n, lambda n: (n,)),
+            "gamma": col("f", lambda n: n, lambda n: 2 * n, lambda n: (n,)),
+            "joints": col("f", lambda n: 2 * n, j, lambda n: (n + 1, 3)),
+            "roll_error": scalar("f", j),
+            "position_error": scalar("f", lambda n: j(n) + 1),
+            "approach_error": scalar("f", lambda n: j(n) + 2),
+            "feasible": scalar("b", lambda n: 0),
+            "degenerate": scalar("b", lambda n: 1),
+            "within_limits": scalar("b", lambda n: 2),
+            "section_feasible": col("b", lambda n: 3, lambda n: n + 1, lambda n: (n - 2,))}
+
+
+_VIEWS = _views()
+Solution.VIEWS = _VIEWS
 
 
 def angles_from_joints(chain: Chain, joints) -> tuple[np.ndarray, np.ndarray]:
@@ -214,7 +300,7 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
 
 
 def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarray, cls: type = Solution,
-                          extra: tuple = ()) -> Solution:
+                          iout: np.ndarray | None = None) -> Solution:
     """The :class:`Solution` viewing the buffers written by :func:`gsj_core.kernels.solve_batch`.
 
     Parameters
@@ -224,24 +310,18 @@ def solution_from_buffers(n: int, lead: tuple, fout: np.ndarray, bout: np.ndarra
     lead : tuple
         The leading shape of the result (product = number of rows).
     fout, bout : numpy.ndarray
-        (B, 5n+6) float and (B, n+1) bool, in the order of ``kernels.FLOAT_FIELDS`` / ``BOOL_FIELDS``.
+        (B, 5n+6) float and (B, n+1) bool, in the order of ``kernels.FLOAT_FIELDS`` / ``BOOL_FIELDS``
+        (a subclass may read further columns).
     cls : type, optional
-        :class:`Solution` or a subclass whose further fields are ``extra``.
-    extra : tuple, optional
-        Values of the fields that ``cls`` adds, in order.
+        :class:`Solution` or a subclass whose ``VIEWS`` name its further fields.
+    iout : numpy.ndarray or None, optional
+        (B, k) int buffer of a subclass.
 
     Returns
     -------
     Solution
-        An instance of ``cls``.
+        An instance of ``cls``; its fields are made from the buffers on first access.
     """
-    j = 2 * n + 3 * (n + 1)
-    if lead == ():           # one target: row views (0-d for the scalars), cheaper than reshapes
-        f, b = fout[0], bout[0]
-        return cls(f[:n], f[n:2 * n], f[2 * n:j].reshape(n + 1, 3), b[0, ...], b[1, ...], b[2, ...],
-                   f[j, ...], f[j + 1, ...], f[j + 2, ...], b[3:], *extra)
-    return cls(fout[:, :n].reshape(lead + (n,)), fout[:, n:2 * n].reshape(lead + (n,)),
-                    fout[:, 2 * n:j].reshape(lead + (n + 1, 3)), bout[:, 0].reshape(lead),
-                    bout[:, 1].reshape(lead), bout[:, 2].reshape(lead), fout[:, j].reshape(lead),
-                    fout[:, j + 1].reshape(lead), fout[:, j + 2].reshape(lead),
-                    bout[:, 3:].reshape(lead + (n - 2,)), *extra)
+    out = object.__new__(cls)
+    object.__setattr__(out, "_buffers", (n, lead, fout, bout, iout))
+    return out
