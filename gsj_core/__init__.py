@@ -19,9 +19,16 @@ Where each equation lives:
   baseline      numerical.py dls_ik: damped least squares, the speed yardstick (not in the paper)
   arm files     chain.py     Chain.from_dict / to_dict / from_file / to_file (docs/arms.md)
   URDF          urdf.py      chain_to_urdf, write_urdf (Eq. 1 as URDF joints)
+  numba cache   numba_cache.py refresh_cache: compiled kernels never stale after a source edit
   summary       arm_summary.py arm_summary, format_arm_summary (n, reach, Eq. 11 bounds), arm_label,
                              arm_record, arm_title (the arm in reports)
 """
+
+import os as _os
+
+from .numba_cache import refresh_cache as _refresh_cache
+
+_refresh_cache(_os.path.dirname(__file__))     # before any kernel is loaded (numba_cache.py says why)
 
 from .arm_summary import arm_label, arm_record, arm_summary, arm_title, format_arm_summary
 from .chain import ARM_DEFAULTS, ARM_KEYS, Chain
