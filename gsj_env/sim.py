@@ -16,18 +16,22 @@ Why boxes: against a static concave triangle mesh, Bullet tests every triangle w
 capsule's axis-aligned box (enlarged by the margin), hundreds for an oblique link inside a tube. The
 procedural worlds are therefore built from convex boxes (compounds of <= MAX_COMPOUND boxes per
 multibody link, pybullet's compound limit), for which the query is an order of magnitude cheaper; its
-cost grows with the margin (more boxes within reach). User meshes stay concave triangle meshes (exact):
-up to 2 LEAF_TRIANGLES triangles as one body; denser ones cut into leaves of LEAF_TRIANGLES triangles,
-each its own body, queried by branch and bound on bounds that never exceed a leaf's distance
-(gsj_env.meshleaves: the same answer as the whole mesh, only the leaves near it queried). User URDFs are
-loaded as given. The costs measured are in docs/env.md and benchmarks/README.md.
+cost grows with the margin (more boxes within reach). User meshes stay exact triangle meshes, but their
+clearance is not pybullet's: a world's meshes are merged into one bounding-box tree of their triangles
+(gsj_env.meshbvh, numba) and a link's clearance against them is the exact signed distance from the
+capsule's surface to the nearest triangle, found by branch and bound (the cost grows with the log of the
+triangle count, not with the triangles in the capsule's box). Against meshes, a negative clearance is
+the capsule's radius minus its axis's distance to the nearest triangle (down to -radius where the axis
+crosses one), not pybullet's penetration depth. User URDFs are loaded as given and queried by pybullet.
+The costs measured are in docs/env.md and benchmarks/README.md.
 
 Rays (the environments' sensing) are cast with ``rayTestBatch`` against the world only: the arm's
 capsules belong to collision group 2 and rays use the mask of group 1. A triangle mesh of the same walls
 would cast rays faster, but pybullet never frees meshes made from vertex lists (even after
 resetSimulation or disconnect) and caches meshes loaded from files by name, which rules meshes out for
-endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). User .obj worlds are meshes
-(one per load: that memory is pybullet's).
+endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's mesh is one
+pybullet concave mesh body (one per load: that memory is pybullet's), for the rays and the pictures only;
+the clearance queries never ask pybullet about it.
 
 pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
 :meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
@@ -48,7 +52,7 @@ import pybullet as pb
 from gsj_core import Chain
 
 from .geometry import link_quaternion
-from .meshleaves import LEAF_TRIANGLES, Leaves, segment_leaf_bounds, split_leaves
+from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 
 __all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "has_display"]
 
@@ -86,13 +90,13 @@ class Check:
 
 
 class _Slot:
-    __slots__ = ("bodies", "offset", "key", "leaves")
+    __slots__ = ("bodies", "offset", "key", "mesh")
 
-    def __init__(self, bodies, offset, key, leaves=None):
-        self.bodies = bodies
+    def __init__(self, bodies, offset, key, mesh=None):
+        self.bodies = bodies          # the pybullet bodies the clearance queries ask (boxes, URDF)
         self.offset = offset
         self.key = key
-        self.leaves = leaves          # None, or (leaf bodies, gsj_env.meshleaves.Leaves)
+        self.mesh = mesh              # None, or the world's meshes as one gsj_env.meshbvh.MeshBVH
 
 
 class Sim:
@@ -132,6 +136,7 @@ class Sim:
             pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
         self.query_count = 0
         self.ray_count = 0
+        self._radius = float(chain.link_radius)
         self._slots: list[_Slot] = []
         self._active: _Slot | None = None
         self._spacing = 4.0 * float(chain.reach) + 20.0
@@ -242,14 +247,11 @@ class Sim:
         boxes, groups = world.boxes, world.groups
         if boxes is not None and len(boxes):
             bodies += self._build_boxes(boxes, groups, offset, world.box_colours)
-        leaf_bodies, leaf_sets = [], []
-        for verts, faces in world.meshes:
-            if len(faces) > 2 * LEAF_TRIANGLES:
-                lb, ls = self._build_leaves(verts, faces, offset)
-                leaf_bodies += lb
-                leaf_sets.append(ls)
-            else:
-                bodies.append(self._build_mesh(verts, faces, offset))
+        mesh = None
+        if world.meshes:
+            for verts, faces in world.meshes:     # for the rays and pictures only (module doc)
+                self._build_mesh(verts, faces, offset)
+            mesh = build_bvh(*merge_meshes(world.meshes))
         if world.urdf is not None:
             try:
                 body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
@@ -259,12 +261,7 @@ class Sim:
             for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
                 pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
             bodies.append(body)
-        leaves = None
-        if leaf_bodies:
-            leaves = (tuple(leaf_bodies), Leaves([f for ls in leaf_sets for f in ls.faces],
-                                                 *[np.concatenate([getattr(ls, k) for ls in leaf_sets])
-                                                   for k in ("centre", "radius", "normal", "lo", "hi")]))
-        slot = _Slot(tuple(bodies), offset, key, leaves)
+        slot = _Slot(tuple(bodies), offset, key, mesh)
         self._slots.append(slot)
         # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
         # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
@@ -356,28 +353,6 @@ class Sim:
             bodies.append(body)
         return bodies
 
-    def _build_leaves(self, verts, faces, offset):
-        """A dense mesh as leaves (gsj_env.meshleaves): one exact concave mesh body per leaf, and when
-        visual one body carrying the whole mesh's visual shape (no collision shape)."""
-        c = self.client
-        verts = np.asarray(verts, float)
-        leaves = split_leaves(verts, faces)
-        bodies = []
-        for lf in leaves.faces:
-            used, local = np.unique(lf, return_inverse=True)
-            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts[used].tolist(),
-                                          indices=local.reshape(-1).tolist(), flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
-                                          physicsClientId=c)
-            if col < 0:
-                raise ValueError("world: pybullet rejected a piece of the mesh")
-            body = pb.createMultiBody(0, col, -1, basePosition=offset, physicsClientId=c)
-            pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
-            pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
-            bodies.append(body)
-        if self.visual:
-            self._build_mesh(verts, faces, offset, collision=False)
-        return bodies, leaves
-
     def _build_mesh(self, verts, faces, offset, collision: bool = True):
         c = self.client
         visual = self.visual
@@ -439,46 +414,36 @@ class Sim:
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
         if length is None:
             length = d
-        body = self._caps_exact.get(length)
-        if body is None:
-            body = self._capsule_for(length)
-        if d > 0.0:
-            q = link_quaternion(dx / d, dy / d, dz / d)
-        else:
-            q = (0.0, 0.0, 0.0, 1.0)
-        o = self._active.offset
-        c = self.client
-        pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
-                                           q, physicsClientId=c)
+        slot = self._active
         self.query_count += 1
         best = self.margin
-        for wb in self._active.bodies:
-            for pt in pb.getClosestPoints(body, wb, self.margin, physicsClientId=c):
-                if pt[8] < best:
-                    best = pt[8]
-        leaves = self._active.leaves
-        if leaves is not None:
-            best = self._leaf_clearance(body, leaves, (ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz),
-                                        (dx / d, dy / d, dz / d) if d > 0.0 else (0.0, 0.0, 1.0), float(length), best)
-        return best
-
-    def _leaf_clearance(self, body, leaves, mid, direction, length, best):
-        """Branch and bound over a dense mesh's leaves (gsj_env.meshleaves): exact, leaves near the answer only."""
-        leaf_bodies, bounds = leaves
-        half = 0.5 * length
-        p0 = [mid[k] - half * direction[k] for k in range(3)]
-        p1 = [mid[k] + half * direction[k] for k in range(3)]
-        lb = segment_leaf_bounds(p0, p1, bounds, float(self.chain.link_radius))
-        cand = np.flatnonzero(lb < best)
-        if cand.size == 0:
-            return best
-        c = self.client
-        for k in cand[np.argsort(lb[cand], kind="stable")].tolist():
-            if lb[k] >= best:
-                break
-            for pt in pb.getClosestPoints(body, leaf_bodies[k], max(best, 1e-9), physicsClientId=c):
-                if pt[8] < best:
-                    best = pt[8]
+        if slot.bodies:
+            body = self._caps_exact.get(length)
+            if body is None:
+                body = self._capsule_for(length)
+            if d > 0.0:
+                q = link_quaternion(dx / d, dy / d, dz / d)
+            else:
+                q = (0.0, 0.0, 0.0, 1.0)
+            o = slot.offset
+            c = self.client
+            pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
+                                               q, physicsClientId=c)
+            for wb in slot.bodies:
+                for pt in pb.getClosestPoints(body, wb, self.margin, physicsClientId=c):
+                    if pt[8] < best:
+                        best = pt[8]
+        mesh = slot.mesh
+        if mesh is not None:
+            # the capsule's axis: ``length`` centred on the segment's midpoint, along it (as the pybullet body)
+            if d > 0.0:
+                h = 0.5 * length / d
+                ux, uy, uz = h * dx, h * dy, h * dz
+            else:
+                ux, uy, uz = 0.0, 0.0, 0.5 * length
+            mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+            best = bvh_clearance(mesh.tri, mesh.box, mesh.node, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz,
+                                 self._radius, best, MESH_TOL)
         return best
 
     def link_clearance(self, link: int, a, b) -> float:
