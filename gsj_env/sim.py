@@ -42,7 +42,6 @@ from __future__ import annotations
 import math
 import os
 import sys
-import tempfile
 import warnings
 from dataclasses import dataclass
 
@@ -65,6 +64,8 @@ MAX_COMPOUND = 16
 #: multibody links per world body (a few bodies keep each createMultiBody call small)
 _LINKS_PER_BODY = 64
 _WORLD_GROUP, _ARM_GROUP = 1, 2
+#: the most vertices / triangles of one mesh shape made from lists (pybullet's shared-memory command)
+_MESH_VERTS, _MESH_TRIANGLES = 20000, 20000
 
 
 def has_display() -> bool:
@@ -249,9 +250,9 @@ class Sim:
             bodies += self._build_boxes(boxes, groups, offset, world.box_colours)
         mesh = None
         if world.meshes:
-            for verts, faces in world.meshes:     # for the rays and pictures only (module doc)
-                self._build_mesh(verts, faces, offset)
-            mesh = build_bvh(*merge_meshes(world.meshes))
+            verts, faces = merge_meshes(world.meshes)
+            mesh = build_bvh(verts, faces)
+            self._build_mesh(verts, faces, mesh.order, offset)      # for the rays and pictures only (module doc)
         if world.urdf is not None:
             try:
                 body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
@@ -353,43 +354,41 @@ class Sim:
             bodies.append(body)
         return bodies
 
-    def _build_mesh(self, verts, faces, offset, collision: bool = True):
+    def _build_mesh(self, verts, faces, order, offset):
+        """A mesh as pybullet concave mesh bodies, for the rays and pictures (the clearance queries never
+        ask them): one body when it fits one shared-memory command (<= _MESH_VERTS vertices and
+        _MESH_TRIANGLES triangles), else pieces of consecutive triangles in ``order`` (the tree's order:
+        spatially local, so that the broadphase culls them for a ray)."""
         c = self.client
-        visual = self.visual
         verts = np.asarray(verts, float)
         faces = np.asarray(faces, np.int64)
-        if len(verts) <= 20000 and faces.size <= 60000:
-            col = -1 if not collision else pb.createCollisionShape(
-                pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
-                flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+        if len(verts) <= _MESH_VERTS and len(faces) <= _MESH_TRIANGLES:
+            pieces = [faces]
+        else:
+            f = faces[order]
+            pieces, todo = [], [f[k:k + _MESH_TRIANGLES] for k in range(0, len(f), _MESH_TRIANGLES)]
+            while todo:
+                piece = todo.pop()
+                if len(np.unique(piece)) > _MESH_VERTS:
+                    todo += [piece[:len(piece) // 2], piece[len(piece) // 2:]]
+                else:
+                    pieces.append(piece)
+        for piece in pieces:
+            used, local = np.unique(piece, return_inverse=True)
+            v, idx = verts[used].tolist(), local.reshape(-1).tolist()
+            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=v, indices=idx, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
+                                          physicsClientId=c)
+            if col < 0:
+                raise ValueError("world: pybullet rejected the mesh")
             vis = -1
-            if visual:
-                vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
-                                           rgbaColor=[0.6, 0.65, 0.7, 1.0], physicsClientId=c)
-        else:                       # too large for one shared-memory command: through a temporary file
-            fd, path = tempfile.mkstemp(suffix=".obj")
-            try:
-                with os.fdopen(fd, "w") as fh:
-                    fh.write("".join(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in verts))
-                    fh.write("".join(f"f {a + 1} {b + 1} {d + 1}\n" for a, b, d in faces))
-                col = -1 if not collision else pb.createCollisionShape(
-                    pb.GEOM_MESH, fileName=path, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
-                vis = -1
-                if visual:
-                    vis = pb.createVisualShape(pb.GEOM_MESH, fileName=path, rgbaColor=[0.6, 0.65, 0.7, 1.0],
-                                               physicsClientId=c)
-            finally:
-                os.unlink(path)
-        if collision and col < 0:
-            raise ValueError("world: pybullet rejected the mesh")
-        body = pb.createMultiBody(0, col, vis, basePosition=offset, physicsClientId=c)
-        if not collision:
-            return body
-        pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
-        # exact geometry: pybullet pads triangle meshes by a 0.001 collision margin (distances 0.001 short);
-        # (not for boxes: a zero margin makes rays miss compounds, and box edges stay rounded anyway)
-        pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
-        return body
+            if self.visual:
+                vis = pb.createVisualShape(pb.GEOM_MESH, vertices=v, indices=idx, rgbaColor=[0.6, 0.65, 0.7, 1.0],
+                                           physicsClientId=c)
+            body = pb.createMultiBody(0, col, vis, basePosition=offset, physicsClientId=c)
+            pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
+            # exact geometry: pybullet pads triangle meshes by a 0.001 collision margin;
+            # (not for boxes: a zero margin makes rays miss compounds, and box edges stay rounded anyway)
+            pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
 
     # ------------------------------------------------------------------ queries
     def segment_clearance(self, a, b, length: float | None = None) -> float:

@@ -329,3 +329,47 @@ def test_sim_clearance_is_the_analytic_one_at_any_density(margin):
         for s in sims:
             s.close()
     assert checked > 30
+
+
+def ref_ray_fractions(V, F, origins, ends):
+    """Least hit fraction of each ray over all triangles (Moller-Trumbore in numpy, 1.0 for a miss)."""
+    T = V[F]
+    a, e1, e2 = T[:, 0], T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    out = []
+    for o, e in zip(np.asarray(origins, float), np.asarray(ends, float)):
+        d = e - o
+        h = np.cross(d, e2)
+        det = np.einsum("ij,ij->i", e1, h)
+        ok = np.abs(det) > 1e-15
+        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+        s = o - a
+        u = np.einsum("ij,ij->i", s, h) * inv
+        q = np.cross(s, e1)
+        v = (q @ d) * inv
+        t = np.einsum("ij,ij->i", e2, q) * inv
+        hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1)
+        out.append(float(t[hit].min()) if hit.any() else 1.0)
+    return np.array(out)
+
+
+def test_rays_against_a_dense_mesh_in_pieces_match_the_triangles():
+    """A mesh too large for one pybullet shape is built in pieces (for the rays only): the rays' hit
+    fractions are the exact ones of the original triangles."""
+    from gsj_core import Chain
+    from gsj_env.sim import Sim
+    from gsj_env.worlds.world import World
+
+    V, F = prism(1200, sides=40)                    # 94k triangles, 48k vertices: several pieces
+    sim = Sim(Chain.paper())
+    try:
+        sim.load(World(name="prism", target=np.eye(4), meshes=((V, F),), split="user"))
+        rng = np.random.default_rng(3)
+        o = np.c_[rng.uniform(-0.3, 0.3, (200, 2)), rng.uniform(0.0, 5.0, 200)]
+        d = rng.normal(size=(200, 3))
+        e = o + 1.5 * d / np.linalg.norm(d, axis=1)[:, None]
+        got = np.array(sim.rays(o.tolist(), e.tolist()))
+        want = ref_ray_fractions(V, F, o, e)
+        assert np.all((want < 1) == (got < 1)) and np.mean(want < 1) > 0.5
+        assert np.abs(got - want).max() < 1e-6
+    finally:
+        sim.close()

@@ -6,6 +6,7 @@ import os
 import numpy as np
 import pytest
 
+from gsj_env.meshbvh import MESH_TOL
 from gsj_env.sim import Sim
 from gsj_env.worlds import World
 from gsj_env.worlds.boxgeom import capsule_clearance, matrix_to_quat, segment_box_distance
@@ -58,14 +59,19 @@ def test_capsule_in_straight_pipe(chain, axis, as_mesh):
             a, b = centre - 0.5 * d, centre + 0.5 * d
             ref = pipe_clearance(a, b, normals, 0.45)
             got = sim.segment_clearance(a.tolist(), b.tolist())
-            if ref >= 0.3:
+            if as_mesh and ref > -DELTA:       # the axis inside: the exact distance less the radius
+                want = min(ref, 0.3)             # meshes (gsj_env.meshbvh): within MESH_TOL below, never above
+                assert want - MESH_TOL - 1e-9 <= got <= want + 1e-9
+                if ref > 0:
+                    errs.append(max(want - got - MESH_TOL, 0.0))
+            elif ref >= 0.3:
                 assert got == pytest.approx(0.3)
             elif ref > 0:
                 errs.append(abs(got - ref))
             else:                       # penetration: negative, about the depth
                 assert got <= 0.0 and abs(got - ref) < 0.02
         assert len(errs) > 20
-        assert max(errs) < 1e-6          # faces are exact (meshes: the Sim sets the 0.001 margin to 0)
+        assert max(errs) < 1e-6          # box faces are exact, meshes within MESH_TOL below
     finally:
         sim.close()
 
