@@ -4,7 +4,8 @@ A straight pipe (radius ``--radius``, 6 m, open) triangulated at each ``--triang
 the paper's links (length 1, radius 0.2) at random positions near the wall (axis offset 0.2-0.36 from the
 pipe's axis, random tilt up to 45 deg: seed 0). Per query, in one process on one core, medians:
 
-* ``exact``: the whole mesh as one concave triangle mesh (what gsj_env.sim does today);
+* ``exact``: the whole mesh as one concave triangle mesh in pybullet (what gsj_env.sim did before
+  gsj_env.meshbvh);
 * ``pieces``: the triangles binned into cubes of ``--cell`` by centroid, each bin's vertices one convex
   hull (a superset of its triangles, so distances are never larger: conservative), 64 hulls per
   multibody; a query asks pybullet's broadphase for the hulls whose boxes meet the capsule's box

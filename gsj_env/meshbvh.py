@@ -1,25 +1,33 @@
-"""Exact capsule clearance against dense triangle meshes: a bounding-box tree of the triangles, in numba.
+"""Capsule clearance against dense triangle meshes: a tree of oriented boxes over the triangles, in numba.
 
 Bullet's closest-point query against one concave triangle mesh tests every triangle whose box meets the
 capsule's axis-aligned box widened by the query margin, so its cost grows linearly with the triangle
 density (benchmarks/README.md). Here the clearance of a link against a user's mesh (the paper's Eq. 12-16
-with the walls given as triangles) is computed without pybullet:
+with the walls given as triangles: the signed distance from the link's capsule to the walls) is computed
+without pybullet:
 
 * **the tree** (:func:`build_bvh`): the triangles are split recursively at the median of their centroids
   along the longest axis of the centroids' box, down to leaves of at most ``LEAF_TRIANGLES`` triangles;
-  every node keeps the axis-aligned box of its triangles' vertices (a node's triangles lie in it);
+  every node keeps an oriented box holding its triangles (:func:`_fit_box`: along their mean normal and
+  their principal axes in the plane normal to it), so that a node of a gently curved wall is a box about
+  as thin as the wall's sag across it, not an axis-aligned box as deep as the node is wide;
 * **the query** (:func:`bvh_clearance`): depth first, nearer child first, with the best clearance so far
-  as the bound (the query margin to begin with). A node is skipped when the exact distance from the
-  capsule's axis segment to its box (:func:`segment_box_distance`), minus the capsule's radius, is at
-  least the best: the box holds every triangle of the node, so no triangle below it is nearer. Each
-  triangle of a leaf that is reached is measured exactly (:func:`segment_triangle_distance`).
+  as the bound (the query margin to begin with). A node's bound (:func:`node_bound`) is the exact
+  distance from the capsule's axis segment to its box (:func:`segment_box_distance`) less the capsule's
+  radius: no triangle of the node is nearer. A node whose bound is within ``tol`` of the best is
+  skipped; each triangle of a leaf that is reached is measured exactly
+  (:func:`segment_triangle_distance`). The answer is the least of the best found and the bounds of the
+  skipped nodes.
 
-The answer is therefore the least over all triangles of (distance from the axis segment to the
-triangle) - radius, i.e. the signed distance from the capsule's surface to the mesh, exact below the
-margin and the margin above it (floating point: to about 1e-12). Where the capsule overlaps the mesh it
-is negative, down to -radius when the axis crosses a triangle (pybullet's penetration depth is a
-different number there; both are <= 0, a collision either way). The cost grows with the depth of the
-tree (log of the triangle count) and the triangles near the capsule, not with the triangles in its box.
+So the answer c satisfies exact - tol <= c <= exact, where exact is the least over all triangles of (the
+axis segment's distance to the triangle) - radius, capped at the margin: never above the true
+clearance (conservative), and equal to it when no node was skipped below the best. The tolerance is
+what keeps the cost bounded where many triangles are about equally near (a link along a tube: its
+whole wall within the link's length is at nearly the same distance): only nodes whose box is thicker
+than ``tol`` are opened there, and how many those are depends on the wall's curvature, not on how finely
+it is triangulated. Where the capsule overlaps the mesh the clearance is negative, down to -radius when
+the axis crosses a triangle (pybullet's penetration depth is a different number there; both are <= 0, a
+collision either way).
 
 Every kernel is compiled with ``cache=True`` (once per machine, then loaded from ``__pycache__``;
 docs/env.md gives the first-call cost).
@@ -33,7 +41,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["LEAF_TRIANGLES", "MESH_TOL", "MeshBVH", "build_bvh", "bvh_clearance", "segment_box_distance", "node_bound",
-           "segment_triangle_distance", "point_triangle_distance", "segment_segment_distance"]
+           "segment_triangle_distance", "point_triangle_distance", "segment_segment_distance", "merge_meshes"]
 
 #: triangles per leaf of the tree at most
 LEAF_TRIANGLES = 4
@@ -45,7 +53,7 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 @dataclass(frozen=True)
 class MeshBVH:
-    """A triangle mesh as a bounding-box tree (:func:`build_bvh`).
+    """A triangle mesh as a tree of oriented boxes (:func:`build_bvh`).
 
     tri : (T, 9) float, the triangles in tree order (x, y, z of their three vertices).
     order : (T,) int, the index of each of them in the mesh's faces.
@@ -270,7 +278,21 @@ def segment_box_distance(a0, a1, a2, d0, d1, d2, box):
     (lo, hi; 0 when they meet).
 
     The squared distance is a convex piecewise quadratic in t, with breaks where a coordinate of the
-    segment enters or leaves the box's slab; each piece is minimised in closed form.
+    segment enters or leaves the box's slab; each piece is minimised in closed form and the residuals
+    are summed at the minimiser (no cancellation).
+
+    Parameters
+    ----------
+    a0, a1, a2 : float
+        The segment's start a.
+    d0, d1, d2 : float
+        Its direction d (the end is a + d).
+    box : numpy.ndarray
+        (6,) lo (3,), hi (3,).
+
+    Returns
+    -------
+    float
     """
     a = (a0, a1, a2)
     d = (d0, d1, d2)
@@ -336,7 +358,22 @@ def node_bound(px, py, pz, dx, dy, dz, box, radius, skip):
     """A lower bound of the distance from the capsule (axis p + t d, t in [0, 1], ``radius``) to the
     triangles of a node: the axis's exact distance to the node's oriented box (which holds every
     triangle), minus ``radius``; only its distance to the box's slab along e0 (cheaper, never larger)
-    when that is at least ``skip`` already."""
+    when that is at least ``skip`` already.
+
+    Parameters
+    ----------
+    px, py, pz, dx, dy, dz : float
+        The axis's start p and direction d.
+    box : numpy.ndarray
+        (15,) a :class:`MeshBVH` node's box.
+    radius : float
+    skip : float
+        The bound above which the node will be skipped anyway.
+
+    Returns
+    -------
+    float
+    """
     s0 = box[0] * px + box[1] * py + box[2] * pz
     e = box[0] * dx + box[1] * dy + box[2] * dz
     s1 = s0 + e
@@ -353,7 +390,20 @@ def node_bound(px, py, pz, dx, dy, dz, box, radius, skip):
 @njit(**_JIT)
 def point_triangle_distance(p, t, o):
     """Squared distance from the point p (3,) to the triangle t[o:o + 9] (its three vertices), by the
-    Voronoi regions of its vertices, edges and face (Ericson, Real-Time Collision Detection, 5.1.5)."""
+    Voronoi regions of its vertices, edges and face (Ericson, Real-Time Collision Detection, 5.1.5).
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        (3,).
+    t : numpy.ndarray
+        Flat float array holding the triangle's vertices at t[o:o + 9].
+    o : int
+
+    Returns
+    -------
+    float
+    """
     ax, ay, az = t[o], t[o + 1], t[o + 2]
     abx, aby, abz = t[o + 3] - ax, t[o + 4] - ay, t[o + 5] - az
     acx, acy, acz = t[o + 6] - ax, t[o + 7] - ay, t[o + 8] - az
@@ -438,8 +488,18 @@ def _seg_seg(p1x, p1y, p1z, d1x, d1y, d1z, p2x, p2y, p2z, d2x, d2y, d2z):
 
 @njit(**_JIT)
 def segment_segment_distance(p1, q1, p2, q2):
-    """Squared distance between the segments p1 q1 and p2 q2 ((3,) arrays each; Ericson 5.1.9, parallel
-    and degenerate segments included)."""
+    """Squared distance between the segments p1 q1 and p2 q2 (Ericson 5.1.9, parallel and degenerate
+    segments included).
+
+    Parameters
+    ----------
+    p1, q1, p2, q2 : numpy.ndarray
+        (3,) each.
+
+    Returns
+    -------
+    float
+    """
     return _seg_seg(p1[0], p1[1], p1[2], q1[0] - p1[0], q1[1] - p1[1], q1[2] - p1[2],
                     p2[0], p2[1], p2[2], q2[0] - p2[0], q2[1] - p2[1], q2[2] - p2[2])
 
@@ -475,7 +535,20 @@ def segment_triangle_distance(p, q, t, o):
     """Squared distance from the segment p q (3,) each to the triangle t[o:o + 9]: 0 when it crosses the
     triangle, else the least of its ends' distances to the triangle and its distances to the three edges
     (two disjoint convex sets: the closest pair has a point on an end of the segment or on an edge of
-    the triangle, or the segment is parallel to the triangle and then both are)."""
+    the triangle, or the segment is parallel to the triangle and then both are).
+
+    Parameters
+    ----------
+    p, q : numpy.ndarray
+        (3,) the segment's ends.
+    t : numpy.ndarray
+        Flat float array holding the triangle's vertices at t[o:o + 9].
+    o : int
+
+    Returns
+    -------
+    float
+    """
     if _crosses(p, q, t, o):
         return 0.0
     best = min(point_triangle_distance(p, t, o), point_triangle_distance(q, t, o))
