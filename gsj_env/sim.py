@@ -29,9 +29,11 @@ Rays (the environments' sensing) are cast with ``rayTestBatch`` against the worl
 capsules belong to collision group 2 and rays use the mask of group 1. A triangle mesh of the same walls
 would cast rays faster, but pybullet never frees meshes made from vertex lists (even after
 resetSimulation or disconnect) and caches meshes loaded from files by name, which rules meshes out for
-endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's mesh is one
-pybullet concave mesh body (one per load: that memory is pybullet's), for the rays and the pictures only;
-the clearance queries never ask pybullet about it.
+endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's meshes are
+not pybullet's at all: their rays are cast through the same tree as their clearance
+(gsj_env.meshbvh.bvh_rays: exact ray-triangle hits, the fractions pybullet's rayTestBatch gives to 1e-6,
+tests/env/test_meshbvh.py), and they are built in pybullet only as visual shapes when the Sim renders
+(one per load: that memory is pybullet's).
 
 pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
 :meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
@@ -51,7 +53,7 @@ import pybullet as pb
 from gsj_core import Chain
 
 from .geometry import link_quaternion
-from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
+from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, bvh_rays, merge_meshes
 
 __all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "has_display"]
 
@@ -252,7 +254,8 @@ class Sim:
         if world.meshes:
             verts, faces = merge_meshes(world.meshes)
             mesh = build_bvh(verts, faces)
-            self._build_mesh(verts, faces, mesh.order, offset)      # for the rays and pictures only (module doc)
+            if self.visual:                      # pictures only: the queries and rays use the tree
+                self._build_mesh_visual(verts, faces, mesh.order, offset)
         if world.urdf is not None:
             try:
                 body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
@@ -354,11 +357,10 @@ class Sim:
             bodies.append(body)
         return bodies
 
-    def _build_mesh(self, verts, faces, order, offset):
-        """A mesh as pybullet concave mesh bodies, for the rays and pictures (the clearance queries never
-        ask them): one body when it fits one shared-memory command (<= _MESH_VERTS vertices and
-        _MESH_TRIANGLES triangles), else pieces of consecutive triangles in ``order`` (the tree's order:
-        spatially local, so that the broadphase culls them for a ray)."""
+    def _build_mesh_visual(self, verts, faces, order, offset):
+        """A mesh as pybullet bodies without collision shapes, for the pictures (queries and rays never
+        see them): one body when it fits one shared-memory command (<= _MESH_VERTS vertices and
+        _MESH_TRIANGLES triangles), else pieces of consecutive triangles in ``order``."""
         c = self.client
         verts = np.asarray(verts, float)
         faces = np.asarray(faces, np.int64)
@@ -375,20 +377,11 @@ class Sim:
                     pieces.append(piece)
         for piece in pieces:
             used, local = np.unique(piece, return_inverse=True)
-            v, idx = verts[used].tolist(), local.reshape(-1).tolist()
-            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=v, indices=idx, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
-                                          physicsClientId=c)
-            if col < 0:
+            vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts[used].tolist(), indices=local.reshape(-1).tolist(),
+                                       rgbaColor=[0.6, 0.65, 0.7, 1.0], physicsClientId=c)
+            if vis < 0:
                 raise ValueError("world: pybullet rejected the mesh")
-            vis = -1
-            if self.visual:
-                vis = pb.createVisualShape(pb.GEOM_MESH, vertices=v, indices=idx, rgbaColor=[0.6, 0.65, 0.7, 1.0],
-                                           physicsClientId=c)
-            body = pb.createMultiBody(0, col, vis, basePosition=offset, physicsClientId=c)
-            pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
-            # exact geometry: pybullet pads triangle meshes by a 0.001 collision margin;
-            # (not for boxes: a zero margin makes rays miss compounds, and box edges stay rounded anyway)
-            pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
+            pb.createMultiBody(0, -1, vis, basePosition=offset, physicsClientId=c)
 
     # ------------------------------------------------------------------ queries
     def segment_clearance(self, a, b, length: float | None = None) -> float:
@@ -499,15 +492,23 @@ class Sim:
         list of float
             Hit fractions along each ray, 1.0 where nothing is hit.
         """
-        o = self._active.offset
+        slot = self._active
+        mesh = slot.mesh
+        self.ray_count += len(origins)
+        if mesh is not None:
+            got = bvh_rays(mesh.tri, mesh.box, mesh.node, np.asarray(origins, float).reshape(-1, 3),
+                           np.asarray(ends, float).reshape(-1, 3)).tolist()
+            if not slot.bodies:
+                return got
+        o = slot.offset
         if o[0] or o[1] or o[2]:
             fr = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in origins]
             to = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in ends]
         else:
             fr, to = origins, ends
-        self.ray_count += len(fr)
         out = pb.rayTestBatch(fr, to, collisionFilterMask=_WORLD_GROUP, physicsClientId=self.client)
-        return [h[2] if h[0] >= 0 else 1.0 for h in out]
+        hits = [h[2] if h[0] >= 0 else 1.0 for h in out]
+        return hits if mesh is None else [min(x, y) for x, y in zip(hits, got)]
 
     # ------------------------------------------------------------------ rendering
     def pose_arm(self, joints, target=None) -> None:

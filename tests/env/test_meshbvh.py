@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gsj_env.meshbvh import (LEAF_TRIANGLES, MESH_TOL, build_bvh, bvh_clearance, merge_meshes, node_bound, point_triangle_distance,
+from gsj_env.meshbvh import (LEAF_TRIANGLES, MESH_TOL, build_bvh, bvh_clearance, bvh_rays, merge_meshes, node_bound, point_triangle_distance,
                              segment_box_distance, segment_segment_distance, segment_triangle_distance)
 
 coord = st.floats(-2.0, 2.0, allow_nan=False, allow_infinity=False)
@@ -352,9 +352,33 @@ def ref_ray_fractions(V, F, origins, ends):
     return np.array(out)
 
 
-def test_rays_against_a_dense_mesh_in_pieces_match_the_triangles():
-    """A mesh too large for one pybullet shape is built in pieces (for the rays only): the rays' hit
-    fractions are the exact ones of the original triangles."""
+def test_rays_match_pybullets_rays():
+    """The tree's rays (gsj_env.meshbvh.bvh_rays) against pybullet's rayTestBatch on the same mesh (one
+    concave mesh body, collision margin 0): the same rays hit, at the same fractions to 1e-6."""
+    V, F = prism(300, sides=24)                     # 14k triangles: one pybullet shape
+    rng = np.random.default_rng(5)
+    o = np.c_[rng.uniform(-0.4, 0.4, (400, 2)), rng.uniform(-1.0, 6.5, 400)]
+    d = rng.normal(size=(400, 3))
+    e = o + rng.uniform(0.2, 2.0, (400, 1)) * d / np.linalg.norm(d, axis=1)[:, None]
+    t = build_bvh(V, F)
+    got = bvh_rays(t.tri, t.box, t.node, o, e)
+    c = pb.connect(pb.DIRECT)
+    try:
+        col = pb.createCollisionShape(pb.GEOM_MESH, vertices=V.tolist(), indices=F.ravel().tolist(),
+                                      flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+        wall = pb.createMultiBody(0, col, -1, physicsClientId=c)
+        pb.changeDynamics(wall, -1, collisionMargin=0.0, physicsClientId=c)
+        want = np.array([h[2] if h[0] >= 0 else 1.0 for h in pb.rayTestBatch(o.tolist(), e.tolist(), physicsClientId=c)])
+    finally:
+        pb.disconnect(physicsClientId=c)
+    assert np.all((want < 1) == (got < 1)) and 0.2 < np.mean(want < 1) < 0.95
+    assert np.abs(got - want).max() < 1e-6
+    assert np.abs(got - ref_ray_fractions(V, F, o, e)).max() < 1e-12
+
+
+def test_rays_against_a_dense_mesh_match_the_triangles():
+    """The Sim's rays against a mesh of 94k triangles (the tree's, no pybullet body): the exact hit
+    fractions of the original triangles."""
     from gsj_core import Chain
     from gsj_env.sim import Sim
     from gsj_env.worlds.world import World
