@@ -5,9 +5,10 @@ radius delta = ``chain.link_radius`` around its axis segment O_{k-1} O_k, and it
 distance from the capsule surface to the nearest wall, ``getClosestPoints(capsule, wall, margin)``:
 
 * exact where it is below ``margin`` (the query bound), reported as ``margin`` ("at least") above it;
-  exact on box faces and on triangle meshes (the Sim sets pybullet's 0.001 collision margin of meshes
-  to 0), but pybullet rounds the edges and corners of boxes by that margin, so near a box edge a
-  clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large (tests/env/test_sim.py);
+  exact on box faces, but pybullet rounds the edges and corners of boxes by its 0.001 collision margin,
+  so near a box edge a clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large
+  (tests/env/test_sim.py); against triangle meshes (gsj_env.meshbvh, not pybullet) at most
+  ``MESH_TOL`` = 5e-4 below the exact distance and never above it;
 * <= 0 where the capsule touches or penetrates a wall (negative: pybullet's penetration depth);
 * a link collides iff its clearance <= ``COLLISION_TOL`` = 0.001, which covers that rounding: a
   configuration called collision-free is collision-free with the exact boxes.
@@ -17,10 +18,10 @@ capsule's axis-aligned box (enlarged by the margin), hundreds for an oblique lin
 procedural worlds are therefore built from convex boxes (compounds of <= MAX_COMPOUND boxes per
 multibody link, pybullet's compound limit), for which the query is an order of magnitude cheaper; its
 cost grows with the margin (more boxes within reach). User meshes stay exact triangle meshes, but their
-clearance is not pybullet's: a world's meshes are merged into one bounding-box tree of their triangles
-(gsj_env.meshbvh, numba) and a link's clearance against them is the exact signed distance from the
-capsule's surface to the nearest triangle, found by branch and bound (the cost grows with the log of the
-triangle count, not with the triangles in the capsule's box). Against meshes, a negative clearance is
+clearance is not pybullet's: a world's meshes are merged into one tree of oriented boxes over their triangles
+(gsj_env.meshbvh, numba) and a link's clearance against them is the signed distance from the
+capsule's surface to the nearest triangle, found by branch and bound to within MESH_TOL below (the cost
+does not grow with the triangles in the capsule's box). Against meshes, a negative clearance is
 the capsule's radius minus its axis's distance to the nearest triangle (down to -radius where the axis
 crosses one), not pybullet's penetration depth. User URDFs are loaded as given and queried by pybullet.
 The costs measured are in docs/env.md and benchmarks/README.md.

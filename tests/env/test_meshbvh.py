@@ -9,8 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gsj_env.meshbvh import (LEAF_TRIANGLES, MESH_TOL, build_bvh, bvh_clearance, bvh_rays, merge_meshes, node_bound, point_triangle_distance,
-                             segment_box_distance, segment_segment_distance, segment_triangle_distance)
+from gsj_env.meshbvh import (LEAF_TRIANGLES, MESH_TOL, build_bvh, bvh_clearance, bvh_rays, merge_meshes, node_bound,
+                             point_triangle_distance, segment_box_distance, segment_segment_distance,
+                             segment_triangle_distance)
 
 coord = st.floats(-2.0, 2.0, allow_nan=False, allow_infinity=False)
 point = st.tuples(coord, coord, coord)
@@ -368,7 +369,8 @@ def test_rays_match_pybullets_rays():
                                       flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
         wall = pb.createMultiBody(0, col, -1, physicsClientId=c)
         pb.changeDynamics(wall, -1, collisionMargin=0.0, physicsClientId=c)
-        want = np.array([h[2] if h[0] >= 0 else 1.0 for h in pb.rayTestBatch(o.tolist(), e.tolist(), physicsClientId=c)])
+        hits = pb.rayTestBatch(o.tolist(), e.tolist(), physicsClientId=c)
+        want = np.array([h[2] if h[0] >= 0 else 1.0 for h in hits])
     finally:
         pb.disconnect(physicsClientId=c)
     assert np.all((want < 1) == (got < 1)) and 0.2 < np.mean(want < 1) < 0.95
