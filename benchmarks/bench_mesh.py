@@ -7,8 +7,9 @@ loaded with ``load_world`` at the suite's target (the path a user takes). Pipes 
 collides are skipped (the smooth pipe is not the box tunnel). Then, in one process on one core, per world
 and per kind (``boxes`` = the built-in world itself, ``pipe-<F>`` = the pipe of F triangles):
 
-* ``ms/target``: ``Planner.plan`` time of each ``--methods`` planner (its ``solve_ms``), median over the
-  worlds, with its success rate and queries / rays per target;
+* ``ms/target``: ``Planner.plan`` time of each ``--methods`` planner (its ``solve_ms``; the median of
+  ``--plan-repeats`` plans with the same seed), median over the worlds, with its success rate and
+  queries / rays per target;
 * ``us/query``: one clearance query (``Problem.segment_clearance`` over the witness's links, repeated);
 * ``us/ray``: one ray of the observation's fans (``Problem.observe`` at the first section, repeated).
 
@@ -16,7 +17,8 @@ Interleaved: each world runs every kind in turn before the next world, so drifts
 hit all kinds alike. Prints a Markdown table (benchmarks/README.md).
 
 Usage: .venv/bin/python benchmarks/bench_mesh.py [--suite heldout] [--worlds 5]
-       [--triangles 10000 100000 1000000] [--methods policy-search,oracle] [--repeats 30] [--json out.json]
+       [--triangles 10000 100000 1000000] [--methods policy-search,oracle] [--repeats 30] [--plan-repeats 1]
+       [--json out.json]
 """
 
 from __future__ import annotations
@@ -121,16 +123,20 @@ def per_ray_us(prob, repeats=30):
     return dt / max(prob.ray_count - r0, 1) * 1e6
 
 
-def measure(world, planners, seed, repeats=30):
+def measure(world, planners, seed, repeats=30, plan_repeats=1):
     out = {}
     with Problem(world) as prob:
         witness = world.witness
         out["us_query"] = per_query_us(prob, witness, repeats)
         out["us_ray"] = per_ray_us(prob, repeats)
         for pl in planners:
-            prob.reset_counts()
-            res = pl.plan(prob, seed=seed)
-            out[pl.name] = {"ms": res.solve_ms, "success": bool(res.success), "queries": res.queries, "rays": res.rays}
+            runs = []
+            for _ in range(plan_repeats):            # the same seed: the same plan, timed again
+                prob.reset_counts()
+                runs.append(pl.plan(prob, seed=seed))
+            res = runs[0]
+            out[pl.name] = {"ms": float(np.median([r.solve_ms for r in runs])), "success": bool(res.success),
+                            "queries": res.queries, "rays": res.rays}
     return out
 
 
@@ -142,6 +148,7 @@ def main(argv=None) -> int:
     ap.add_argument("--methods", default="policy-search,oracle")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=30, help="repetitions of the per-query / per-ray timings")
+    ap.add_argument("--plan-repeats", type=int, default=1, help="plans per planner and world (median time)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     planners = build_planners(args.methods)
@@ -152,7 +159,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(min(args.worlds, len(suite))):
             box = suite[i]
-            rows["boxes"].append(measure(box, planners, args.seed, args.repeats))
+            rows["boxes"].append(measure(box, planners, args.seed, args.repeats, args.plan_repeats))
             for f in args.triangles:
                 v, fc = pipe_mesh(box.centreline, box.radius, f)
                 path = os.path.join(tmp, f"pipe{i}_{f}.obj")
@@ -169,7 +176,7 @@ def main(argv=None) -> int:
                     if prob.check(box.witness).collides:
                         print(f"world {i} pipe-{f}: skipped (the witness touches the smooth pipe)", file=sys.stderr)
                         continue
-                rows[f"pipe-{f}"].append(measure(world, planners, args.seed, args.repeats))
+                rows[f"pipe-{f}"].append(measure(world, planners, args.seed, args.repeats, args.plan_repeats))
             print(f"world {i} done", file=sys.stderr, flush=True)
     names = [p.name for p in planners]
     lines = ["| world | worlds | load s | us/query | us/ray | " + " | ".join(f"{n} ms/target (success, queries, rays)" for n in names) + " |",
