@@ -32,7 +32,7 @@ would cast rays faster, but pybullet never frees meshes made from vertex lists (
 resetSimulation or disconnect) and caches meshes loaded from files by name, which rules meshes out for
 endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's meshes are
 not pybullet's at all: their rays are cast through the same tree as their clearance
-(gsj_env.meshbvh.bvh_rays: exact ray-triangle hits, the fractions pybullet's rayTestBatch gives to 1e-6,
+(gsj_env.meshrays.bvh_rays: exact ray-triangle hits, the fractions pybullet's rayTestBatch gives to 1e-6,
 tests/env/test_meshbvh.py), and they are built in pybullet only as visual shapes when the Sim renders
 (one per load: that memory is pybullet's).
 
@@ -54,7 +54,8 @@ import pybullet as pb
 from gsj_core import Chain
 
 from .geometry import link_quaternion
-from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, bvh_rays, merge_meshes
+from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
+from .meshrays import bvh_rays
 
 __all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "has_display"]
 

@@ -9,9 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gsj_env.meshbvh import (LEAF_TRIANGLES, MESH_TOL, build_bvh, bvh_clearance, bvh_rays, merge_meshes, node_bound,
+from gsj_env.meshbvh import (LEAF_TRIANGLES, MESH_TOL, build_bvh, bvh_clearance, merge_meshes, node_bound,
                              point_triangle_distance, segment_box_distance, segment_segment_distance,
                              segment_triangle_distance)
+from gsj_env.meshrays import bvh_rays
 
 coord = st.floats(-2.0, 2.0, allow_nan=False, allow_infinity=False)
 point = st.tuples(coord, coord, coord)
@@ -354,7 +355,7 @@ def ref_ray_fractions(V, F, origins, ends):
 
 
 def test_rays_match_pybullets_rays():
-    """The tree's rays (gsj_env.meshbvh.bvh_rays) against pybullet's rayTestBatch on the same mesh (one
+    """The tree's rays (gsj_env.meshrays.bvh_rays) against pybullet's rayTestBatch on the same mesh (one
     concave mesh body, collision margin 0): the same rays hit, at the same fractions to 1e-6."""
     V, F = prism(300, sides=24)                     # 14k triangles: one pybullet shape
     rng = np.random.default_rng(5)
