@@ -5,9 +5,10 @@ radius delta = ``chain.link_radius`` around its axis segment O_{k-1} O_k, and it
 distance from the capsule surface to the nearest wall, ``getClosestPoints(capsule, wall, margin)``:
 
 * exact where it is below ``margin`` (the query bound), reported as ``margin`` ("at least") above it;
-  exact on box faces and on triangle meshes (the Sim sets pybullet's 0.001 collision margin of meshes
-  to 0), but pybullet rounds the edges and corners of boxes by that margin, so near a box edge a
-  clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large (tests/env/test_sim.py);
+  exact on box faces, but pybullet rounds the edges and corners of boxes by its 0.001 collision margin,
+  so near a box edge a clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large
+  (tests/env/test_sim.py); against triangle meshes (gsj_env.meshbvh, not pybullet) at most
+  ``MESH_TOL`` = 5e-4 below the exact distance and never above it;
 * <= 0 where the capsule touches or penetrates a wall (negative: pybullet's penetration depth);
 * a link collides iff its clearance <= ``COLLISION_TOL`` = 0.001, which covers that rounding: a
   configuration called collision-free is collision-free with the exact boxes.
@@ -16,17 +17,23 @@ Why boxes: against a static concave triangle mesh, Bullet tests every triangle w
 capsule's axis-aligned box (enlarged by the margin), hundreds for an oblique link inside a tube. The
 procedural worlds are therefore built from convex boxes (compounds of <= MAX_COMPOUND boxes per
 multibody link, pybullet's compound limit), for which the query is an order of magnitude cheaper; its
-cost grows with the margin (more boxes within reach). User meshes stay concave triangle meshes (exact):
-up to 2 LEAF_TRIANGLES triangles as one body; denser ones cut into leaves of LEAF_TRIANGLES triangles,
-each its own body, queried by branch and bound on bounds that never exceed a leaf's distance
-(gsj_env.meshleaves: the same answer as the whole mesh, only the leaves near it queried). User URDFs are
-loaded as given. The costs measured are in docs/env.md and benchmarks/README.md.
+cost grows with the margin (more boxes within reach). User meshes stay exact triangle meshes, but their
+clearance is not pybullet's: a world's meshes are merged into one tree of oriented boxes over their triangles
+(gsj_env.meshbvh, numba) and a link's clearance against them is the signed distance from the
+capsule's surface to the nearest triangle, found by branch and bound to within MESH_TOL below (the cost
+does not grow with the triangles in the capsule's box). Against meshes, a negative clearance is
+the capsule's radius minus its axis's distance to the nearest triangle (down to -radius where the axis
+crosses one), not pybullet's penetration depth. User URDFs are loaded as given and queried by pybullet.
+The costs measured are in docs/env.md and benchmarks/README.md.
 
 Rays (the environments' sensing) are cast with ``rayTestBatch`` against the world only: the arm's
 capsules belong to collision group 2 and rays use the mask of group 1. A triangle mesh of the same walls
 would cast rays faster, but pybullet never frees meshes made from vertex lists (even after
 resetSimulation or disconnect) and caches meshes loaded from files by name, which rules meshes out for
-endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). User .obj worlds are meshes
+endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's meshes are
+not pybullet's at all: their rays are cast through the same tree as their clearance
+(gsj_env.meshrays.bvh_rays: exact ray-triangle hits, the fractions pybullet's rayTestBatch gives to 1e-6,
+tests/env/test_meshbvh.py), and they are built in pybullet only as visual shapes when the Sim renders
 (one per load: that memory is pybullet's).
 
 pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
@@ -38,7 +45,6 @@ from __future__ import annotations
 import math
 import os
 import sys
-import tempfile
 import warnings
 from dataclasses import dataclass
 
@@ -48,7 +54,8 @@ import pybullet as pb
 from gsj_core import Chain
 
 from .geometry import link_quaternion
-from .meshleaves import LEAF_TRIANGLES, Leaves, segment_leaf_bounds, split_leaves
+from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
+from .meshrays import bvh_rays
 
 __all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "has_display"]
 
@@ -61,6 +68,8 @@ MAX_COMPOUND = 16
 #: multibody links per world body (a few bodies keep each createMultiBody call small)
 _LINKS_PER_BODY = 64
 _WORLD_GROUP, _ARM_GROUP = 1, 2
+#: the most vertices / triangles of one mesh shape made from lists (pybullet's shared-memory command)
+_MESH_VERTS, _MESH_TRIANGLES = 20000, 20000
 
 
 def has_display() -> bool:
@@ -86,13 +95,13 @@ class Check:
 
 
 class _Slot:
-    __slots__ = ("bodies", "offset", "key", "leaves")
+    __slots__ = ("bodies", "offset", "key", "mesh")
 
-    def __init__(self, bodies, offset, key, leaves=None):
-        self.bodies = bodies
+    def __init__(self, bodies, offset, key, mesh=None):
+        self.bodies = bodies          # the pybullet bodies the clearance queries ask (boxes, URDF)
         self.offset = offset
         self.key = key
-        self.leaves = leaves          # None, or (leaf bodies, gsj_env.meshleaves.Leaves)
+        self.mesh = mesh              # None, or the world's meshes as one gsj_env.meshbvh.MeshBVH
 
 
 class Sim:
@@ -132,6 +141,7 @@ class Sim:
             pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
         self.query_count = 0
         self.ray_count = 0
+        self._radius = float(chain.link_radius)
         self._slots: list[_Slot] = []
         self._active: _Slot | None = None
         self._spacing = 4.0 * float(chain.reach) + 20.0
@@ -242,14 +252,12 @@ class Sim:
         boxes, groups = world.boxes, world.groups
         if boxes is not None and len(boxes):
             bodies += self._build_boxes(boxes, groups, offset, world.box_colours)
-        leaf_bodies, leaf_sets = [], []
-        for verts, faces in world.meshes:
-            if len(faces) > 2 * LEAF_TRIANGLES:
-                lb, ls = self._build_leaves(verts, faces, offset)
-                leaf_bodies += lb
-                leaf_sets.append(ls)
-            else:
-                bodies.append(self._build_mesh(verts, faces, offset))
+        mesh = None
+        if world.meshes:
+            verts, faces = merge_meshes(world.meshes)
+            mesh = build_bvh(verts, faces)
+            if self.visual:                      # pictures only: the queries and rays use the tree
+                self._build_mesh_visual(verts, faces, mesh.order, offset)
         if world.urdf is not None:
             try:
                 body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
@@ -259,12 +267,7 @@ class Sim:
             for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
                 pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
             bodies.append(body)
-        leaves = None
-        if leaf_bodies:
-            leaves = (tuple(leaf_bodies), Leaves([f for ls in leaf_sets for f in ls.faces],
-                                                 *[np.concatenate([getattr(ls, k) for ls in leaf_sets])
-                                                   for k in ("centre", "radius", "normal", "lo", "hi")]))
-        slot = _Slot(tuple(bodies), offset, key, leaves)
+        slot = _Slot(tuple(bodies), offset, key, mesh)
         self._slots.append(slot)
         # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
         # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
@@ -356,65 +359,31 @@ class Sim:
             bodies.append(body)
         return bodies
 
-    def _build_leaves(self, verts, faces, offset):
-        """A dense mesh as leaves (gsj_env.meshleaves): one exact concave mesh body per leaf, and when
-        visual one body carrying the whole mesh's visual shape (no collision shape)."""
+    def _build_mesh_visual(self, verts, faces, order, offset):
+        """A mesh as pybullet bodies without collision shapes, for the pictures (queries and rays never
+        see them): one body when it fits one shared-memory command (<= _MESH_VERTS vertices and
+        _MESH_TRIANGLES triangles), else pieces of consecutive triangles in ``order``."""
         c = self.client
-        verts = np.asarray(verts, float)
-        leaves = split_leaves(verts, faces)
-        bodies = []
-        for lf in leaves.faces:
-            used, local = np.unique(lf, return_inverse=True)
-            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts[used].tolist(),
-                                          indices=local.reshape(-1).tolist(), flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
-                                          physicsClientId=c)
-            if col < 0:
-                raise ValueError("world: pybullet rejected a piece of the mesh")
-            body = pb.createMultiBody(0, col, -1, basePosition=offset, physicsClientId=c)
-            pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
-            pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
-            bodies.append(body)
-        if self.visual:
-            self._build_mesh(verts, faces, offset, collision=False)
-        return bodies, leaves
-
-    def _build_mesh(self, verts, faces, offset, collision: bool = True):
-        c = self.client
-        visual = self.visual
         verts = np.asarray(verts, float)
         faces = np.asarray(faces, np.int64)
-        if len(verts) <= 20000 and faces.size <= 60000:
-            col = -1 if not collision else pb.createCollisionShape(
-                pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
-                flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
-            vis = -1
-            if visual:
-                vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts.tolist(), indices=faces.ravel().tolist(),
-                                           rgbaColor=[0.6, 0.65, 0.7, 1.0], physicsClientId=c)
-        else:                       # too large for one shared-memory command: through a temporary file
-            fd, path = tempfile.mkstemp(suffix=".obj")
-            try:
-                with os.fdopen(fd, "w") as fh:
-                    fh.write("".join(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in verts))
-                    fh.write("".join(f"f {a + 1} {b + 1} {d + 1}\n" for a, b, d in faces))
-                col = -1 if not collision else pb.createCollisionShape(
-                    pb.GEOM_MESH, fileName=path, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
-                vis = -1
-                if visual:
-                    vis = pb.createVisualShape(pb.GEOM_MESH, fileName=path, rgbaColor=[0.6, 0.65, 0.7, 1.0],
-                                               physicsClientId=c)
-            finally:
-                os.unlink(path)
-        if collision and col < 0:
-            raise ValueError("world: pybullet rejected the mesh")
-        body = pb.createMultiBody(0, col, vis, basePosition=offset, physicsClientId=c)
-        if not collision:
-            return body
-        pb.setCollisionFilterGroupMask(body, -1, _WORLD_GROUP, -1, physicsClientId=c)
-        # exact geometry: pybullet pads triangle meshes by a 0.001 collision margin (distances 0.001 short);
-        # (not for boxes: a zero margin makes rays miss compounds, and box edges stay rounded anyway)
-        pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=c)
-        return body
+        if len(verts) <= _MESH_VERTS and len(faces) <= _MESH_TRIANGLES:
+            pieces = [faces]
+        else:
+            f = faces[order]
+            pieces, todo = [], [f[k:k + _MESH_TRIANGLES] for k in range(0, len(f), _MESH_TRIANGLES)]
+            while todo:
+                piece = todo.pop()
+                if len(np.unique(piece)) > _MESH_VERTS:
+                    todo += [piece[:len(piece) // 2], piece[len(piece) // 2:]]
+                else:
+                    pieces.append(piece)
+        for piece in pieces:
+            used, local = np.unique(piece, return_inverse=True)
+            vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts[used].tolist(), indices=local.reshape(-1).tolist(),
+                                       rgbaColor=[0.6, 0.65, 0.7, 1.0], physicsClientId=c)
+            if vis < 0:
+                raise ValueError("world: pybullet rejected the mesh")
+            pb.createMultiBody(0, -1, vis, basePosition=offset, physicsClientId=c)
 
     # ------------------------------------------------------------------ queries
     def segment_clearance(self, a, b, length: float | None = None) -> float:
@@ -439,46 +408,36 @@ class Sim:
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
         if length is None:
             length = d
-        body = self._caps_exact.get(length)
-        if body is None:
-            body = self._capsule_for(length)
-        if d > 0.0:
-            q = link_quaternion(dx / d, dy / d, dz / d)
-        else:
-            q = (0.0, 0.0, 0.0, 1.0)
-        o = self._active.offset
-        c = self.client
-        pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
-                                           q, physicsClientId=c)
+        slot = self._active
         self.query_count += 1
         best = self.margin
-        for wb in self._active.bodies:
-            for pt in pb.getClosestPoints(body, wb, self.margin, physicsClientId=c):
-                if pt[8] < best:
-                    best = pt[8]
-        leaves = self._active.leaves
-        if leaves is not None:
-            best = self._leaf_clearance(body, leaves, (ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz),
-                                        (dx / d, dy / d, dz / d) if d > 0.0 else (0.0, 0.0, 1.0), float(length), best)
-        return best
-
-    def _leaf_clearance(self, body, leaves, mid, direction, length, best):
-        """Branch and bound over a dense mesh's leaves (gsj_env.meshleaves): exact, leaves near the answer only."""
-        leaf_bodies, bounds = leaves
-        half = 0.5 * length
-        p0 = [mid[k] - half * direction[k] for k in range(3)]
-        p1 = [mid[k] + half * direction[k] for k in range(3)]
-        lb = segment_leaf_bounds(p0, p1, bounds, float(self.chain.link_radius))
-        cand = np.flatnonzero(lb < best)
-        if cand.size == 0:
-            return best
-        c = self.client
-        for k in cand[np.argsort(lb[cand], kind="stable")].tolist():
-            if lb[k] >= best:
-                break
-            for pt in pb.getClosestPoints(body, leaf_bodies[k], max(best, 1e-9), physicsClientId=c):
-                if pt[8] < best:
-                    best = pt[8]
+        if slot.bodies:
+            body = self._caps_exact.get(length)
+            if body is None:
+                body = self._capsule_for(length)
+            if d > 0.0:
+                q = link_quaternion(dx / d, dy / d, dz / d)
+            else:
+                q = (0.0, 0.0, 0.0, 1.0)
+            o = slot.offset
+            c = self.client
+            pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
+                                               q, physicsClientId=c)
+            for wb in slot.bodies:
+                for pt in pb.getClosestPoints(body, wb, self.margin, physicsClientId=c):
+                    if pt[8] < best:
+                        best = pt[8]
+        mesh = slot.mesh
+        if mesh is not None:
+            # the capsule's axis: ``length`` centred on the segment's midpoint, along it (as the pybullet body)
+            if d > 0.0:
+                h = 0.5 * length / d
+                ux, uy, uz = h * dx, h * dy, h * dz
+            else:
+                ux, uy, uz = 0.0, 0.0, 0.5 * length
+            mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+            best = bvh_clearance(mesh.tri, mesh.box, mesh.node, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz,
+                                 self._radius, best, MESH_TOL)
         return best
 
     def link_clearance(self, link: int, a, b) -> float:
@@ -535,15 +494,23 @@ class Sim:
         list of float
             Hit fractions along each ray, 1.0 where nothing is hit.
         """
-        o = self._active.offset
+        slot = self._active
+        mesh = slot.mesh
+        self.ray_count += len(origins)
+        if mesh is not None:
+            got = bvh_rays(mesh.tri, mesh.box, mesh.node, np.asarray(origins, float).reshape(-1, 3),
+                           np.asarray(ends, float).reshape(-1, 3)).tolist()
+            if not slot.bodies:
+                return got
+        o = slot.offset
         if o[0] or o[1] or o[2]:
             fr = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in origins]
             to = [(p[0] + o[0], p[1] + o[1], p[2] + o[2]) for p in ends]
         else:
             fr, to = origins, ends
-        self.ray_count += len(fr)
         out = pb.rayTestBatch(fr, to, collisionFilterMask=_WORLD_GROUP, physicsClientId=self.client)
-        return [h[2] if h[0] >= 0 else 1.0 for h in out]
+        hits = [h[2] if h[0] >= 0 else 1.0 for h in out]
+        return hits if mesh is None else [min(x, y) for x, y in zip(hits, got)]
 
     # ------------------------------------------------------------------ rendering
     def pose_arm(self, joints, target=None) -> None:
