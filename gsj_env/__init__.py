@@ -18,6 +18,12 @@ docs/env.md documents the whole API.
 
 import gymnasium as _gym
 
+import os as _os
+
+from gsj_core.numba_cache import refresh_cache as _refresh_cache
+
+_refresh_cache(_os.path.dirname(__file__))     # the mesh kernels' cache, as gsj_core's (gsj_core/numba_cache.py)
+
 from . import worlds
 from .arms import ArmSampler
 from .observation import OBS_VERSION
