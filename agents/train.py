@@ -34,6 +34,7 @@ from .cli_args import check_dir
 from .errors import UserError
 from .metadata import metadata_path, read_metadata
 from .model import chain_dict, export_numpy, observation_probe
+from .pathmodel import path_observation_probe
 from .runs import interrupt_on_signals, run_model, signals_ignored, zip_timesteps
 from .zoo import import_path, load_hyperparams, split_hyperparams
 
@@ -182,7 +183,7 @@ def env_facts(env) -> dict:
     dict
         ``obs_shape``, ``action_shape``, ``obs_version`` (the env's ``obs_version``), ``chain``
         (:func:`agents.model.chain_dict`), ``obs_probe`` (:func:`agents.model.observation_probe` in that
-        layout; for a chain the paper's world is not defined for, ``obs_probe_error`` says why there is
+        layout, for gsj/TunnelPath-v0 :func:`agents.pathmodel.path_observation_probe`; for a chain the paper's world is not defined for, ``obs_probe_error`` says why there is
         none); for an env drawing its arms (``arms``), ``arms`` (the ranges) and the probe of the paper's
         arm.
     """
@@ -198,7 +199,10 @@ def env_facts(env) -> dict:
         facts["arms"] = u.arms.to_dict()
         chain = Chain.paper()
     try:
-        facts["obs_probe"] = observation_probe(chain, u.obs_version)
+        if isinstance(u, TunnelPathEnv):
+            facts["obs_probe"] = path_observation_probe(chain)
+        else:
+            facts["obs_probe"] = observation_probe(chain, u.obs_version)
     except ValueError as exc:       # a chain the paper's world is not defined for (n != 5): said in the JSON
         facts["obs_probe_error"] = f"{type(exc).__name__}: {exc}"
     return facts

@@ -14,20 +14,18 @@ from gymnasium import spaces
 
 from gsj_core import Chain
 
-from .. import geometry as geo
-from ..observation import fan_directions
+from ..pathobs import PathObservation, PathPrevious, place_waypoint
 from ..sim import COLLISION_TOL
 from ._base import ENV_MARGIN, TunnelEnvBase, clip_action, parse_action, reward_weights
 
-__all__ = ["TunnelPathEnv", "DEFAULT_PATH_REWARD"]
+__all__ = ["TunnelPathEnv", "DEFAULT_PATH_REWARD", "PATH_OBS_VERSION"]
 
 #: reward weights (class doc)
 DEFAULT_PATH_REWARD = {"waypoint": 0.5, "clearance": 0.1, "clearance_ref": 0.05, "continuity": 0.2,
                        "continuity_ref": 0.1, "failure": 1.0, "path": 1.0, "invalid_action": 1.0}
-#: lateral rays per reference joint
-_LATERAL = 6
-_RAY = 1.0
-
+#: the name of this env's observation layout (models record it as ``obs_version``; not a layout of
+#: gsj_env.observation.LAYOUTS, which are TunnelReach's)
+PATH_OBS_VERSION = "path-1"
 
 class TunnelPathEnv(TunnelEnvBase):
     """Follow the world's path of W targets: step t solves waypoint t with one complete configuration.
@@ -58,11 +56,13 @@ class TunnelPathEnv(TunnelEnvBase):
     (collision-free, within the joint box), ``+clearance * min(c, ref)/ref`` with c its smallest link
     clearance, ``-continuity * min(1, d / continuity_ref)`` with d the largest change of a joint angle
     from the previous waypoint (rad); a collision, a dead end or a joint-box violation gives ``-failure``
-    and ends the episode; completing the path adds ``+path``.
+    and ends the episode; so does a joint step larger than ``max_joint_step`` (when given); completing
+    the path adds ``+path``.
 
     **info** (no NaN: unknown values are None, unmeasured clearances inf, unplaced joints 0 with
     ``placed`` False): ``is_success`` (the whole path followed), ``waypoint``, ``waypoint_success``,
-    ``termination_reason`` ("", "complete", "collision", "dead_end", "joint_limits", "invalid_action"),
+    ``termination_reason`` ("", "complete", "collision", "dead_end", "joint_limits", "joint_step",
+    "invalid_action"),
     ``min_clearance``, ``clearance``, ``joints``, ``beta``, ``gamma``, ``distances``, ``branches``,
     ``roll_error``, ``within_limits``, ``collision_free``, ``continuity`` (rad), ``action_clipped``,
     ``action_excess``, ``reward_terms``, ``world``, ``queries`` (link clearances this waypoint used).
@@ -79,36 +79,33 @@ class TunnelPathEnv(TunnelEnvBase):
         As gsj/TunnelReach-v0 (gsj_env.envs._base: :class:`TunnelEnvBase`).
     reward : dict of str to float, optional
         Weights replacing some of ``DEFAULT_PATH_REWARD``.
+    max_joint_step : float, optional
+        Largest change of any joint angle between consecutive waypoints (rad) a path may have: a larger
+        one ends the episode as a failure ("joint_step"). Default None: no limit (only the continuity
+        penalty).
     """
 
     _path_worlds = True
+    obs_version = PATH_OBS_VERSION
 
     def __init__(self, chain: Chain | None = None, world=None, target=None, suite: str | None = None,
                  family: str = "train", render_mode: str | None = None, margin: float = ENV_MARGIN,
                  pool_size: int = 16, refresh_every: int = 2000, suite_order: str = "random",
-                 reward: dict | None = None, render_size: tuple = (480, 360)):
+                 reward: dict | None = None, render_size: tuple = (480, 360), max_joint_step: float | None = None):
         if target is not None and world is None:
             raise ValueError("target: TunnelPath takes its targets from the world's path (use world=)")
         super().__init__(chain, world, target, suite, family, render_mode, margin, pool_size, refresh_every,
                          suite_order, render_size)
         self.reward_weights = reward_weights(DEFAULT_PATH_REWARD, reward, positive=("clearance_ref", "continuity_ref"))
+        if max_joint_step is not None and (isinstance(max_joint_step, bool) or not isinstance(max_joint_step, (int, float))
+                                           or not math.isfinite(max_joint_step) or max_joint_step <= 0):
+            raise ValueError(f"max_joint_step: expected a positive number of radians or None, got {max_joint_step!r}")
+        self.max_joint_step = None if max_joint_step is None else float(max_joint_step)
         n = self.chain.n
         self._n = n
-        S = n - 2
-        self.action_space = spaces.Box(-1.0, 1.0, (3 * S,), dtype=np.float32)
-        blocks = [(1, 0.0, 1.0), (6, -2.0, 2.0), (3, -1.0, 1.0), (3 * (n - 1) + 1, -2.0, 2.0),
-                  (2 * n - 5, -1.0, 2.0), (S, -1.0, 1.0), (_LATERAL * (n - 1), 0.0, 1.0)]
-        low, high = [], []
-        for size, lo, hi in blocks:
-            low += [lo] * size
-            high += [hi] * size
-        self._low = np.array(low, np.float32)
-        self._high = np.array(high, np.float32)
-        self.observation_space = spaces.Box(self._low, self._high, dtype=np.float32)
-        b = self.consts.bounds
-        self._dlo = [float(x) for x in b.lower]
-        self._dspan = [max(float(h - l), 1e-9) for l, h in zip(b.lower, b.upper)]
-        self._lat = [(d[1], d[2]) for d in fan_directions(((90.0, _LATERAL),))]
+        self.action_space = spaces.Box(-1.0, 1.0, (3 * (n - 2),), dtype=np.float32)
+        self.obs_builder = PathObservation(self.consts)
+        self.observation_space = spaces.Box(self.obs_builder.low, self.obs_builder.high, dtype=np.float32)
         self._done = True
         self._rows = None
         self._targets = None
@@ -121,58 +118,8 @@ class TunnelPathEnv(TunnelEnvBase):
 
     # ------------------------------------------------------------------ observation
     def _observe(self):
-        n = self._n
-        prob = self.problem
-        inv_r = 1.0 / self.consts.reach
-        W = self._W
-        t = min(self._t, W - 1)
-        tip = self._targets[t]
-        pn, an = tip.p_n, tip.a_n
-        out = [t / max(W - 1, 1), pn[0] * inv_r, pn[1] * inv_r, pn[2] * inv_r, an[0], an[1], an[2]]
-        if t + 1 < W:
-            q = self._targets[t + 1].p_n
-            out += [(q[0] - pn[0]) * inv_r, (q[1] - pn[1]) * inv_r, (q[2] - pn[2]) * inv_r]
-        else:
-            out += [0.0, 0.0, 0.0]
-        prev = self._prev
-        if prev is not None:
-            for k in range(1, n):
-                r = prev[k]
-                out += [r[0] * inv_r, r[1] * inv_r, r[2] * inv_r]
-            out.append(1.0)
-            out += [(d - lo) / sp for d, lo, sp in zip(self._prev_dist, self._dlo, self._dspan)]
-            out += [1.0 if b else -1.0 for b in self._prev_br]
-            refs = [prev[k] for k in range(0, n)]
-        else:
-            out += [0.0] * (3 * (n - 1) + 1)
-            out += [0.0] * (2 * n - 5)
-            out += [0.0] * (n - 2)
-            p = tip.o_n1
-            refs = [(p[0] * k / (n - 1), p[1] * k / (n - 1), p[2] * k / (n - 1)) for k in range(0, n)]
-        if self._done:
-            out += [1.0] * (_LATERAL * (n - 1))
-        else:
-            origins, ends = [], []
-            for k in range(1, n):
-                a, b = refs[k - 1], refs[k]
-                tx, ty, tz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-                tn = math.sqrt(tx * tx + ty * ty + tz * tz) or 1.0
-                e1 = (tx / tn, ty / tn, tz / tn)
-                if abs(e1[0]) < 0.9:
-                    ux, uy, uz = 0.0, e1[2], -e1[1]
-                else:
-                    ux, uy, uz = -e1[2], 0.0, e1[0]
-                un = math.sqrt(ux * ux + uy * uy + uz * uz)
-                u = (ux / un, uy / un, uz / un)
-                v = (e1[1] * u[2] - e1[2] * u[1], e1[2] * u[0] - e1[0] * u[2], e1[0] * u[1] - e1[1] * u[0])
-                for cw, sw in self._lat:
-                    origins.append(b)
-                    ends.append((b[0] + _RAY * (cw * u[0] + sw * v[0]), b[1] + _RAY * (cw * u[1] + sw * v[1]),
-                                 b[2] + _RAY * (cw * u[2] + sw * v[2])))
-            out += prob.rays(origins, ends)
-        obs = np.array(out, np.float32)
-        np.clip(obs, self._low, self._high, out=obs)
-        return obs
+        prev = None if self._prev is None else PathPrevious(self._prev, self._prev_dist, self._prev_br)
+        return self.obs_builder.build(self.problem, self._targets, self._t, prev, ended=self._done)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple:
@@ -252,48 +199,41 @@ class TunnelPathEnv(TunnelEnvBase):
 
     # ------------------------------------------------------------------ the parts of a step
     def _place_all(self, acts):
-        """Place O_{n-2}..O_1 for the current waypoint, measuring every link as it is fixed
-        (Problem.segment_clearance, counted). Returns the rows, the clearances (NaN: not measured) and
-        why it stopped early ("collision", "dead_end"; "" when complete)."""
+        """Place O_{n-2}..O_1 for the current waypoint (gsj_env.pathobs.place_waypoint) and measure the
+        links in the order they are fixed (Problem.segment_clearance, counted), stopping at the first
+        collision (the joints below it then count as unplaced). Returns the rows, the clearances (NaN: not
+        measured) and why it stopped early ("collision", "dead_end"; "" when complete)."""
         n = self._n
         prob = self.problem
-        c = self.consts
         tip = self._targets[self._t]
         prob.use_tip(tip)
-        nan = (math.nan, math.nan, math.nan)
-        rows = [nan] * (n + 1)
-        rows[0] = (0.0, 0.0, 0.0)
-        rows[n - 1] = tip.o_n1
-        rows[n] = tip.p_n
-        self._rows = rows
+        rows, dead = place_waypoint(self.consts, tip, acts, self._prev)
         clear = [math.nan] * n
         clear[n - 1] = prob.tip_clearance
+        hit = 0
         if clear[n - 1] <= COLLISION_TOL:
+            hit = n - 1
+        else:
+            for i in range(n - 2, dead, -1):
+                joint = rows[i]
+                if i == 1:
+                    clear[1] = prob.segment_clearance(joint, rows[2], 2)
+                    clear[0] = prob.segment_clearance(rows[0], joint, 1) if clear[1] > COLLISION_TOL else math.nan
+                    if clear[1] <= COLLISION_TOL or clear[0] <= COLLISION_TOL:
+                        hit = 1
+                        break
+                else:
+                    clear[i] = prob.segment_clearance(joint, rows[i + 1], i + 1)
+                    if clear[i] <= COLLISION_TOL:
+                        hit = i
+                        break
+        if hit:
+            nan = (math.nan, math.nan, math.nan)
+            rows = [rows[0]] + [nan] * (hit - 1) + rows[hit:]
+        self._rows = rows
+        if hit:
             return rows, clear, "collision"
-        for k, i in enumerate(range(n - 2, 0, -1)):
-            iv = c.interval(i, rows[i + 1], rows[i + 2])
-            if not iv.ok:
-                return rows, clear, "dead_end"
-            a0, a1, a2 = acts[3 * k], acts[3 * k + 1], acts[3 * k + 2]
-            if self._prev is None:
-                joint = geo.place(iv, a0, a1, a2)[0]
-            else:
-                j_pos, theta, phi, _ = geo.place(iv, a0, a1, 1.0)
-                j_neg = geo.place_theta_phi(iv, theta, -phi)
-                p = self._prev[i]
-                near_pos = math.dist(j_pos, p) <= math.dist(j_neg, p)
-                joint = (j_pos if near_pos else j_neg) if a2 >= 0.0 else (j_neg if near_pos else j_pos)
-            rows[i] = joint
-            if i == 1:
-                clear[1] = prob.segment_clearance(joint, rows[2], 2)
-                clear[0] = prob.segment_clearance(rows[0], joint, 1) if clear[1] > COLLISION_TOL else math.nan
-                if clear[1] <= COLLISION_TOL or clear[0] <= COLLISION_TOL:
-                    return rows, clear, "collision"
-            else:
-                clear[i] = prob.segment_clearance(joint, rows[i + 1], i + 1)
-                if clear[i] <= COLLISION_TOL:
-                    return rows, clear, "collision"
-        return rows, clear, ""
+        return rows, clear, "dead_end" if dead else ""
 
     def _fail(self, reason, rows, clear, clipped, excess):
         """The step that failed before the arm was complete: ``-failure``, the episode ends."""
@@ -327,6 +267,9 @@ class TunnelPathEnv(TunnelEnvBase):
             terms["continuity"] = -w["continuity"] * min(1.0, cont / w["continuity_ref"])
         if not ev.within_limits:
             reason = "joint_limits"
+            terms["failure"] = -w["failure"]
+        elif self.max_joint_step is not None and cont > self.max_joint_step:      # (NaN at the first waypoint)
+            reason = "joint_step"
             terms["failure"] = -w["failure"]
         else:
             terms["waypoint"] = w["waypoint"]

@@ -1,0 +1,148 @@
+"""The learned path policy's pieces (gsj/TunnelPath-v0): where it ships, its observation probe and the
+checks that a model fits a path problem.
+
+A leaf of ``agents`` beside :mod:`agents.model` (whose :class:`~agents.model.NumpyPolicy` and
+:func:`~agents.model.load_policy` it uses): :mod:`agents.train` writes the probe into a path model's
+metadata, the path planners (:mod:`agents.paths`) check it before they use the model.
+
+A path model is refused with :class:`~agents.errors.ModelMismatch` when its JSON names another env
+(a TunnelReach model), another arm, another observation layout (``obs_version``, the env's
+``PATH_OBS_VERSION``) or another observation (its ``obs_probe``: the first observation of the paper's
+first path, :func:`path_observation_probe`), or when its sizes differ from the env's.
+"""
+
+from __future__ import annotations
+
+import os
+from importlib import resources
+
+import numpy as np
+
+import gsj_env
+from gsj_core import Chain
+from gsj_env.envs.tunnel_path import PATH_OBS_VERSION, TunnelPathEnv
+
+from .errors import ModelMismatch
+from .model import PROBE_TOL, NumpyPolicy, load_policy
+
+__all__ = ["PATH_MODEL", "default_path_model_path", "path_observation_probe", "check_path_model",
+           "load_path_policy"]
+
+#: the shipped path policy (agents/models/), trained by the command in docs/training.md
+PATH_MODEL = "tunnelpath_ppo.zip"
+
+
+def default_path_model_path() -> str:
+    """Path of the shipped path policy.
+
+    Returns
+    -------
+    str
+        ``agents/models/tunnelpath_ppo.zip`` inside the installed package.
+    """
+    return str(resources.files("agents").joinpath("models", PATH_MODEL))
+
+
+def path_observation_probe(chain: Chain | None = None) -> list:
+    """A fingerprint of gsj/TunnelPath-v0's observation (layout and computation, rays included).
+
+    The first observation of the paper's first path (``gsj_env.worlds.path_suite("paper")`` world 0:
+    the Section 4.1 pose in its cylinder), rounded to 1e-4; it does not depend on how the procedural
+    tunnels are generated.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain, optional
+        Default the paper's arm.
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    ValueError
+        For a chain the paper's paths are not defined for (n != 5).
+    """
+    env = TunnelPathEnv(chain=chain, suite="paper", suite_order="cycle")
+    try:
+        obs, _ = env.reset(seed=0, options={"index": 0})
+    finally:
+        env.close()
+    return [round(float(x), 4) for x in obs]
+
+
+def load_path_policy(model_path: str | os.PathLike | None = None) -> NumpyPolicy:
+    """The numpy policy of a path model (default the shipped one) with its metadata.
+
+    Parameters
+    ----------
+    model_path : str or os.PathLike, optional
+        An SB3 zip (its ``.npz`` and ``.json`` beside it); default :func:`default_path_model_path`.
+
+    Returns
+    -------
+    agents.model.NumpyPolicy
+
+    Raises
+    ------
+    FileNotFoundError
+        When neither the zip nor its ``.npz`` exists.
+    ModelMismatch
+        When its metadata names another env than gsj/TunnelPath-v0.
+    """
+    pol = load_policy(model_path if model_path is not None else default_path_model_path())
+    env_id = pol.meta.get("env_id")
+    if env_id is not None and env_id != gsj_env.PATH_ID:
+        raise ModelMismatch(f"{pol.meta.get('path', 'the model')} was trained on {env_id}, a path planner needs "
+                            f"a {gsj_env.PATH_ID} model (docs/training.md)")
+    return pol
+
+
+def check_path_model(policy: NumpyPolicy, env: TunnelPathEnv) -> None:
+    """Refuse a model that was not trained for this path env's arm and observation.
+
+    Compares the metadata's ``env_id``, chain, ``obs_version`` (:data:`PATH_OBS_VERSION`) and
+    ``obs_probe`` (against :func:`path_observation_probe`, within :data:`agents.model.PROBE_TOL`; once
+    per loaded model), and the observation and action sizes against ``env``'s spaces.
+
+    Parameters
+    ----------
+    policy : agents.model.NumpyPolicy
+    env : gsj_env.envs.tunnel_path.TunnelPathEnv
+
+    Raises
+    ------
+    ModelMismatch
+        Naming what differs.
+    """
+    meta = policy.meta
+    where = meta.get("path", "the model")
+    env_id = meta.get("env_id")
+    if env_id is not None and env_id != gsj_env.PATH_ID:
+        raise ModelMismatch(f"{where} was trained on {env_id}, not {gsj_env.PATH_ID}")
+    chain = env.chain
+    mc = meta.get("chain")
+    if mc:
+        if int(mc.get("n", -1)) != chain.n:
+            raise ModelMismatch(f"{where} was trained for an arm of n = {mc.get('n')} joints, this path has n = {chain.n}")
+        for key in ("lengths", "twists", "beta_lo", "beta_hi", "gamma_lo", "gamma_hi"):
+            want = np.asarray(mc.get(key, []), float)
+            have = np.asarray(getattr(chain, key), float)
+            if want.shape != have.shape or not np.allclose(want, have, rtol=1e-6, atol=1e-9):
+                raise ModelMismatch(f"{where} was trained for another arm ({key} {np.round(want, 4).tolist()} "
+                                    f"vs {np.round(have, 4).tolist()})")
+    ver = meta.get("obs_version", PATH_OBS_VERSION)
+    if str(ver) != PATH_OBS_VERSION:
+        raise ModelMismatch(f"{where} was trained with observation version {ver!r}, gsj/TunnelPath-v0 builds "
+                            f"{PATH_OBS_VERSION!r}: retrain it (docs/training.md)")
+    if policy.obs_dim != env.observation_space.shape[0] or policy.act_dim != env.action_space.shape[0]:
+        raise ModelMismatch(f"{where} takes observations of size {policy.obs_dim} and gives {policy.act_dim} actions; "
+                            f"this path env has {env.observation_space.shape[0]} and {env.action_space.shape[0]}")
+    probe = meta.get("obs_probe")
+    if probe is not None and not policy.probe_checked:
+        now = path_observation_probe(chain)
+        if len(now) != len(probe) or np.max(np.abs(np.asarray(now) - np.asarray(probe))) > PROBE_TOL:
+            raise ModelMismatch(f"{where} was trained on another observation (its probe state, the paper's first "
+                                f"path, is observed differently by this gsj_env): retrain it (docs/training.md)")
+        policy.probe_checked = True
