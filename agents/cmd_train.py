@@ -50,6 +50,8 @@ def register(subparsers) -> None:
     p.add_argument("--eval-freq", type=int, default=50_000, help="evaluate on the held-out suite every N env steps (<= 0: never; default 50000)")
     p.add_argument("--eval-episodes", type=int, default=None, help="episodes per evaluation (default: the whole suite)")
     p.add_argument("--eval-suite", default=None, help="suite of the EvalCallback and of best/ ('' for none; default agents.train.EVAL_SUITE, validation: never drawn in training, disjoint from the heldout test suite)")
+    p.add_argument("--eval-env-kwargs", nargs="+", default=None, metavar="KEY:VALUE",
+                   help="env kwargs of the evaluation env only (e.g. max_joint_step:0.0873 for gsj/TunnelPath-v0)")
     p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every N env steps (<= 0: no checkpoints)")
     p.add_argument("-f", "--log-folder", default="runs", help="root of run folders when --out is not given (default runs)")
     p.add_argument("--out", default=None, help="run folder (default LOG_FOLDER/ppo/<env>_<seed>)")
@@ -115,7 +117,8 @@ def run(args) -> int:
         env_id=env_id, timesteps=None if args.n_timesteps < 0 else args.n_timesteps, seed=args.seed, out=out,
         conf_file=args.conf_file, hyperparams=parse_key_values(args.hyperparams, "--hyperparams"),
         env_kwargs=env_kwargs, eval_freq=args.eval_freq,
-        eval_suite=eval_suite or None, eval_episodes=args.eval_episodes, save_freq=args.save_freq,
+        eval_suite=eval_suite or None, eval_episodes=args.eval_episodes,
+        eval_env_kwargs=parse_key_values(args.eval_env_kwargs, "--eval-env-kwargs"), save_freq=args.save_freq,
         tensorboard=not args.no_tensorboard, tensorboard_log=args.tensorboard_log, progress=args.progress,
         vec_env=args.vec_env, device=args.device, verbose=args.verbose, trained_agent=args.trained_agent,
         mix_env_kwargs=parse_key_values(args.mix_env_kwargs, "--mix-env-kwargs"), mix_envs=args.mix_envs)

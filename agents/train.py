@@ -291,6 +291,8 @@ class TrainSettings:
     the YAML entry (``--hyperparams``). ``env_kwargs``: overrides of the YAML's ``env_kwargs``.
     ``eval_freq``/``save_freq`` in total env steps (<= 0 disables). ``tensorboard`` False: no TB logs.
     ``vec_env``: "dummy" | "subproc". ``eval_suite``: suite of the EvalCallback (None: no evaluation).
+    ``eval_env_kwargs``: overrides of the evaluation env's kwargs only (e.g. ``max_joint_step`` for
+    gsj/TunnelPath-v0: the best model is then the one following most validation paths smoothly).
     ``on_eval``: called as ``on_eval(timesteps, success_rate)`` after each evaluation (``gsj tune`` reports
     the trials' scores through it).
 
@@ -307,6 +309,7 @@ class TrainSettings:
     eval_freq: int = 50_000
     eval_suite: str | None = EVAL_SUITE
     eval_episodes: int | None = None
+    eval_env_kwargs: dict = field(default_factory=dict)
     save_freq: int = 0
     tensorboard: bool = True
     tensorboard_log: str | None = None
@@ -323,7 +326,7 @@ class TrainSettings:
 
 #: the fields of :class:`TrainSettings` stored in a model's metadata (``settings``) for ``--resume``
 RESUMABLE = ("env_id", "timesteps", "seed", "conf_file", "hyperparams", "env_kwargs", "eval_freq", "eval_suite",
-             "eval_episodes", "save_freq", "tensorboard", "tensorboard_log", "vec_env", "device", "verbose",
+             "eval_episodes", "eval_env_kwargs", "save_freq", "tensorboard", "tensorboard_log", "vec_env", "device", "verbose",
              "trained_agent", "mix_env_kwargs", "mix_envs")
 
 
@@ -381,6 +384,8 @@ def _check_settings(s: TrainSettings):
         raise UserError(f"--mix-envs: expected an integer >= 0, got {s.mix_envs!r}")
     if s.mix_envs and not s.mix_env_kwargs:
         raise UserError("--mix-envs: needs --mix-env-kwargs (what the mixed sub-envs change, e.g. family:hard)")
+    if s.eval_env_kwargs and not s.eval_suite:
+        raise UserError("--eval-env-kwargs: given without an evaluation suite (--eval-suite ''); it would be ignored")
     if s.mix_env_kwargs and not s.mix_envs:
         raise UserError("--mix-env-kwargs: given without --mix-envs N (how many sub-envs use them); it would be ignored")
     if s.resume is None:
@@ -439,9 +444,10 @@ def train(s: TrainSettings) -> TrainResult:
     if s.eval_suite and s.eval_freq > 0:
         # (a training distribution of arms is evaluated on the suite of the env's first chain)
         ekw = {k: v for k, v in env_kwargs.items() if k not in ("family", "difficulty", "world_pool", "arms")}
+        ekw.update(s.eval_env_kwargs or {})
         ekw["suite"] = s.eval_suite
         ekw["suite_order"] = "cycle"       # every world of the suite once per evaluation, in order
-        make_env(s.env_id, ekw, "--eval-suite/--env-kwargs").close()
+        make_env(s.env_id, ekw, "--eval-suite/--env-kwargs/--eval-env-kwargs").close()
 
     venv = make_training_env(s.env_id, parts["n_envs"], s.seed, env_kwargs, s.vec_env, s.mix_env_kwargs,
                              s.mix_envs if s.mix_env_kwargs else 0)

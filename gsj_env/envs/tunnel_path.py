@@ -26,6 +26,8 @@ DEFAULT_PATH_REWARD = {"waypoint": 0.5, "clearance": 0.1, "clearance_ref": 0.05,
 #: the name of this env's observation layout (models record it as ``obs_version``; not a layout of
 #: gsj_env.observation.LAYOUTS, which are TunnelReach's)
 PATH_OBS_VERSION = "path-1"
+#: worlds whose path Tips the env keeps (a training pool is 16)
+_TIPS_KEPT = 64
 
 class TunnelPathEnv(TunnelEnvBase):
     """Follow the world's path of W targets: step t solves waypoint t with one complete configuration.
@@ -109,7 +111,7 @@ class TunnelPathEnv(TunnelEnvBase):
         self._done = True
         self._rows = None
         self._targets = None
-        self._targets_of = None
+        self._tips = {}          # id(Problem) -> (Problem, its path's Tips): tip_for once per world and waypoint
 
     def _render_joints(self):
         if self._rows is not None:
@@ -141,9 +143,12 @@ class TunnelPathEnv(TunnelEnvBase):
         world = prob.world
         if world.path is None:
             raise ValueError(f"world: {world.name!r} has no path of targets")
-        if self._targets_of is not prob:
-            self._targets = [prob.tip_for(T) for T in world.path]
-            self._targets_of = prob
+        got = self._tips.get(id(prob))
+        if got is None or got[0] is not prob:
+            if len(self._tips) >= _TIPS_KEPT:
+                self._tips.clear()
+            got = self._tips[id(prob)] = (prob, [prob.tip_for(T) for T in world.path])
+        self._targets = got[1]
         self._W = len(self._targets)
         self._t = 0
         self._prev = None
