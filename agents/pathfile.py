@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import UserError
 
-__all__ = ["read_path", "path_poses", "write_path", "PATH_COLUMNS", "MIN_WAYPOINTS"]
+__all__ = ["read_path", "check_waypoints", "path_poses", "write_path", "PATH_COLUMNS", "MIN_WAYPOINTS"]
 
 #: the columns of a waypoint
 PATH_COLUMNS = ("x", "y", "z", "ax", "ay", "az")
@@ -101,10 +101,33 @@ def _json_rows(text, path, name):
         raise UserError(f"{name}: {path}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
     if not isinstance(doc, dict) or "waypoints" not in doc:
         raise UserError(f'{name}: {path}: expected an object {{"waypoints": [[x, y, z, ax, ay, az], ...]}}')
-    wps = doc["waypoints"]
-    if not isinstance(wps, list):
-        raise UserError(f"{name}: {path}: expected waypoints to be a list of [x, y, z, ax, ay, az]")
-    return [_row(w, f"{name}: {path}: waypoints[{k}]") for k, w in enumerate(wps)]
+    return check_waypoints(doc["waypoints"], f"{name}: {path}").tolist()
+
+
+def check_waypoints(waypoints, where: str) -> np.ndarray:
+    """A JSON list of waypoints checked as a path file's (module doc), e.g. a path-suite file's inline
+    ``"waypoints"``.
+
+    Parameters
+    ----------
+    waypoints : list
+        ``[[x, y, z, ax, ay, az], ...]``.
+    where : str
+        Named in the error, before ``waypoints[k]``.
+
+    Returns
+    -------
+    numpy.ndarray
+        (W, 6) float (the count is not checked: :func:`read_path` does that).
+
+    Raises
+    ------
+    UserError
+        One line naming ``where`` and the waypoint.
+    """
+    if not isinstance(waypoints, list):
+        raise UserError(f"{where}: expected waypoints to be a list of [x, y, z, ax, ay, az]")
+    return np.array([_row(w, f"{where}: waypoints[{k}]") for k, w in enumerate(waypoints)], float).reshape(-1, 6)
 
 
 def _csv_rows(text, path, name):

@@ -20,7 +20,9 @@ import numpy as np
 
 import gsj_env
 from gsj_core import Chain
+from gsj_env import Problem
 from gsj_env.envs.tunnel_path import PATH_OBS_VERSION, TunnelPathEnv
+from gsj_env.pathobs import PathObservation
 
 from .errors import ModelMismatch
 from .model import PROBE_TOL, NumpyPolicy, load_policy
@@ -99,17 +101,18 @@ def load_path_policy(model_path: str | os.PathLike | None = None) -> NumpyPolicy
     return pol
 
 
-def check_path_model(policy: NumpyPolicy, env: TunnelPathEnv) -> None:
-    """Refuse a model that was not trained for this path env's arm and observation.
+def check_path_model(policy: NumpyPolicy, problem: Problem) -> None:
+    """Refuse a model that was not trained for this problem's arm and the path observation.
 
     Compares the metadata's ``env_id``, chain, ``obs_version`` (:data:`PATH_OBS_VERSION`) and
     ``obs_probe`` (against :func:`path_observation_probe`, within :data:`agents.model.PROBE_TOL`; once
-    per loaded model), and the observation and action sizes against ``env``'s spaces.
+    per loaded model), and the observation and action sizes against gsj/TunnelPath-v0's for the chain
+    (:class:`gsj_env.pathobs.PathObservation`, 3 (n-2) actions).
 
     Parameters
     ----------
     policy : agents.model.NumpyPolicy
-    env : gsj_env.envs.tunnel_path.TunnelPathEnv
+    problem : gsj_env.Problem
 
     Raises
     ------
@@ -121,7 +124,7 @@ def check_path_model(policy: NumpyPolicy, env: TunnelPathEnv) -> None:
     env_id = meta.get("env_id")
     if env_id is not None and env_id != gsj_env.PATH_ID:
         raise ModelMismatch(f"{where} was trained on {env_id}, not {gsj_env.PATH_ID}")
-    chain = env.chain
+    chain = problem.chain
     mc = meta.get("chain")
     if mc:
         if int(mc.get("n", -1)) != chain.n:
@@ -136,9 +139,10 @@ def check_path_model(policy: NumpyPolicy, env: TunnelPathEnv) -> None:
     if str(ver) != PATH_OBS_VERSION:
         raise ModelMismatch(f"{where} was trained with observation version {ver!r}, gsj/TunnelPath-v0 builds "
                             f"{PATH_OBS_VERSION!r}: retrain it (docs/training.md)")
-    if policy.obs_dim != env.observation_space.shape[0] or policy.act_dim != env.action_space.shape[0]:
+    obs_size, act_size = PathObservation(problem.consts).size, 3 * (chain.n - 2)
+    if policy.obs_dim != obs_size or policy.act_dim != act_size:
         raise ModelMismatch(f"{where} takes observations of size {policy.obs_dim} and gives {policy.act_dim} actions; "
-                            f"this path env has {env.observation_space.shape[0]} and {env.action_space.shape[0]}")
+                            f"gsj/TunnelPath-v0 for this arm has {obs_size} and {act_size}")
     probe = meta.get("obs_probe")
     if probe is not None and not policy.probe_checked:
         now = path_observation_probe(chain)

@@ -21,7 +21,7 @@ from . import geometry as geo
 from .chainconsts import ChainConstants
 from .observation import fan_directions
 
-__all__ = ["PathObservation", "PathPrevious", "place_waypoint", "LATERAL_RAYS", "RAY_LENGTH"]
+__all__ = ["PathObservation", "PathPrevious", "place_waypoint", "previous_of", "LATERAL_RAYS", "RAY_LENGTH"]
 
 #: lateral rays per reference joint
 LATERAL_RAYS = 6
@@ -205,3 +205,28 @@ def place_waypoint(consts: ChainConstants, tip, acts, prev_rows=None) -> tuple:
             near_pos = math.dist(j_pos, p) <= math.dist(j_neg, p)
             rows[i] = (j_pos if near_pos else j_neg) if a2 >= 0.0 else (j_neg if near_pos else j_pos)
     return rows, 0
+
+
+def previous_of(rows) -> PathPrevious:
+    """The :class:`PathPrevious` of a complete configuration: its distances and branches read off the
+    joints (gsj_env.geometry.section_distances, Eq. 10 order; l_{O,1} dropped, it is l_1).
+
+    Parameters
+    ----------
+    rows : sequence of sequence of float
+        n+1 joint centres O_0..O_n, every row placed.
+
+    Returns
+    -------
+    PathPrevious
+    """
+    rows = [tuple(float(x) for x in r) for r in rows]
+    n = len(rows) - 1
+    dist, br = [], []
+    for i in range(n - 2, 0, -1):
+        l_v, l_O, branch = geo.section_distances(rows[i], rows[i + 1], rows[i + 2])
+        dist.append(l_v)
+        if i > 1:
+            dist.append(l_O)
+        br.append(bool(branch))
+    return PathPrevious(rows, dist, br)
