@@ -155,13 +155,13 @@ def _run_path(args) -> int:
     if args.ray is not None:
         raise UserError("--ray: not with --env path (use --workers N for local processes)")
     arm = load_arm(args.arm)
-    planners = build_path_planners(methods, args.model)
     if args.json:
         check_writable(args.json, "--json")
     if args.out:
         check_dir(args.out, "--out")
     workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
     suite = load_path_suite(args.suite, limit=limit, chain=arm)
+    planners = build_path_planners(methods, args.model)
     if (workers or 1) > 1:
         runs = run_path_suite_parallel(suite, methods, args.model, seed=seed, workers=workers,
                                        progress=not args.no_progress, desc=suite.name)

@@ -123,3 +123,18 @@ def local_ray():
     yield ray
     if started:
         ray.shutdown()
+
+
+@pytest.fixture(scope="session")
+def path_model(tmp_path_factory):
+    """A tiny gsj/TunnelPath-v0 PPO model (256 steps, 16-unit layers; its EvalCallback on 2 validation
+    paths with max_joint_step): the path of its model.zip (model.json and model.npz beside it)."""
+    from agents import train as T
+
+    out = tmp_path_factory.mktemp("pathmodel") / "run"
+    hp = {"n_envs": 1, "n_steps": 128, "batch_size": 64, "n_epochs": 1,
+          "policy_kwargs": "dict(net_arch=dict(pi=[16], vf=[16]))"}
+    res = T.train(T.TrainSettings(env_id="gsj/TunnelPath-v0", timesteps=256, seed=0, out=str(out), hyperparams=hp,
+                                  eval_freq=128, eval_episodes=2, eval_env_kwargs={"max_joint_step": 0.0873},
+                                  tensorboard=False, progress=False))
+    return res.model_path

@@ -1,0 +1,87 @@
+"""``gsj evaluate --env path``: the table, the JSON keys, the picture, a path-suite file, --workers, and
+every bad input as one line with exit 2."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+
+from agents.cli import main
+from agents.evaluate_path import load_path_suite
+from agents.report_path import PATH_KEYS, PATH_RECORD_KEYS
+
+EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+METHODS = "policy,policy-search:start=none:budget=40"
+
+
+def _run(argv, capsys):
+    code = main(argv)
+    return code, capsys.readouterr()
+
+
+def test_path_evaluation_writes_the_table_the_json_and_the_picture(path_model, tmp_path, capsys):
+    out, pics = tmp_path / "paths.json", tmp_path / "pics"
+    code, cap = _run(["evaluate", "--env", "path", "--suite", "validation", "--limit", "2", "--methods", METHODS,
+                      "--model", path_model, "--json", str(out), "--out", str(pics), "--no-progress", "--seed", "1"],
+                     capsys)
+    assert code == 0, cap.err
+    assert "path suite validation: 2 paths, 20 waypoints" in cap.out and "followed" in cap.out
+    records = json.loads(out.read_text())
+    assert [r["method"] for r in records] == ["policy", "policy-search"]
+    for r in records:
+        assert set(PATH_RECORD_KEYS) | {"paths"} == set(r)
+        assert r["n_paths"] == 2 and r["n_waypoints"] == 20 and r["seed"] == 1 and r["env"] == "path"
+        assert [set(p) for p in r["paths"]] == [set(PATH_KEYS)] * 2
+        assert 0.0 <= r["followed_rate"] <= r["success_rate"] <= 1.0
+        assert r["completed_fraction"] == pytest.approx(sum(p["completed"] / p["n_waypoints"] for p in r["paths"]) / 2)
+    assert records[0]["queries_per_waypoint"] == 0.0                 # the policy alone asks no collision query
+    assert (pics / "paths.png").stat().st_size > 10_000
+
+
+def test_a_path_suite_file_with_a_path_file_and_inline_waypoints(path_model, tmp_path, capsys):
+    wps = json.load(open(os.path.join(EXAMPLES, "pipe_path.json")))["waypoints"]
+    suite = tmp_path / "mine.json"
+    suite.write_text(json.dumps({"name": "mine", "paths": [
+        {"world": os.path.abspath(os.path.join(EXAMPLES, "pipe.obj")),
+         "path": os.path.abspath(os.path.join(EXAMPLES, "pipe_path.json"))},
+        {"world": os.path.abspath(os.path.join(EXAMPLES, "pipe.obj")), "waypoints": wps[:3]}]}))
+    s = load_path_suite(str(suite))
+    assert s.name == "mine" and len(s.worlds) == 2 and len(s.worlds[1].path) == 3
+    out = tmp_path / "o.json"
+    code, cap = _run(["evaluate", "--env", "path", "--suite", str(suite), "--methods", METHODS, "--model", path_model,
+                      "--json", str(out), "--no-progress"], capsys)
+    assert code == 0, cap.err
+    assert [p["n_waypoints"] for p in json.loads(out.read_text())[0]["paths"]] == [len(wps), 3]
+
+
+def test_workers_give_the_same_answers(path_model, tmp_path, capsys):
+    one, two = tmp_path / "1.json", tmp_path / "2.json"
+    for f, w in ((one, "1"), (two, "2")):
+        code, cap = _run(["evaluate", "--env", "path", "--suite", "validation", "--limit", "3", "--methods", METHODS,
+                          "--model", path_model, "--json", str(f), "--workers", w, "--no-progress"], capsys)
+        assert code == 0, cap.err
+    a, b = json.loads(one.read_text()), json.loads(two.read_text())
+    for ra, rb in zip(a, b):
+        for pa, pb in zip(ra["paths"], rb["paths"]):
+            for k in ("followed", "success", "completed", "max_joint_step_deg", "queries_per_waypoint", "seed"):
+                assert pa[k] == pb[k], k
+
+
+def test_bad_path_inputs_are_one_line_with_exit_2(bad, tmp_path, path_model):
+    base = ["evaluate", "--env", "path", "--no-progress", "--model", path_model]
+    bad(["evaluate", "--env", "paths"], "--env", "reach, path", "'paths'")
+    bad(base + ["--suite", "nope"], "--suite", "heldout", "'nope'")
+    bad(base + ["--suite", str(tmp_path / "missing.json")], "--suite", "no such file")
+    f = tmp_path / "bad.json"
+    f.write_text(json.dumps({"paths": [{"world": "pipe.obj", "waypoints": [[0, 0, 4, 0, 0, 0], [0, 0, 4, 0, 0, 1]]}]}))
+    bad(base + ["--suite", str(f), "--methods", "policy"], "paths[0]", "waypoints[0]", "approach")
+    f.write_text(json.dumps({"paths": [{"world": "pipe.obj"}]}))
+    bad(base + ["--suite", str(f), "--methods", "policy"], "paths[0]", "exactly one")
+    bad(base + ["--methods", "policy,nope"], "--methods", "nope")
+    bad(base + ["--ray", "local"], "--ray", "--env path")
+    bad(base + ["--target", "1", "2", "3", "0", "0", "1"], "--target", "--env path")
+    bad(base + ["--limit", "0"], "--limit")
+    for argv in (["evaluate", "--env", "paths"], base + ["--suite", "nope"]):
+        assert main(argv) == 2
