@@ -26,9 +26,17 @@ gsj/TunnelReach-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]), activation_fn=nn.Tanh, log_std_init=-0.5)"
 
+# TunnelPath: one step solves a whole waypoint (9 actions for n = 5), 10 waypoints a path. The shipped
+# path policy (agents/models/tunnelpath_ppo.zip) is this entry with 600k steps, selected on the
+# validation paths with --eval-env-kwargs max_joint_step:0.0873 (docs/training.md, "The path policy").
+# refresh_every 4000: world building (0.3 s a tunnel) dominated the short early episodes at 1000;
+# the continuity weight costs a 5 deg jump as much as 60% of a waypoint's reward.
 gsj/TunnelPath-v0:
   n_envs: 8
-  n_timesteps: !!float 1e6
+  n_timesteps: !!float 6e5
+  env_kwargs:
+    refresh_every: 4000
+    reward: {continuity: 0.3, continuity_ref: 0.0873}
   policy: 'MlpPolicy'
   n_steps: 256
   batch_size: 256

@@ -27,7 +27,13 @@ Waypoint t = 0 .. W-1 (the previous waypoint is the last one accepted):
    that waypoint); ``start=none`` leaves the waypoint with the policy's own proposal for the
    verification to judge, with the reason.
 
-Every random number comes from the planner's ``rng``: same seed, same answer.
+4. **Backwards.** When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved or
+   restarted after the first, the path is followed again from its last waypoint to its first and the
+   better pass is kept (``reverse``).
+
+The defaults (``samples=32``, ``radius=0.03``, ``accept_deg=2.5``, ``reverse=True``) were chosen on the
+50 ``validation`` paths, never on a held-out suite (docs/training.md, "The path policy"). Every random
+number comes from the planner's ``rng``: same seed, same answer.
 """
 
 from __future__ import annotations
@@ -43,7 +49,7 @@ from gsj_env.sim import COLLISION_TOL
 
 from ..planners import REGISTRY, make_planner
 from ..planners.base import Planner, float_option, int_option
-from ..planners.options import Option
+from ..planners.options import Option, bool_option
 from .base import MAX_STEP_DEG, PathProposal
 from .policy import LearnedPath, _within, joint_angles
 
@@ -57,7 +63,7 @@ class PathPolicySearchPlanner(LearnedPath):
     ----------
     model : str or os.PathLike, optional
         As :class:`agents.paths.policy.LearnedPath`.
-    samples : int, default 24
+    samples : int, default 32
         Draws of the first search round (doubled each further round).
     rounds : int, default 3
         Search rounds at most per waypoint.
@@ -69,10 +75,16 @@ class PathPolicySearchPlanner(LearnedPath):
         Collision queries per waypoint at most.
     max_step_deg : float, default agents.paths.base.MAX_STEP_DEG
         The joint step (deg) a candidate may have to be accepted first.
-    radius : float, default 0.05
+    radius : float, default 0.03
         Standard deviation of the distance draws of round 1, as a fraction of each distance's range.
     start : agents.planners.Planner or None, optional
         The reach planner of the restart (None: no restart).
+    accept_deg : float, default 2.5
+        The policy's own proposal is accepted without a search only when no joint moves more than this
+        (deg); otherwise the search looks for a smaller step (the proposal among its candidates' peers).
+    reverse : bool, default True
+        When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved, or restarted after
+        the first, follow the path again from its last waypoint backwards and keep the better pass.
 
     Raises
     ------
@@ -85,9 +97,12 @@ class PathPolicySearchPlanner(LearnedPath):
     name = "policy-search"
     stochastic = True
 
-    def __init__(self, model=None, samples: int = 24, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
-                 budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.05, start: Planner | None = None):
+    def __init__(self, model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
+                 budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03, start: Planner | None = None,
+                 accept_deg: float = 2.5, reverse: bool = True):
         super().__init__(model)
+        self.accept_deg = float_option("accept_deg", accept_deg, 0.0, strict=False)
+        self.reverse = bool_option("reverse", reverse)
         self.samples = int_option("samples", samples)
         self.rounds = int_option("rounds", rounds, minimum=0)
         self.spread = float_option("spread", spread, 0.0, strict=False)
@@ -103,7 +118,8 @@ class PathPolicySearchPlanner(LearnedPath):
         """The planner's settings (every constructor option, the model's path)."""
         return {"model": self.model_path, "samples": self.samples, "rounds": self.rounds, "spread": self.spread,
                 "min_std": self.min_std, "budget": self.budget, "max_step_deg": self.max_step_deg,
-                "radius": self.radius, "start": None if self.start is None else self.start.describe()}
+                "radius": self.radius, "start": None if self.start is None else self.start.describe(),
+                "accept_deg": self.accept_deg, "reverse": self.reverse}
 
     def check_problem(self, problem: Problem) -> None:
         """The model's checks (:meth:`agents.paths.policy.LearnedPath.check_problem`) and the restart
@@ -135,8 +151,30 @@ class PathPolicySearchPlanner(LearnedPath):
         PathProposal
             ``info``: ``searched`` (waypoints where the policy's proposal was not accepted),
             ``candidates`` (placed by the search), ``beyond_step`` (accepted beyond ``max_step_deg``),
-            ``exhausted`` (waypoints where the search found nothing).
+            ``exhausted`` (waypoints where the search found nothing), ``restarts`` (waypoints solved by
+            ``start``), summed over both passes when the path was also followed backwards, and then
+            ``reversed`` (the backward pass was kept).
         """
+        fwd = self._pass(problem, tips, rng)
+        if not self.reverse or self._good(fwd):
+            return fwd
+        back = self._pass(problem, tips[::-1], rng)
+        back = PathProposal(back.joints[::-1], back.reasons[::-1], back.info)
+        best = back if self._score(back) > self._score(fwd) else fwd
+        info = {k: fwd.info[k] + back.info[k] for k in fwd.info}
+        info["reversed"] = best is back
+        return PathProposal(best.joints, best.reasons, info)
+
+    def _good(self, prop) -> bool:
+        return prop.info["beyond_step"] == 0 and prop.info["exhausted"] == 0 and prop.info["restarts"] <= 1
+
+    def _score(self, prop):
+        """(no waypoint beyond the step or unsolved, fewer such waypoints, fewer restarts) of a pass."""
+        bad = prop.info["beyond_step"] + prop.info["exhausted"]
+        return (bad == 0, -bad, -prop.info["restarts"])
+
+    def _pass(self, problem: Problem, tips: list, rng: np.random.Generator) -> PathProposal:
+        """One pass along ``tips`` in their order (module doc, steps 1-3)."""
         pol = self.policy
         consts = problem.consts
         std = np.exp(pol.log_std)
@@ -154,7 +192,7 @@ class PathPolicySearchPlanner(LearnedPath):
                 reasons.append("link n (fixed by the target) touches a wall")
                 continue
             got = self._measure(problem, place_waypoint(consts, tip, a0.tolist(), prev_rows), prev_q, 0.0, a0)
-            if got is None or got[0] > self.max_step_deg or not self._clear(problem, got[3]):
+            if got is None or got[0] > self.accept_deg or not self._clear(problem, got[3]):
                 stats["searched"] += 1
                 pred = None if prev2 is None else 2.0 * np.asarray(prev.distances) - np.asarray(prev2.distances)
                 got, placed = self._search(problem, tip, a0, prev, prev_a, prev_q, std, rng, spent0, pred)
@@ -289,9 +327,9 @@ class PathPolicySearchPlanner(LearnedPath):
         return None, placed
 
 
-def make(model=None, samples: int = 24, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
-         budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.05,
-         start: str = "policy-search") -> PathPolicySearchPlanner:
+def make(model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
+         budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03,
+         start: str = "policy-search", accept_deg: float = 2.5, reverse: bool = True) -> PathPolicySearchPlanner:
     """Registry factory of the ``policy-search`` path method (``policy-search:budget=200:start=none``).
 
     Parameters
@@ -304,17 +342,21 @@ def make(model=None, samples: int = 24, rounds: int = 3, spread: float = 1.0, mi
         As :class:`PathPolicySearchPlanner`.
     start : str, default "policy-search"
         The reach planner of the restart (:data:`agents.planners.REGISTRY`), or "none".
+    accept_deg : float, default 2.5
+    reverse : bool, default True
+        As :class:`PathPolicySearchPlanner`.
 
     Returns
     -------
     PathPolicySearchPlanner
     """
     return PathPolicySearchPlanner(model, samples, rounds, spread, min_std, budget, max_step_deg, radius,
-                                   None if start == "none" else make_planner(start))
+                                   None if start == "none" else make_planner(start), accept_deg, reverse)
 
 
 #: the options of :func:`make` (:mod:`agents.planners.options`)
 OPTIONS = {"model": Option("path", none_ok=True), "samples": Option("int", low=1), "rounds": Option("int", low=0),
            "spread": Option("float", low=0.0), "min_std": Option("float", low=0.0), "budget": Option("int", low=1),
            "max_step_deg": Option("float", low=0.0, strict=True), "radius": Option("float", low=0.0),
-           "start": Option("choice", choices=tuple(REGISTRY) + ("none",))}
+           "start": Option("choice", choices=tuple(REGISTRY) + ("none",)), "accept_deg": Option("float", low=0.0),
+           "reverse": Option("bool")}
