@@ -71,9 +71,10 @@ def plot_path_evaluation(records, path: str, title: str = "") -> str:
     ax2.set_xticklabels(names, rotation=15 if max((len(n) for n in names), default=0) > 8 else 0, ha="right"
                         if max((len(n) for n in names), default=0) > 8 else "center", fontsize=8)
     ax2.set_ylabel("%")
-    ax2.set_ylim(0, 112)
+    ax2.set_ylim(0, 130)
+    ax2.set_yticks(range(0, 101, 20))
     ax2.grid(alpha=0.3, axis="y")
-    ax2.legend(fontsize=7, loc="upper left", framealpha=0.9)
+    ax2.legend(fontsize=7, loc="upper center", ncol=3, framealpha=0.9)
     ax2.set_title("followed / solved / completed per method", fontsize=10)
 
     for k, rec in enumerate(records):
