@@ -1,7 +1,7 @@
 """Decision time per waypoint of path planners, interleaved path by path (the machine's load drifts: only
 times measured side by side compare).
 
-    .venv/bin/python benchmarks/bench_paths.py --suite heldout --limit 20 --methods policy,policy-search,continuation
+    .venv/bin/python benchmarks/bench_path_times.py --suite heldout --limit 20 --methods policy,policy-search,continuation
 
 For every path of the suite (the first ``--limit``) every method follows it in turn (the order rotating
 from path to path), each in its own Problem, warmed by one follow outside the clock on the first path;
