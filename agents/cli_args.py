@@ -71,34 +71,11 @@ def build_planners(methods: str, model: str | None = None, flag: str = "--method
     ------
     UserError
         For an empty list, a spec listed twice, ``--model`` with no learned method, or anything
-        :func:`agents.planners.make_planner` refuses (prefixed with ``flag``).
+        :func:`agents.planners.make_planner` refuses (prefixed with ``flag``; :meth:`agents.planners.registry.MethodRegistry.build`).
     """
-    from .planners import available, make_planner, parse_spec, uses_model
+    from .planners import METHODS
 
-    specs = [s.strip() for s in (methods or "").split(",") if s.strip()]
-    if not specs:
-        raise UserError(f"{flag}: expected at least one method, got {methods!r}")
-    try:
-        names = [parse_spec(s)[0] for s in specs]
-    except UserError as exc:
-        raise UserError(f"{flag}: {exc}") from None
-    if model is not None and not any(uses_model(n) for n in names):
-        learned = ", ".join(n for n in available() if uses_model(n))
-        raise UserError(f"--model: {flag} {methods} takes no model file (only {learned} do)")
-    planners = []
-    for spec, name in zip(specs, names):
-        extra = {"model": model} if model is not None and uses_model(name) else {}
-        try:
-            planner = make_planner(spec, **extra)
-        except UserError as exc:
-            raise UserError(f"{flag}: {exc}") from None
-        if names.count(name) > 1:
-            planner.name = spec
-        planners.append(planner)
-    labels = [p.name for p in planners]
-    if len(set(labels)) != len(labels):
-        raise UserError(f"{flag}: a method is listed twice ({methods})")
-    return planners
+    return METHODS.build(methods, model, flag)
 
 
 def parse_key_values(items, flag: str) -> dict:

@@ -18,14 +18,10 @@ e.g. ``independent:planner=oracle:budget=3000``, ``continuation:budget=400``.
 
 from __future__ import annotations
 
-import importlib
-
-from ..errors import ModelMismatch, UserError
-from ..planners import Entry, parse_spec
-from ..planners.options import check_options
+from ..planners.registry import Entry, MethodRegistry
 from .base import MAX_STEP_DEG, PathPlanner, PathProposal, PathResult, check_path, joint_steps
 
-__all__ = ["PATH_PLANNERS", "available_path_planners", "make_path_planner", "build_path_planners",
+__all__ = ["PATH_PLANNERS", "PATH_METHODS", "available_path_planners", "make_path_planner", "build_path_planners",
            "check_path_spec", "uses_path_model", "PathPlanner", "PathProposal", "PathResult", "joint_steps",
            "check_path", "MAX_STEP_DEG"]
 
@@ -41,9 +37,14 @@ PATH_PLANNERS: dict[str, Entry] = {
 }
 
 
+#: the path planners' registry (agents.planners.registry.MethodRegistry over :data:`PATH_PLANNERS`)
+PATH_METHODS = MethodRegistry(PATH_PLANNERS, PathPlanner, kind="path method",
+                              learned_hint="the learned path methods come with the trained path policy")
+
+
 def available_path_planners() -> list[str]:
     """Registered path-method names (whether or not a learned method's module is installed)."""
-    return list(PATH_PLANNERS)
+    return PATH_METHODS.names()
 
 
 def uses_path_model(name: str) -> bool:
@@ -57,31 +58,7 @@ def uses_path_model(name: str) -> bool:
     -------
     bool
     """
-    entry = PATH_PLANNERS.get(name)
-    return bool(entry and entry.learned)
-
-
-def _parse(spec: str) -> tuple[str, dict]:
-    if not isinstance(spec, str) or not spec.strip():
-        raise UserError(f"method: expected a path method such as {', '.join(PATH_PLANNERS)}, got {spec!r}")
-    return parse_spec(spec)
-
-
-def _module(name: str):
-    if name not in PATH_PLANNERS:
-        raise UserError(f"method: unknown path method {name!r}; choose from {', '.join(PATH_PLANNERS)}")
-    entry = PATH_PLANNERS[name]
-    try:
-        module = importlib.import_module(entry.module)
-    except ModuleNotFoundError as exc:
-        if exc.name == entry.module:
-            hint = " (the learned path methods come with the trained path policy)" if entry.learned else ""
-            raise UserError(f"method {name!r}: its module {entry.module} is not installed{hint}") from None
-        raise
-    for attr in (entry.attr, "OPTIONS"):
-        if attr not in vars(module):
-            raise UserError(f"method {name!r}: {entry.module} defines no {attr}")
-    return module
+    return PATH_METHODS.uses_model(name)
 
 
 def check_path_spec(spec: str) -> tuple[str, dict]:
@@ -101,12 +78,7 @@ def check_path_spec(spec: str) -> tuple[str, dict]:
     UserError
         For an unknown method, an unknown option or a value its ``OPTIONS`` table refuses.
     """
-    name, opts = _parse(spec)
-    module = _module(name)
-    try:
-        return name, check_options(module.OPTIONS, opts)
-    except ValueError as exc:
-        raise UserError(f"method {name!r}: {exc}") from None
+    return PATH_METHODS.check(spec)
 
 
 def make_path_planner(spec: str, **options) -> PathPlanner:
@@ -127,33 +99,9 @@ def make_path_planner(spec: str, **options) -> PathPlanner:
     ------
     UserError
         One line naming the method: unknown methods or options, bad values, a missing module or model
-        file, a model that does not match.
+        file, a model that does not match (:meth:`agents.planners.registry.MethodRegistry.make`).
     """
-    name, spec_options = _parse(spec)
-    module = _module(name)
-    opts = {**spec_options, **options}
-    if not uses_path_model(name) and "model" in opts:
-        if opts["model"] is not None:
-            raise UserError(f"method {name!r}: takes no model file")
-        del opts["model"]
-    try:
-        opts = check_options(module.OPTIONS, opts)
-    except ValueError as exc:
-        raise UserError(f"method {name!r}: {exc}") from None
-    try:
-        planner = getattr(module, PATH_PLANNERS[name].attr)(**opts)
-    except FileNotFoundError as exc:
-        raise UserError(f"method {name!r}: model file not found: {exc.filename or exc}") from None
-    except ModelMismatch as exc:
-        raise UserError(f"method {name!r}: the model does not match the environment: {exc}") from None
-    except (ValueError, TypeError) as exc:
-        raise UserError(f"method {name!r}: {exc}") from None
-    except UserError as exc:
-        raise UserError(f"method {name!r}: {exc}") from None
-    if not isinstance(planner, PathPlanner):
-        raise UserError(f"method {name!r}: its factory returned {type(planner).__name__}, not a PathPlanner")
-    planner.name = name
-    return planner
+    return PATH_METHODS.make(spec, **options)
 
 
 def build_path_planners(methods: str, model: str | None = None, flag: str = "--methods") -> list:
@@ -176,30 +124,6 @@ def build_path_planners(methods: str, model: str | None = None, flag: str = "--m
     Raises
     ------
     UserError
-        For an empty list, a spec listed twice, ``--model`` with no learned method, or anything
-        :func:`make_path_planner` refuses (prefixed with ``flag``).
+        As :meth:`agents.planners.registry.MethodRegistry.build`.
     """
-    specs = [s.strip() for s in (methods or "").split(",") if s.strip()]
-    if not specs:
-        raise UserError(f"{flag}: expected at least one path method, got {methods!r}")
-    try:
-        names = [_parse(s)[0] for s in specs]
-    except UserError as exc:
-        raise UserError(f"{flag}: {exc}") from None
-    if model is not None and not any(uses_path_model(n) for n in names):
-        learned = ", ".join(n for n in PATH_PLANNERS if uses_path_model(n))
-        raise UserError(f"--model: {flag} {methods} takes no model file (only {learned} do)")
-    out = []
-    for spec, name in zip(specs, names):
-        extra = {"model": model} if model is not None and uses_path_model(name) else {}
-        try:
-            planner = make_path_planner(spec, **extra)
-        except UserError as exc:
-            raise UserError(f"{flag}: {exc}") from None
-        if names.count(name) > 1:
-            planner.name = spec
-        out.append(planner)
-    labels = [p.name for p in out]
-    if len(set(labels)) != len(labels):
-        raise UserError(f"{flag}: a method is listed twice ({methods})")
-    return out
+    return PATH_METHODS.build(methods, model, flag)
