@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+import queue
+import threading
+from concurrent.futures import ProcessPoolExecutor
 
 from .errors import UserError
 
@@ -82,6 +84,15 @@ class EvalWorker:
 
         return solve_target(self.suite.worlds, int(index), self.planners, self.seed, self.chain, keep_world=False)
 
+    def ready(self) -> bool:
+        """True: the probe that this worker is built (targets are handed to it only then).
+
+        Returns
+        -------
+        bool
+        """
+        return True
+
 
 # one EvalWorker per process of the local pool (set by the pool's initializer)
 _WORKER: EvalWorker | None = None
@@ -94,6 +105,10 @@ def _init_process(source, methods, model, seed, chain) -> None:
 
 def _solve_in_process(index: int):
     return _WORKER.solve(index)
+
+
+def _ready_in_process() -> bool:
+    return _WORKER.ready()
 
 
 def ray_connect(address: str, workers: int | None = None) -> bool:
@@ -168,8 +183,14 @@ def check_ray_address(address: str, timeout: float = 5.0) -> None:
 
 def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int = 0, chain=None,
                        workers: int | None = None, ray: str | None = None, progress: bool = True,
-                       desc: str = "targets", keep_worlds: bool = True, start_method: str = "spawn") -> list:
+                       desc: str = "targets", keep_worlds: bool = True, start_method: str = "spawn",
+                       here: bool = True) -> list:
     """:func:`agents.evaluate.run_suite` over several processes or a Ray cluster, with the same answers.
+
+    The targets are handed out one at a time to whoever is free first: this process (``here``, from the
+    start: it solves while the workers or the Ray start), and every worker once it is built (one target
+    in hand and one queued, so that a worker never waits for the next; a worker's start is probed, and
+    targets are handed to it only then, so that a slow start never holds back targets another could solve).
 
     Parameters
     ----------
@@ -182,16 +203,20 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     seed : int, default 0
     chain : gsj_core.Chain, optional
     workers : int, optional
-        Local processes (default 1), or Ray actors (default: the cluster's CPUs).
+        Local: the processes solving in all, this one included when ``here`` is set (default 1: this
+        process alone; ``workers - 1`` are started). Ray: the actors (default: the cluster's CPUs), this
+        process working beside them when ``here`` is set.
     ray : str, optional
         None: local processes; :data:`LOCAL_RAY` or a cluster's address: Ray actors (:func:`ray_connect`).
     progress : bool, default True
         One tqdm bar over the targets of all workers (stderr).
     desc : str, default "targets"
     keep_worlds : bool, default True
-        Rebuild each run's world in this process (pictures need them).
+        Give each run its world (this process' suite; pictures need them).
     start_method : {"spawn", "forkserver", "fork"}, default "spawn"
         How local worker processes start (spawn: fresh interpreters, nothing inherited).
+    here : bool, default True
+        This process solves targets too (False: the workers alone; ``workers`` local processes are started).
 
     Returns
     -------
@@ -207,76 +232,233 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     from tqdm.auto import tqdm
 
     from .cli_args import build_planners
-    from .evaluate import progress_postfix
 
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise UserError(f"--workers: expected a positive integer, got {workers!r}")
     if suite.source is None:
         raise UserError("a suite built by hand cannot be sent to workers: load it with agents.evaluate.load_suite")
     model = os.path.abspath(model) if model else model
-    names = [p.name for p in build_planners(methods, model)]          # fails here, not in a worker
+    planners = build_planners(methods, model)                         # fails here, not in a worker
     n = len(suite.worlds)
     args = (suite.source, methods, model, int(seed), chain)
-    started = ray_connect(ray, workers) if ray is not None else False       # before the bar: errors are one line
+    if ray is not None and ray not in (LOCAL_RAY, "auto"):
+        check_ray_address(ray)                                         # at once, before anything starts
     bar = tqdm(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
-    runs = []
-
-    def collect(run):
-        runs.append(run)
-        bar.update(1)
-        if progress:
-            bar.set_postfix_str(progress_postfix(runs, names), refresh=False)
-
+    tally = _Tally([p.name for p in planners], bar if progress else None)
+    sched = _Scheduler(n, here)
+    helper = None
+    if here:
+        helper = threading.Thread(target=sched.solve_here, name="gsj-solve-here", daemon=True,
+                                  args=(suite.worlds, planners, int(seed), chain))
+        helper.start()
     try:
         if ray is None:
-            _local(args, n, workers or 1, start_method, collect)
+            spawned = min((workers or 1) - 1 if here else (workers or 1), n)
+            if spawned > 0:
+                _local(args, spawned, start_method, sched, tally)
+            else:
+                sched.drain(tally, None)
         else:
-            _ray(args, n, workers, collect)
+            _ray(args, ray, workers, n, sched, tally)
+    except BaseException:
+        sched.stop()
+        raise
     finally:
+        if helper is not None:
+            helper.join()
         bar.close()
-        if started:
-            import ray as ray_module
-
-            ray_module.shutdown()
-    runs.sort(key=lambda r: r.index)
+    runs = sorted(tally.runs, key=lambda r: r.index)
     if keep_worlds:
         for run in runs:
             run.world = suite.worlds[run.index]
     return runs
 
 
-def _local(args, n: int, workers: int, start_method: str, collect) -> None:
-    ctx = multiprocessing.get_context(start_method)
-    with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, initializer=_init_process,
-                             initargs=args) as pool:
-        pending = {pool.submit(_solve_in_process, i) for i in range(n)}
+#: targets a worker holds at once (one solving, one queued): it never waits for the next one
+_IN_HAND = 2
+
+
+class _Tally:
+    """The runs collected so far, and the progress bar (each method's success rate so far)."""
+
+    def __init__(self, names, bar):
+        self.runs, self.names, self.bar = [], names, bar
+        self.solved = dict.fromkeys(names, 0)
+
+    def add(self, run) -> None:
+        self.runs.append(run)
+        if self.bar is not None:
+            for k in self.names:
+                self.solved[k] += bool(run.results[k].success)
+            self.bar.update(1)
+            self.bar.set_postfix_str(" ".join(f"{k} {100 * v / len(self.runs):.0f}%" for k, v in self.solved.items()),
+                                     refresh=False)
+
+
+class _Scheduler:
+    """Hands out the indices 0..n-1 to this process' helper thread and to the workers, and gathers what
+    they return as events on one queue (read by the main thread only)."""
+
+    def __init__(self, n: int, here: bool):
+        self.n = n
+        self.here = here              # the helper thread is solving (until its "here-done" event)
+        self._next = 0
+        self._lock = threading.Lock()
+        self._halt = threading.Event()
+        self.events = queue.SimpleQueue()
+
+    def take(self) -> int | None:
+        """The next index nobody has, or None when all are handed out (or the run is stopped)."""
+        with self._lock:
+            if self._halt.is_set() or self._next >= self.n:
+                return None
+            self._next += 1
+            return self._next - 1
+
+    @property
+    def exhausted(self) -> bool:
+        with self._lock:
+            return self._halt.is_set() or self._next >= self.n
+
+    def stop(self) -> None:
+        """No more targets handed out (an error, Ctrl-C); the helper ends after its current target."""
+        self._halt.set()
+
+    def solve_here(self, worlds, planners, seed: int, chain) -> None:
+        from .evaluate import solve_target
+
         try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    collect(fut.result())
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            raise
+            while True:
+                index = self.take()
+                if index is None:
+                    break
+                self.events.put(("run", solve_target(worlds, index, planners, seed, chain, keep_world=False)))
+        except BaseException as exc:         # noqa: BLE001 - handed to the main thread, raised there
+            self.events.put(("error", exc))
+        finally:
+            self.events.put(("here-done", None))
+
+    def drain(self, tally: _Tally, on_event) -> None:
+        """Read events until every handed-out target is back and nothing is left to hand out.
+
+        ``on_event(kind, payload)`` handles the workers' events (their futures) and returns how many
+        targets are still out with the workers."""
+        out = 0
+        while True:
+            if not self.here and out == 0 and self.exhausted:
+                return
+            try:
+                kind, payload = self.events.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            if kind == "run":
+                tally.add(payload)
+            elif kind == "error":
+                raise payload
+            elif kind == "here-done":
+                self.here = False
+            else:
+                out = on_event(kind, payload)
 
 
-def _ray(args, n: int, workers: int | None, collect) -> None:
-    import ray
-    from ray.util import ActorPool
+def _local(args, procs: int, start_method: str, sched: _Scheduler, tally: _Tally) -> None:
+    """``procs`` local processes beside this one: each is probed (built) before targets are handed to it."""
+    ctx = multiprocessing.get_context(start_method)
+    pool = ProcessPoolExecutor(max_workers=procs, mp_context=ctx, initializer=_init_process, initargs=args)
+    futures, out = set(), 0
 
-    count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
-    actor = ray.remote(num_cpus=1)(EvalWorker)
-    actors = [actor.remote(*args) for _ in range(min(count, n))]
-    pool = ActorPool(actors)
+    def send(kind, fn, *a):
+        fut = pool.submit(fn, *a)
+        futures.add(fut)
+        fut.add_done_callback(lambda f: sched.events.put((kind, f)))
+
+    def hand(count):
+        nonlocal out
+        for _ in range(count):
+            index = sched.take()
+            if index is None:
+                return
+            send("solved", _solve_in_process, index)
+            out += 1
+
+    def on_event(kind, fut):
+        nonlocal out
+        futures.discard(fut)
+        if kind == "ready":
+            fut.result()                         # a worker that could not start raises here
+            hand(_IN_HAND)
+        else:
+            out -= 1
+            tally.add(fut.result())
+            hand(1)
+        return out
+
     try:
-        for run in pool.map_unordered(lambda a, i: a.solve.remote(i), range(n)):
-            collect(run)
-    except ray.exceptions.RayTaskError as exc:
-        cause = exc.as_instanceof_cause()
-        if isinstance(cause, UserError):
-            raise UserError(str(cause).splitlines()[0]) from None
+        for _ in range(procs):
+            send("ready", _ready_in_process)
+        sched.drain(tally, on_event)
+    except BaseException:
+        sched.stop()
+        for fut in futures:
+            fut.cancel()
         raise
     finally:
-        for a in actors:
-            ray.kill(a)
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tally: _Tally) -> None:
+    """Ray actors (started on this machine or on a cluster): each is probed (built) before targets are
+    handed to it, then keeps :data:`_IN_HAND` targets until none is left."""
+    started = ray_connect(address, workers)
+    import ray
+
+    actors, out = [], 0
+
+    def send(kind, actor, ref):
+        ref.future().add_done_callback(lambda f: sched.events.put((kind, (actor, f))))
+
+    def hand(actor, count):
+        nonlocal out
+        for _ in range(count):
+            index = sched.take()
+            if index is None:
+                return
+            send("solved", actor, actor.solve.remote(index))
+            out += 1
+
+    def result(fut):
+        try:
+            return fut.result()
+        except ray.exceptions.RayTaskError as exc:
+            cause = exc.as_instanceof_cause()
+            if isinstance(cause, UserError):
+                raise UserError(str(cause).splitlines()[0]) from None
+            raise
+
+    def on_event(kind, payload):
+        nonlocal out
+        actor, fut = payload
+        if kind == "ready":
+            result(fut)
+            hand(actor, _IN_HAND)
+        else:
+            out -= 1
+            tally.add(result(fut))
+            hand(actor, 1)
+        return out
+
+    try:
+        count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        remote = ray.remote(num_cpus=1)(EvalWorker)
+        actors = [remote.remote(*args) for _ in range(min(count, n))]
+        for actor in actors:
+            send("ready", actor, actor.ready.remote())
+        sched.drain(tally, on_event)
+    except BaseException:
+        sched.stop()
+        raise
+    finally:
+        for actor in actors:
+            ray.kill(actor)
+        if started:
+            ray.shutdown()

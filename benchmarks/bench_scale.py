@@ -1,15 +1,23 @@
 """One process against ``--workers N`` and ``--ray local``: wall-clock time of a whole evaluation, and the answers.
 
-Each repeat runs the modes interleaved (one process, N processes, Ray) on the same suite and methods, as
-``gsj evaluate`` does (the process pool's start, and Ray's start and stop, are inside the timed span);
-prints the median per mode, the speed-ups against one process, the load average
-around every run (the machine is shared: read the figures with it), and checks that every mode gave the
-same per-target answers (success, reason, queries, distances, branches; decision times aside). The CPU
-seconds (this process and its pool's workers; not Ray's) tell the work apart from the waiting: with
-free cores, N workers take about CPU / N plus the pool's start.
+Each repeat runs the modes interleaved on the same suite and methods, as ``gsj evaluate`` does (the
+process pool's start, and Ray's start and stop, are inside the timed span):
+
+- ``one``: :func:`agents.evaluate.run_suite` in this process;
+- ``workers``: ``run_suite_parallel(workers=N)``, this process solving beside N - 1 started ones;
+- ``ray``: ``run_suite_parallel(ray="local", workers=RAY_WORKERS)``, this process beside the actors;
+- ``workers-alone`` / ``ray-alone``: the same with ``here=False`` (only the started workers / actors solve).
+
+Prints the median per mode, every run, the speed-ups against one process, the CPU seconds and the load
+average around every run (the machine is shared: read the figures with it), and checks that every mode
+gave the same per-target answers (success, reason, queries, distances, branches; decision times aside).
+The CPU seconds are this process' (exact) and its descendants' (the pool's workers, Ray's processes and
+actors; read from /proc every 0.5 s, so a process' last half second can be missed): they tell the work
+apart from the waiting (with free cores, N solvers take about CPU / N).
 
 Usage: .venv/bin/python benchmarks/bench_scale.py [--suite heldout-hard] [--methods oracle,policy-search]
-       [--limit N] [--workers 2] [--repeats 3] [--seed 0] [--modes one workers ray]
+       [--limit N] [--workers 2] [--ray-workers K] [--repeats 3] [--seed 0]
+       [--modes one workers ray workers-alone ray-alone]
 """
 
 from __future__ import annotations
@@ -23,6 +31,7 @@ import argparse  # noqa: E402
 import resource  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
+import threading  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -44,11 +53,65 @@ def answers(runs) -> list:
     return out
 
 
-def _cpu() -> float:
-    """CPU seconds of this process and of its finished children (the pool's workers once it is shut down;
-    Ray's workers are not this process' children and are not counted)."""
-    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+MODES = ("one", "workers", "ray", "workers-alone", "ray-alone")
+_TICK = os.sysconf("SC_CLK_TCK")
+
+
+def _proc_table() -> dict:
+    """pid -> (ppid, start time, CPU seconds) of every process (Linux /proc)."""
+    out = {}
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"/proc/{name}/stat") as fh:
+                text = fh.read()
+        except OSError:
+            continue
+        fields = text[text.rindex(")") + 2:].split()
+        out[int(name)] = (int(fields[1]), int(fields[19]), (int(fields[11]) + int(fields[12])) / _TICK)
+    return out
+
+
+class DescendantsCPU:
+    """The CPU seconds of this process' descendants while it runs (a thread reading /proc every
+    ``every`` seconds; a process' last CPU before it ends can be missed, at most ``every`` seconds of it)."""
+
+    def __init__(self, every: float = 0.5):
+        self.every, self.seen = every, {}
+        self._halt = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _sample(self) -> None:
+        table, me = _proc_table(), os.getpid()
+        for pid, (ppid, start, cpu) in table.items():
+            p, hops = ppid, 0
+            while p not in (0, 1, me) and p in table and hops < 64:
+                p, hops = table[p][0], hops + 1
+            if p == me:
+                self.seen[(pid, start)] = max(cpu, self.seen.get((pid, start), 0.0))
+
+    def _run(self) -> None:
+        while not self._halt.wait(self.every):
+            self._sample()
+
+    def __enter__(self):
+        self._sample()
+        self.base = dict(self.seen)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._halt.set()
+        self._thread.join()
+        self._sample()
+        self.total = sum(v - self.base.get(k, 0.0) for k, v in self.seen.items())
+
+
+def _own_cpu() -> float:
+    """CPU seconds of this process (all its threads)."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
 
 
 def main(argv=None) -> int:
@@ -56,10 +119,12 @@ def main(argv=None) -> int:
     ap.add_argument("--suite", default="heldout-hard")
     ap.add_argument("--methods", default="oracle,policy-search")
     ap.add_argument("--limit", type=int, default=None)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=2, help="--workers N: the solving processes in all")
+    ap.add_argument("--ray-workers", type=int, default=None,
+                    help="the Ray actors (default: the local Ray's CPUs, this machine's)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--modes", nargs="+", default=["one", "workers", "ray"], choices=["one", "workers", "ray"])
+    ap.add_argument("--modes", nargs="+", default=["one", "workers", "ray"], choices=MODES)
     args = ap.parse_args(argv)
     suite = load_suite(args.suite, limit=args.limit)
     planners = build_planners(args.methods)
@@ -71,15 +136,19 @@ def main(argv=None) -> int:
         for mode in args.modes:
             fresh = load_suite(args.suite, limit=args.limit)          # no world built by an earlier run
             load0 = os.getloadavg()[0]
-            c0 = _cpu()
-            t0 = time.perf_counter()
-            if mode == "one":
-                runs = run_suite(fresh.worlds, planners, seed=args.seed, progress=False, keep_worlds=False)
-            else:
-                runs = run_suite_parallel(fresh, args.methods, seed=args.seed, workers=args.workers,
-                                          ray="local" if mode == "ray" else None, progress=False, keep_worlds=False)
-            times[mode].append(time.perf_counter() - t0)
-            cpus[mode].append(_cpu() - c0)
+            c0 = _own_cpu()
+            with DescendantsCPU() as kids:
+                t0 = time.perf_counter()
+                if mode == "one":
+                    runs = run_suite(fresh.worlds, planners, seed=args.seed, progress=False, keep_worlds=False)
+                else:
+                    ray = mode.startswith("ray")
+                    runs = run_suite_parallel(fresh, args.methods, seed=args.seed,
+                                              workers=args.ray_workers if ray else args.workers,
+                                              ray="local" if ray else None, progress=False, keep_worlds=False,
+                                              here=not mode.endswith("-alone"))
+                times[mode].append(time.perf_counter() - t0)
+            cpus[mode].append(_own_cpu() - c0 + kids.total)
             loads[mode].append((load0, os.getloadavg()[0]))
             got = answers(runs)
             ref = got if ref is None else ref
@@ -89,15 +158,18 @@ def main(argv=None) -> int:
             if not same:
                 print("the answers differ from the first run's", file=sys.stderr)
                 return 1
-    print(f"\n{suite.name}: {len(suite.worlds)} targets, methods {args.methods}, {args.workers} workers, "
-          f"{args.repeats} repeats, {os.cpu_count()} CPUs")
+    print(f"\n{suite.name}: {len(suite.worlds)} targets, methods {args.methods}, --workers {args.workers}, "
+          f"Ray actors {args.ray_workers or 'one per CPU'}, {args.repeats} repeats, {os.cpu_count()} CPUs, "
+          f"load average now {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print("| mode | median s | runs s | speed-up vs one | CPU s (median) | load average (before -> after) |")
     print("| --- | ---: | --- | ---: | ---: | --- |")
     base = statistics.median(times["one"]) if "one" in times else float("nan")
     for mode in args.modes:
         med = statistics.median(times[mode])
         lo = ", ".join(f"{a:.1f}->{b:.1f}" for a, b in loads[mode])
-        print(f"| {mode if mode != 'workers' else f'--workers {args.workers}'} | {med:.1f} | "
+        label = {"workers": f"--workers {args.workers}", "ray": "--ray local",
+                 "workers-alone": f"--workers {args.workers} (workers alone)", "ray-alone": "--ray local (actors alone)"}
+        print(f"| {label.get(mode, mode)} | {med:.1f} | "
               f"{', '.join(f'{t:.1f}' for t in times[mode])} | {base / med:.2f}x | "
               f"{statistics.median(cpus[mode]):.1f} | {lo} |")
     print("success rates: " + ", ".join(

@@ -112,3 +112,79 @@ def test_an_unreachable_cluster_fails_at_once(address, word):
     with pytest.raises(UserError, match="--ray") as exc:
         check_ray_address(address, timeout=2.0)
     assert word in str(exc.value)
+
+
+def _refuse_here(*args, **kwargs):
+    raise AssertionError("this process was not to solve any target")
+
+
+def test_workers_alone_give_the_answers_of_one(serial, monkeypatch):
+    """here=False: the started processes solve every target (this process' solve_target would fail)."""
+    import agents.evaluate
+
+    suite, _, one = serial
+    monkeypatch.setattr(agents.evaluate, "solve_target", _refuse_here)      # spawned workers import their own
+    _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=2, here=False, progress=False))
+
+
+def test_one_worker_is_this_process(serial):
+    suite, _, one = serial
+    _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=1, progress=False))
+
+
+_SHARED = {}
+
+
+def _solve_after_the_worker_started(worlds, index, *args, **kwargs):
+    """This process waits, at its first target, until the forked worker has begun one: both solve some."""
+    import os
+
+    if os.getpid() == _SHARED["parent"]:
+        assert _SHARED["worker_started"].wait(120), "the worker never started a target"
+    else:
+        _SHARED["worker_started"].set()
+    _SHARED["who"].put((os.getpid(), int(index)))
+    return _SHARED["solve"](worlds, index, *args, **kwargs)
+
+
+def test_this_process_and_a_worker_share_the_targets(serial, monkeypatch):
+    """The targets of this process and of a worker merge into the answers of one process (fork: the worker
+    inherits the wrapper that tells who solved what)."""
+    import multiprocessing
+    import os
+
+    import agents.evaluate
+
+    suite, _, one = serial
+    ctx = multiprocessing.get_context("fork")
+    _SHARED.update(parent=os.getpid(), worker_started=ctx.Event(), who=ctx.SimpleQueue(),
+                   solve=agents.evaluate.solve_target)
+    monkeypatch.setattr(agents.evaluate, "solve_target", _solve_after_the_worker_started)
+    two = run_suite_parallel(suite, METHODS, seed=4, workers=2, progress=False, start_method="fork")
+    _same_answers(one, two)
+    who = {}
+    while not _SHARED["who"].empty():
+        pid, index = _SHARED["who"].get()
+        who.setdefault(pid, []).append(index)
+    assert len(who) == 2 and os.getpid() in who, who
+    assert sorted(sum(who.values(), [])) == list(range(len(one)))        # each target solved once
+
+
+def test_an_error_here_stops_the_workers(serial, monkeypatch):
+    import agents.evaluate
+
+    def broken(*args, **kwargs):
+        raise UserError("method 'x': broken here")
+
+    monkeypatch.setattr(agents.evaluate, "solve_target", broken)
+    with pytest.raises(UserError, match="broken here"):
+        run_suite_parallel(serial[0], METHODS, seed=4, workers=2, progress=False)
+
+
+def test_ray_actors_alone_give_the_answers_of_one(serial, local_ray, monkeypatch):
+    import agents.evaluate
+
+    suite, _, one = serial
+    monkeypatch.setattr(agents.evaluate, "solve_target", _refuse_here)
+    _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, ray="local", here=False, progress=False,
+                                          keep_worlds=False))
