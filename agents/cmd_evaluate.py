@@ -7,7 +7,7 @@
 
 ``--arm FILE``: the suite's worlds are built (procedural suites, around witnesses of that arm) or loaded
 for the user's arm; the table title and the JSON records name it.
-    gsj evaluate --suite heldout-hard --methods oracle,policy-search --workers 2     # 2 processes
+    gsj evaluate --suite heldout-hard --methods oracle,policy-search --workers 2     # 2 processes (this one and another)
     gsj evaluate --suite heldout-hard --methods oracle --ray local                   # Ray (the [ray] extra)
 
 See docs/planners.md for the metrics, the JSON records and the suite-file format.
@@ -51,7 +51,8 @@ def register(subparsers) -> None:
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods (policy, policy-search)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--workers", metavar="N", default=None,
-                   help="solve the targets in N local processes (or N Ray actors with --ray); same answers")
+                   help="solve the targets in N local processes, this one included (N - 1 are started); with "
+                        "--ray: N Ray actors, this process solving beside them; same answers")
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
                    help="solve the targets as Ray actors: 'local' (the default) starts a Ray here, "
                         "ADDRESS joins a cluster (ray start --head); needs the [ray] extra")

@@ -3,7 +3,7 @@
     from agents.evaluate import load_suite
     from agents.parallel import run_suite_parallel
     suite = load_suite("heldout-hard")
-    runs = run_suite_parallel(suite, "oracle,policy-search", seed=0, workers=2)            # 2 processes
+    runs = run_suite_parallel(suite, "oracle,policy-search", seed=0, workers=2)            # this one and another
     runs = run_suite_parallel(suite, "oracle", seed=0, ray="local")                        # a Ray on this machine
     runs = run_suite_parallel(suite, "oracle", seed=0, ray="10.0.0.1:6379", workers=8)     # a Ray cluster
 
@@ -13,9 +13,12 @@ never from the worker, and the runs come back sorted by index. Only the decision
 
 Workers never receive pybullet state nor worlds: each rebuilds the suite from ``Suite.source`` (how
 :func:`agents.evaluate.load_suite` was called) and the planners from the ``--methods`` text and ``--model``
-path, once, then solves the indices it is given one at a time (the targets' costs differ, so they are
-handed out as workers free up). A run comes back without its world (name and difficulty kept); when
-``keep_worlds`` is set (pictures) the main process rebuilds the worlds of the runs.
+path, once. The targets are handed out one at a time to whoever is free first: this process (it solves
+from the start, while the workers or the Ray start: ``here=True``, the default) and each worker once a
+probe says it is built (a worker holds two, one solving and one queued; the targets' costs differ, so a
+fixed split would leave a core idle at the end). ``--workers N`` counts this process: N - 1 processes are
+started. A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set
+(pictures) each run gets its world from this process' suite.
 
 Local workers are started with ``spawn`` (fresh interpreters: nothing of this process is inherited), so a
 script that calls :func:`run_suite_parallel` with local processes needs the ``if __name__ == "__main__":``
