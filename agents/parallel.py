@@ -277,7 +277,8 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     return runs
 
 
-#: targets a worker holds at once (one solving, one queued): it never waits for the next one
+#: targets a worker holds at once (one solving, one queued): it never waits for the next one; near the
+#: end (fewer targets left than solvers) one, so that no queued target waits while another solver idles
 _IN_HAND = 2
 
 
@@ -317,6 +318,11 @@ class _Scheduler:
                 return None
             self._next += 1
             return self._next - 1
+
+    def in_hand(self, solvers: int) -> int:
+        """How many targets a worker should hold now (:data:`_IN_HAND`, 1 near the end)."""
+        with self._lock:
+            return _IN_HAND if self.n - self._next > solvers else 1
 
     @property
     def exhausted(self) -> bool:
@@ -375,9 +381,11 @@ def _local(args, procs: int, start_method: str, sched: _Scheduler, tally: _Tally
         futures.add(fut)
         fut.add_done_callback(lambda f: sched.events.put((kind, f)))
 
-    def hand(count):
+    ready, solvers = 0, procs + sched.here
+
+    def top_up():
         nonlocal out
-        for _ in range(count):
+        while out < ready * sched.in_hand(solvers):
             index = sched.take()
             if index is None:
                 return
@@ -385,15 +393,15 @@ def _local(args, procs: int, start_method: str, sched: _Scheduler, tally: _Tally
             out += 1
 
     def on_event(kind, fut):
-        nonlocal out
+        nonlocal out, ready
         futures.discard(fut)
         if kind == "ready":
             fut.result()                         # a worker that could not start raises here
-            hand(_IN_HAND)
+            ready += 1
         else:
             out -= 1
             tally.add(fut.result())
-            hand(1)
+        top_up()
         return out
 
     try:
@@ -411,22 +419,23 @@ def _local(args, procs: int, start_method: str, sched: _Scheduler, tally: _Tally
 
 def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tally: _Tally) -> None:
     """Ray actors (started on this machine or on a cluster): each is probed (built) before targets are
-    handed to it, then keeps :data:`_IN_HAND` targets until none is left."""
+    handed to it, then it holds :data:`_IN_HAND` targets until none is left."""
     started = ray_connect(address, workers)
     import ray
 
-    actors, out = [], 0
+    actors, held, out = [], {}, 0
 
     def send(kind, actor, ref):
         ref.future().add_done_callback(lambda f: sched.events.put((kind, (actor, f))))
 
-    def hand(actor, count):
+    def top_up(actor):
         nonlocal out
-        for _ in range(count):
+        while held[actor] < sched.in_hand(len(actors) + sched.here):
             index = sched.take()
             if index is None:
                 return
             send("solved", actor, actor.solve.remote(index))
+            held[actor] += 1
             out += 1
 
     def result(fut):
@@ -443,11 +452,12 @@ def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tal
         actor, fut = payload
         if kind == "ready":
             result(fut)
-            hand(actor, _IN_HAND)
+            held[actor] = 0
         else:
             out -= 1
+            held[actor] -= 1
             tally.add(result(fut))
-            hand(actor, 1)
+        top_up(actor)
         return out
 
     try:
