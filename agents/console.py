@@ -15,6 +15,7 @@ from __future__ import annotations
 import io
 import os
 import re
+import select
 import sys
 import threading
 
@@ -43,16 +44,36 @@ def is_pybullet_line(line: bytes) -> bool:
 
 
 class _Pump(threading.Thread):
-    """Copies ``src`` (a pipe) to ``dst`` (a file descriptor), line by line, without pybullet's lines."""
+    """Copies ``src`` (a pipe) to ``dst`` (a file descriptor), line by line, without pybullet's lines.
+
+    It ends at the pipe's end of file, or once :meth:`finish` was called and every byte written before
+    is forwarded: a child process that outlives the filter (multiprocessing's resource tracker, started
+    by ``gsj evaluate --workers``, lives until this process exits) holds the pipe's write end open, so
+    the end of file would come only then."""
 
     def __init__(self, src: int, dst: int):
         super().__init__(daemon=True)
         self.src, self.dst = src, dst
+        self._wake_r, self._wake_w = os.pipe()
+
+    def finish(self) -> None:
+        """Forward what the pipe holds now, then end (called once fd 1 / 2 is restored)."""
+        os.write(self._wake_w, b"x")
 
     def run(self) -> None:
-        buf, skip_next = b"", False
+        buf, skip_next, finishing = b"", False, False
         while True:
-            chunk = os.read(self.src, 65536)
+            if not finishing:
+                ready = select.select([self.src, self._wake_r], [], [])[0]
+                if self._wake_r in ready:
+                    finishing = True
+                    os.set_blocking(self.src, False)      # what is in the pipe now, then the end
+                if self.src not in ready and not finishing:
+                    continue
+            try:
+                chunk = os.read(self.src, 65536)
+            except BlockingIOError:
+                break
             if not chunk:
                 break
             buf += chunk
@@ -62,6 +83,11 @@ class _Pump(threading.Thread):
         if buf:
             self._emit(buf, skip_next)
         os.close(self.src)
+
+    def close(self) -> None:
+        """Close the wake-up pipe (after the pump ended)."""
+        for fd in (self._wake_r, self._wake_w):
+            os.close(fd)
 
     def _emit(self, line: bytes, skip_next: bool) -> bool:
         body = line.rstrip(b"\r\n")
@@ -116,9 +142,13 @@ class PybulletFilter:
         out, err = sys.stdout, sys.stderr
         sys.stdout, sys.stderr = self._streams
         for fd, keep in self._saved.items():
-            os.dup2(keep, fd)           # closes the pipe's write end held by fd: the pump sees EOF
+            os.dup2(keep, fd)           # closes the pipe's write end held by fd (children may hold others)
+        for pump in self._pumps:
+            pump.finish()
         for pump in self._pumps:
             pump.join(timeout=5.0)
+            if not pump.is_alive():
+                pump.close()
         for fd, keep in self._saved.items():
             os.close(keep)
         for s in (out, err):
