@@ -52,7 +52,8 @@ def register(subparsers) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--workers", metavar="N", default=None,
                    help="solve the targets in N local processes, this one included (N - 1 are started); with "
-                        "--ray: N Ray actors, this process solving beside them; same answers")
+                        "--ray: N Ray actors, this process solving beside them (default one per CPU, one fewer for a "
+                        "local Ray); same answers")
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
                    help="solve the targets as Ray actors: 'local' (the default) starts a Ray here, "
                         "ADDRESS joins a cluster (ray start --head); needs the [ray] extra")

@@ -207,8 +207,9 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     chain : gsj_core.Chain, optional
     workers : int, optional
         Local: the processes solving in all, this one included when ``here`` is set (default 1: this
-        process alone; ``workers - 1`` are started). Ray: the actors (default: the cluster's CPUs), this
-        process working beside them when ``here`` is set.
+        process alone; ``workers - 1`` are started). Ray: the actors, this process working beside them
+        when ``here`` is set (default: one per CPU of the cluster; with :data:`LOCAL_RAY` and ``here``,
+        one fewer, since this process takes a CPU of this machine).
     ray : str, optional
         None: local processes; :data:`LOCAL_RAY` or a cluster's address: Ray actors (:func:`ray_connect`).
     progress : bool, default True
@@ -461,7 +462,8 @@ def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tal
         return out
 
     try:
-        count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        count = workers or (max(1, cpus - 1) if address == LOCAL_RAY and sched.here else cpus)
         remote = ray.remote(num_cpus=1)(EvalWorker)
         actors = [remote.remote(*args) for _ in range(min(count, n))]
         for actor in actors:

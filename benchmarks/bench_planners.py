@@ -60,7 +60,7 @@ def main(argv=None) -> int:
     ap.add_argument("--arm", nargs="+", default=None, metavar="FILE", help="arm files (default the paper's arm)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--out", default=None, help="pictures per suite in DIR/<suite>/")
-    ap.add_argument("--workers", type=int, default=None, help="N local processes (or N Ray actors with --ray)")
+    ap.add_argument("--workers", type=int, default=None, help="N local processes, this one included (or N Ray actors with --ray, beside this one)")
     ap.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
                     help="Ray actors: 'local' starts a Ray here, ADDRESS joins a cluster")
     args = ap.parse_args(argv)
