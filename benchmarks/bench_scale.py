@@ -6,7 +6,10 @@ process pool's start, and Ray's start and stop, are inside the timed span):
 - ``one``: :func:`agents.evaluate.run_suite` in this process;
 - ``workers``: ``run_suite_parallel(workers=N)``, this process solving beside N - 1 started ones;
 - ``ray``: ``run_suite_parallel(ray="local", workers=RAY_WORKERS)``, this process beside the actors;
-- ``workers-alone`` / ``ray-alone``: the same with ``here=False`` (only the started workers / actors solve).
+- ``workers-alone`` / ``ray-alone``: the same with ``here=False`` (only the started workers / actors solve);
+- ``cli-one`` / ``cli-workers`` / ``cli-ray``: the whole command, ``python -m agents.cli evaluate ... --json``
+  (``--workers N`` / ``--ray --workers K``) in a subprocess, what a user waits for (start-up, imports and
+  exit included); their answers are checked against each other's JSON (decision times aside).
 
 Prints the median per mode, every run, the speed-ups against one process, the CPU seconds and the load
 average around every run (the machine is shared: read the figures with it), and checks that every mode
@@ -31,6 +34,7 @@ import argparse  # noqa: E402
 import resource  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
+import tempfile  # noqa: E402
 import threading  # noqa: E402
 import time  # noqa: E402
 
@@ -53,7 +57,34 @@ def answers(runs) -> list:
     return out
 
 
-MODES = ("one", "workers", "ray", "workers-alone", "ray-alone")
+MODES = ("one", "workers", "ray", "workers-alone", "ray-alone", "cli-one", "cli-workers", "cli-ray")
+_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+_TIMES = ("solve_ms", "solve_ms_median", "solve_ms_max")
+
+
+def _cli(mode: str, args, path: str) -> list:
+    """``gsj evaluate`` in a subprocess (mode cli-one / cli-workers / cli-ray); its JSON records without times."""
+    import json
+    import subprocess
+
+    cmd = [sys.executable, "-m", "agents.cli", "evaluate", "--suite", args.suite, "--methods", args.methods,
+           "--seed", str(args.seed), "--no-progress", "--json", path]
+    cmd += ["--limit", str(args.limit)] if args.limit else []
+    if mode == "cli-workers":
+        cmd += ["--workers", str(args.workers)]
+    elif mode == "cli-ray":
+        cmd += ["--ray"] + (["--workers", str(args.ray_workers)] if args.ray_workers else [])
+    proc = subprocess.run(cmd, cwd=_ROOT, capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"})
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)}: exit {proc.returncode}: {proc.stderr.strip()[-500:]}")
+    with open(path) as fh:
+        records = json.load(fh)
+    for r in records:
+        for k in _TIMES:
+            r.pop(k, None)
+        for t in r["targets"]:
+            t.pop("solve_ms", None)
+    return records
 _TICK = os.sysconf("SC_CLK_TCK")
 
 
@@ -131,7 +162,8 @@ def main(argv=None) -> int:
     times = {m: [] for m in args.modes}
     cpus = {m: [] for m in args.modes}
     loads = {m: [] for m in args.modes}
-    ref = None
+    ref = cli_ref = None
+    tmp = tempfile.mkdtemp(prefix="bench_scale_")
     for rep in range(args.repeats):
         for mode in args.modes:
             fresh = load_suite(args.suite, limit=args.limit)          # no world built by an earlier run
@@ -141,6 +173,8 @@ def main(argv=None) -> int:
                 t0 = time.perf_counter()
                 if mode == "one":
                     runs = run_suite(fresh.worlds, planners, seed=args.seed, progress=False, keep_worlds=False)
+                elif mode.startswith("cli-"):
+                    runs = _cli(mode, args, os.path.join(tmp, f"{mode}.json"))
                 else:
                     ray = mode.startswith("ray")
                     runs = run_suite_parallel(fresh, args.methods, seed=args.seed,
@@ -150,6 +184,15 @@ def main(argv=None) -> int:
                 times[mode].append(time.perf_counter() - t0)
             cpus[mode].append(_own_cpu() - c0 + kids.total)
             loads[mode].append((load0, os.getloadavg()[0]))
+            if mode.startswith("cli-"):
+                cli_ref = runs if cli_ref is None else cli_ref
+                same = runs == cli_ref
+                print(f"repeat {rep} {mode:8s} {times[mode][-1]:7.1f} s  cpu {cpus[mode][-1]:6.1f} s  load {load0:.2f} -> "
+                      f"{os.getloadavg()[0]:.2f}  JSON {'identical' if same else 'DIFFERS'}", flush=True)
+                if not same:
+                    print("the JSON records differ from the first command's", file=sys.stderr)
+                    return 1
+                continue
             got = answers(runs)
             ref = got if ref is None else ref
             same = got == ref
@@ -161,19 +204,25 @@ def main(argv=None) -> int:
     print(f"\n{suite.name}: {len(suite.worlds)} targets, methods {args.methods}, --workers {args.workers}, "
           f"Ray actors {args.ray_workers or 'one per CPU'}, {args.repeats} repeats, {os.cpu_count()} CPUs, "
           f"load average now {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print("| mode | median s | runs s | speed-up vs one | CPU s (median) | load average (before -> after) |")
+    print("| mode | median s | runs s | speed-up vs one (cli-: vs gsj evaluate) | CPU s (median) | load average (before -> after) |")
     print("| --- | ---: | --- | ---: | ---: | --- |")
-    base = statistics.median(times["one"]) if "one" in times else float("nan")
+    bases = {k: statistics.median(times[k]) if k in times else float("nan") for k in ("one", "cli-one")}
     for mode in args.modes:
         med = statistics.median(times[mode])
+        base = bases["cli-one" if mode.startswith("cli-") else "one"]
         lo = ", ".join(f"{a:.1f}->{b:.1f}" for a, b in loads[mode])
         label = {"workers": f"--workers {args.workers}", "ray": "--ray local",
-                 "workers-alone": f"--workers {args.workers} (workers alone)", "ray-alone": "--ray local (actors alone)"}
+                 "workers-alone": f"--workers {args.workers} (workers alone)", "ray-alone": "--ray local (actors alone)",
+                 "cli-one": "gsj evaluate", "cli-workers": f"gsj evaluate --workers {args.workers}",
+                 "cli-ray": "gsj evaluate --ray"}
         print(f"| {label.get(mode, mode)} | {med:.1f} | "
               f"{', '.join(f'{t:.1f}' for t in times[mode])} | {base / med:.2f}x | "
               f"{statistics.median(cpus[mode]):.1f} | {lo} |")
-    print("success rates: " + ", ".join(
-        f"{k} {np.mean([x[4] for x in ref if x[3] == k]):.3f}" for k in [p.name for p in planners]))
+    if ref is not None:
+        print("success rates: " + ", ".join(
+            f"{k} {np.mean([x[4] for x in ref if x[3] == k]):.3f}" for k in [p.name for p in planners]))
+    if cli_ref is not None:
+        print("gsj evaluate success rates: " + ", ".join(f"{r['method']} {r['success_rate']:.3f}" for r in cli_ref))
     return 0
 
 
