@@ -209,7 +209,7 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         Local: the processes solving in all, this one included when ``here`` is set (default 1: this
         process alone; ``workers - 1`` are started). Ray: the actors, this process working beside them
         when ``here`` is set (default: one per CPU of the cluster; with :data:`LOCAL_RAY` and ``here``,
-        one fewer, since this process takes a CPU of this machine).
+        one fewer than this machine's CPUs, since this process takes one: the Ray started gets that many).
     ray : str, optional
         None: local processes; :data:`LOCAL_RAY` or a cluster's address: Ray actors (:func:`ray_connect`).
     progress : bool, default True
@@ -421,7 +421,9 @@ def _local(args, procs: int, start_method: str, sched: _Scheduler, tally: _Tally
 def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tally: _Tally) -> None:
     """Ray actors (started on this machine or on a cluster): each is probed (built) before targets are
     handed to it, then it holds :data:`_IN_HAND` targets until none is left."""
-    started = ray_connect(address, workers)
+    # a local Ray gets the CPUs its actors use: this machine's, less the one this process solves on
+    local = workers or max(1, (os.cpu_count() or 1) - int(sched.here))
+    started = ray_connect(address, local if address == LOCAL_RAY else workers)
     import ray
 
     actors, held, out = [], {}, 0
@@ -463,7 +465,7 @@ def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tal
 
     try:
         cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        count = workers or (max(1, cpus - 1) if address == LOCAL_RAY and sched.here else cpus)
+        count = workers or (min(local, cpus) if address == LOCAL_RAY else cpus)
         remote = ray.remote(num_cpus=1)(EvalWorker)
         actors = [remote.remote(*args) for _ in range(min(count, n))]
         for actor in actors:
