@@ -78,13 +78,23 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
+    seed = int_arg(args.seed, "--seed")
+    limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
+    workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
+    if args.ray is None and (workers or 1) > 1:
+        from .parallel import LocalWorkers
+
+        with LocalWorkers(workers - 1) as pool:           # they start while this process loads the rest
+            return _run(args, seed, limit, workers, pool)
+    return _run(args, seed, limit, workers, None)
+
+
+def _run(args, seed: int, limit, workers, pool) -> int:
     from gsj_core import arm_title
 
     from .evaluate import WORLD_SUFFIXES, load_suite, parse_target, run_suite
     from .report import print_table, summarize, write_json
 
-    seed = int_arg(args.seed, "--seed")
-    limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
     arm = load_arm(args.arm)
     planners = build_planners(args.methods, args.model)
     target = parse_target(args.target) if args.target is not None else None
@@ -95,14 +105,13 @@ def run(args) -> int:
         check_writable(args.json, "--json")
     if args.out:
         check_dir(args.out, "--out")
-    workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
     suite = load_suite(args.suite, target=target, limit=limit, chain=arm, arm_file=args.arm)
     if args.ray is not None or (workers or 1) > 1:
         from .parallel import run_suite_parallel
 
         runs = run_suite_parallel(suite, args.methods, args.model, seed=seed, chain=arm, workers=workers,
                                   ray=args.ray, progress=not args.no_progress, desc=f"{suite.name}",
-                                  keep_worlds=bool(args.out))
+                                  keep_worlds=bool(args.out), pool=pool)
     else:
         runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
                          desc=f"{suite.name}")

@@ -33,11 +33,12 @@ import multiprocessing
 import os
 import queue
 import threading
+import uuid
 from concurrent.futures import ProcessPoolExecutor
 
 from .errors import UserError
 
-__all__ = ["EvalWorker", "run_suite_parallel", "ray_connect", "check_ray_address", "LOCAL_RAY"]
+__all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "ray_connect", "check_ray_address", "LOCAL_RAY"]
 
 #: the ``--ray`` value that starts a Ray on this machine (any other value is a cluster's address)
 LOCAL_RAY = "local"
@@ -97,21 +98,76 @@ class EvalWorker:
         return True
 
 
-# one EvalWorker per process of the local pool (set by the pool's initializer)
+# the EvalWorker of this worker process, and the key of the evaluation it was built for
 _WORKER: EvalWorker | None = None
+_WORKER_KEY: str | None = None
 
 
-def _init_process(source, methods, model, seed, chain) -> None:
-    global _WORKER
-    _WORKER = EvalWorker(source, methods, model, seed, chain)
+def _warm_process() -> None:
+    """A local worker's initializer: one core, and gsj's imports done before any evaluation is known."""
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    from . import cli_args, evaluate  # noqa: F401 - imported for their cost: gsj_core, numba, gsj_env, pybullet
 
 
-def _solve_in_process(index: int):
-    return _WORKER.solve(index)
+def _worker_for(key: str, args) -> EvalWorker:
+    global _WORKER, _WORKER_KEY
+    if _WORKER_KEY != key:
+        _WORKER, _WORKER_KEY = EvalWorker(*args), key
+    return _WORKER
 
 
-def _ready_in_process() -> bool:
-    return _WORKER.ready()
+def _solve_in_process(key: str, args, index: int):
+    return _worker_for(key, args).solve(index)
+
+
+def _ready_in_process(key: str, args) -> bool:
+    return _worker_for(key, args).ready()
+
+
+def _started() -> None:
+    """The task that makes the pool start a process (it does so when no process is idle)."""
+
+
+class LocalWorkers:
+    """Local worker processes started now, ahead of the work, and reused by every
+    :func:`run_suite_parallel` given them (``pool=``) until :meth:`close`.
+
+    They import gsj while this process loads the suite and the models (``gsj evaluate --workers`` starts
+    them first), and a script that evaluates several suites starts them once. Each builds its
+    :class:`EvalWorker` for an evaluation at the first target it gets of it.
+
+    Parameters
+    ----------
+    processes : int
+        How many (>= 1).
+    start_method : {"spawn", "forkserver", "fork"}, default "spawn"
+        How they start (spawn: fresh interpreters, nothing of this process inherited).
+
+    Raises
+    ------
+    UserError
+        For ``processes`` < 1 (named ``--workers``).
+    """
+
+    def __init__(self, processes: int, start_method: str = "spawn"):
+        if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
+            raise UserError(f"--workers: expected a positive integer, got {processes!r}")
+        self.processes = processes
+        self.executor = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context(start_method),
+                                            initializer=_warm_process)
+        for _ in range(processes):
+            self.executor.submit(_started)
+
+    def close(self) -> None:
+        """Stop the processes (after the targets they are solving)."""
+        self.executor.shutdown(wait=True, cancel_futures=True)
+
+    def __enter__(self) -> "LocalWorkers":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def ray_connect(address: str, workers: int | None = None) -> bool:
@@ -187,7 +243,7 @@ def check_ray_address(address: str, timeout: float = 5.0) -> None:
 def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int = 0, chain=None,
                        workers: int | None = None, ray: str | None = None, progress: bool = True,
                        desc: str = "targets", keep_worlds: bool = True, start_method: str = "spawn",
-                       here: bool = True) -> list:
+                       here: bool = True, pool: LocalWorkers | None = None) -> list:
     """:func:`agents.evaluate.run_suite` over several processes or a Ray cluster, with the same answers.
 
     The targets are handed out one at a time to whoever is free first: this process (``here``, from the
@@ -221,6 +277,9 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         How local worker processes start (spawn: fresh interpreters, nothing inherited).
     here : bool, default True
         This process solves targets too (False: the workers alone; ``workers`` local processes are started).
+    pool : LocalWorkers, optional
+        Local processes started earlier (and left running): they solve, beside this process when
+        ``here`` is set; ``workers`` and ``start_method`` are not used then. Not with ``ray``.
 
     Returns
     -------
@@ -241,6 +300,8 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         raise UserError(f"--workers: expected a positive integer, got {workers!r}")
     if suite.source is None:
         raise UserError("a suite built by hand cannot be sent to workers: load it with agents.evaluate.load_suite")
+    if pool is not None and ray is not None:
+        raise ValueError("pool: local processes, not with ray")
     model = os.path.abspath(model) if model else model
     planners = build_planners(methods, model)                         # fails here, not in a worker
     n = len(suite.worlds)
@@ -256,10 +317,13 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
                                   args=(suite.worlds, planners, int(seed), chain))
         helper.start()
     try:
-        if ray is None:
+        if ray is None and pool is not None:
+            _local(args, pool, sched, tally)
+        elif ray is None:
             spawned = min((workers or 1) - 1 if here else (workers or 1), n)
             if spawned > 0:
-                _local(args, spawned, start_method, sched, tally)
+                with LocalWorkers(spawned, start_method) as own:
+                    _local(args, own, sched, tally)
             else:
                 sched.drain(tally, None)
         else:
@@ -371,14 +435,14 @@ class _Scheduler:
                 out = on_event(kind, payload)
 
 
-def _local(args, procs: int, start_method: str, sched: _Scheduler, tally: _Tally) -> None:
-    """``procs`` local processes beside this one: each is probed (built) before targets are handed to it."""
-    ctx = multiprocessing.get_context(start_method)
-    pool = ProcessPoolExecutor(max_workers=procs, mp_context=ctx, initializer=_init_process, initargs=args)
+def _local(args, pool: LocalWorkers, sched: _Scheduler, tally: _Tally) -> None:
+    """The processes of ``pool`` beside this one: each is probed (built) before targets are handed to it."""
+    key = uuid.uuid4().hex                   # this evaluation: a reused process rebuilds its EvalWorker
     futures, out = set(), 0
+    procs = pool.processes
 
     def send(kind, fn, *a):
-        fut = pool.submit(fn, *a)
+        fut = pool.executor.submit(fn, key, args, *a)
         futures.add(fut)
         fut.add_done_callback(lambda f: sched.events.put((kind, f)))
 
@@ -414,8 +478,6 @@ def _local(args, procs: int, start_method: str, sched: _Scheduler, tally: _Tally
         for fut in futures:
             fut.cancel()
         raise
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tally: _Tally) -> None:

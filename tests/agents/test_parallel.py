@@ -188,3 +188,25 @@ def test_ray_actors_alone_give_the_answers_of_one(serial, local_ray, monkeypatch
     monkeypatch.setattr(agents.evaluate, "solve_target", _refuse_here)
     _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, ray="local", here=False, progress=False,
                                           keep_worlds=False))
+
+
+def test_a_pool_started_ahead_serves_several_evaluations(serial, monkeypatch):
+    """LocalWorkers reused by two evaluations (another seed, other methods): each gets its own answers."""
+    import agents.evaluate
+    from agents.parallel import LocalWorkers
+
+    suite, _, one = serial
+    other = run_suite(suite.worlds, build_planners("greedy"), seed=5, progress=False)
+    monkeypatch.setattr(agents.evaluate, "solve_target", _refuse_here)        # the pool's processes solve all
+    with LocalWorkers(2) as pool:
+        _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, pool=pool, here=False, progress=False))
+        _same_answers(other, run_suite_parallel(suite, "greedy", seed=5, pool=pool, here=False, progress=False))
+
+
+def test_a_pool_is_not_for_ray(serial):
+    from agents.parallel import LocalWorkers
+
+    with pytest.raises(UserError, match="--workers"):
+        LocalWorkers(0)
+    with LocalWorkers(1) as pool, pytest.raises(ValueError, match="pool"):
+        run_suite_parallel(serial[0], METHODS, ray="local", pool=pool, progress=False)
