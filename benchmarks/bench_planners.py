@@ -34,7 +34,7 @@ from agents.errors import UserError  # noqa: E402
 from gsj_core import arm_title  # noqa: E402
 from agents.evaluate import load_suite, run_suite  # noqa: E402
 from agents.report import print_table, summarize  # noqa: E402
-from agents.parallel import run_suite_parallel  # noqa: E402
+from agents.parallel import LocalWorkers, run_suite_parallel  # noqa: E402
 
 
 def markdown(all_records: dict, with_arm: bool = False) -> str:
@@ -71,21 +71,12 @@ def main(argv=None) -> int:
         ap.error(str(exc))
     all_records = {}
     t0 = time.perf_counter()
-    for arm_file, chain in arms:
-        for name in args.suites:
-            suite = load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
-            if args.ray is not None or (args.workers or 1) > 1:
-                runs = run_suite_parallel(suite, args.methods, seed=args.seed, chain=chain, workers=args.workers,
-                                          ray=args.ray, desc=name, keep_worlds=bool(args.out))
-            else:
-                runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
-            records = summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=arm_file)
-            print_table(records, title=f"{suite.name}: {len(runs)} targets, seed {args.seed}; "
-                                       f"arm {arm_title(records[0]['arm'])}")
-            key = suite.name if arm_file is None else f"{arm_file}:{suite.name}"
-            all_records[key] = records
-            if args.out:
-                _pictures(runs, records, os.path.join(args.out, key.replace("/", "_").replace(":", "_")), suite.name)
+    pool = LocalWorkers(args.workers - 1) if args.ray is None and (args.workers or 1) > 1 else None
+    try:
+        _suites(args, arms, planners, pool, all_records)
+    finally:
+        if pool is not None:
+            pool.close()
     print()
     print(markdown(all_records, with_arm=args.arm is not None))
     where = f"Ray {args.ray}" if args.ray is not None else f"{args.workers or 1} process(es)"
@@ -95,6 +86,25 @@ def main(argv=None) -> int:
         with open(args.json, "w") as fh:
             json.dump(all_records, fh, indent=1)
     return 0
+
+
+def _suites(args, arms, planners, pool, all_records) -> None:
+    """Every suite for every arm (the local processes of ``pool``, started once, serve them all)."""
+    for arm_file, chain in arms:
+        for name in args.suites:
+            suite = load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
+            if args.ray is not None or (args.workers or 1) > 1:
+                runs = run_suite_parallel(suite, args.methods, seed=args.seed, chain=chain, workers=args.workers,
+                                          ray=args.ray, desc=name, keep_worlds=bool(args.out), pool=pool)
+            else:
+                runs = run_suite(suite.worlds, planners, seed=args.seed, desc=name)
+            records = summarize(runs, planners, suite=suite.name, seed=args.seed, arm_file=arm_file)
+            print_table(records, title=f"{suite.name}: {len(runs)} targets, seed {args.seed}; "
+                                       f"arm {arm_title(records[0]['arm'])}")
+            key = suite.name if arm_file is None else f"{arm_file}:{suite.name}"
+            all_records[key] = records
+            if args.out:
+                _pictures(runs, records, os.path.join(args.out, key.replace("/", "_").replace(":", "_")), suite.name)
 
 
 def _pictures(runs, records, d, title):
