@@ -202,7 +202,7 @@ def main(argv=None) -> int:
                 print("the answers differ from the first run's", file=sys.stderr)
                 return 1
     print(f"\n{suite.name}: {len(suite.worlds)} targets, methods {args.methods}, --workers {args.workers}, "
-          f"Ray actors {args.ray_workers or 'one per CPU'}, {args.repeats} repeats, {os.cpu_count()} CPUs, "
+          f"Ray actors {args.ray_workers or 'default (one per CPU but one, beside this process)'}, {args.repeats} repeats, {os.cpu_count()} CPUs, "
           f"load average now {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print("| mode | median s | runs s | speed-up vs one (cli-: vs gsj evaluate) | CPU s (median) | load average (before -> after) |")
     print("| --- | ---: | --- | ---: | ---: | --- |")
