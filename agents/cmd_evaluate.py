@@ -7,14 +7,14 @@
 
 ``--arm FILE``: the suite's worlds are built (procedural suites, around witnesses of that arm) or loaded
 for the user's arm; the table title and the JSON records name it.
-    gsj evaluate --suite heldout-hard --methods oracle,policy-search --workers 2     # 2 processes
+    gsj evaluate --suite heldout-hard --methods oracle,policy-search --workers 2     # 2 processes (this one and another)
     gsj evaluate --suite heldout-hard --methods oracle --ray local                   # Ray (the [ray] extra)
 
 ``--env path``: path planners on path suites (agents.evaluate_path): per method the paths followed (every
 waypoint solved, every joint step <= 5 deg), all solved, the completed fraction, the largest joint step,
 time and queries per waypoint; ``--out`` writes paths.png.
     gsj evaluate --env path --suite heldout --methods independent,continuation,policy,policy-search
-    gsj evaluate --env path --suite my_paths.json --methods continuation --json paths.json --workers 2
+    gsj evaluate --env path --suite my_paths.json --methods continuation --json paths.json --workers 2   # 2 started
 
 See docs/planners.md for the metrics, the JSON records and the suite-file format (docs/paths.md for paths).
 """
@@ -62,7 +62,9 @@ def register(subparsers) -> None:
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods (policy, policy-search)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--workers", metavar="N", default=None,
-                   help="solve the targets in N local processes (or N Ray actors with --ray); same answers")
+                   help="solve the targets in N local processes, this one included (N - 1 are started); with "
+                        "--ray: N Ray actors, this process solving beside them (default one per CPU, one fewer for a "
+                        "local Ray; with --env path: N processes started, this one waits for them); same answers")
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS|local",
                    help="solve the targets as Ray actors: 'local' (the default) starts a Ray here, "
                         "ADDRESS joins a cluster (ray start --head); needs the [ray] extra")
@@ -87,18 +89,28 @@ def run(args) -> int:
     UserError
         For bad arguments (printed as one line by :func:`agents.cli.main`).
     """
+    if args.env not in ENVS:
+        raise UserError(f"--env: expected one of {', '.join(ENVS)}, got {args.env!r}")
+    if args.env == "path":
+        return _run_path(args)
+    seed = int_arg(args.seed, "--seed")
+    limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
+    workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
+    if args.ray is None and (workers or 1) > 1:
+        from .parallel import LocalWorkers
+
+        with LocalWorkers(workers - 1) as pool:           # they start while this process loads the rest
+            return _run(args, seed, limit, workers, pool)
+    return _run(args, seed, limit, workers, None)
+
+
+def _run(args, seed: int, limit, workers, pool) -> int:
     from gsj_core import arm_title
 
     from .evaluate import WORLD_SUFFIXES, load_suite, parse_target, run_suite
     from .report import print_table, summarize, write_json
 
-    if args.env not in ENVS:
-        raise UserError(f"--env: expected one of {', '.join(ENVS)}, got {args.env!r}")
-    if args.env == "path":
-        return _run_path(args)
     methods = args.methods if args.methods is not None else DEFAULT_METHODS
-    seed = int_arg(args.seed, "--seed")
-    limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
     arm = load_arm(args.arm)
     planners = build_planners(methods, args.model)
     target = parse_target(args.target) if args.target is not None else None
@@ -109,14 +121,13 @@ def run(args) -> int:
         check_writable(args.json, "--json")
     if args.out:
         check_dir(args.out, "--out")
-    workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
     suite = load_suite(args.suite, target=target, limit=limit, chain=arm, arm_file=args.arm)
     if args.ray is not None or (workers or 1) > 1:
         from .parallel import run_suite_parallel
 
         runs = run_suite_parallel(suite, methods, args.model, seed=seed, chain=arm, workers=workers,
                                   ray=args.ray, progress=not args.no_progress, desc=f"{suite.name}",
-                                  keep_worlds=bool(args.out))
+                                  keep_worlds=bool(args.out), pool=pool)
     else:
         runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
                          desc=f"{suite.name}")

@@ -3,7 +3,7 @@
     from agents.evaluate import load_suite
     from agents.parallel import run_suite_parallel
     suite = load_suite("heldout-hard")
-    runs = run_suite_parallel(suite, "oracle,policy-search", seed=0, workers=2)            # 2 processes
+    runs = run_suite_parallel(suite, "oracle,policy-search", seed=0, workers=2)            # this one and another
     runs = run_suite_parallel(suite, "oracle", seed=0, ray="local")                        # a Ray on this machine
     runs = run_suite_parallel(suite, "oracle", seed=0, ray="10.0.0.1:6379", workers=8)     # a Ray cluster
 
@@ -13,9 +13,12 @@ never from the worker, and the runs come back sorted by index. Only the decision
 
 Workers never receive pybullet state nor worlds: each rebuilds the suite from ``Suite.source`` (how
 :func:`agents.evaluate.load_suite` was called) and the planners from the ``--methods`` text and ``--model``
-path, once, then solves the indices it is given one at a time (the targets' costs differ, so they are
-handed out as workers free up). A run comes back without its world (name and difficulty kept); when
-``keep_worlds`` is set (pictures) the main process rebuilds the worlds of the runs.
+path, once. The targets are handed out one at a time to whoever is free first: this process (it solves
+from the start, while the workers or the Ray start: ``here=True``, the default) and each worker once a
+probe says it is built (a worker holds two, one solving and one queued; the targets' costs differ, so a
+fixed split would leave a core idle at the end). ``--workers N`` counts this process: N - 1 processes are
+started. A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set
+(pictures) each run gets its world from this process' suite.
 
 Local workers are started with ``spawn`` (fresh interpreters: nothing of this process is inherited), so a
 script that calls :func:`run_suite_parallel` with local processes needs the ``if __name__ == "__main__":``
@@ -28,11 +31,14 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+import queue
+import threading
+import uuid
+from concurrent.futures import ProcessPoolExecutor
 
 from .errors import UserError
 
-__all__ = ["EvalWorker", "run_suite_parallel", "ray_connect", "check_ray_address", "LOCAL_RAY"]
+__all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "ray_connect", "check_ray_address", "LOCAL_RAY"]
 
 #: the ``--ray`` value that starts a Ray on this machine (any other value is a cluster's address)
 LOCAL_RAY = "local"
@@ -82,18 +88,86 @@ class EvalWorker:
 
         return solve_target(self.suite.worlds, int(index), self.planners, self.seed, self.chain, keep_world=False)
 
+    def ready(self) -> bool:
+        """True: the probe that this worker is built (targets are handed to it only then).
 
-# one EvalWorker per process of the local pool (set by the pool's initializer)
+        Returns
+        -------
+        bool
+        """
+        return True
+
+
+# the EvalWorker of this worker process, and the key of the evaluation it was built for
 _WORKER: EvalWorker | None = None
+_WORKER_KEY: str | None = None
 
 
-def _init_process(source, methods, model, seed, chain) -> None:
-    global _WORKER
-    _WORKER = EvalWorker(source, methods, model, seed, chain)
+def _warm_process() -> None:
+    """A local worker's initializer: one core, and gsj's imports done before any evaluation is known."""
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    from . import cli_args, evaluate  # noqa: F401 - imported for their cost: gsj_core, numba, gsj_env, pybullet
 
 
-def _solve_in_process(index: int):
-    return _WORKER.solve(index)
+def _worker_for(key: str, args) -> EvalWorker:
+    global _WORKER, _WORKER_KEY
+    if _WORKER_KEY != key:
+        _WORKER, _WORKER_KEY = EvalWorker(*args), key
+    return _WORKER
+
+
+def _solve_in_process(key: str, args, index: int):
+    return _worker_for(key, args).solve(index)
+
+
+def _ready_in_process(key: str, args) -> bool:
+    return _worker_for(key, args).ready()
+
+
+def _started() -> None:
+    """The task that makes the pool start a process (it does so when no process is idle)."""
+
+
+class LocalWorkers:
+    """Local worker processes started now, ahead of the work, and reused by every
+    :func:`run_suite_parallel` given them (``pool=``) until :meth:`close`.
+
+    They import gsj while this process loads the suite and the models (``gsj evaluate --workers`` starts
+    them first), and a script that evaluates several suites starts them once. Each builds its
+    :class:`EvalWorker` for an evaluation at the first target it gets of it.
+
+    Parameters
+    ----------
+    processes : int
+        How many (>= 1).
+    start_method : {"spawn", "forkserver", "fork"}, default "spawn"
+        How they start (spawn: fresh interpreters, nothing of this process inherited).
+
+    Raises
+    ------
+    UserError
+        For ``processes`` < 1 (named ``--workers``).
+    """
+
+    def __init__(self, processes: int, start_method: str = "spawn"):
+        if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
+            raise UserError(f"--workers: expected a positive integer, got {processes!r}")
+        self.processes = processes
+        self.executor = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context(start_method),
+                                            initializer=_warm_process)
+        for _ in range(processes):
+            self.executor.submit(_started)
+
+    def close(self) -> None:
+        """Stop the processes (after the targets they are solving)."""
+        self.executor.shutdown(wait=True, cancel_futures=True)
+
+    def __enter__(self) -> "LocalWorkers":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def ray_connect(address: str, workers: int | None = None) -> bool:
@@ -168,8 +242,14 @@ def check_ray_address(address: str, timeout: float = 5.0) -> None:
 
 def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int = 0, chain=None,
                        workers: int | None = None, ray: str | None = None, progress: bool = True,
-                       desc: str = "targets", keep_worlds: bool = True, start_method: str = "spawn") -> list:
+                       desc: str = "targets", keep_worlds: bool = True, start_method: str = "spawn",
+                       here: bool = True, pool: LocalWorkers | None = None) -> list:
     """:func:`agents.evaluate.run_suite` over several processes or a Ray cluster, with the same answers.
+
+    The targets are handed out one at a time to whoever is free first: this process (``here``, from the
+    start: it solves while the workers or the Ray start), and every worker once it is built (one target
+    in hand and one queued, so that a worker never waits for the next; a worker's start is probed, and
+    targets are handed to it only then, so that a slow start never holds back targets another could solve).
 
     Parameters
     ----------
@@ -182,16 +262,24 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     seed : int, default 0
     chain : gsj_core.Chain, optional
     workers : int, optional
-        Local processes (default 1), or Ray actors (default: the cluster's CPUs).
+        Local: the processes solving in all, this one included when ``here`` is set (default 1: this
+        process alone; ``workers - 1`` are started). Ray: the actors, this process working beside them
+        when ``here`` is set (default: one per CPU of the cluster; with :data:`LOCAL_RAY` and ``here``,
+        one fewer than this machine's CPUs, since this process takes one: the Ray started gets that many).
     ray : str, optional
         None: local processes; :data:`LOCAL_RAY` or a cluster's address: Ray actors (:func:`ray_connect`).
     progress : bool, default True
         One tqdm bar over the targets of all workers (stderr).
     desc : str, default "targets"
     keep_worlds : bool, default True
-        Rebuild each run's world in this process (pictures need them).
+        Give each run its world (this process' suite; pictures need them).
     start_method : {"spawn", "forkserver", "fork"}, default "spawn"
         How local worker processes start (spawn: fresh interpreters, nothing inherited).
+    here : bool, default True
+        This process solves targets too (False: the workers alone; ``workers`` local processes are started).
+    pool : LocalWorkers, optional
+        Local processes started earlier (and left running): they solve, beside this process when
+        ``here`` is set; ``workers`` and ``start_method`` are not used then. Not with ``ray``.
 
     Returns
     -------
@@ -207,76 +295,249 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     from tqdm.auto import tqdm
 
     from .cli_args import build_planners
-    from .evaluate import progress_postfix
 
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise UserError(f"--workers: expected a positive integer, got {workers!r}")
     if suite.source is None:
         raise UserError("a suite built by hand cannot be sent to workers: load it with agents.evaluate.load_suite")
+    if pool is not None and ray is not None:
+        raise ValueError("pool: local processes, not with ray")
     model = os.path.abspath(model) if model else model
-    names = [p.name for p in build_planners(methods, model)]          # fails here, not in a worker
+    planners = build_planners(methods, model)                         # fails here, not in a worker
     n = len(suite.worlds)
     args = (suite.source, methods, model, int(seed), chain)
-    started = ray_connect(ray, workers) if ray is not None else False       # before the bar: errors are one line
+    if ray is not None and ray not in (LOCAL_RAY, "auto"):
+        check_ray_address(ray)                                         # at once, before anything starts
     bar = tqdm(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
-    runs = []
-
-    def collect(run):
-        runs.append(run)
-        bar.update(1)
-        if progress:
-            bar.set_postfix_str(progress_postfix(runs, names), refresh=False)
-
+    tally = _Tally([p.name for p in planners], bar if progress else None)
+    sched = _Scheduler(n, here)
+    helper = None
+    if here:
+        helper = threading.Thread(target=sched.solve_here, name="gsj-solve-here", daemon=True,
+                                  args=(suite.worlds, planners, int(seed), chain))
+        helper.start()
     try:
-        if ray is None:
-            _local(args, n, workers or 1, start_method, collect)
+        if ray is None and pool is not None:
+            _local(args, pool, sched, tally)
+        elif ray is None:
+            spawned = min((workers or 1) - 1 if here else (workers or 1), n)
+            if spawned > 0:
+                with LocalWorkers(spawned, start_method) as own:
+                    _local(args, own, sched, tally)
+            else:
+                sched.drain(tally, None)
         else:
-            _ray(args, n, workers, collect)
+            _ray(args, ray, workers, n, sched, tally)
+    except BaseException:
+        sched.stop()
+        raise
     finally:
+        if helper is not None:
+            helper.join()
         bar.close()
-        if started:
-            import ray as ray_module
-
-            ray_module.shutdown()
-    runs.sort(key=lambda r: r.index)
+    runs = sorted(tally.runs, key=lambda r: r.index)
     if keep_worlds:
         for run in runs:
             run.world = suite.worlds[run.index]
     return runs
 
 
-def _local(args, n: int, workers: int, start_method: str, collect) -> None:
-    ctx = multiprocessing.get_context(start_method)
-    with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, initializer=_init_process,
-                             initargs=args) as pool:
-        pending = {pool.submit(_solve_in_process, i) for i in range(n)}
+#: targets a worker holds at once (one solving, one queued): it never waits for the next one; near the
+#: end (fewer targets left than solvers) one, so that no queued target waits while another solver idles
+_IN_HAND = 2
+
+
+class _Tally:
+    """The runs collected so far, and the progress bar (each method's success rate so far)."""
+
+    def __init__(self, names, bar):
+        self.runs, self.names, self.bar = [], names, bar
+        self.solved = dict.fromkeys(names, 0)
+
+    def add(self, run) -> None:
+        self.runs.append(run)
+        if self.bar is not None:
+            for k in self.names:
+                self.solved[k] += bool(run.results[k].success)
+            self.bar.update(1)
+            self.bar.set_postfix_str(" ".join(f"{k} {100 * v / len(self.runs):.0f}%" for k, v in self.solved.items()),
+                                     refresh=False)
+
+
+class _Scheduler:
+    """Hands out the indices 0..n-1 to this process' helper thread and to the workers, and gathers what
+    they return as events on one queue (read by the main thread only)."""
+
+    def __init__(self, n: int, here: bool):
+        self.n = n
+        self.here = here              # the helper thread is solving (until its "here-done" event)
+        self._next = 0
+        self._lock = threading.Lock()
+        self._halt = threading.Event()
+        self.events = queue.SimpleQueue()
+
+    def take(self) -> int | None:
+        """The next index nobody has, or None when all are handed out (or the run is stopped)."""
+        with self._lock:
+            if self._halt.is_set() or self._next >= self.n:
+                return None
+            self._next += 1
+            return self._next - 1
+
+    def in_hand(self, solvers: int) -> int:
+        """How many targets a worker should hold now (:data:`_IN_HAND`, 1 near the end)."""
+        with self._lock:
+            return _IN_HAND if self.n - self._next > solvers else 1
+
+    @property
+    def exhausted(self) -> bool:
+        with self._lock:
+            return self._halt.is_set() or self._next >= self.n
+
+    def stop(self) -> None:
+        """No more targets handed out (an error, Ctrl-C); the helper ends after its current target."""
+        self._halt.set()
+
+    def solve_here(self, worlds, planners, seed: int, chain) -> None:
+        from .evaluate import solve_target
+
         try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    collect(fut.result())
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
+            while True:
+                index = self.take()
+                if index is None:
+                    break
+                self.events.put(("run", solve_target(worlds, index, planners, seed, chain, keep_world=False)))
+        except BaseException as exc:         # noqa: BLE001 - handed to the main thread, raised there
+            self.events.put(("error", exc))
+        finally:
+            self.events.put(("here-done", None))
+
+    def drain(self, tally: _Tally, on_event) -> None:
+        """Read events until every handed-out target is back and nothing is left to hand out.
+
+        ``on_event(kind, payload)`` handles the workers' events (their futures) and returns how many
+        targets are still out with the workers."""
+        out = 0
+        while True:
+            if not self.here and out == 0 and self.exhausted:
+                return
+            try:
+                kind, payload = self.events.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            if kind == "run":
+                tally.add(payload)
+            elif kind == "error":
+                raise payload
+            elif kind == "here-done":
+                self.here = False
+            else:
+                out = on_event(kind, payload)
+
+
+def _local(args, pool: LocalWorkers, sched: _Scheduler, tally: _Tally) -> None:
+    """The processes of ``pool`` beside this one: each is probed (built) before targets are handed to it."""
+    key = uuid.uuid4().hex                   # this evaluation: a reused process rebuilds its EvalWorker
+    futures, out = set(), 0
+    procs = pool.processes
+
+    def send(kind, fn, *a):
+        fut = pool.executor.submit(fn, key, args, *a)
+        futures.add(fut)
+        fut.add_done_callback(lambda f: sched.events.put((kind, f)))
+
+    ready, solvers = 0, procs + sched.here
+
+    def top_up():
+        nonlocal out
+        while out < ready * sched.in_hand(solvers):
+            index = sched.take()
+            if index is None:
+                return
+            send("solved", _solve_in_process, index)
+            out += 1
+
+    def on_event(kind, fut):
+        nonlocal out, ready
+        futures.discard(fut)
+        if kind == "ready":
+            fut.result()                         # a worker that could not start raises here
+            ready += 1
+        else:
+            out -= 1
+            tally.add(fut.result())
+        top_up()
+        return out
+
+    try:
+        for _ in range(procs):
+            send("ready", _ready_in_process)
+        sched.drain(tally, on_event)
+    except BaseException:
+        sched.stop()
+        for fut in futures:
+            fut.cancel()
+        raise
+
+
+def _ray(args, address: str, workers: int | None, n: int, sched: _Scheduler, tally: _Tally) -> None:
+    """Ray actors (started on this machine or on a cluster): each is probed (built) before targets are
+    handed to it, then it holds :data:`_IN_HAND` targets until none is left."""
+    # a local Ray gets the CPUs its actors use: this machine's, less the one this process solves on
+    local = workers or max(1, (os.cpu_count() or 1) - int(sched.here))
+    started = ray_connect(address, local if address == LOCAL_RAY else workers)
+    import ray
+
+    actors, held, out = [], {}, 0
+
+    def send(kind, actor, ref):
+        ref.future().add_done_callback(lambda f: sched.events.put((kind, (actor, f))))
+
+    def top_up(actor):
+        nonlocal out
+        while held[actor] < sched.in_hand(len(actors) + sched.here):
+            index = sched.take()
+            if index is None:
+                return
+            send("solved", actor, actor.solve.remote(index))
+            held[actor] += 1
+            out += 1
+
+    def result(fut):
+        try:
+            return fut.result()
+        except ray.exceptions.RayTaskError as exc:
+            cause = exc.as_instanceof_cause()
+            if isinstance(cause, UserError):
+                raise UserError(str(cause).splitlines()[0]) from None
             raise
 
+    def on_event(kind, payload):
+        nonlocal out
+        actor, fut = payload
+        if kind == "ready":
+            result(fut)
+            held[actor] = 0
+        else:
+            out -= 1
+            held[actor] -= 1
+            tally.add(result(fut))
+        top_up(actor)
+        return out
 
-def _ray(args, n: int, workers: int | None, collect) -> None:
-    import ray
-    from ray.util import ActorPool
-
-    count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
-    actor = ray.remote(num_cpus=1)(EvalWorker)
-    actors = [actor.remote(*args) for _ in range(min(count, n))]
-    pool = ActorPool(actors)
     try:
-        for run in pool.map_unordered(lambda a, i: a.solve.remote(i), range(n)):
-            collect(run)
-    except ray.exceptions.RayTaskError as exc:
-        cause = exc.as_instanceof_cause()
-        if isinstance(cause, UserError):
-            raise UserError(str(cause).splitlines()[0]) from None
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        count = workers or (min(local, cpus) if address == LOCAL_RAY else cpus)
+        remote = ray.remote(num_cpus=1)(EvalWorker)
+        actors = [remote.remote(*args) for _ in range(min(count, n))]
+        for actor in actors:
+            send("ready", actor, actor.ready.remote())
+        sched.drain(tally, on_event)
+    except BaseException:
+        sched.stop()
         raise
     finally:
-        for a in actors:
-            ray.kill(a)
+        for actor in actors:
+            ray.kill(actor)
+        if started:
+            ray.shutdown()
