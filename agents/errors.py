@@ -22,7 +22,8 @@ EXIT_INTERRUPTED = 130
 EXIT_PIPE = 141
 
 #: the epilog of every ``gsj`` parser (the README's "Exit codes" section says the same)
-EXIT_CODES_HELP = ("exit codes: 0 done (solve: solved), 1 no solution found, 2 bad input (one line naming the "
+EXIT_CODES_HELP = ("exit codes: 0 done (solve: solved; follow: every waypoint solved), 1 no solution found "
+                   "(follow: some waypoint not), 2 bad input (one line naming the "
                    "flag or file), 3 an unexpected internal error (one line; the traceback with --debug), "
                    "130 interrupted (train saves its model first). See README.md, 'Exit codes'.")
 
