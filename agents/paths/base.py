@@ -31,7 +31,7 @@ import numpy as np
 
 from gsj_env import Problem
 
-from ..planners.base import make_rng
+from ..planners.base import Method, make_rng
 
 __all__ = ["PathPlanner", "PathProposal", "PathResult", "joint_steps", "check_path", "MAX_STEP_DEG"]
 
@@ -249,39 +249,12 @@ def _num(v):
     return f if math.isfinite(f) else None
 
 
-class PathPlanner(abc.ABC):
-    """Base class of every path method. Subclasses set :attr:`name` and implement :meth:`propose_path`.
-
-    A path planner holds only its options (and a model): no state between paths, so the answer depends
-    only on the problem, the path and the seed.
-    """
+class PathPlanner(Method):
+    """Base class of every path method. Subclasses set :attr:`name` and implement :meth:`propose_path`
+    (:class:`agents.planners.base.Method` has the shared parts: options, describe, check_problem)."""
 
     #: registry name ('independent', 'continuation', ...)
     name: str = "path-planner"
-    #: whether the method draws random numbers
-    stochastic: bool = True
-
-    def options(self) -> dict:
-        """The planner's settings (JSON-serialisable), reported in evaluations."""
-        return {}
-
-    def describe(self) -> str:
-        """``name`` and options, e.g. ``continuation(budget=400)``."""
-        opts = ", ".join(f"{k}={v}" for k, v in self.options().items())
-        return f"{self.name}({opts})" if opts else self.name
-
-    def check_problem(self, problem: Problem) -> None:
-        """Refuse a problem this planner cannot handle (default: any).
-
-        Parameters
-        ----------
-        problem : gsj_env.Problem
-
-        Raises
-        ------
-        agents.errors.ModelMismatch
-            (learned planners) when the model was trained for another chain or observation.
-        """
 
     @abc.abstractmethod
     def propose_path(self, problem: Problem, tips: list, rng: np.random.Generator) -> PathProposal:

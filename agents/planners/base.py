@@ -33,7 +33,7 @@ from gsj_env.sim import COLLISION_TOL
 
 from ..errors import ModelMismatch
 
-__all__ = ["Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option",
+__all__ = ["Method", "Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option",
            "clearance_floor"]
 
 
@@ -198,21 +198,21 @@ def _jsonable(v):
     return v
 
 
-class Planner(abc.ABC):
-    """Base class of every method. Subclasses set :attr:`name` and implement :meth:`propose`.
+class Method(abc.ABC):
+    """What every method (a reach :class:`Planner`, a path planner of :mod:`agents.paths`) shares: its
+    registry name, whether it draws random numbers, its settings and the problem check.
 
-    A planner object holds only its options (and, for learned planners, the loaded model): it keeps no
-    state between targets, so one object can solve many problems and the answer depends only on the
-    problem and the seed.
+    A method object holds only its options (and, for learned methods, the loaded model): it keeps no
+    state between targets or paths, so the answer depends only on the problem (and path) and the seed.
     """
 
-    #: registry name ('random', 'greedy', ...)
-    name: str = "planner"
-    #: whether the method draws random numbers (then ``plan`` needs a seed)
+    #: registry name ('random', 'greedy', 'continuation', ...)
+    name: str = "method"
+    #: whether the method draws random numbers (then it needs a seed)
     stochastic: bool = True
 
     def options(self) -> dict:
-        """The planner's settings (JSON-serialisable), reported in the evaluation JSON."""
+        """The method's settings (JSON-serialisable), reported in the evaluation JSON."""
         return {}
 
     def describe(self) -> str:
@@ -221,7 +221,7 @@ class Planner(abc.ABC):
         return f"{self.name}({opts})" if opts else self.name
 
     def check_problem(self, problem: Problem) -> None:
-        """Refuse a problem this planner cannot handle (default: any).
+        """Refuse a problem this method cannot handle (default: any).
 
         Parameters
         ----------
@@ -230,8 +230,15 @@ class Planner(abc.ABC):
         Raises
         ------
         ModelMismatch
-            (learned planners) when the model was trained for another chain or observation.
+            (learned methods) when the model was trained for another chain or observation.
         """
+
+
+class Planner(Method):
+    """Base class of every reach method. Subclasses set :attr:`name` and implement :meth:`propose`
+    (:class:`Method` has the shared parts)."""
+
+    name: str = "planner"
 
     @abc.abstractmethod
     def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:
