@@ -16,7 +16,8 @@ import numpy as np
 
 from gsj_core.atomic import atomic_path
 
-__all__ = ["plot_success_vs_difficulty", "plot_arms", "plot_solution", "wall_triangles", "METHOD_COLOURS"]
+__all__ = ["plot_success_vs_difficulty", "plot_arms", "plot_solution", "wall_triangles", "METHOD_COLOURS",
+           "pyplot", "save_figure", "draw_scene", "draw_arm"]
 
 #: fixed colours so that a method looks the same in every picture
 METHOD_COLOURS = {"random": "#9e9e9e", "greedy": "#1f77b4", "grid": "#ff7f0e", "oracle": "#2ca02c",
@@ -78,7 +79,13 @@ def _label_points(ax, points, fontsize=8):
         ax.annotate(text, (x, y), fontsize=fontsize, va="center", ha=ha, textcoords="offset points", xytext=offset)
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot with the Agg backend unless one is chosen (for the other drawing modules).
+
+    Returns
+    -------
+    module
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -87,12 +94,25 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: str) -> str:
+def save_figure(fig, path: str) -> str:
+    """Save ``fig`` to ``path`` (its folder created, written atomically) at the pictures' resolution and
+    close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     d = os.path.dirname(os.path.abspath(path))
     os.makedirs(d, exist_ok=True)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=130, bbox_inches="tight")
-    _pyplot().close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -214,7 +234,19 @@ def _side_view(ax, pts, world=None):
     ax.view_init(elev=18, azim=azim)
 
 
-def _draw_arm(ax, joints, colour, label=None, lw=3.0, alpha=0.95, style="-"):
+def draw_arm(ax, joints, colour, label=None, lw: float = 3.0, alpha: float = 0.95, style: str = "-") -> None:
+    """An arm (its joint centres joined by the links) on a 3D axis.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    joints : array_like
+        (n+1, 3).
+    colour : str
+    label : str, optional
+    lw, alpha : float
+    style : str, default "-"
+    """
     J = np.asarray(joints, float)
     ax.plot(J[:, 0], J[:, 1], J[:, 2], style, color=colour, lw=lw, alpha=alpha, label=label, solid_capstyle="round")
     ax.scatter(J[1:-1, 0], J[1:-1, 1], J[1:-1, 2], color=colour, s=14, depthshade=False, alpha=alpha)
@@ -271,7 +303,7 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
     str
         ``path``.
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.3), gridspec_kw={"width_ratios": [1.35, 1]})
     diffs = [t["difficulty"] for t in records[0]["targets"]] if records else []
     diffs = np.array([np.nan if d is None else d for d in diffs], float)
@@ -333,7 +365,7 @@ def plot_success_vs_difficulty(records, path: str, title: str = "") -> str:
     fig.suptitle(f"{title}  ({n} targets)" if title else f"{n} targets", fontsize=11)
     fig.tight_layout()
     _label_points(ax2, points)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _pick_runs(runs, count):
@@ -369,7 +401,7 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
     """
     if not runs or all(r.world is None for r in runs):
         return None
-    plt = _pyplot()
+    plt = pyplot()
     chosen = _pick_runs([r for r in runs if r.world is not None], count)
     cols = min(3, len(chosen))
     rows = int(math.ceil(len(chosen) / cols))
@@ -382,7 +414,7 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
         for m, name in enumerate(methods):
             res = run.results[name]
             if res.success:        # earlier methods drawn thicker, so that coinciding arms stay visible
-                _draw_arm(ax, res.joints, _colour(name, m), label=name, lw=1.8 + 1.7 * (len(methods) - 1 - m))
+                draw_arm(ax, res.joints, _colour(name, m), label=name, lw=1.8 + 1.7 * (len(methods) - 1 - m))
                 pts.append(res.joints)
                 focus = res.joints if focus is None else focus
         if focus is None:
@@ -401,7 +433,7 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
     fig.legend(handles=handles, loc="lower center", ncol=len(methods), fontsize=9, frameon=False)
     fig.suptitle(f"solved arms{': ' + title if title else ''}", fontsize=11)
     fig.tight_layout(rect=(0, 0.04, 1, 0.97))
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
@@ -424,7 +456,7 @@ def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
     str
         ``path``.
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(11, 5.2))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
     ax = fig.add_subplot(gs[:, 0], projection="3d")
@@ -432,7 +464,7 @@ def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
     pts = [np.zeros((1, 3)), target[:3, 3][None]]
     colour = _colour(result.method)
     if result.joints is not None:
-        _draw_arm(ax, result.joints, colour if result.success else "#d62728",
+        draw_arm(ax, result.joints, colour if result.success else "#d62728",
                   style="-" if result.success else "--", label=result.method)
         pts.append(result.joints)
     focus = result.joints if result.joints is not None else np.vstack(pts)
@@ -481,36 +513,10 @@ def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
         ax1.text(0.0, 0.5, result.reason or "no configuration", fontsize=9, wrap=True)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 # ------------------------------------------------------------------------------------------ shared pieces
-def pyplot():
-    """matplotlib.pyplot with the Agg backend unless one is chosen (for the other drawing modules).
-
-    Returns
-    -------
-    module
-    """
-    return _pyplot()
-
-
-def save_figure(fig, path: str) -> str:
-    """Save ``fig`` to ``path`` (its folder created) at the pictures' resolution and close it.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-    path : str
-
-    Returns
-    -------
-    str
-        ``path``.
-    """
-    return _save(fig, path)
-
-
 def draw_scene(ax, world, points, focus=None, radius: float = 1.5, max_polys: int = 4000) -> None:
     """A 3D axis made ready for an arm in ``world``: the walls near ``focus`` (cut-away side left out),
     equal axes around ``points``, the world's camera direction, light panes.
@@ -534,18 +540,3 @@ def draw_scene(ax, world, points, focus=None, radius: float = 1.5, max_polys: in
     _side_view(ax, pts, world)
     _tidy3d(ax)
 
-
-def draw_arm(ax, joints, colour, label=None, lw: float = 3.0, alpha: float = 0.95, style: str = "-") -> None:
-    """An arm (its joint centres joined by the links) on a 3D axis.
-
-    Parameters
-    ----------
-    ax : mpl_toolkits.mplot3d.Axes3D
-    joints : array_like
-        (n+1, 3).
-    colour : str
-    label : str, optional
-    lw, alpha : float
-    style : str, default "-"
-    """
-    _draw_arm(ax, joints, colour, label=label, lw=lw, alpha=alpha, style=style)
