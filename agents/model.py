@@ -38,7 +38,7 @@ from .metadata import read_metadata
 
 __all__ = ["NumpyPolicy", "ACTIVATIONS", "DEFAULT_MODEL", "default_model_path", "npz_path", "export_numpy",
            "load_policy", "check_model", "Observer", "warm_up", "observation_probe", "chain_dict",
-           "PROBE_TOL", "model_obs_version", "multi_arm", "ARMS_MODEL", "shipped_model_paths", "ModelSet"]
+           "PROBE_TOL", "check_model_chain", "check_model_probe", "model_obs_version", "multi_arm", "ARMS_MODEL", "shipped_model_paths", "ModelSet"]
 
 #: the shipped model (agents/models/), trained by the command in docs/training.md
 DEFAULT_MODEL = "tunnelreach_ppo.zip"
@@ -522,6 +522,65 @@ def multi_arm(policy: NumpyPolicy) -> bool:
     return "arms" in (policy.meta.get("env_kwargs") or {})
 
 
+def check_model_chain(meta: dict, chain: Chain, what: str) -> None:
+    """Refuse a model whose metadata names another arm than ``chain`` (n, lengths, twists, joint limits,
+    link radius); a model without a ``chain`` entry passes.
+
+    Parameters
+    ----------
+    meta : dict
+        The model's metadata (``model.json``).
+    chain : gsj_core.Chain
+    what : str
+        What has ``chain``, for the message ("this problem", "this path").
+
+    Raises
+    ------
+    ModelMismatch
+        Naming what differs.
+    """
+    where = meta.get("path", "the model")
+    mc = meta.get("chain")
+    if not mc:
+        return
+    if int(mc.get("n", -1)) != chain.n:
+        raise ModelMismatch(f"{where} was trained for an arm of n = {mc.get('n')} joints, {what} has n = {chain.n}")
+    for key in ("lengths", "twists", "beta_lo", "beta_hi", "gamma_lo", "gamma_hi"):
+        want = np.asarray(mc.get(key, []), float)
+        have = np.asarray(getattr(chain, key), float)
+        if want.shape != have.shape or not np.allclose(want, have, rtol=1e-6, atol=1e-9):
+            raise ModelMismatch(f"{where} was trained for another arm ({key} {np.round(want, 4).tolist()} "
+                                f"vs {np.round(have, 4).tolist()})")
+    if abs(float(mc.get("link_radius", chain.link_radius)) - chain.link_radius) > 1e-9:
+        raise ModelMismatch(f"{where} was trained for link radius {mc['link_radius']}, the arm has {chain.link_radius}")
+
+
+def check_model_probe(policy: NumpyPolicy, probe_now, state: str) -> None:
+    """Refuse a model whose stored observation probe differs from today's by more than :data:`PROBE_TOL`
+    (checked once per loaded model; a model without a probe passes).
+
+    Parameters
+    ----------
+    policy : NumpyPolicy
+    probe_now : callable
+        () -> list of float, today's probe (called only when the check runs).
+    state : str
+        The probe's state, for the message ("the paper's world", "the paper's first path").
+
+    Raises
+    ------
+    ModelMismatch
+    """
+    probe = policy.meta.get("obs_probe")
+    if probe is None or policy.probe_checked:
+        return
+    now = probe_now()
+    if len(now) != len(probe) or np.max(np.abs(np.asarray(now) - np.asarray(probe))) > PROBE_TOL:
+        raise ModelMismatch(f"{policy.meta.get('path', 'the model')} was trained on another observation (its probe "
+                            f"state, {state}, is observed differently by this gsj_env): retrain it (docs/training.md)")
+    policy.probe_checked = True
+
+
 def check_model(policy: NumpyPolicy, problem: Problem) -> None:
     """Refuse a model that was not trained for this problem's chain and observation.
 
@@ -543,27 +602,12 @@ def check_model(policy: NumpyPolicy, problem: Problem) -> None:
     meta = policy.meta
     where = meta.get("path", "the model")
     chain = problem.chain
-    mc = meta.get("chain")
     multi = multi_arm(policy)
-    if mc and not multi:
-        if int(mc.get("n", -1)) != chain.n:
-            raise ModelMismatch(f"{where} was trained for an arm of n = {mc.get('n')} joints, this problem has n = {chain.n}")
-        for key in ("lengths", "twists", "beta_lo", "beta_hi", "gamma_lo", "gamma_hi"):
-            want = np.asarray(mc.get(key, []), float)
-            have = np.asarray(getattr(chain, key), float)
-            if want.shape != have.shape or not np.allclose(want, have, rtol=1e-6, atol=1e-9):
-                raise ModelMismatch(f"{where} was trained for another arm ({key} {np.round(want, 4).tolist()} "
-                                    f"vs {np.round(have, 4).tolist()})")
-        if abs(float(mc.get("link_radius", chain.link_radius)) - chain.link_radius) > 1e-9:
-            raise ModelMismatch(f"{where} was trained for link radius {mc['link_radius']}, the arm has {chain.link_radius}")
+    if not multi:
+        check_model_chain(meta, chain, "this problem")
     version = model_obs_version(policy)
-    probe = meta.get("obs_probe")
-    if probe is not None and not policy.probe_checked:
-        now = observation_probe(Chain.paper() if multi else chain, version)
-        if len(now) != len(probe) or np.max(np.abs(np.asarray(now) - np.asarray(probe))) > PROBE_TOL:
-            raise ModelMismatch(f"{where} was trained on another observation (its probe state, the paper's world, "
-                                f"is observed differently by this gsj_env): retrain it (docs/training.md)")
-        policy.probe_checked = True
+    check_model_probe(policy, lambda: observation_probe(Chain.paper() if multi else chain, version),
+                      "the paper's world")
     if policy.act_dim != 3:
         raise ModelMismatch(f"{where} has {policy.act_dim} actions per section, the placement takes 3")
 

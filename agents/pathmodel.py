@@ -16,8 +16,6 @@ from __future__ import annotations
 import os
 from importlib import resources
 
-import numpy as np
-
 import gsj_env
 from gsj_core import Chain
 from gsj_env import Problem
@@ -25,7 +23,7 @@ from gsj_env.envs.tunnel_path import PATH_OBS_VERSION, TunnelPathEnv
 from gsj_env.pathobs import PathObservation
 
 from .errors import ModelMismatch
-from .model import PROBE_TOL, NumpyPolicy, load_policy
+from .model import NumpyPolicy, check_model_chain, check_model_probe, load_policy
 
 __all__ = ["PATH_MODEL", "default_path_model_path", "path_observation_probe", "check_path_model",
            "load_path_policy"]
@@ -125,16 +123,7 @@ def check_path_model(policy: NumpyPolicy, problem: Problem) -> None:
     if env_id is not None and env_id != gsj_env.PATH_ID:
         raise ModelMismatch(f"{where} was trained on {env_id}, not {gsj_env.PATH_ID}")
     chain = problem.chain
-    mc = meta.get("chain")
-    if mc:
-        if int(mc.get("n", -1)) != chain.n:
-            raise ModelMismatch(f"{where} was trained for an arm of n = {mc.get('n')} joints, this path has n = {chain.n}")
-        for key in ("lengths", "twists", "beta_lo", "beta_hi", "gamma_lo", "gamma_hi"):
-            want = np.asarray(mc.get(key, []), float)
-            have = np.asarray(getattr(chain, key), float)
-            if want.shape != have.shape or not np.allclose(want, have, rtol=1e-6, atol=1e-9):
-                raise ModelMismatch(f"{where} was trained for another arm ({key} {np.round(want, 4).tolist()} "
-                                    f"vs {np.round(have, 4).tolist()})")
+    check_model_chain(meta, chain, "this path")
     ver = meta.get("obs_version", PATH_OBS_VERSION)
     if str(ver) != PATH_OBS_VERSION:
         raise ModelMismatch(f"{where} was trained with observation version {ver!r}, gsj/TunnelPath-v0 builds "
@@ -143,10 +132,4 @@ def check_path_model(policy: NumpyPolicy, problem: Problem) -> None:
     if policy.obs_dim != obs_size or policy.act_dim != act_size:
         raise ModelMismatch(f"{where} takes observations of size {policy.obs_dim} and gives {policy.act_dim} actions; "
                             f"gsj/TunnelPath-v0 for this arm has {obs_size} and {act_size}")
-    probe = meta.get("obs_probe")
-    if probe is not None and not policy.probe_checked:
-        now = path_observation_probe(chain)
-        if len(now) != len(probe) or np.max(np.abs(np.asarray(now) - np.asarray(probe))) > PROBE_TOL:
-            raise ModelMismatch(f"{where} was trained on another observation (its probe state, the paper's first "
-                                f"path, is observed differently by this gsj_env): retrain it (docs/training.md)")
-        policy.probe_checked = True
+    check_model_probe(policy, lambda: path_observation_probe(chain), "the paper's first path")

@@ -68,6 +68,10 @@ def test_a_model_that_does_not_fit_is_refused(path_model, tmp_path):
         bad.meta["chain"] = {**bad.meta["chain"], "lengths": [1.1] * 5}
         with pytest.raises(ModelMismatch, match="another arm"):
             check_path_model(bad, prob)
+        bad = load_path_policy(path_model)
+        bad.meta["chain"] = {**bad.meta["chain"], "link_radius": 0.25}   # the reach model's check, shared now
+        with pytest.raises(ModelMismatch, match="link radius"):
+            check_path_model(bad, prob)
     with pytest.raises(ModelMismatch, match="TunnelReach"):
         load_path_policy(default_model_path())                        # the reach model
     with pytest.raises(UserError, match="the model does not match"):
