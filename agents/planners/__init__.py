@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from .base import ModelMismatch, Planner, PlanResult, Proposal, make_rng
 from .options import Option, check_options
-from .registry import Entry, MethodRegistry, parse_spec
+from .registry import Entry, MethodRegistry
 
 __all__ = ["REGISTRY", "METHODS", "available", "make_planner", "parse_spec", "Planner", "PlanResult", "Proposal",
            "ModelMismatch", "make_rng", "uses_model", "Option", "check_options", "check_spec", "Entry"]
@@ -40,6 +40,28 @@ REGISTRY: dict[str, Entry] = {
 #: the reach planners' registry (agents.planners.registry.MethodRegistry over :data:`REGISTRY`)
 METHODS = MethodRegistry(REGISTRY, Planner, kind="method",
                          learned_hint="the learned methods come with the trained policy; see `gsj train`")
+
+
+def parse_spec(spec: str) -> tuple[str, dict]:
+    """A method spec as its name and options.
+
+    ``'grid:step=0.02:budget=1000'`` -> ``('grid', {'step': 0.02, 'budget': 1000})``; values are parsed as
+    int, float, true/false, or kept as strings.
+
+    Parameters
+    ----------
+    spec : str
+
+    Returns
+    -------
+    tuple of (str, dict)
+
+    Raises
+    ------
+    UserError
+        For an empty spec (naming the methods), an option without ``=`` or a bad option name.
+    """
+    return METHODS.parse(spec)
 
 
 def available() -> list[str]:

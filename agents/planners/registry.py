@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from ..errors import ModelMismatch, UserError
 from .options import check_options
 
-__all__ = ["Entry", "MethodRegistry", "parse_spec"]
+__all__ = ["Entry", "MethodRegistry", "split_spec"]
 
 
 @dataclass(frozen=True)
@@ -44,8 +44,9 @@ def _value(text: str):
     return text
 
 
-def parse_spec(spec: str) -> tuple[str, dict]:
-    """A method spec as its name and options.
+def split_spec(spec: str) -> tuple[str, dict]:
+    """A non-empty method spec as its name and options (:meth:`MethodRegistry.parse` checks the
+    emptiness first, naming the registry's methods).
 
     ``'grid:step=0.02:budget=1000'`` -> ``('grid', {'step': 0.02, 'budget': 1000})``; values are parsed as
     int, float, true/false, or kept as strings.
@@ -61,10 +62,8 @@ def parse_spec(spec: str) -> tuple[str, dict]:
     Raises
     ------
     UserError
-        For an empty spec, an option without ``=`` or a bad option name.
+        For an option without ``=`` or a bad option name.
     """
-    if not isinstance(spec, str) or not spec.strip():
-        raise UserError(f"method: expected a method name, got {spec!r}")
     name, *parts = spec.strip().split(":")
     options = {}
     for part in parts:
@@ -109,10 +108,11 @@ class MethodRegistry:
         return bool(entry and entry.learned)
 
     def parse(self, spec: str) -> tuple[str, dict]:
-        """:func:`parse_spec`, an empty spec named with this registry's methods."""
+        """A method spec as its name and options (:func:`split_spec`); an empty spec is refused naming this
+        registry's methods."""
         if not isinstance(spec, str) or not spec.strip():
             raise UserError(f"method: expected a {self.kind} such as {', '.join(self.entries)}, got {spec!r}")
-        return parse_spec(spec)
+        return split_spec(spec)
 
     def module(self, name: str):
         """The module of a registered method, imported on demand, its contract (factory, ``OPTIONS``)
