@@ -29,24 +29,23 @@ import numpy as np
 
 import gsj_env
 from gsj_core import Chain
+from gsj_core.atomic import atomic_path
 from gsj_env import Problem
 from gsj_env.observation import LAYOUTS, layout
 
-from gsj_core.atomic import atomic_path
 from .errors import ModelMismatch, UserError
 from .metadata import read_metadata
+from .model_checks import check_model_chain, check_model_probe
 
 __all__ = ["NumpyPolicy", "ACTIVATIONS", "DEFAULT_MODEL", "default_model_path", "npz_path", "export_numpy",
            "load_policy", "check_model", "Observer", "warm_up", "observation_probe", "chain_dict",
-           "PROBE_TOL", "check_model_chain", "check_model_probe", "model_obs_version", "multi_arm", "ARMS_MODEL", "shipped_model_paths", "ModelSet"]
+           "model_obs_version", "multi_arm", "ARMS_MODEL", "shipped_model_paths", "ModelSet"]
 
 #: the shipped model (agents/models/), trained by the command in docs/training.md
 DEFAULT_MODEL = "tunnelreach_ppo.zip"
 #: the shipped policy for arms other than the one DEFAULT_MODEL was trained for (one policy for n = 4..16,
 #: observation version 2; docs/training.md), used when that file is shipped
 ARMS_MODEL = "tunnelreach_ppo_arms.zip"
-#: largest difference between a model's stored observation probe and today's (the probe is rounded to 1e-4)
-PROBE_TOL = 2e-4
 
 #: activation name -> numpy function (the torch modules of :data:`_TORCH_NAMES`)
 ACTIVATIONS = {
@@ -522,71 +521,12 @@ def multi_arm(policy: NumpyPolicy) -> bool:
     return "arms" in (policy.meta.get("env_kwargs") or {})
 
 
-def check_model_chain(meta: dict, chain: Chain, what: str) -> None:
-    """Refuse a model whose metadata names another arm than ``chain`` (n, lengths, twists, joint limits,
-    link radius); a model without a ``chain`` entry passes.
-
-    Parameters
-    ----------
-    meta : dict
-        The model's metadata (``model.json``).
-    chain : gsj_core.Chain
-    what : str
-        What has ``chain``, for the message ("this problem", "this path").
-
-    Raises
-    ------
-    ModelMismatch
-        Naming what differs.
-    """
-    where = meta.get("path", "the model")
-    mc = meta.get("chain")
-    if not mc:
-        return
-    if int(mc.get("n", -1)) != chain.n:
-        raise ModelMismatch(f"{where} was trained for an arm of n = {mc.get('n')} joints, {what} has n = {chain.n}")
-    for key in ("lengths", "twists", "beta_lo", "beta_hi", "gamma_lo", "gamma_hi"):
-        want = np.asarray(mc.get(key, []), float)
-        have = np.asarray(getattr(chain, key), float)
-        if want.shape != have.shape or not np.allclose(want, have, rtol=1e-6, atol=1e-9):
-            raise ModelMismatch(f"{where} was trained for another arm ({key} {np.round(want, 4).tolist()} "
-                                f"vs {np.round(have, 4).tolist()})")
-    if abs(float(mc.get("link_radius", chain.link_radius)) - chain.link_radius) > 1e-9:
-        raise ModelMismatch(f"{where} was trained for link radius {mc['link_radius']}, the arm has {chain.link_radius}")
-
-
-def check_model_probe(policy: NumpyPolicy, probe_now, state: str) -> None:
-    """Refuse a model whose stored observation probe differs from today's by more than :data:`PROBE_TOL`
-    (checked once per loaded model; a model without a probe passes).
-
-    Parameters
-    ----------
-    policy : NumpyPolicy
-    probe_now : callable
-        () -> list of float, today's probe (called only when the check runs).
-    state : str
-        The probe's state, for the message ("the paper's world", "the paper's first path").
-
-    Raises
-    ------
-    ModelMismatch
-    """
-    probe = policy.meta.get("obs_probe")
-    if probe is None or policy.probe_checked:
-        return
-    now = probe_now()
-    if len(now) != len(probe) or np.max(np.abs(np.asarray(now) - np.asarray(probe))) > PROBE_TOL:
-        raise ModelMismatch(f"{policy.meta.get('path', 'the model')} was trained on another observation (its probe "
-                            f"state, {state}, is observed differently by this gsj_env): retrain it (docs/training.md)")
-    policy.probe_checked = True
-
-
 def check_model(policy: NumpyPolicy, problem: Problem) -> None:
     """Refuse a model that was not trained for this problem's chain and observation.
 
     Compares the metadata's chain (not for a :func:`multi_arm` model), ``obs_version`` (a layout of
     ``gsj_env.observation.LAYOUTS``, :func:`model_obs_version`) and ``obs_probe`` (against
-    :func:`observation_probe` in that layout, within :data:`PROBE_TOL`, for the problem's chain, or the
+    :func:`observation_probe` in that layout, within :data:`agents.model_checks.PROBE_TOL`, for the problem's chain, or the
     paper's arm for a multi-arm model; once per loaded model), and the action size (3 per section).
 
     Parameters

@@ -23,7 +23,8 @@ from gsj_env.envs.tunnel_path import PATH_OBS_VERSION, TunnelPathEnv
 from gsj_env.pathobs import PathObservation
 
 from .errors import ModelMismatch
-from .model import NumpyPolicy, check_model_chain, check_model_probe, load_policy
+from .model import NumpyPolicy, load_policy
+from .model_checks import check_model_chain, check_model_probe
 
 __all__ = ["PATH_MODEL", "default_path_model_path", "path_observation_probe", "check_path_model",
            "load_path_policy"]
@@ -103,7 +104,7 @@ def check_path_model(policy: NumpyPolicy, problem: Problem) -> None:
     """Refuse a model that was not trained for this problem's arm and the path observation.
 
     Compares the metadata's ``env_id``, chain, ``obs_version`` (:data:`PATH_OBS_VERSION`) and
-    ``obs_probe`` (against :func:`path_observation_probe`, within :data:`agents.model.PROBE_TOL`; once
+    ``obs_probe`` (against :func:`path_observation_probe`, within :data:`agents.model_checks.PROBE_TOL`; once
     per loaded model), and the observation and action sizes against gsj/TunnelPath-v0's for the chain
     (:class:`gsj_env.pathobs.PathObservation`, 3 (n-2) actions).
 

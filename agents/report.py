@@ -10,8 +10,8 @@ import os
 import numpy as np
 
 from gsj_core import arm_record
-
 from gsj_core.atomic import write_json_atomic
+
 from .errors import UserError
 
 __all__ = ["RECORD_KEYS", "wilson", "summarize", "write_json", "print_table"]

@@ -27,9 +27,9 @@ import numpy as np
 
 import gsj_env
 from gsj_core import Chain
+from gsj_core.atomic import atomic_path, copy_atomic, write_json_atomic
 from gsj_env.envs.tunnel_path import TunnelPathEnv
 
-from gsj_core.atomic import atomic_path, copy_atomic, write_json_atomic
 from .cli_args import check_dir
 from .errors import UserError
 from .metadata import metadata_path, read_metadata
