@@ -105,24 +105,54 @@ def pipe_kit():
     return SimpleNamespace(joints=witness_joints, obj=pipe_obj, target=pipe_target, radius=PIPE_RADIUS)
 
 
-@pytest.fixture(scope="session")
-def local_ray():
-    """One local Ray (2 CPUs) shared by the tests of a session (a start costs seconds).
-
-    Skips without Ray (the ``[ray]`` extra) unless ``GSJ_REQUIRE_RAY=1`` (CI: ``.ci/run``), where a missing
-    Ray fails."""
+def _ray_module():
+    """Ray, or a skip without it (the ``[ray]`` extra) unless ``GSJ_REQUIRE_RAY=1`` (CI: ``.ci/run``), where a
+    missing Ray fails."""
     import os
 
     if os.environ.get("GSJ_REQUIRE_RAY") == "1":
         import ray
-    else:
-        ray = pytest.importorskip("ray", reason="the [ray] extra is not installed")
-    started = not ray.is_initialized()
-    if started:
-        ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
-    yield ray
-    if started:
+        return ray
+    return pytest.importorskip("ray", reason="the [ray] extra is not installed")
+
+
+def _start_local_ray(ray):
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
+
+
+@pytest.fixture(scope="session")
+def _ray_of_the_session():
+    """Shuts down, at the end of the session, a Ray the tests started (a Ray running before is left alone)."""
+    ray = _ray_module()
+    before = ray.is_initialized()
+    state = {"started": False}
+    yield ray, state
+    if state["started"] and not before and ray.is_initialized():
         ray.shutdown()
+
+
+@pytest.fixture
+def local_ray(_ray_of_the_session):
+    """One local Ray (2 CPUs) shared by the tests of a session (a start costs seconds): started at the first
+    test that asks for it, and again after a test that needed this process without Ray (``no_ray``)."""
+    ray, state = _ray_of_the_session
+    if not ray.is_initialized():
+        _start_local_ray(ray)
+        state["started"] = True
+    return ray
+
+
+@pytest.fixture
+def no_ray():
+    """This process without a running Ray, for a test that forks: gRPC's threads do not survive ``fork``
+    (a forked child of a Ray driver left the parent's next Ray call hanging). A running Ray is shut down here
+    and started again by the next test that asks for ``local_ray``."""
+    import sys
+
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized():
+        ray.shutdown()
+    yield
 
 
 @pytest.fixture(scope="session")

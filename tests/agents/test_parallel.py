@@ -147,7 +147,7 @@ def _solve_after_the_worker_started(worlds, index, *args, **kwargs):
     return _SHARED["solve"](worlds, index, *args, **kwargs)
 
 
-def test_this_process_and_a_worker_share_the_targets(serial, monkeypatch):
+def test_this_process_and_a_worker_share_the_targets(serial, monkeypatch, no_ray):
     """The targets of this process and of a worker merge into the answers of one process (fork: the worker
     inherits the wrapper that tells who solved what)."""
     import multiprocessing

@@ -6,7 +6,7 @@ import json
 
 import pytest
 import yaml
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from agents.cli import main
@@ -47,7 +47,8 @@ def test_uniform_and_its_samples(a, b):
     assert (name, args) == ("uniform", [lo, hi])
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=30, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])        # local_ray: one Ray for all inputs
 @given(st.floats(1e-8, 1e3), st.floats(1.01, 1e3), st.integers(0, 2**31 - 1))
 def test_loguniform_samples_lie_in_the_range(local_ray, lo, ratio, seed):
     import numpy as np
