@@ -16,25 +16,38 @@ waypoint:
    by continuity), refined ``rounds`` times around the best; the ones inside the joint box and within
    ``max_step_deg`` of the previous angles are checked against the walls in order of joint change (the largest
    |delta beta|, |delta gamma|), link by link (n-1 collision queries at most per candidate, stopping at
-   the first link that touches): the first that clears every link by more than ``margin`` is taken;
-   when the clear ones are closer to the walls than that, the clearest is taken once ``patience``
-   further candidates brought no clearer one; at most ``budget`` queries at this waypoint.
+   the first link that touches): the distances kept (the paper's rule, checked first) are taken when
+   every link clears by more than ``keep_margin``; any other candidate that clears every link by more
+   than ``margin`` is taken at once; when the clear ones are closer to the walls than that, the clearest
+   is taken once ``patience`` further candidates brought no clearer one (in a narrow space the arm stays
+   in its middle, from where the rest of the path stays reachable); at most ``budget`` queries at this
+   waypoint.
 
 A waypoint with no such configuration ends that direction of the attempt. An attempt starts from one
 waypoint (:func:`start_index`: the first, then the last, then the middle), solved by the start planner
-(``Planner.plan``: its answer verified, the verification's queries counted here), and follows the path
+(``Planner.plan``: its answer verified, the verification's queries counted here; where it finds none, by
+the ``fallback`` reach planner, default ``random``, which checks the joint box before any query and so
+solves the waypoints near the joint limits where the depth-first ``oracle`` runs out of budget; counted
+in ``info["fallback_starts"]``), **centred** (``centre`` rounds of a hill climb at the start waypoint: the
+nearby distances of one ring around the best so far, solved by continuity, inside the joint box, the one
+whose links clear the walls by the most kept, the ring halved when none is clearer: an arm in the middle
+of the narrow space is the one from which the rest of the path stays reachable), and follows the path
 from there forwards to the end and backwards to the first waypoint. When an attempt leaves a waypoint
-unsolved, the next starts afresh (the same generator drawing on), ``starts`` attempts at most; the
+unsolved, the next starts afresh (the same generator drawing on; a start waypoint no start planner solved
+is passed over from then on), ``starts`` attempts at most; the
 attempt that solved the longest prefix from waypoint 0 (then the most waypoints) is returned. Its
 ``info``: ``start_waypoint``, ``kept`` (waypoints where the distances were kept), ``searched``,
-``candidates``, ``attempts``, and ``start_ms`` / ``start_queries``, what the start planner took over all
-attempts (the rest of ``solve_ms`` / ``queries`` is the continuation itself).
+``candidates``, ``attempts``, and ``start_ms`` / ``start_queries``, what the start configurations took over
+all attempts (start planner, fallback, centring; the rest of ``solve_ms`` / ``queries`` is the continuation
+itself), ``fallback_starts`` and
+``centre_gain`` (how much the centring raised the start's smallest link clearance, summed over attempts).
 Link n is fixed by each target: its clearance is measured once per waypoint (``Problem.tip_clearance``).
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -52,8 +65,9 @@ __all__ = ["ContinuationPlanner", "make", "OPTIONS", "nearby_distances", "start_
 NUMERICAL_INSET = 1e-4
 
 
-def start_index(attempt: int, W: int) -> int:
-    """The waypoint an attempt starts from: 0, then the last, then the middle, and round again.
+def start_index(attempt: int, W: int, failed=()) -> int | None:
+    """The waypoint an attempt starts from: 0, then the last, then the middle, and round again, passing
+    over the waypoints in ``failed`` (where no start planner found a configuration before).
 
     Parameters
     ----------
@@ -61,12 +75,20 @@ def start_index(attempt: int, W: int) -> int:
         0, 1, 2, ...
     W : int
         Waypoints of the path.
+    failed : collection of int, optional
+        Start waypoints to pass over.
 
     Returns
     -------
-    int
+    int or None
+        None when every one of the three is in ``failed``.
     """
-    return (0, W - 1, W // 2)[attempt % 3]
+    cycle = (0, W - 1, W // 2)
+    for k in range(3):
+        s = cycle[(attempt + k) % 3]
+        if s not in failed:
+            return s
+    return None
 
 
 def nearby_distances(previous, span, radius: float, rings: int, samples: int, rng: np.random.Generator) -> np.ndarray:
@@ -121,29 +143,41 @@ class ContinuationPlanner(PathPlanner):
         The largest joint change accepted between consecutive waypoints.
     min_clearance : float, default 0.0
         Links must clear by more than :func:`agents.planners.base.clearance_floor` of it.
-    starts : int, default 3
-        Attempts of the whole path from fresh start configurations.
+    starts : int, default 9
+        Attempts of the whole path from fresh start configurations (:func:`start_index`; a start waypoint
+        where neither the start planner nor the fallback found a configuration is not tried again).
     rounds : int, default 4
         Refinements of the search around its best candidates (half the radius each time).
     enough : int, default 16
         Candidates inside the joint box and within the step that end the refinement.
-    margin : float, default 0.02
+    margin : float, default 0.1
         A candidate whose links all clear by more than this is taken at once; below it, the clear
         candidates are compared and the clearest taken once ``patience`` further candidates brought
         no clearer one (keeps the arm off the walls without giving up the order of joint change).
-    patience : int, default 6
+    keep_margin : float, default 0.02
+        The clearance above which the distances kept (the paper's rule) are taken at once.
+    patience : int, default 12
+    fallback : agents.planners.Planner or None, optional
+        The reach planner of a start waypoint the start planner does not solve (None: no fallback).
+    centre : int, default 6
+        Rounds of the start's centring (0: the start planner's configuration as it is).
     """
 
     name = "continuation"
 
     def __init__(self, start, budget: int = 600, radius: float = 0.2, rings: int = 4, samples: int = 48,
-                 max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0, starts: int = 3,
-                 rounds: int = 4, enough: int = 16, margin: float = 0.02, patience: int = 6):
+                 max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0, starts: int = 9,
+                 rounds: int = 4, enough: int = 16, margin: float = 0.1, patience: int = 12, fallback=None,
+                 centre: int = 6, keep_margin: float = 0.02):
         from ..planners import Planner
 
         if not isinstance(start, Planner):
             raise ValueError(f"start: expected an agents.planners.Planner, got {type(start).__name__}")
+        if fallback is not None and not isinstance(fallback, Planner):
+            raise ValueError(f"fallback: expected an agents.planners.Planner or None, got {type(fallback).__name__}")
         self.start = start
+        self.fallback = fallback
+        self.centre = int_option("centre", centre, minimum=0)
         self.budget = int_option("budget", budget)
         self.radius = float_option("radius", radius)
         self.rings = int_option("rings", rings)
@@ -154,31 +188,43 @@ class ContinuationPlanner(PathPlanner):
         self.rounds = int_option("rounds", rounds, minimum=0)
         self.enough = int_option("enough", enough)
         self.margin = float_option("margin", margin, low=0.0, strict=False)
+        self.keep_margin = float_option("keep_margin", keep_margin, low=0.0, strict=False)
         self.patience = int_option("patience", patience)
 
     def options(self) -> dict:
         """The settings: ``start``, ``budget``, ``radius``, ``rings``, ``samples``, ``max_step_deg``,
-        ``min_clearance``, ``starts``, ``rounds``, ``enough``, ``margin``, ``patience``."""
+        ``min_clearance``, ``starts``, ``rounds``, ``enough``, ``margin``, ``keep_margin``, ``patience``,
+        ``fallback``, ``centre``."""
         return {"start": self.start.describe(), "budget": self.budget, "radius": self.radius, "rings": self.rings,
                 "samples": self.samples, "max_step_deg": self.max_step_deg, "min_clearance": self.min_clearance,
                 "starts": self.starts, "rounds": self.rounds, "enough": self.enough, "margin": self.margin,
-                "patience": self.patience}
+                "patience": self.patience, "fallback": None if self.fallback is None else self.fallback.describe(),
+                "centre": self.centre, "keep_margin": self.keep_margin}
 
     def check_problem(self, problem) -> None:
-        """The start planner's check."""
+        """The start planner's check (and the fallback's)."""
         self.start.check_problem(problem)
+        if self.fallback is not None:
+            self.fallback.check_problem(problem)
 
     def propose_path(self, problem, tips: list, rng: np.random.Generator) -> PathProposal:
         """Attempts from up to ``starts`` start configurations (see :meth:`PathPlanner.propose_path`)."""
         W = len(tips)
         best, best_key = None, None
-        tried, start_ms, start_q = 0, 0.0, 0
+        tried, start_ms, start_q, fell, gain = 0, 0.0, 0, 0, 0.0
+        failed = set()
         for a in range(self.starts):
-            s = start_index(a, W)
+            s = start_index(a, W, failed)
+            if s is None:
+                break
             tried += 1
             joints, reasons, stats = self._attempt(problem, tips, rng, s)
+            if joints[s] is None:
+                failed.add(s)
             start_ms += stats["start_ms"]
             start_q += stats["start_queries"]
+            fell += stats["fallback_start"]
+            gain += stats["centre_gain"]
             done = [j is not None for j in joints]
             key = (int(np.argmin(done)) if not all(done) else W, sum(done))
             if best is None or key > best_key:
@@ -186,7 +232,9 @@ class ContinuationPlanner(PathPlanner):
             if all(done):
                 break
         joints, reasons, stats = best
-        return PathProposal(joints, reasons, dict(stats, attempts=tried, start_ms=start_ms, start_queries=start_q))
+        info = {k: v for k, v in stats.items() if k not in ("fallback_start", "centre_gain")}
+        return PathProposal(joints, reasons, dict(info, attempts=tried, start_ms=start_ms, start_queries=start_q,
+                                                  fallback_starts=fell, centre_gain=gain))
 
     # ------------------------------------------------------------------ one attempt
     def _attempt(self, problem, tips, rng, s):
@@ -195,20 +243,33 @@ class ContinuationPlanner(PathPlanner):
         chain = problem.chain
         joints = [None] * W
         reasons = ["not attempted (a waypoint between it and the start failed)"] * W
-        stats = {"start_waypoint": s, "kept": 0, "searched": 0, "candidates": 0}
+        stats = {"start_waypoint": s, "kept": 0, "searched": 0, "candidates": 0, "fallback_start": 0,
+                 "centre_gain": 0.0}
         problem.use_tip(tips[s])
         res = self.start.plan(problem, seed=rng)
         stats["start_ms"], stats["start_queries"] = res.solve_ms, res.queries
+        if not res.success and self.fallback is not None:
+            why = f"start ({self.start.name}): {res.reason or 'no solution'}"
+            res = self.fallback.plan(problem, seed=rng)
+            stats["start_ms"] += res.solve_ms
+            stats["start_queries"] += res.queries
+            stats["fallback_start"] = int(res.success)
+            if not res.success:
+                reasons[s] = f"{why}; fallback ({self.fallback.name}): {res.reason or 'no solution'}"
+                return joints, reasons, stats
         if not res.success:
             reasons[s] = f"start ({self.start.name}): {res.reason or 'no solution'}"
             return joints, reasons, stats
-        J0 = np.asarray(res.joints, float)
-        joints[s], reasons[s] = J0, ""
         b = distance_bounds(chain)
         span = np.maximum(b.upper - b.lower, 1e-9)
+        floor = clearance_floor(self.min_clearance)
+        c_q, c_t = problem.query_count, time.perf_counter()
+        J0, stats["centre_gain"] = self.centred(problem, tips[s], np.asarray(res.joints, float), span, floor, rng)
+        stats["start_queries"] += problem.query_count - c_q
+        stats["start_ms"] += (time.perf_counter() - c_t) * 1e3
+        joints[s], reasons[s] = J0, ""
         d0 = distances_from_joints(chain, J0)[0]
         q0 = np.concatenate(angles_from_joints(chain, J0))
-        floor = clearance_floor(self.min_clearance)
         for steps in (range(s + 1, W), range(s - 1, -1, -1)):
             J, d, q, d_before = J0, d0, q0, None
             for t in steps:
@@ -221,6 +282,62 @@ class ContinuationPlanner(PathPlanner):
                 J, d, q = found
                 joints[t], reasons[t] = J, ""
         return joints, reasons, stats
+
+    def _clearance(self, problem, rows, floor) -> float:
+        """The smallest clearance of links n-1 .. 1 of ``rows`` (counted queries), stopping at the first
+        link at or below ``floor`` (then that link's clearance)."""
+        c_min = math.inf
+        for link in range(problem.n - 1, 0, -1):
+            c_min = min(c_min, problem.segment_clearance(rows[link - 1], rows[link], link))
+            if c_min <= floor:
+                break
+        return c_min
+
+    def centred(self, problem, tip, J0, span, floor, rng):
+        """A start configuration moved towards the middle of the narrow space (module doc): ``centre``
+        rounds of one ring of nearby distances (Eq. 10-11 ranges) around the best so far, solved at the
+        same target with every root of Eq. (9) nearest it (Eq. 4, 7-9), inside the joint box (Eq. 17-19),
+        the one whose links 1 .. n-1 clear the walls by the most kept; the ring is halved when none is
+        clearer.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+            With ``tip`` current.
+        tip : gsj_env.problem.Tip
+        J0 : numpy.ndarray
+            (n+1, 3) a solution of ``tip`` (the start planner's).
+        span : numpy.ndarray
+            (2n-5,) each distance's Eq. (11) range, the unit of the ring's radius (``radius``).
+        floor : float
+            Clearances at or below it count as touching (:func:`agents.planners.base.clearance_floor`).
+        rng : numpy.random.Generator
+
+        Returns
+        -------
+        tuple of (numpy.ndarray, float)
+            The configuration and how much its smallest link clearance exceeds J0's (>= 0; 0.0 when
+            ``centre`` is 0). Every clearance measured is a counted query.
+        """
+        if not self.centre:
+            return J0, 0.0
+        chain = problem.chain
+        best = J0
+        c0 = c_best = self._clearance(problem, J0.tolist(), floor)
+        r = self.radius
+        for _ in range(self.centre):
+            d = distances_from_joints(chain, best)[0]
+            q = np.concatenate(angles_from_joints(chain, best))
+            D = nearby_distances(d, span, r, 1, self.samples // 3, rng)[1:]
+            full, _, ok, _, excess = self._candidates(chain, tip, best, q, D)
+            improved = False
+            for k in np.flatnonzero(ok & (excess <= 0.0)).tolist():
+                c = self._clearance(problem, full[k].tolist(), floor)
+                if c > c_best:
+                    best, c_best, improved = full[k], c, True
+            if not improved:
+                r /= 2.0
+        return best, float(c_best - c0)
 
     def _candidates(self, chain, tip, J_prev, q_prev, D):
         """Distances D (K, 2n-5) solved at ``tip`` by continuity: joints, angles, exists, joint step (deg) and
@@ -320,24 +437,16 @@ class ContinuationPlanner(PathPlanner):
         tried = 0
         best, best_c, since = None, -math.inf, 0
         for k in order.tolist():
-            if problem.query_count - q0 >= self.budget or (best is not None and since >= self.patience):
+            if problem.query_count - q0 + n - 1 > self.budget or (best is not None and since >= self.patience):
                 break
             tried += 1
             since += 1
-            rows = full[k].tolist()
-            c_min = math.inf
-            for link in range(n - 1, 0, -1):
-                if problem.query_count - q0 >= self.budget:
-                    c_min = -math.inf
-                    break
-                c_min = min(c_min, problem.segment_clearance(rows[link - 1], rows[link], link))
-                if c_min <= floor:
-                    break
+            c_min = self._clearance(problem, full[k].tolist(), floor)
             if c_min <= floor:
                 continue
             if c_min > best_c:
                 best, best_c, since = k, c_min, 0
-            if c_min > self.margin:
+            if c_min > (self.keep_margin if k == 0 else self.margin):
                 break
         if best is not None:
             stats["kept" if best == 0 else "searched"] += 1
@@ -350,8 +459,9 @@ class ContinuationPlanner(PathPlanner):
 
 def make(start: str = "oracle", start_budget: int | None = None, budget: int = 600, radius: float = 0.2,
          rings: int = 4, samples: int = 48, max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0,
-         starts: int = 3, rounds: int = 4, enough: int = 16, margin: float = 0.02,
-         patience: int = 6) -> ContinuationPlanner:
+         starts: int = 9, rounds: int = 4, enough: int = 16, margin: float = 0.1, patience: int = 12,
+         fallback: str = "random", fallback_budget: int | None = 3000, centre: int = 6,
+         keep_margin: float = 0.02) -> ContinuationPlanner:
     """Registry factory of ``continuation`` (``continuation:budget=300:starts=1``).
 
     Parameters
@@ -360,17 +470,26 @@ def make(start: str = "oracle", start_budget: int | None = None, budget: int = 6
         The reach planner of the first waypoint (:data:`agents.planners.REGISTRY`).
     start_budget : int, optional
         Its ``budget``.
-    budget, radius, rings, samples, max_step_deg, min_clearance, starts, rounds, enough, margin, patience
+    budget, radius, rings, samples, max_step_deg, min_clearance, starts, rounds, enough, margin, patience, centre,
+    keep_margin
         As :class:`ContinuationPlanner`.
+    fallback : str, default "random"
+        The reach planner of a start waypoint the start planner does not solve, or "none".
+    fallback_budget : int, optional, default 3000
+        Its ``budget`` (None: the planner's own default).
 
     Returns
     -------
     ContinuationPlanner
     """
     extra = {} if start_budget is None else {"budget": start_budget}
+    fb = None
+    if fallback != "none":
+        fb = make_planner(fallback, **({} if fallback_budget is None else {"budget": fallback_budget}))
     return ContinuationPlanner(make_planner(start, **extra), budget=budget, radius=radius, rings=rings,
                                samples=samples, max_step_deg=max_step_deg, min_clearance=min_clearance,
-                               starts=starts, rounds=rounds, enough=enough, margin=margin, patience=patience)
+                               starts=starts, rounds=rounds, enough=enough, margin=margin, patience=patience,
+                               fallback=fb, centre=centre, keep_margin=keep_margin)
 
 
 #: the options of :func:`make`, checked by :func:`agents.paths.make_path_planner`
@@ -378,4 +497,7 @@ OPTIONS = {"start": Option("choice", choices=tuple(REGISTRY)), "start_budget": O
            "budget": Option("int", low=1), "radius": Option("float", low=0.0, strict=True),
            "rings": Option("int", low=1), "samples": Option("int", low=0), "max_step_deg": Option("float", low=0.0, strict=True),
            "min_clearance": Option("float", low=0.0), "starts": Option("int", low=1), "rounds": Option("int", low=0),
-           "enough": Option("int", low=1), "margin": Option("float", low=0.0), "patience": Option("int", low=1)}
+           "enough": Option("int", low=1), "margin": Option("float", low=0.0), "patience": Option("int", low=1),
+           "fallback": Option("choice", choices=tuple(REGISTRY) + ("none",)),
+           "fallback_budget": Option("int", low=1, none_ok=True), "centre": Option("int", low=0),
+           "keep_margin": Option("float", low=0.0)}

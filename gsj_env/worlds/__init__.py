@@ -17,7 +17,9 @@
 
 * ``path_suite(name, chain=None)``: worlds with a path of targets (TunnelPath): "paper" (the paper's
   lines and circle), "heldout" / "heldout-hard" (insertion paths, 50 each), "validation" (50, for
-  checkpoint selection, like the reach suite of that name).
+  checkpoint selection, like the reach suite of that name) and "validation-hard" (50 of family "hard"
+  on the validation split: for choosing path planners' settings on hard paths, so that "heldout-hard"
+  stays a test).
 * ``training_world(rng, family="train", chain=None)``: a training world; its index is drawn from ``rng``
   and its split is always "train", whose seed stream is disjoint from every suite's.
 * ``load_world(path, target, chain=None)``: a user mesh (.obj, .stl, .ply, .glb, .gltf: gsj_env.worlds.meshio)
@@ -53,7 +55,8 @@ SUITES = {"heldout": ("train", "heldout", 200), "heldout-hard": ("hard", "heldou
           "validation": ("train", "validation", 200)}
 #: path suites: name -> (family, split, size) (None: the paper's paths)
 PATH_SUITES = {"heldout": ("train", "path-heldout", 50), "heldout-hard": ("hard", "path-heldout-hard", 50),
-               "paper": None, "validation": ("train", "path-validation", 50)}
+               "paper": None, "validation": ("train", "path-validation", 50),
+               "validation-hard": ("hard", "path-validation", 50)}
 #: waypoints of an insertion path
 INSERTION_POINTS = 10
 #: the index range training draws from (any index is outside every suite because the split differs)
@@ -183,7 +186,7 @@ def path_suite(name: str, chain: Chain | None = None) -> Suite:
     Parameters
     ----------
     name : str
-        A key of PATH_SUITES ("paper", "heldout", "heldout-hard", "validation").
+        A key of PATH_SUITES ("paper", "heldout", "heldout-hard", "validation", "validation-hard").
     chain : gsj_core.Chain, optional
         Default: the paper's arm.
 

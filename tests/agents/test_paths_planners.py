@@ -188,3 +188,46 @@ def test_nearby_distances_and_start_order():
     r = np.linalg.norm((D[1:] - prev) / span, axis=1)
     np.testing.assert_allclose(np.sort(np.unique(np.round(r, 9))), [0.05, 0.1, 0.2])
     assert [start_index(a, 10) for a in range(4)] == [0, 9, 5, 0]
+    # a start waypoint no start planner solved is passed over; None once all three have failed
+    assert [start_index(a, 10, {0}) for a in range(4)] == [9, 9, 5, 9]
+    assert start_index(1, 10, {9, 5}) == 0
+    assert start_index(2, 10, {0, 9, 5}) is None
+
+
+def test_fallback_solves_the_start_and_says_so(path_world):
+    """An oracle with one query cannot solve waypoint 0: the fallback reach planner does, counted in the
+    info; without a fallback the path fails at its start with the start planner's reason."""
+    with Problem(path_world) as prob:
+        fb = make_path_planner("continuation:start_budget=1:starts=1").follow(prob, path_world.path, seed=0)
+        none = make_path_planner("continuation:start_budget=1:starts=1:fallback=none").follow(prob, path_world.path,
+                                                                                             seed=0)
+    assert fb.info["fallback_starts"] == 1 and fb.waypoint_success[0]
+    _verify_independently(path_world, path_world.path, fb)
+    assert not none.success and none.completed == 0 and none.info["fallback_starts"] == 0
+    assert none.reason.startswith("waypoint 0: start (oracle): ") and "within 1 queries" in none.reason
+
+
+def test_centring_raises_the_start_clearance(path_world):
+    """The centred start is a solution of the same waypoint whose smallest link clearance (pybullet,
+    measured here again) is the start planner's plus the gain the centring reports, which is > 0 in a
+    narrow tunnel (a hard path's last waypoint, where links clear by 0.02-0.07)."""
+    from gsj_core import distance_bounds
+
+    from agents.planners.base import clearance_floor
+
+    planner = make_path_planner("continuation")
+    hard = path_suite("validation-hard")[24]
+    with Problem(hard) as prob:
+        prob.use_tip(prob.tip_for(hard.path[-1]))
+        J0 = np.asarray(planner.start.plan(prob, seed=0).joints, float)
+        b = distance_bounds(prob.chain)
+        J1, gain = planner.centred(prob, prob.tip, J0, np.maximum(b.upper - b.lower, 1e-9), clearance_floor(0.0),
+                                    np.random.default_rng(0))
+        ev0, ev1 = prob.evaluate(J0), prob.evaluate(J1)
+        c0, c1 = (prob.check(J).clearance[:-1].min() for J in (J0, J1))
+    assert ev0.success and ev1.success
+    assert gain >= 0.0 and c1 == pytest.approx(c0 + gain, abs=1e-9)
+    assert gain > 0.0 and c1 < 0.25      # the oracle's first clear configuration is not the clearest nearby
+    with Problem(path_world) as prob:
+        res = make_path_planner("continuation:centre=0:starts=1").follow(prob, path_world.path, seed=0)
+    assert res.info["centre_gain"] == 0.0

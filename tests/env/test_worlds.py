@@ -50,7 +50,7 @@ def test_every_suite_world_is_solvable(name):
         assert np.median(clear) > 0.05
 
 
-@pytest.mark.parametrize("name", ["heldout", "heldout-hard", "paper", "validation"])
+@pytest.mark.parametrize("name", ["heldout", "heldout-hard", "paper", "validation", "validation-hard"])
 def test_every_path_suite_waypoint_is_solvable(name):
     suite = W.path_suite(name)
     assert len(suite) >= (4 if name == "paper" else 50)
@@ -65,6 +65,17 @@ def test_every_path_suite_waypoint_is_solvable(name):
                 assert ev.success, (w.name, ev)
         steps = np.abs(np.diff(w.witness_path, axis=0)).max()
         assert steps < 0.2                   # a continuous witness path
+
+
+def test_validation_hard_is_hard_and_not_heldout_hard():
+    """The path suite settings are chosen on: family "hard" (its tunnels as narrow as heldout-hard's), and
+    none of its worlds is a heldout-hard world."""
+    val, test = W.path_suite("validation-hard"), W.path_suite("heldout-hard")
+    assert len(val) == len(test) == 50
+    assert W.PATH_SUITES["validation-hard"][0] == W.PATH_SUITES["heldout-hard"][0] == "hard"
+    targets = [val[k].target for k in range(0, 50, 5)]
+    assert all(not np.allclose(t, test[k].target) for t in targets for k in range(0, 50, 5))
+    assert np.median([val[k].difficulty["design_clearance"] for k in range(0, 50, 5)]) < 0.05
 
 
 def test_worlds_are_reproducible_and_distinct():
