@@ -30,6 +30,12 @@ Waypoint t = 0 .. W-1 (the previous waypoint is the last one accepted):
 4. **Backwards.** When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved or
    restarted after the first, the path is followed again from its last waypoint to its first and the
    better pass is kept (``reverse``).
+5. **Repair.** When the kept pass still leaves a waypoint beyond ``max_step_deg`` or unsolved, the
+   ``repair`` path planner (default :mod:`agents.paths.continuation`, its own attempts from fresh,
+   centred start configurations) follows the path, and its configurations replace the pass's when it
+   finds one for every waypoint; ``info["repaired"]`` says so (``repair=none``: no repair). On the hard
+   insertion paths the policy's passes end at the most bent waypoint from the wrong family of
+   configurations; this is where the repair's time goes.
 
 The defaults (``samples=32``, ``radius=0.03``, ``accept_deg=2.5``, ``reverse=True``) were chosen on the
 50 ``validation`` paths, never on a held-out suite (docs/training.md, "The path policy"). Every random
@@ -50,7 +56,8 @@ from gsj_env.sim import COLLISION_TOL
 from ..planners import REGISTRY, make_planner
 from ..planners.base import Planner, float_option, int_option
 from ..planners.options import Option, bool_option
-from .base import MAX_STEP_DEG, PathProposal
+from . import continuation
+from .base import MAX_STEP_DEG, PathPlanner, PathProposal
 from .policy import LearnedPath, _within, joint_angles
 
 __all__ = ["PathPolicySearchPlanner", "make", "OPTIONS"]
@@ -85,6 +92,9 @@ class PathPolicySearchPlanner(LearnedPath):
     reverse : bool, default True
         When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved, or restarted after
         the first, follow the path again from its last waypoint backwards and keep the better pass.
+    repair : agents.paths.base.PathPlanner or None, optional
+        The path planner that follows the path when the kept pass leaves a waypoint beyond
+        ``max_step_deg`` or unsolved (None: no repair).
 
     Raises
     ------
@@ -99,8 +109,11 @@ class PathPolicySearchPlanner(LearnedPath):
 
     def __init__(self, model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
                  budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03, start: Planner | None = None,
-                 accept_deg: float = 2.5, reverse: bool = True):
+                 accept_deg: float = 2.5, reverse: bool = True, repair: PathPlanner | None = None):
         super().__init__(model)
+        if repair is not None and not isinstance(repair, PathPlanner):
+            raise ValueError(f"repair: expected an agents.paths.PathPlanner or None, got {type(repair).__name__}")
+        self.repair = repair
         self.accept_deg = float_option("accept_deg", accept_deg, 0.0, strict=False)
         self.reverse = bool_option("reverse", reverse)
         self.samples = int_option("samples", samples)
@@ -119,7 +132,8 @@ class PathPolicySearchPlanner(LearnedPath):
         return {"model": self.model_path, "samples": self.samples, "rounds": self.rounds, "spread": self.spread,
                 "min_std": self.min_std, "budget": self.budget, "max_step_deg": self.max_step_deg,
                 "radius": self.radius, "start": None if self.start is None else self.start.describe(),
-                "accept_deg": self.accept_deg, "reverse": self.reverse}
+                "accept_deg": self.accept_deg, "reverse": self.reverse,
+                "repair": None if self.repair is None else self.repair.describe()}
 
     def check_problem(self, problem: Problem) -> None:
         """The model's checks (:meth:`agents.paths.policy.LearnedPath.check_problem`) and the restart
@@ -136,6 +150,8 @@ class PathPolicySearchPlanner(LearnedPath):
         super().check_problem(problem)
         if self.start is not None:
             self.start.check_problem(problem)
+        if self.repair is not None:
+            self.repair.check_problem(problem)
 
     def propose_path(self, problem: Problem, tips: list, rng: np.random.Generator) -> PathProposal:
         """One configuration per waypoint (module doc).
@@ -152,18 +168,25 @@ class PathPolicySearchPlanner(LearnedPath):
             ``info``: ``searched`` (waypoints where the policy's proposal was not accepted),
             ``candidates`` (placed by the search), ``beyond_step`` (accepted beyond ``max_step_deg``),
             ``exhausted`` (waypoints where the search found nothing), ``restarts`` (waypoints solved by
-            ``start``), summed over both passes when the path was also followed backwards, and then
-            ``reversed`` (the backward pass was kept).
+            ``start``), summed over both passes when the path was also followed backwards, then
+            ``reversed`` (the backward pass was kept) and, when the repair ran, ``repaired`` (its
+            configurations were kept).
         """
         fwd = self._pass(problem, tips, rng)
         if not self.reverse or self._good(fwd):
-            return fwd
-        back = self._pass(problem, tips[::-1], rng)
-        back = PathProposal(back.joints[::-1], back.reasons[::-1], back.info)
-        best = back if self._score(back) > self._score(fwd) else fwd
-        info = {k: fwd.info[k] + back.info[k] for k in fwd.info}
-        info["reversed"] = best is back
-        return PathProposal(best.joints, best.reasons, info)
+            best, info = fwd, dict(fwd.info)
+        else:
+            back = self._pass(problem, tips[::-1], rng)
+            back = PathProposal(back.joints[::-1], back.reasons[::-1], back.info)
+            best = back if self._score(back) > self._score(fwd) else fwd
+            info = {k: fwd.info[k] + back.info[k] for k in fwd.info}
+            info["reversed"] = best is back
+        if self.repair is None or self._score(best)[0]:
+            return PathProposal(best.joints, best.reasons, info)
+        fix = self.repair.propose_path(problem, tips, rng)
+        info["repaired"] = all(j is not None for j in fix.joints)
+        return PathProposal(fix.joints, fix.reasons, info) if info["repaired"] else PathProposal(best.joints,
+                                                                                                 best.reasons, info)
 
     def _good(self, prop) -> bool:
         return prop.info["beyond_step"] == 0 and prop.info["exhausted"] == 0 and prop.info["restarts"] <= 1
@@ -329,7 +352,8 @@ class PathPolicySearchPlanner(LearnedPath):
 
 def make(model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
          budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03,
-         start: str = "policy-search", accept_deg: float = 2.5, reverse: bool = True) -> PathPolicySearchPlanner:
+         start: str = "policy-search", accept_deg: float = 2.5, reverse: bool = True,
+         repair: str = "continuation") -> PathPolicySearchPlanner:
     """Registry factory of the ``policy-search`` path method (``policy-search:budget=200:start=none``).
 
     Parameters
@@ -345,13 +369,16 @@ def make(model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, mi
     accept_deg : float, default 2.5
     reverse : bool, default True
         As :class:`PathPolicySearchPlanner`.
+    repair : str, default "continuation"
+        The repair path planner (:mod:`agents.paths.continuation` with its defaults), or "none".
 
     Returns
     -------
     PathPolicySearchPlanner
     """
     return PathPolicySearchPlanner(model, samples, rounds, spread, min_std, budget, max_step_deg, radius,
-                                   None if start == "none" else make_planner(start), accept_deg, reverse)
+                                   None if start == "none" else make_planner(start), accept_deg, reverse,
+                                   None if repair == "none" else continuation.make())
 
 
 #: the options of :func:`make` (:mod:`agents.planners.options`)
@@ -359,4 +386,4 @@ OPTIONS = {"model": Option("path", none_ok=True), "samples": Option("int", low=1
            "spread": Option("float", low=0.0), "min_std": Option("float", low=0.0), "budget": Option("int", low=1),
            "max_step_deg": Option("float", low=0.0, strict=True), "radius": Option("float", low=0.0),
            "start": Option("choice", choices=tuple(REGISTRY) + ("none",)), "accept_deg": Option("float", low=0.0),
-           "reverse": Option("bool")}
+           "reverse": Option("bool"), "repair": Option("choice", choices=("continuation", "none"))}

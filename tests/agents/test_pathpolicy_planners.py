@@ -85,7 +85,7 @@ def test_every_waypoint_verifies_independently(path_model, spec):
 
 def test_policy_search_honours_its_budget_and_its_seed(path_model):
     world = path_suite("validation")[1]
-    planner = make_path_planner("policy-search:start=none:budget=12", model=path_model)
+    planner = make_path_planner("policy-search:start=none:budget=12:repair=none", model=path_model)
     res = _follow(planner, world, seed=5)
     assert res.queries <= res.n_waypoints * 12
     again = _follow(planner, world, seed=5)
@@ -105,8 +105,24 @@ def test_policy_search_keeps_the_steps_small_where_a_continuous_path_exists(path
     assert sum(r.followed() for r in res) >= 2
 
 
+def test_policy_search_repairs_a_path_its_passes_do_not_follow(path_model):
+    """A search too small to follow a hard path (4 queries a waypoint, no restart): without a repair the
+    path is not followed; with the continuation repair it is, and the info says the repair's
+    configurations were kept; a path the passes follow is not repaired."""
+    world = path_suite("validation-hard")[2]
+    base = "policy-search:start=none:budget=4:reverse=false"
+    bare = _follow(make_path_planner(base + ":repair=none", model=path_model), world, seed=0)
+    fixed = _follow(make_path_planner(base, model=path_model), world, seed=0)
+    assert not bare.followed() and "repaired" not in bare.info
+    assert fixed.info["repaired"] is True and fixed.followed()
+    assert fixed.queries > bare.queries
+    easy = _follow(make_path_planner("policy-search", model=path_model), path_suite("validation")[1], seed=5)
+    assert easy.followed() and "repaired" not in easy.info
+
+
 def test_bad_options_are_one_error(path_model):
     for spec, word in (("policy-search:budget=0", "budget"), ("policy-search:start=nope", "start"),
-                       ("policy-search:max_step_deg=-1", "max_step_deg"), ("policy:samples=3", "samples")):
+                       ("policy-search:max_step_deg=-1", "max_step_deg"), ("policy:samples=3", "samples"),
+                       ("policy-search:repair=oracle", "repair")):
         with pytest.raises(UserError, match=word):
             make_path_planner(spec, model=path_model)
