@@ -30,8 +30,10 @@ Waypoint t = 0 .. W-1 (the previous waypoint is the last one accepted):
 4. **Backwards.** When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved or
    restarted after the first, the path is followed again from its last waypoint to its first and the
    better pass is kept (``reverse``).
-5. **Repair.** When the kept pass still leaves a waypoint beyond ``max_step_deg`` or unsolved, the
-   ``repair`` path planner (default :mod:`agents.paths.continuation`, its own attempts from fresh,
+5. **Repair.** With a ``repair`` planner, a pass stops at the first waypoint after its first that the
+   search cannot reach within ``max_step_deg`` (no restart there: a restarted waypoint is never a smooth
+   step; ``info["stopped"]`` counts such passes). When the kept pass still leaves a waypoint beyond
+   ``max_step_deg`` or unsolved, the ``repair`` path planner (default :mod:`agents.paths.continuation`, its own attempts from fresh,
    centred start configurations) follows the path, and its configurations replace the pass's when it
    finds one for every waypoint; ``info["repaired"]`` says so (``repair=none``: no repair). On the hard
    insertion paths the policy's passes end at the most bent waypoint from the wrong family of
@@ -169,8 +171,8 @@ class PathPolicySearchPlanner(LearnedPath):
             ``candidates`` (placed by the search), ``beyond_step`` (accepted beyond ``max_step_deg``),
             ``exhausted`` (waypoints where the search found nothing), ``restarts`` (waypoints solved by
             ``start``), summed over both passes when the path was also followed backwards, then
-            ``reversed`` (the backward pass was kept) and, when the repair ran, ``repaired`` (its
-            configurations were kept).
+            ``reversed`` (the backward pass was kept), ``stopped`` (passes ended early for the repair)
+            and, when the repair ran, ``repaired`` (its configurations were kept).
         """
         fwd = self._pass(problem, tips, rng)
         if not self.reverse or self._good(fwd):
@@ -203,7 +205,7 @@ class PathPolicySearchPlanner(LearnedPath):
         std = np.exp(pol.log_std)
         prev = prev2 = prev_q = prev_a = None
         joints, reasons = [], []
-        stats = {"searched": 0, "candidates": 0, "beyond_step": 0, "restarts": 0, "exhausted": 0}
+        stats = {"searched": 0, "candidates": 0, "beyond_step": 0, "restarts": 0, "exhausted": 0, "stopped": 0}
         for t, tip in enumerate(tips):
             problem.use_tip(tip)
             a0 = pol.act(self.observe(problem, tips, t, prev))
@@ -220,6 +222,14 @@ class PathPolicySearchPlanner(LearnedPath):
                 pred = None if prev2 is None else 2.0 * np.asarray(prev.distances) - np.asarray(prev2.distances)
                 got, placed = self._search(problem, tip, a0, prev, prev_a, prev_q, std, rng, spent0, pred)
                 stats["candidates"] += placed
+            if self.repair is not None and prev_q is not None and (got is None or got[0] > self.max_step_deg):
+                stats["exhausted"] += 1
+                stats["stopped"] += 1
+                joints.extend([None] * (len(tips) - t))
+                reasons.append(f"no clear candidate within {self.max_step_deg:g} deg of the previous waypoint in "
+                               f"{self.budget} queries (the pass stops here; the repair follows the path)")
+                reasons.extend(["not attempted (the pass stopped before it)"] * (len(tips) - t - 1))
+                break
             if got is None and self.start is not None:
                 res = self.start.plan(problem, seed=rng)
                 if res.success:

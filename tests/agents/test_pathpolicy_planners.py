@@ -91,8 +91,7 @@ def test_policy_search_honours_its_budget_and_its_seed(path_model):
     again = _follow(planner, world, seed=5)
     assert np.array_equal(res.joints, again.joints, equal_nan=True) and res.queries == again.queries
     full = _follow(make_path_planner("policy-search", model=path_model), world, seed=5)
-    assert set(full.info) == {"searched", "candidates", "beyond_step", "restarts",
-                                                                 "exhausted"}
+    assert set(full.info) == {"searched", "candidates", "beyond_step", "restarts", "exhausted", "stopped"}
 
 
 def test_policy_search_keeps_the_steps_small_where_a_continuous_path_exists(path_model):
