@@ -46,7 +46,7 @@ def register(subparsers) -> None:
                               description="Solve every target of a suite with each method; print a table, "
                               "write the per-method records (JSON) and pictures.")
     p.add_argument("--env", default="reach", help="reach (targets, the default) or path (paths of targets: "
-                   "path planners on path suites heldout | heldout-hard | paper | validation | a .json path-suite file)")
+                   "path planners on path suites heldout | heldout-hard | paper | validation | validation-hard | a .json path-suite file)")
     p.add_argument("--suite", default="heldout",
                    help="heldout | heldout-hard | paper | validation | a .json suite file | a world file: mesh (.obj .stl .ply .glb .gltf) or .urdf (with --target)")
     p.add_argument("--methods", default=None,

@@ -6,11 +6,11 @@
     runs = run_path_suite(suite.worlds, build_path_planners("continuation,policy-search"), seed=0)
 
 A path suite is a list of worlds each with a path of W target poses (``World.path``): the built-in
-``gsj_env.worlds.PATH_SUITES`` (``heldout``, ``heldout-hard``, ``paper``, ``validation``) or a JSON file
-(:data:`PATH_SUITE_FILE_DOC`). Every method follows every path in one pybullet Problem per world
-(:meth:`agents.paths.base.PathPlanner.follow`, which verifies every waypoint); path k is followed with the
-seed :func:`agents.evaluate.target_seed` (seed, k), whatever the process (``workers``): the answers do not
-depend on how the paths are spread over processes.
+``gsj_env.worlds.PATH_SUITES`` (``heldout``, ``heldout-hard``, ``paper``, ``validation``,
+``validation-hard``) or a JSON file (:data:`PATH_SUITE_FILE_DOC`). Every method follows every path in one
+pybullet Problem per world (:meth:`agents.paths.base.PathPlanner.follow`, which verifies every waypoint);
+path k is followed with the seed :func:`agents.evaluate.target_seed` (seed, k), whatever the process
+(``workers``): the answers do not depend on how the paths are spread over processes.
 """
 
 from __future__ import annotations
