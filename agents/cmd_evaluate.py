@@ -128,6 +128,8 @@ def _run(args, seed: int, limit, workers, pool) -> int:
         runs = run_suite_parallel(suite, methods, args.model, seed=seed, chain=arm, workers=workers,
                                   ray=args.ray, progress=not args.no_progress, desc=f"{suite.name}",
                                   keep_worlds=bool(args.out), pool=pool)
+        if pool is not None:
+            pool.close(wait=False)                        # they exit while this process writes the answer
     else:
         runs = run_suite(suite.worlds, planners, seed=seed, progress=not args.no_progress,
                          desc=f"{suite.name}")

@@ -159,9 +159,16 @@ class LocalWorkers:
         for _ in range(processes):
             self.executor.submit(_started)
 
-    def close(self) -> None:
-        """Stop the processes (after the targets they are solving)."""
-        self.executor.shutdown(wait=True, cancel_futures=True)
+    def close(self, wait: bool = True) -> None:
+        """Stop the processes (after the targets they are solving; those not started are cancelled).
+
+        Parameters
+        ----------
+        wait : bool, default True
+            Return once they have exited. False: return at once and let them exit meanwhile (a later
+            ``close()`` does not wait either; this interpreter waits for them when it exits).
+        """
+        self.executor.shutdown(wait=wait, cancel_futures=True)
 
     def __enter__(self) -> "LocalWorkers":
         return self
@@ -322,8 +329,11 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         elif ray is None:
             spawned = min((workers or 1) - 1 if here else (workers or 1), n)
             if spawned > 0:
-                with LocalWorkers(spawned, start_method) as own:
+                own = LocalWorkers(spawned, start_method)
+                try:
                     _local(args, own, sched, tally)
+                finally:                         # every run is back: the answer does not wait for their exit
+                    own.close(wait=False)
             else:
                 sched.drain(tally, None)
         else:

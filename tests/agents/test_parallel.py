@@ -210,3 +210,23 @@ def test_a_pool_is_not_for_ray(serial):
         LocalWorkers(0)
     with LocalWorkers(1) as pool, pytest.raises(ValueError, match="pool"):
         run_suite_parallel(serial[0], METHODS, ray="local", pool=pool, progress=False)
+
+
+def test_a_pool_closed_without_waiting_stops_its_processes():
+    """close(wait=False) returns at once, takes no new work, and its processes exit on their own."""
+    import multiprocessing
+    import time
+
+    from agents.parallel import LocalWorkers
+
+    pool = LocalWorkers(1)
+    pool.executor.submit(int, 3).result()                  # the process is up
+    pids = {p.pid for p in multiprocessing.active_children()}
+    assert pids
+    pool.close(wait=False)
+    with pytest.raises(RuntimeError):
+        pool.executor.submit(int, 4)
+    deadline = time.monotonic() + 60
+    while pids & {p.pid for p in multiprocessing.active_children()} and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not pids & {p.pid for p in multiprocessing.active_children()}
