@@ -11,9 +11,9 @@ process pool's start, and Ray's start and stop, are inside the timed span):
   (``--workers N`` / ``--ray --workers K``) in a subprocess, what a user waits for (start-up, imports and
   exit included); their answers are checked against each other's JSON (decision times aside).
 
-Prints the median per mode, every run, the speed-ups against one process, the CPU seconds and the load
-average around every run (the machine is shared: read the figures with it), and checks that every mode
-gave the same per-target answers (success, reason, queries, distances, branches; decision times aside).
+Prints the median per mode, every run, the speed-ups against one process, the CPU seconds (in all, and
+those of the processes the run started) and the load average around every run (the machine is shared:
+read the figures with it), and checks that every mode gave the same per-target answers (success, reason, queries, distances, branches; decision times aside).
 The CPU seconds are this process' (exact) and its descendants' (the pool's workers, Ray's processes and
 actors; read from /proc every 0.5 s, so a process' last half second can be missed): they tell the work
 apart from the waiting (with free cores, N solvers take about CPU / N).
@@ -161,6 +161,7 @@ def main(argv=None) -> int:
     planners = build_planners(args.methods)
     times = {m: [] for m in args.modes}
     cpus = {m: [] for m in args.modes}
+    kid_cpus = {m: [] for m in args.modes}
     loads = {m: [] for m in args.modes}
     ref = cli_ref = None
     tmp = tempfile.mkdtemp(prefix="bench_scale_")
@@ -183,11 +184,13 @@ def main(argv=None) -> int:
                                               here=not mode.endswith("-alone"))
                 times[mode].append(time.perf_counter() - t0)
             cpus[mode].append(_own_cpu() - c0 + kids.total)
+            kid_cpus[mode].append(kids.total)
             loads[mode].append((load0, os.getloadavg()[0]))
             if mode.startswith("cli-"):
                 cli_ref = runs if cli_ref is None else cli_ref
                 same = runs == cli_ref
-                print(f"repeat {rep} {mode:8s} {times[mode][-1]:7.1f} s  cpu {cpus[mode][-1]:6.1f} s  load {load0:.2f} -> "
+                print(f"repeat {rep} {mode:8s} {times[mode][-1]:7.1f} s  cpu {cpus[mode][-1]:6.1f} s "
+                      f"(started processes {kid_cpus[mode][-1]:5.1f})  load {load0:.2f} -> "
                       f"{os.getloadavg()[0]:.2f}  JSON {'identical' if same else 'DIFFERS'}", flush=True)
                 if not same:
                     print("the JSON records differ from the first command's", file=sys.stderr)
@@ -196,7 +199,8 @@ def main(argv=None) -> int:
             got = answers(runs)
             ref = got if ref is None else ref
             same = got == ref
-            print(f"repeat {rep} {mode:8s} {times[mode][-1]:7.1f} s  cpu {cpus[mode][-1]:6.1f} s  load {load0:.2f} -> {os.getloadavg()[0]:.2f}  "
+            print(f"repeat {rep} {mode:8s} {times[mode][-1]:7.1f} s  cpu {cpus[mode][-1]:6.1f} s "
+                  f"(started processes {kid_cpus[mode][-1]:5.1f})  load {load0:.2f} -> {os.getloadavg()[0]:.2f}  "
                   f"answers {'identical' if same else 'DIFFER'}", flush=True)
             if not same:
                 print("the answers differ from the first run's", file=sys.stderr)
@@ -204,8 +208,9 @@ def main(argv=None) -> int:
     print(f"\n{suite.name}: {len(suite.worlds)} targets, methods {args.methods}, --workers {args.workers}, "
           f"Ray actors {args.ray_workers or 'default (one per CPU but one, beside this process)'}, {args.repeats} repeats, {os.cpu_count()} CPUs, "
           f"load average now {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print("| mode | median s | runs s | speed-up vs one (cli-: vs gsj evaluate) | CPU s (median) | load average (before -> after) |")
-    print("| --- | ---: | --- | ---: | ---: | --- |")
+    print("| mode | median s | runs s | speed-up vs one (cli-: vs gsj evaluate) | CPU s (median) | of which started "
+          "processes | load average (before -> after) |")
+    print("| --- | ---: | --- | ---: | ---: | ---: | --- |")
     bases = {k: statistics.median(times[k]) if k in times else float("nan") for k in ("one", "cli-one")}
     for mode in args.modes:
         med = statistics.median(times[mode])
@@ -217,7 +222,7 @@ def main(argv=None) -> int:
                  "cli-ray": "gsj evaluate --ray"}
         print(f"| {label.get(mode, mode)} | {med:.1f} | "
               f"{', '.join(f'{t:.1f}' for t in times[mode])} | {base / med:.2f}x | "
-              f"{statistics.median(cpus[mode]):.1f} | {lo} |")
+              f"{statistics.median(cpus[mode]):.1f} | {statistics.median(kid_cpus[mode]):.1f} | {lo} |")
     if ref is not None:
         print("success rates: " + ", ".join(
             f"{k} {np.mean([x[4] for x in ref if x[3] == k]):.3f}" for k in [p.name for p in planners]))
