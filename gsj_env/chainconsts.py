@@ -9,7 +9,11 @@ from gsj_core import Chain, distance_bounds
 
 from . import geometry as geo
 
-__all__ = ["ChainConstants", "chain_key"]
+__all__ = ["ChainConstants", "chain_key", "SHARED_CHAINS"]
+
+#: how many chains' constants :meth:`ChainConstants.shared` keeps (the oldest is dropped beyond)
+SHARED_CHAINS = 32
+_SHARED: dict = {}
 
 
 class ChainConstants:
@@ -58,6 +62,39 @@ class ChainConstants:
         self.reach = float(chain.reach)
         self.prefix_reach = [float(sum(self.lengths[:k])) for k in range(self.n + 1)]
         self.sections = tuple(range(self.n - 2, 0, -1))
+
+    @classmethod
+    def shared(cls, chain: Chain) -> "ChainConstants":
+        """The constants of ``chain``, computed once per process for all equal chains (:func:`chain_key`).
+
+        A :class:`gsj_env.Problem` built without ``constants`` takes these: an evaluation builds one Problem
+        per target, and the Eq. (11) bounds (a numerical minimum over the joint box for sections >= 3) cost
+        more than the rest of the Problem. The numbers are those of ``ChainConstants(chain)``; the object is
+        shared (read only), its ``chain`` the first of the equal chains it was asked for.
+
+        Parameters
+        ----------
+        chain : gsj_core.Chain
+
+        Returns
+        -------
+        ChainConstants
+
+        Raises
+        ------
+        ValueError
+            When ``chain`` is not a Chain.
+        """
+        if not isinstance(chain, Chain):
+            raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+        key = chain_key(chain)
+        consts = _SHARED.get(key)
+        if consts is None:
+            consts = cls(chain)
+            while len(_SHARED) >= SHARED_CHAINS:
+                _SHARED.pop(next(iter(_SHARED)))
+            _SHARED[key] = consts
+        return consts
 
     def interval(self, section: int, p1, p2) -> geo.Interval:
         """The admissible interval of ``section`` (gsj_env.geometry.section_interval, Eq. 7-11).

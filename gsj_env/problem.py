@@ -51,7 +51,8 @@ class Problem:
     sim : gsj_env.sim.Sim, optional
         Share a pybullet client (the world is loaded into it); by default the Problem owns one.
     constants : ChainConstants, optional
-        Precomputed per-chain numbers (share them between many Problems of one chain).
+        Precomputed per-chain numbers; default :meth:`ChainConstants.shared` (computed once per process
+        for equal chains).
     target : array_like, optional
         (4, 4) replaces the world's target.
     gui, visual : bool
@@ -87,7 +88,7 @@ class Problem:
         self.chain = chain
         if constants is not None and chain_key(constants.chain) != chain_key(chain):
             raise ValueError("constants: computed for another chain")
-        self.consts = constants if constants is not None else ChainConstants(chain)
+        self.consts = constants if constants is not None else ChainConstants.shared(chain)
         self.n = chain.n
         self.sections = self.consts.sections
         self._own_sim = sim is None

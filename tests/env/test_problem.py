@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gsj_core import Chain, solve
 from gsj_env import Problem
@@ -144,3 +146,42 @@ def test_shared_sim_problems_do_not_mix():
         assert a.query_count == 2 * chain.n and b.query_count == chain.n
     finally:
         sim.close()
+
+
+def _consts_fields(c):
+    return (c.lengths, c.twists_cs, c.beta_lo, c.beta_hi, c.gamma_lo, c.gamma_hi, c.max_bend, c.inscribed,
+            c.lO_min, c.lO_max, c.reach, c.prefix_reach, c.sections, c.bounds.lower.tolist(), c.bounds.upper.tolist())
+
+
+@settings(max_examples=15, deadline=None)
+@given(n=st.integers(4, 7), length=st.floats(0.5, 1.5), twist=st.floats(-0.3, 0.3), limit=st.floats(0.2, 0.6))
+def test_shared_constants_are_those_computed_afresh(n, length, twist, limit):
+    """ChainConstants.shared: the numbers of ChainConstants(chain), one object for equal chains, another for
+    a chain one length away."""
+    from gsj_env.problem import ChainConstants
+
+    chain = Chain.uniform(n, length=length, twist=twist, limit=limit)
+    shared = ChainConstants.shared(chain)
+    assert _consts_fields(shared) == _consts_fields(ChainConstants(chain))
+    assert ChainConstants.shared(Chain.uniform(n, length=length, twist=twist, limit=limit)) is shared
+    lengths = chain.lengths.copy()
+    lengths[1] += 0.1
+    other = Chain(n, lengths, chain.twists, chain.beta_lo, chain.beta_hi, chain.gamma_lo, chain.gamma_hi)
+    assert ChainConstants.shared(other) is not shared
+    assert _consts_fields(ChainConstants.shared(other)) == _consts_fields(ChainConstants(other))
+
+
+def test_problems_share_their_chain_constants():
+    """Problems built without constants take the shared ones; SHARED_CHAINS bounds how many are kept."""
+    from gsj_env.chainconsts import SHARED_CHAINS
+    from gsj_env.problem import ChainConstants
+
+    worlds = W.suite("heldout")
+    with Problem(worlds[0]) as a, Problem(worlds[1]) as b:
+        assert a.consts is b.consts is ChainConstants.shared(a.chain)
+    first = ChainConstants.shared(Chain.uniform(4, length=0.61))
+    for k in range(SHARED_CHAINS):
+        ChainConstants.shared(Chain.uniform(4, length=0.62 + 0.01 * k))
+    assert ChainConstants.shared(Chain.uniform(4, length=0.61)) is not first      # dropped, computed again
+    with pytest.raises(ValueError, match="chain: expected a gsj_core.Chain"):
+        ChainConstants.shared("paper")
