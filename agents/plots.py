@@ -17,7 +17,7 @@ import numpy as np
 from gsj_core.atomic import atomic_path
 
 __all__ = ["plot_success_vs_difficulty", "plot_arms", "plot_solution", "wall_triangles", "METHOD_COLOURS",
-           "pyplot", "save_figure", "draw_scene", "draw_arm"]
+           "pyplot", "save_figure", "draw_scene", "draw_arm", "add_axes3d", "GRID_3D"]
 
 #: fixed colours so that a method looks the same in every picture
 METHOD_COLOURS = {"random": "#9e9e9e", "greedy": "#1f77b4", "grid": "#ff7f0e", "oracle": "#2ca02c",
@@ -260,12 +260,35 @@ def _draw_target(ax, target, length=0.6):
     ax.scatter(0, 0, 0, marker="s", s=40, color="black", depthshade=False)
 
 
+GRID_3D = (0.85, 0.85, 0.85, 0.5)
+
+
+def add_axes3d(fig, *args, **kwargs):
+    """``fig.add_subplot(*args, projection="3d", **kwargs)`` with the pictures' light grid.
+
+    A 3D axis reads its grid colour from ``rcParams["grid.color"]`` when it is made (``Axes3D.grid`` takes
+    no colour), so the axes are made inside an ``rc_context`` with :data:`GRID_3D`.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    *args, **kwargs
+        As for ``Figure.add_subplot`` (a position or a grid-spec cell).
+
+    Returns
+    -------
+    mpl_toolkits.mplot3d.Axes3D
+    """
+    import matplotlib
+
+    with matplotlib.rc_context({"grid.color": GRID_3D}):
+        return fig.add_subplot(*args, projection="3d", **kwargs)
+
+
 def _tidy3d(ax):
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.pane.set_facecolor((1, 1, 1, 0))
         axis.pane.set_edgecolor((0.8, 0.8, 0.8, 0.6))
-        # private on purpose: matplotlib has no public setter for a 3D axis' grid colour (Axes3D.grid ignores it)
-        axis._axinfo["grid"]["color"] = (0.85, 0.85, 0.85, 0.5)
     ax.set_xlabel("x", labelpad=-8)
     ax.set_ylabel("y", labelpad=-8)
     ax.set_zlabel("z", labelpad=-8)
@@ -408,7 +431,7 @@ def plot_arms(runs, path: str, title: str = "", count: int = 6) -> str | None:
     fig = plt.figure(figsize=(4.6 * cols, 4.4 * rows))
     methods = list(chosen[0].results)
     for k, run in enumerate(chosen):
-        ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
+        ax = add_axes3d(fig, rows, cols, k + 1)
         pts = [np.zeros((1, 3)), np.asarray(run.world.target)[:3, 3][None]]
         focus = run.world.witness
         for m, name in enumerate(methods):
@@ -459,7 +482,7 @@ def plot_solution(world, result, path: str, title: str = "", chain=None) -> str:
     plt = pyplot()
     fig = plt.figure(figsize=(11, 5.2))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
-    ax = fig.add_subplot(gs[:, 0], projection="3d")
+    ax = add_axes3d(fig, gs[:, 0])
     target = np.asarray(world.target, float)
     pts = [np.zeros((1, 3)), target[:3, 3][None]]
     colour = _colour(result.method)

@@ -14,7 +14,7 @@ import numpy as np
 
 from gsj_core.atomic import atomic_path
 
-from .plots import draw_arm, draw_scene, pyplot, save_figure
+from .plots import add_axes3d, draw_arm, draw_scene, pyplot, save_figure
 
 __all__ = ["plot_path", "animate_path", "GIF_SECONDS"]
 
@@ -72,7 +72,7 @@ def plot_path(world, poses, result, path: str, title: str = "", chain=None, arms
     chain = chain if chain is not None else world.chain
     fig = plt.figure(figsize=(11, 5.2))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
-    ax = fig.add_subplot(gs[:, 0], projection="3d")
+    ax = add_axes3d(fig, gs[:, 0])
     tips, pts = _scene_points(poses, result)
     draw_scene(ax, world, pts, focus=np.vstack([np.zeros((1, 3)), tips]))
     _path_line(ax, tips, result)
@@ -154,7 +154,7 @@ def animate_path(world, poses, result, path: str, title: str = "", seconds: floa
     frames = max(2, int(round(seconds * fps)))
     which = np.minimum((np.arange(frames) * W) // frames, W - 1)
     fig = plt.figure(figsize=(4.0, 3.8), dpi=72)
-    ax = fig.add_subplot(projection="3d")
+    ax = add_axes3d(fig)
     tips, pts = _scene_points(poses, result)
     draw_scene(ax, world, pts, focus=np.vstack([np.zeros((1, 3)), tips]), max_polys=GIF_POLYS)
     _path_line(ax, tips, result)
