@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .elementary import sin_cos
+
 __all__ = ["tool_frame", "pose_jacobian", "close_pose", "distances_of_centres"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -99,8 +101,8 @@ def pose_jacobian(params, beta, gamma, goal, free_roll, p, err, jac):
     p[0, 0] = p[0, 1] = p[0, 2] = 0.0
     full = jac.shape[1] > 0
     for k in range(n):
-        cb, sb = np.cos(beta[k]), np.sin(beta[k])
-        cg, sg = np.cos(gamma[k]), np.sin(gamma[k])
+        sb, cb = sin_cos(beta[k])
+        sg, cg = sin_cos(gamma[k])
         ca, sa = params[1, k], params[2, k]
         if full:                                      # axis of beta_k: y of frame k-1
             jac[3, 2 * k], jac[4, 2 * k], jac[5, 2 * k] = c1x, c1y, c1z

@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit
 
 from .chain import Chain
+from .elementary import atan2
 from .spheres import COLLINEAR_TOL, EXIST_TOL, TANGENT_FACTOR
 
 __all__ = ["chain_params", "intersect", "place_section", "angles_target", "solve_target", "solve_batch",
@@ -78,9 +79,12 @@ def chain_params(chain: Chain) -> np.ndarray:
 
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: the small per-target pieces, inlined into their callers (numba IR inlining: no call, no array
+#: structs passed per call)
+_INLINE = dict(_JIT, inline="always")
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
     """Three spheres about c0 = origin (r0), c1 = u1 (r1), c2 = u2 (r2): Eq. (7)-(9), robust local frame.
 
@@ -145,7 +149,7 @@ def intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
             degenerate)
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def place_section(params, i, p, r0, lv, branch):
     """O_i of section i (Eq. 7-9): at r0 = l_{O,i} from O_0, l_{i+1} from O_{i+1}, lv = l_{v,i+1} from O_{i+2}.
 
@@ -211,9 +215,9 @@ def angles_target(params, p, beta, gamma, rot):
         ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
         ay = r01 * wx + r11 * wy + r21 * wz
         az = r02 * wx + r12 * wy + r22 * wz
-        cg = math.hypot(ax, az)
-        beta[k] = math.atan2(ax, az)                                               # Eq. (6)
-        gamma[k] = math.atan2(-ay, cg)
+        cg = math.sqrt(ax * ax + az * az)
+        beta[k] = atan2(ax, az)                                                    # Eq. (6)
+        gamma[k] = atan2(-ay, cg)
         na = math.sqrt(cg * cg + ay * ay)
         if cg > 0.0:
             sb, cb = ax / cg, az / cg
@@ -238,7 +242,7 @@ def angles_target(params, p, beta, gamma, rot):
     return px, py, pz
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def within_box(params, beta, gamma):
     """Every beta_k, gamma_k inside the joint box with :data:`LIMIT_TOL` slack (NaN is outside).
 
@@ -260,7 +264,7 @@ def within_box(params, beta, gamma):
     return True
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def tool_errors(t, rot, px, py, pz):
     """Roll, position and approach errors of a reached tool against the target.
 
@@ -285,7 +289,7 @@ def tool_errors(t, rot, px, py, pz):
     nrx, nry, nrz = rot[0, 0], rot[1, 0], rot[2, 0]
     ntx, nty, ntz = t[0], t[4], t[8]
     cx, cy, cz = nry * ntz - nrz * nty, nrz * ntx - nrx * ntz, nrx * nty - nry * ntx
-    roll = np.arctan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
+    roll = atan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
     pe = np.sqrt((px - t[3]) ** 2 + (py - t[7]) ** 2 + (pz - t[11]) ** 2)
     ae = np.sqrt((rot[0, 2] - ax) ** 2 + (rot[1, 2] - ay) ** 2 + (rot[2, 2] - az) ** 2)
     return roll, pe, ae
