@@ -7,8 +7,10 @@ Per n: ``solve`` on the witness distances of tool poses of random in-limit angle
 targets), ``ik`` (6-D, seed 0) on tool poses of random angles uniform in +-24 deg (bench_peers'
 targets); each call is one call for all the targets. Checks first that both trees give the same
 verdicts (``feasible`` and ``within_limits`` of solve, ``success`` of ik) and floats within ``--atol``
-(solve's angles and joints); then prints the median and best solves/s of each tree, the ratio of the
-medians, and the load average before and after.
+(solve's angles and joints); then prints, per tree, the median solves/s by the process's CPU time
+(``time.process_time``: what a shared machine's other jobs disturb least, since time spent descheduled
+is not counted) and by the wall clock, the best by CPU time, the ratio of the CPU-time medians, and
+the load average before and after.
 
 The base revision's ``gsj_core`` is extracted with ``git archive`` into a temporary folder and compiled
 there (its kernels are not in the numba cache: the first call of each tree is outside the clock).
@@ -58,8 +60,9 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         old = import_base(args.base, tmp)
         print(f"load average before: {_load()}")
-        print("| n | call | targets | tree | median solves / s | best | median vs base | load before -> after |")
-        print("|---|---|---:|---|---:|---:|---:|---|")
+        print("| n | call | targets | tree | median solves / s (CPU) | median (wall) | best (CPU) | median vs base | "
+              "load before -> after |")
+        print("|---|---|---:|---|---:|---:|---:|---:|---|")
         for n, ns, ni in zip(args.n, args.solve_targets, args.ik_targets):
             chains = {mod: (mod.Chain.paper() if n == 5 else mod.Chain.uniform(n)) for mod in (old, new)}
             tip, dist, br = make_targets(chains[new], ns, 0)
@@ -80,18 +83,19 @@ def main(argv=None) -> int:
             print(f"n = {n}: ik success {args.base} {a.success.mean():.4f}, this tree {b.success.mean():.4f}; "
                   f"evaluations mean {a.evaluations.mean():.2f} / {b.evaluations.mean():.2f}", file=sys.stderr)
             for name, (count, call) in calls.items():
-                times = {old: [], new: []}
+                cpu, wall = {old: [], new: []}, {old: [], new: []}
                 before = _load()
                 for _ in range(args.repeats):
                     for mod in (old, new):
-                        t = time.perf_counter()
+                        t, c = time.perf_counter(), time.process_time()
                         call(mod)
-                        times[mod].append(time.perf_counter() - t)
+                        cpu[mod].append(time.process_time() - c)
+                        wall[mod].append(time.perf_counter() - t)
                 after = _load()
-                med = {mod: count / np.median(ts) for mod, ts in times.items()}
+                med = {mod: count / np.median(ts) for mod, ts in cpu.items()}
                 for mod, label in ((old, args.base), (new, "this tree")):
-                    print(f"| {n} | {name} | {count:,} | {label} | {med[mod]:,.0f} | {count / min(times[mod]):,.0f} | "
-                          f"{med[mod] / med[old]:.2f}x | {before} -> {after} |")
+                    print(f"| {n} | {name} | {count:,} | {label} | {med[mod]:,.0f} | {count / np.median(wall[mod]):,.0f} | "
+                          f"{count / min(cpu[mod]):,.0f} | {med[mod] / med[old]:.2f}x | {before} -> {after} |")
     return 0
 
 

@@ -375,7 +375,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
     res = work_res[0]
     ref = np.empty((n + 1, 3))
     goal = np.empty(12)
-    jw = np.empty((6, 2 * n))
+    jw = np.empty((12, 2 * n))                         # close_pose's Jacobians: the iterate's, the trial's
     a6 = np.empty((6, 6))
     vec = np.empty((3, 6))
     trial = np.empty((2, n))

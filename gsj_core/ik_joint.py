@@ -199,7 +199,9 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
     p : numpy.ndarray
         (n+1, 3) output: the joint centres of the angles returned when |err| <= tol (else scratch).
     jac, a, vec, trial, held : numpy.ndarray
-        Scratch: (6, 2n), (6, 6), (3, 6), (2, n) floats and (2n,) bool.
+        Scratch: (6, 2n) or (12, 2n), (6, 6), (3, 6), (2, n) floats and (2n,) bool. Each trial step's
+        forward kinematics computes its Jacobian too, so that an accepted step needs no second one: with
+        (12, 2n) the trial's goes into rows 6-11, with (6, 2n) into a (12, 2n) array allocated per call.
     iters : int
         Largest number of Jacobians computed.
     tol : float
@@ -216,7 +218,8 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
     q = 2 * n
     err, terr, y = vec[0], vec[1], vec[2]
     tb, tg = trial[0], trial[1]
-    none = jac[:, :0]
+    buf = jac if jac.shape[0] >= 12 else np.empty((12, q))
+    jac, jt = buf[0:6], buf[6:12]                     # the iterate's Jacobian and the trial's
     for k in range(n):                                # the start clamped into the box; what was outside is held
         lo, hi = params[3, k], params[4, k]
         held[2 * k] = not lo < beta[k] < hi
@@ -296,7 +299,7 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
                 else:
                     tg[k] = v
             ctr[0] += 1
-            tc = pose_jacobian(params, tb, tg, goal, free_roll, p, terr, none)
+            tc = pose_jacobian(params, tb, tg, goal, free_roll, p, terr, jt)
             if tc < cost:
                 accepted = True
                 break
@@ -308,7 +311,9 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
         for k in range(n):
             beta[k], gamma[k] = tb[k], tg[k]
         mu = max(mu * 0.1, 1e-14)
-        cost = pose_jacobian(params, beta, gamma, goal, free_roll, p, err, jac)
+        cost = tc                                     # the trial's error, centres and Jacobian are the iterate's
+        err, terr = terr, err
+        jac, jt = jt, jac
     return np.sqrt(cost)
 
 

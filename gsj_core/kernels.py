@@ -220,10 +220,12 @@ def angles_target(params, p, beta, gamma, rot):
         gamma[k] = atan2(-ay, cg)
         na = math.sqrt(cg * cg + ay * ay)
         if cg > 0.0:
-            sb, cb = ax / cg, az / cg
+            inv = 1.0 / cg
+            sb, cb = ax * inv, az * inv
         else:                                     # the link along the local y axis: beta = 0
             sb, cb = 0.0, 1.0
-        sg, cg = -ay / na, cg / na
+        inv = 1.0 / na
+        sg, cg = -ay * inv, cg * inv
         ca, sa = params[1, k], params[2, k]
         sgsb, sgcb = sg * sb, sg * cb
         m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
@@ -371,9 +373,11 @@ def check_inputs(tip, dist):
     worst, det_min = 0.0, np.inf
     for b in range(tip.shape[0]):
         t = tip[b]
-        for k in range(16):
-            if not np.isfinite(t[k]):
-                return INPUT_NONFINITE_POSE, worst, det_min
+        acc = 0.0
+        for k in range(16):                           # x - x is NaN exactly when x is NaN or infinite
+            acc += t[k] - t[k]
+        if acc != 0.0:
+            return INPUT_NONFINITE_POSE, worst, det_min
         if (abs(t[12]) > 1e-3 or abs(t[13]) > 1e-3 or abs(t[14]) > 1e-3 or abs(t[15] - 1.0) > 1e-3) \
                 and code == INPUT_OK:
             code = INPUT_LAST_ROW
@@ -385,9 +389,11 @@ def check_inputs(tip, dist):
                + (t[0] * t[5] - t[4] * t[1]) * t[10])
         det_min = min(det_min, det)
     for b in range(dist.shape[0]):
+        acc = 0.0
         for k in range(dist.shape[1]):
-            if not np.isfinite(dist[b, k]):
-                return INPUT_NONFINITE_DISTANCES, worst, det_min
+            acc += dist[b, k] - dist[b, k]
+        if acc != 0.0:
+            return INPUT_NONFINITE_DISTANCES, worst, det_min
     if code != INPUT_OK:
         return code, worst, det_min
     for b in range(dist.shape[0]):
