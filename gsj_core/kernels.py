@@ -181,7 +181,7 @@ def place_section(params, i, p, r0, lv, branch):
     return exists and not degen, degen
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def angles_target(params, p, beta, gamma, rot):
     """Eq. (17)-(19) and (6) from the centres ``p`` (n+1, 3), with the forward kinematics of those angles.
 
@@ -297,7 +297,7 @@ def tool_errors(t, rot, px, py, pz):
     return roll, pe, ae
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
     """The closed form for one target (Eq. 4, 7-9 for i = n-2 .. 1, 17-19, 6).
 
@@ -431,13 +431,23 @@ def solve_batch(params, tip, dist, br, fout, bout):
     checks = check_inputs(tip, dist)
     n = params.shape[1]
     rot = np.empty((3, 3))
+    p = np.empty((n + 1, 3))                          # one target's outputs, copied into its rows after
+    beta, gamma = np.empty(n), np.empty(n)
+    sec = np.empty(n - 2, np.bool_)
     j = 2 * n + 3 * (n + 1)
     for b in range(tip.shape[0]):
-        f = fout[b]                                   # the outputs written in place: views of the row
-        feas, degen, within, roll, pe, ae = solve_target(params, tip[b], dist[b], br[b], f[j - 3 * (n + 1):j].reshape(
-            (n + 1, 3)), f[:n], f[n:2 * n], rot, bout[b, 3:])
-        f[j], f[j + 1], f[j + 2] = roll, pe, ae
+        feas, degen, within, roll, pe, ae = solve_target(params, tip[b], dist[b], br[b], p, beta, gamma, rot, sec)
+        for k in range(n):
+            fout[b, k] = beta[k]
+            fout[b, n + k] = gamma[k]
+        for k in range(n + 1):
+            fout[b, 2 * n + 3 * k] = p[k, 0]
+            fout[b, 2 * n + 3 * k + 1] = p[k, 1]
+            fout[b, 2 * n + 3 * k + 2] = p[k, 2]
+        fout[b, j], fout[b, j + 1], fout[b, j + 2] = roll, pe, ae
         bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
+        for k in range(n - 2):
+            bout[b, 3 + k] = sec[k]
     return checks
 
 
