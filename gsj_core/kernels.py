@@ -182,6 +182,57 @@ def place_section(params, i, p, r0, lv, branch):
 
 
 @njit(**_INLINE)
+def joint_step(params, p, k, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """Joint k of :func:`angles_target`: Eq. (17)-(19) and (6) from the centres, then Eq. (2).
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`chain_params`.
+    p : numpy.ndarray
+        (n+1, 3) joint centres; rows k and k+1 are read.
+    k : int
+        The joint, 0-based.
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 : float
+        The rotation ^0R_k of the joints before (row-major).
+
+    Returns
+    -------
+    tuple of float
+        (beta_k, gamma_k, then ^0R_{k+1} row-major).
+    """
+    wx = p[k + 1, 0] - p[k, 0]                                                 # Eq. (17), unnormalized
+    wy = p[k + 1, 1] - p[k, 1]
+    wz = p[k + 1, 2] - p[k, 2]
+    ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
+    ay = r01 * wx + r11 * wy + r21 * wz
+    az = r02 * wx + r12 * wy + r22 * wz
+    cg = math.sqrt(ax * ax + az * az)
+    bk = atan2(ax, az)                                                         # Eq. (6)
+    gk = atan2(-ay, cg)
+    na = math.sqrt(cg * cg + ay * ay)
+    if cg > 0.0:
+        inv = 1.0 / cg
+        sb, cb = ax * inv, az * inv
+    else:                                     # the link along the local y axis: beta = 0
+        sb, cb = 0.0, 1.0
+    inv = 1.0 / na
+    sg, cg = -ay * inv, cg * inv
+    ca, sa = params[1, k], params[2, k]
+    sgsb, sgcb = sg * sb, sg * cb
+    m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
+    m10, m11, m12 = sa * cg, ca * cg, -sg
+    m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cg * cb
+    r00, r01, r02 = (r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21,
+                     r00 * m02 + r01 * m12 + r02 * m22)
+    r10, r11, r12 = (r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21,
+                     r10 * m02 + r11 * m12 + r12 * m22)
+    r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
+                     r20 * m02 + r21 * m12 + r22 * m22)
+    return bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22
+
+
+@njit(**_INLINE)
 def angles_target(params, p, beta, gamma, rot):
     """Eq. (17)-(19) and (6) from the centres ``p`` (n+1, 3), with the forward kinematics of those angles.
 
@@ -208,35 +259,10 @@ def angles_target(params, p, beta, gamma, rot):
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px = py = pz = 0.0
     for k in range(n):
+        bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22 = joint_step(params, p, k, r00, r01, r02, r10, r11, r12,
+                                                                        r20, r21, r22)
+        beta[k], gamma[k] = bk, gk
         li = params[0, k]
-        wx = p[k + 1, 0] - p[k, 0]                                                 # Eq. (17), unnormalized
-        wy = p[k + 1, 1] - p[k, 1]
-        wz = p[k + 1, 2] - p[k, 2]
-        ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
-        ay = r01 * wx + r11 * wy + r21 * wz
-        az = r02 * wx + r12 * wy + r22 * wz
-        cg = math.sqrt(ax * ax + az * az)
-        beta[k] = atan2(ax, az)                                                    # Eq. (6)
-        gamma[k] = atan2(-ay, cg)
-        na = math.sqrt(cg * cg + ay * ay)
-        if cg > 0.0:
-            inv = 1.0 / cg
-            sb, cb = ax * inv, az * inv
-        else:                                     # the link along the local y axis: beta = 0
-            sb, cb = 0.0, 1.0
-        inv = 1.0 / na
-        sg, cg = -ay * inv, cg * inv
-        ca, sa = params[1, k], params[2, k]
-        sgsb, sgcb = sg * sb, sg * cb
-        m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
-        m10, m11, m12 = sa * cg, ca * cg, -sg
-        m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cg * cb
-        r00, r01, r02 = (r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21,
-                         r00 * m02 + r01 * m12 + r02 * m22)
-        r10, r11, r12 = (r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21,
-                         r10 * m02 + r11 * m12 + r12 * m22)
-        r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
-                         r20 * m02 + r21 * m12 + r22 * m22)
         px, py, pz = px + li * r02, py + li * r12, pz + li * r22
     rot[0, 0], rot[0, 1], rot[0, 2] = r00, r01, r02
     rot[1, 0], rot[1, 1], rot[1, 2] = r10, r11, r12
@@ -326,21 +352,13 @@ def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
         (feasible, degenerate, within_limits, roll_error, position_error, approach_error).
     """
     n = beta.shape[0]
-    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
-    ln = params[0, n - 1]
-    p[0, 0] = p[0, 1] = p[0, 2] = 0.0
-    p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
-    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
-    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
-    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
+    _tip_centres(params, t, p)
     alive = True
     degenerate = False
     for i in range(n - 2, 0, -1):
-        k = n - 2 - i
-        r0 = dist[2 * k + 1] if i > 1 else params[0, 0]
-        ok, degen = place_section(params, i, p, r0, dist[2 * k], br[k])
+        ok, degen = _section(params, i, p, dist, br)
         alive = alive and ok                        # a failed section fails the rest
-        sec_ok[k] = alive
+        sec_ok[n - 2 - i] = alive
         degenerate = degenerate or degen
     if not alive:
         p[:, :] = np.nan
@@ -348,6 +366,71 @@ def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
     within = alive and within_box(params, beta, gamma)
     roll, pe, ae = tool_errors(t, rot, px, py, pz)
     return alive, degenerate, within, roll, pe, ae
+
+
+@njit(**_INLINE)
+def _tip_centres(params, t, p):
+    """O_0, O_n and O_{n-1} (Eq. 4) of the target t into p."""
+    n = p.shape[0] - 1
+    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
+    ln = params[0, n - 1]
+    p[0, 0] = p[0, 1] = p[0, 2] = 0.0
+    p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
+    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
+    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
+    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
+
+
+@njit(**_INLINE)
+def _section(params, i, p, dist, br):
+    """Section i of :func:`solve_target` (Eq. 7-9) with its distances from the paper-order ``dist``."""
+    k = p.shape[0] - 3 - i
+    r0 = dist[2 * k + 1] if i > 1 else params[0, 0]
+    return place_section(params, i, p, r0, dist[2 * k], br[k])
+
+
+@njit(**_INLINE)
+def _solve_pair(params, ta, da, ba, tb, db, bb, pa, pb, out_a, out_b, rot, sec_a, sec_b):
+    """:func:`solve_target` for two targets a and b at once, step by step (each section, each joint of
+    the one, then of the other): the two chains of dependent operations are independent, so the
+    processor overlaps them. The same functions (place_section, joint_step, within_box, tool_errors) on
+    the same operands as solve_target: the same results. ``out_a``, ``out_b``: (2, n) beta and gamma.
+    Returns the two tuples of :func:`solve_target`."""
+    n = params.shape[1]
+    _tip_centres(params, ta, pa)
+    _tip_centres(params, tb, pb)
+    alive_a = alive_b = True
+    dg_a = dg_b = False
+    for i in range(n - 2, 0, -1):
+        ok_a, d_a = _section(params, i, pa, da, ba)
+        ok_b, d_b = _section(params, i, pb, db, bb)
+        alive_a, alive_b = alive_a and ok_a, alive_b and ok_b
+        sec_a[n - 2 - i], sec_b[n - 2 - i] = alive_a, alive_b
+        dg_a, dg_b = dg_a or d_a, dg_b or d_b
+    if not alive_a:
+        pa[:, :] = np.nan
+    if not alive_b:
+        pb[:, :] = np.nan
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    xa = ya = za = xb = yb = zb = 0.0
+    for k in range(n):                                # angles_target, the two interleaved
+        out_a[0, k], out_a[1, k], a00, a01, a02, a10, a11, a12, a20, a21, a22 = joint_step(
+            params, pa, k, a00, a01, a02, a10, a11, a12, a20, a21, a22)
+        out_b[0, k], out_b[1, k], b00, b01, b02, b10, b11, b12, b20, b21, b22 = joint_step(
+            params, pb, k, b00, b01, b02, b10, b11, b12, b20, b21, b22)
+        li = params[0, k]
+        xa, ya, za = xa + li * a02, ya + li * a12, za + li * a22
+        xb, yb, zb = xb + li * b02, yb + li * b12, zb + li * b22
+    rot[0, 0], rot[0, 1], rot[0, 2] = a00, a01, a02
+    rot[1, 0], rot[1, 1], rot[1, 2] = a10, a11, a12
+    rot[2, 0], rot[2, 1], rot[2, 2] = a20, a21, a22
+    va = (alive_a, dg_a, alive_a and within_box(params, out_a[0], out_a[1])) + tool_errors(ta, rot, xa, ya, za)
+    rot[0, 0], rot[0, 1], rot[0, 2] = b00, b01, b02
+    rot[1, 0], rot[1, 1], rot[1, 2] = b10, b11, b12
+    rot[2, 0], rot[2, 1], rot[2, 2] = b20, b21, b22
+    vb = (alive_b, dg_b, alive_b and within_box(params, out_b[0], out_b[1])) + tool_errors(tb, rot, xb, yb, zb)
+    return va, vb
 
 
 @njit(**_JIT)
@@ -431,24 +514,39 @@ def solve_batch(params, tip, dist, br, fout, bout):
     checks = check_inputs(tip, dist)
     n = params.shape[1]
     rot = np.empty((3, 3))
-    p = np.empty((n + 1, 3))                          # one target's outputs, copied into its rows after
-    beta, gamma = np.empty(n), np.empty(n)
-    sec = np.empty(n - 2, np.bool_)
-    j = 2 * n + 3 * (n + 1)
-    for b in range(tip.shape[0]):
-        feas, degen, within, roll, pe, ae = solve_target(params, tip[b], dist[b], br[b], p, beta, gamma, rot, sec)
-        for k in range(n):
-            fout[b, k] = beta[k]
-            fout[b, n + k] = gamma[k]
-        for k in range(n + 1):
-            fout[b, 2 * n + 3 * k] = p[k, 0]
-            fout[b, 2 * n + 3 * k + 1] = p[k, 1]
-            fout[b, 2 * n + 3 * k + 2] = p[k, 2]
-        fout[b, j], fout[b, j + 1], fout[b, j + 2] = roll, pe, ae
-        bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
-        for k in range(n - 2):
-            bout[b, 3 + k] = sec[k]
+    p = np.empty((2, n + 1, 3))                       # two targets' outputs, copied into their rows after
+    ang = np.empty((2, 2, n))
+    sec = np.empty((2, n - 2), np.bool_)
+    count = tip.shape[0]
+    for b in range(0, count, 2):
+        if b + 1 < count:                             # two at a time (_solve_pair); the last one alone
+            va, vb = _solve_pair(params, tip[b], dist[b], br[b], tip[b + 1], dist[b + 1], br[b + 1], p[0], p[1],
+                                 ang[0], ang[1], rot, sec[0], sec[1])
+            _write_row(fout[b], bout[b], p[0], ang[0], sec[0], va)
+            _write_row(fout[b + 1], bout[b + 1], p[1], ang[1], sec[1], vb)
+        else:
+            v = solve_target(params, tip[b], dist[b], br[b], p[0], ang[0, 0], ang[0, 1], rot, sec[0])
+            _write_row(fout[b], bout[b], p[0], ang[0], sec[0], v)
     return checks
+
+
+@njit(**_INLINE)
+def _write_row(f, bo, p, ang, sec, v):
+    """One target's results into its float and bool rows (the layout of FLOAT_FIELDS / BOOL_FIELDS)."""
+    n = ang.shape[1]
+    for k in range(n):
+        f[k] = ang[0, k]
+        f[n + k] = ang[1, k]
+    for k in range(n + 1):
+        f[2 * n + 3 * k] = p[k, 0]
+        f[2 * n + 3 * k + 1] = p[k, 1]
+        f[2 * n + 3 * k + 2] = p[k, 2]
+    j = 5 * n + 3
+    feas, degen, within, roll, pe, ae = v
+    f[j], f[j + 1], f[j + 2] = roll, pe, ae
+    bo[0], bo[1], bo[2] = feas, degen, within
+    for k in range(n - 2):
+        bo[3 + k] = sec[k]
 
 
 @njit(**_JIT)
