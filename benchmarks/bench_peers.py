@@ -17,7 +17,8 @@ drift of the machine's speed hits them alike):
   step 1, clamped to the box, from the neutral configuration; up to 200 iterations, |err| <= 1e-10);
 * ikpy ``inverse_kinematics_frame`` (orientation "all"; on the first ``--ikpy-targets`` only: slow).
 
-Success is checked here, not taken from the solver: the angles' forward kinematics (gsj_core.forward),
+The batched rows give solves/s by the wall clock and by the process's CPU time (``time.process_time``,
+which a shared machine's other jobs disturb least). Success is checked here, not taken from the solver: the angles' forward kinematics (gsj_core.forward),
 within the box (1e-9 slack); 6-D: position and rotation matrix to 1e-9; 5-D: position and approach
 to 1e-9; a third column gives 6-D to 1e-6 (the peers' own tolerances stop short of 1e-9). The peers that are not installed are listed and skipped (``pip install -e ".[peers]"``).
 """
@@ -254,21 +255,27 @@ def run(n: int, count: int, ikpy_count: int, seed: int, wanted) -> dict:
     for key, name, fn in (("ik_batch", "gsj_core.ik, all targets in one call", lambda: ik(chain, T, seed=0)),
                           ("ik5_batch", "gsj_core.ik roll=False, one call", lambda: ik(chain, T, seed=0, roll=False)),
                           ("solve_batch", "gsj_core.solve, one call", lambda: solve(chain, T, d, br))):
-        times, out = [], None
+        times, cpu, out = [], [], None
         for _ in range(3):
-            t0 = time.perf_counter(); out = fn(); times.append(time.perf_counter() - t0)
+            t0, c0 = time.perf_counter(), time.process_time()
+            out = fn()
+            times.append(time.perf_counter() - t0); cpu.append(time.process_time() - c0)
         if key == "solve_batch":
             big = 100 * count                            # the per-call overhead out of the way
             Tb, db, bb = np.repeat(T, 100, 0), np.repeat(d, 100, 0), np.repeat(br, 100, 0)
-            tb = []
+            tb, cb = [], []
             for _ in range(3):
-                t0 = time.perf_counter(); solve(chain, Tb, db, bb); tb.append(time.perf_counter() - t0)
+                t0, c0 = time.perf_counter(), time.process_time()
+                solve(chain, Tb, db, bb)
+                tb.append(time.perf_counter() - t0); cb.append(time.process_time() - c0)
             rows["solve_batch_big"] = {"method": f"gsj_core.solve, {big:,} targets in one call", "objective": "5-D",
                                        "targets": big, "per_second": big / float(np.median(tb)),
+                                       "per_second_cpu": big / float(np.median(cb)),
                                        "mean_us": float(np.median(tb)) / big * 1e6}
         succ = out.success if hasattr(out, "success") else out.within_limits
         rows[key] = {"method": name, "objective": "6-D" if key == "ik_batch" else "5-D", "targets": count,
                      "success_reported": float(np.mean(succ)), "per_second": count / float(np.median(times)),
+                     "per_second_cpu": count / float(np.median(cpu)),
                      "mean_us": float(np.median(times)) / count * 1e6}
     os.unlink(path)
     return {"n": n, "rows": rows, "peers_found": [peers[k][0] for k in peers], "peers_missing": missing}
@@ -285,14 +292,14 @@ def table(result: dict) -> str:
         lines.append(f"| {row['method']} | {row['objective']} | {row['targets']} | {100 * row['success_6d']:.1f}% | "
                      f"{100 * row['success_5d']:.1f}% | {100 * row['success_6d_1e-6']:.1f}% | {row['median_us']:.1f} | "
                      f"{row['mean_us']:.1f} |")
-    lines += ["", "| batched | objective | targets | success (reported) | solves / s | mean us / target |",
-              "|---|---|---:|---:|---:|---:|"]
+    lines += ["", "| batched | objective | targets | success (reported) | solves / s | solves / s (CPU time) | "
+              "mean us / target |", "|---|---|---:|---:|---:|---:|---:|"]
     for row in result["rows"].values():
         if "per_second" not in row:
             continue
         succ = f"{100 * row['success_reported']:.1f}%" if "success_reported" in row else "-"
         lines.append(f"| {row['method']} | {row['objective']} | {row['targets']} | {succ} | {row['per_second']:,.0f} | "
-                     f"{row['mean_us']:.2f} |")
+                     f"{row['per_second_cpu']:,.0f} | {row['mean_us']:.2f} |")
     r = result["rows"]
     if "rtb" in r:
         lines.append("")

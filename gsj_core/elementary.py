@@ -3,8 +3,8 @@
 The C library's ``atan2``, ``sin`` and ``cos`` are opaque calls from compiled code, each with its own
 argument reduction for the whole real line; the kernels call them in every joint of every target
 (Eq. 6 takes two atan2 per joint; the forward kinematics of gsj_core.ik_joint a sin and a cos per
-angle). These are the classic polynomial forms, written as scalar functions that numba inlines into
-their callers:
+angle). These are the classic polynomial forms, as compiled scalar functions (called, not inlined by
+numba: inlining them costs more compile time than it saves, benchmarks/README.md):
 
 * :func:`atan2` : the reduction to t = min(|x|, |y|) / max(|x|, |y|) in [0, 1], Cephes' rational
   approximation of atan on [0, 0.66] (and on (0.66, 1] through atan t = pi/4 + atan((t-1)/(t+1)),
@@ -27,7 +27,7 @@ from numba import njit
 
 __all__ = ["atan2", "sin_cos"]
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy", inline="always")
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 _PIO2_HI = 1.5707963267948966              # pi/2 = _PIO2_HI + _PIO2_LO
 _PIO2_LO = 6.123233995736766e-17

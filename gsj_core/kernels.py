@@ -9,12 +9,18 @@ One implementation of the equations serves every path: :func:`gsj_core.solve` ca
 * :func:`place_section` : O_i of section i from O_{i+1}, O_{i+2}, its distances and branch.
 * :func:`angles_target` : Eq. (17)-(19) and (6) from the joint centres, with the forward kinematics
   (Eq. 1-3) of the angles found (the tool rotation and tip), read without trigonometry.
+* :func:`joint_step` : one joint of :func:`angles_target` (Eq. 17-19, 6 and 2).
 * :func:`solve_target` / :func:`solve_batch` : Eq. (4), the sections i = n-2 .. 1, the angles and the
-  checks of :class:`gsj_core.Solution`, per target / for a batch.
+  checks of :class:`gsj_core.Solution`, per target / for a batch (two targets at a time, interleaved
+  step by step through the same functions, so that the processor overlaps their chains of dependent
+  divisions and square roots).
 
-Every function is compiled with ``cache=True`` (once per machine, then loaded from ``__pycache__``) and
-``error_model="numpy"`` (IEEE division: 1/0 = inf, as the numpy reference computes). The chain enters
-as the packed array of :func:`chain_params`.
+The small per-step functions are inlined into their callers (numba ``inline="always"``: no call and
+no array views per target); solve_target and angles_target are not (inlined into gsj_core.ik's several
+call sites they cost more compile time than they save, benchmarks/README.md). Every function is
+compiled with ``cache=True`` (once per machine, then loaded from ``__pycache__``) and
+``error_model="numpy"`` (IEEE division: 1/0 = inf, as the numpy reference computes). The chain enters as
+the packed array of :func:`chain_params`.
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ from .chain import Chain
 from .elementary import atan2
 from .spheres import COLLINEAR_TOL, EXIST_TOL, TANGENT_FACTOR
 
-__all__ = ["chain_params", "intersect", "place_section", "angles_target", "solve_target", "solve_batch",
+__all__ = ["chain_params", "intersect", "place_section", "joint_step", "angles_target", "solve_target", "solve_batch",
            "angles_batch", "within_box", "tool_errors", "check_inputs", "FLOAT_FIELDS", "BOOL_FIELDS", "LIMIT_TOL",
            "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW", "INPUT_NONFINITE_DISTANCES",
            "INPUT_NONPOSITIVE_DISTANCES"]
@@ -232,7 +238,7 @@ def joint_step(params, p, k, r00, r01, r02, r10, r11, r12, r20, r21, r22):
     return bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22
 
 
-@njit(**_INLINE)
+@njit(**_JIT)
 def angles_target(params, p, beta, gamma, rot):
     """Eq. (17)-(19) and (6) from the centres ``p`` (n+1, 3), with the forward kinematics of those angles.
 
@@ -323,7 +329,7 @@ def tool_errors(t, rot, px, py, pz):
     return roll, pe, ae
 
 
-@njit(**_INLINE)
+@njit(**_JIT)
 def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
     """The closed form for one target (Eq. 4, 7-9 for i = n-2 .. 1, 17-19, 6).
 
@@ -518,15 +524,13 @@ def solve_batch(params, tip, dist, br, fout, bout):
     ang = np.empty((2, 2, n))
     sec = np.empty((2, n - 2), np.bool_)
     count = tip.shape[0]
-    for b in range(0, count, 2):
-        if b + 1 < count:                             # two at a time (_solve_pair); the last one alone
-            va, vb = _solve_pair(params, tip[b], dist[b], br[b], tip[b + 1], dist[b + 1], br[b + 1], p[0], p[1],
-                                 ang[0], ang[1], rot, sec[0], sec[1])
-            _write_row(fout[b], bout[b], p[0], ang[0], sec[0], va)
-            _write_row(fout[b + 1], bout[b + 1], p[1], ang[1], sec[1], vb)
-        else:
-            v = solve_target(params, tip[b], dist[b], br[b], p[0], ang[0, 0], ang[0, 1], rot, sec[0])
-            _write_row(fout[b], bout[b], p[0], ang[0], sec[0], v)
+    for b in range(0, count, 2):                      # two at a time (_solve_pair); an odd last one paired with itself
+        c = min(b + 1, count - 1)
+        va, vb = _solve_pair(params, tip[b], dist[b], br[b], tip[c], dist[c], br[c], p[0], p[1], ang[0], ang[1], rot,
+                             sec[0], sec[1])
+        _write_row(fout[b], bout[b], p[0], ang[0], sec[0], va)
+        if c > b:
+            _write_row(fout[c], bout[c], p[1], ang[1], sec[1], vb)
     return checks
 
 

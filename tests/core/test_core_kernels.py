@@ -1,10 +1,11 @@
 """The compiled kernels (gsj_core.kernels) against independent numpy computations, case by case."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gsj_core import Chain, forward, sphere_intersection
+from gsj_core import Chain, distances_from_joints, forward, sphere_intersection
 from gsj_core import kernels as K
 
 LIM = np.deg2rad(25)
@@ -84,3 +85,26 @@ def test_chain_params_is_cached_and_read_only():
     np.testing.assert_array_equal(P[0], c.lengths)
     np.testing.assert_allclose(P[1] ** 2 + P[2] ** 2, 1.0)
     assert K.chain_params(Chain.paper()) is not P                  # keyed by the chain object
+
+
+@pytest.mark.parametrize("n, count", [(3, 7), (5, 8), (5, 9), (12, 5)])
+def test_solve_batch_pairs_equal_solve_target_bit_for_bit(n, count):
+    """solve_batch solves two targets at a time (_solve_pair) and an odd last one alone: every output of
+    every row equals solve_target's on that row exactly, feasible rows and rows whose spheres miss."""
+    c = Chain.paper() if n == 5 else Chain.uniform(n)
+    P = K.chain_params(c)
+    rng = np.random.default_rng(50 + n + count)
+    beta, gamma = rng.uniform(-LIM, LIM, (2, count, n))
+    F = forward(c, beta, gamma)
+    d, br = distances_from_joints(c, F[..., :3, 3])
+    d[1::3, 0] *= 0.3                                  # spheres miss in these rows
+    tip = np.ascontiguousarray(F[:, -1].reshape(count, 16))
+    fout, bout = np.empty((count, 5 * n + 6)), np.empty((count, n + 1), bool)
+    K.solve_batch(P, tip, d, br, fout, bout)
+    assert not bout[1::3, 0].any() and bout[::3, 0].all()
+    for b in range(count):
+        p, bb, gg, rot, sec = np.empty((n + 1, 3)), np.empty(n), np.empty(n), np.empty((3, 3)), np.empty(n - 2, bool)
+        feas, degen, within, roll, pe, ae = K.solve_target(P, tip[b], d[b], br[b], p, bb, gg, rot, sec)
+        want = np.concatenate([bb, gg, p.reshape(-1), [roll, pe, ae]])
+        np.testing.assert_array_equal(fout[b], want)
+        np.testing.assert_array_equal(bout[b], np.concatenate([[feas, degen, within], sec]))
