@@ -94,8 +94,9 @@ def main(argv=None) -> int:
                 after = _load()
                 med = {mod: count / np.median(ts) for mod, ts in cpu.items()}
                 for mod, label in ((old, args.base), (new, "this tree")):
-                    print(f"| {n} | {name} | {count:,} | {label} | {med[mod]:,.0f} | {count / np.median(wall[mod]):,.0f} | "
-                          f"{count / min(cpu[mod]):,.0f} | {med[mod] / med[old]:.2f}x | {before} -> {after} |")
+                    rate_wall, best = count / np.median(wall[mod]), count / min(cpu[mod])
+                    print(f"| {n} | {name} | {count:,} | {label} | {med[mod]:,.0f} | {rate_wall:,.0f} | {best:,.0f} | "
+                          f"{med[mod] / med[old]:.2f}x | {before} -> {after} |")
     return 0
 
 

@@ -55,8 +55,9 @@ from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
 from .ik_joint import close_pose, distances_of_centres, tool_frame
-from .ik_coords import build, coords_near, place_tip, reference_curve, splitmix_uniform
-from .kernels import INPUT_OK, angles_target, chain_params, check_inputs, solve_target, tool_errors, within_box
+from .ik_coords import build, coords_near, reference_curve, splitmix_uniform
+from .kernels import (INPUT_OK, angles_target, chain_params, check_inputs, place_tip, solve_target, tool_errors,
+                      within_box)
 from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
 
 __all__ = ["IKSolution", "ik", "ik_bounds"]

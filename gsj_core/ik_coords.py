@@ -15,9 +15,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kernels import place_section
+from .kernels import place_section, place_tip
 
-__all__ = ["build", "reference_curve", "coords_near", "place_tip", "splitmix_uniform"]
+__all__ = ["build", "reference_curve", "coords_near", "splitmix_uniform"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -88,29 +88,6 @@ def _section_range(params, bnd, p, i, k, lv):
             return False, lo, hi
         lo = hi = dmax                        # below the Eq. (11) bound: the nearest, left to the box
     return True, lo, hi
-
-
-@njit(**_JIT)
-def place_tip(params, t, p):
-    """O_0, O_n and O_{n-1} (Eq. 4) into ``p``.
-
-    Parameters
-    ----------
-    params : numpy.ndarray
-        (7, n) from :func:`gsj_core.kernels.chain_params`.
-    t : numpy.ndarray
-        (16,) the target, row-major.
-    p : numpy.ndarray
-        (n+1, 3) output: rows 0, n-1 and n are written.
-    """
-    n = params.shape[1]
-    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
-    ln = params[0, n - 1]
-    p[0, 0] = p[0, 1] = p[0, 2] = 0.0
-    p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
-    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
-    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
-    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
 
 
 @njit(**_JIT)

@@ -6,6 +6,7 @@ One implementation of the equations serves every path: :func:`gsj_core.solve` ca
 ``numba.njit`` functions (their arguments are floats and small arrays, no Python objects).
 
 * :func:`intersect` : Eq. (7)-(9) in the local frame (the robust form of gsj_core.spheres), one section.
+* :func:`place_tip` : O_0, O_n and O_{n-1} of a target (Eq. 4).
 * :func:`place_section` : O_i of section i from O_{i+1}, O_{i+2}, its distances and branch.
 * :func:`angles_target` : Eq. (17)-(19) and (6) from the joint centres, with the forward kinematics
   (Eq. 1-3) of the angles found (the tool rotation and tip), read without trigonometry.
@@ -35,9 +36,9 @@ from .chain import Chain
 from .elementary import atan2
 from .spheres import COLLINEAR_TOL, EXIST_TOL, TANGENT_FACTOR
 
-__all__ = ["chain_params", "intersect", "place_section", "joint_step", "angles_target", "solve_target", "solve_batch",
-           "angles_batch", "within_box", "tool_errors", "check_inputs", "FLOAT_FIELDS", "BOOL_FIELDS", "LIMIT_TOL",
-           "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW", "INPUT_NONFINITE_DISTANCES",
+__all__ = ["chain_params", "intersect", "place_section", "place_tip", "joint_step", "angles_target", "solve_target",
+           "solve_batch", "angles_batch", "within_box", "tool_errors", "check_inputs", "FLOAT_FIELDS", "BOOL_FIELDS",
+           "LIMIT_TOL", "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW", "INPUT_NONFINITE_DISTANCES",
            "INPUT_NONPOSITIVE_DISTANCES"]
 
 _EPS = float(np.finfo(float).eps)
@@ -358,7 +359,7 @@ def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
         (feasible, degenerate, within_limits, roll_error, position_error, approach_error).
     """
     n = beta.shape[0]
-    _tip_centres(params, t, p)
+    place_tip(params, t, p)
     alive = True
     degenerate = False
     for i in range(n - 2, 0, -1):
@@ -375,8 +376,18 @@ def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
 
 
 @njit(**_INLINE)
-def _tip_centres(params, t, p):
-    """O_0, O_n and O_{n-1} (Eq. 4) of the target t into p."""
+def place_tip(params, t, p):
+    """O_0, O_n and O_{n-1} (Eq. 4) into ``p``.
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`chain_params`.
+    t : numpy.ndarray
+        (16,) the target, row-major.
+    p : numpy.ndarray
+        (n+1, 3) output: rows 0, n-1 and n are written.
+    """
     n = p.shape[0] - 1
     inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
     ln = params[0, n - 1]
@@ -403,8 +414,8 @@ def _solve_pair(params, ta, da, ba, tb, db, bb, pa, pb, out_a, out_b, rot, sec_a
     the same operands as solve_target: the same results. ``out_a``, ``out_b``: (2, n) beta and gamma.
     Returns the two tuples of :func:`solve_target`."""
     n = params.shape[1]
-    _tip_centres(params, ta, pa)
-    _tip_centres(params, tb, pb)
+    place_tip(params, ta, pa)
+    place_tip(params, tb, pb)
     alive_a = alive_b = True
     dg_a = dg_b = False
     for i in range(n - 2, 0, -1):
