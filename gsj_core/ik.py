@@ -55,8 +55,9 @@ from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
 from .ik_joint import close_pose, distances_of_centres, tool_frame
-from .ik_coords import build, coords_near, place_tip, reference_curve, splitmix_uniform
-from .kernels import INPUT_OK, angles_target, chain_params, check_inputs, solve_target, tool_errors, within_box
+from .ik_coords import build, coords_near, reference_curve, splitmix_uniform
+from .kernels import (INPUT_OK, angles_target, chain_params, check_inputs, place_tip, solve_target, tool_errors,
+                      within_box)
 from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
 
 __all__ = ["IKSolution", "ik", "ik_bounds"]
@@ -375,7 +376,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
     res = work_res[0]
     ref = np.empty((n + 1, 3))
     goal = np.empty(12)
-    jw = np.empty((6, 2 * n))
+    jw = np.empty((12, 2 * n))                         # close_pose's Jacobians: the iterate's, the trial's
     a6 = np.empty((6, 6))
     vec = np.empty((3, 6))
     trial = np.empty((2, n))

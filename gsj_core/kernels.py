@@ -6,15 +6,22 @@ One implementation of the equations serves every path: :func:`gsj_core.solve` ca
 ``numba.njit`` functions (their arguments are floats and small arrays, no Python objects).
 
 * :func:`intersect` : Eq. (7)-(9) in the local frame (the robust form of gsj_core.spheres), one section.
+* :func:`place_tip` : O_0, O_n and O_{n-1} of a target (Eq. 4).
 * :func:`place_section` : O_i of section i from O_{i+1}, O_{i+2}, its distances and branch.
 * :func:`angles_target` : Eq. (17)-(19) and (6) from the joint centres, with the forward kinematics
   (Eq. 1-3) of the angles found (the tool rotation and tip), read without trigonometry.
+* :func:`joint_step` : one joint of :func:`angles_target` (Eq. 17-19, 6 and 2).
 * :func:`solve_target` / :func:`solve_batch` : Eq. (4), the sections i = n-2 .. 1, the angles and the
-  checks of :class:`gsj_core.Solution`, per target / for a batch.
+  checks of :class:`gsj_core.Solution`, per target / for a batch (two targets at a time, interleaved
+  step by step through the same functions, so that the processor overlaps their chains of dependent
+  divisions and square roots).
 
-Every function is compiled with ``cache=True`` (once per machine, then loaded from ``__pycache__``) and
-``error_model="numpy"`` (IEEE division: 1/0 = inf, as the numpy reference computes). The chain enters
-as the packed array of :func:`chain_params`.
+The small per-step functions are inlined into their callers (numba ``inline="always"``: no call and
+no array views per target); solve_target and angles_target are not (inlined into gsj_core.ik's several
+call sites they cost more compile time than they save, benchmarks/README.md). Every function is
+compiled with ``cache=True`` (once per machine, then loaded from ``__pycache__``) and
+``error_model="numpy"`` (IEEE division: 1/0 = inf, as the numpy reference computes). The chain enters as
+the packed array of :func:`chain_params`.
 """
 
 from __future__ import annotations
@@ -26,11 +33,12 @@ import numpy as np
 from numba import njit
 
 from .chain import Chain
+from .elementary import atan2
 from .spheres import COLLINEAR_TOL, EXIST_TOL, TANGENT_FACTOR
 
-__all__ = ["chain_params", "intersect", "place_section", "angles_target", "solve_target", "solve_batch",
-           "angles_batch", "within_box", "tool_errors", "check_inputs", "FLOAT_FIELDS", "BOOL_FIELDS", "LIMIT_TOL",
-           "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW", "INPUT_NONFINITE_DISTANCES",
+__all__ = ["chain_params", "intersect", "place_section", "place_tip", "joint_step", "angles_target", "solve_target",
+           "solve_batch", "angles_batch", "within_box", "tool_errors", "check_inputs", "FLOAT_FIELDS", "BOOL_FIELDS",
+           "LIMIT_TOL", "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW", "INPUT_NONFINITE_DISTANCES",
            "INPUT_NONPOSITIVE_DISTANCES"]
 
 _EPS = float(np.finfo(float).eps)
@@ -78,9 +86,12 @@ def chain_params(chain: Chain) -> np.ndarray:
 
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: the small per-target pieces, inlined into their callers (numba IR inlining: no call, no array
+#: structs passed per call)
+_INLINE = dict(_JIT, inline="always")
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
     """Three spheres about c0 = origin (r0), c1 = u1 (r1), c2 = u2 (r2): Eq. (7)-(9), robust local frame.
 
@@ -145,7 +156,7 @@ def intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
             degenerate)
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def place_section(params, i, p, r0, lv, branch):
     """O_i of section i (Eq. 7-9): at r0 = l_{O,i} from O_0, l_{i+1} from O_{i+1}, lv = l_{v,i+1} from O_{i+2}.
 
@@ -177,6 +188,57 @@ def place_section(params, i, p, r0, lv, branch):
     return exists and not degen, degen
 
 
+@njit(**_INLINE)
+def joint_step(params, p, k, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """Joint k of :func:`angles_target`: Eq. (17)-(19) and (6) from the centres, then Eq. (2).
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`chain_params`.
+    p : numpy.ndarray
+        (n+1, 3) joint centres; rows k and k+1 are read.
+    k : int
+        The joint, 0-based.
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 : float
+        The rotation ^0R_k of the joints before (row-major).
+
+    Returns
+    -------
+    tuple of float
+        (beta_k, gamma_k, then ^0R_{k+1} row-major).
+    """
+    wx = p[k + 1, 0] - p[k, 0]                                                 # Eq. (17), unnormalized
+    wy = p[k + 1, 1] - p[k, 1]
+    wz = p[k + 1, 2] - p[k, 2]
+    ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
+    ay = r01 * wx + r11 * wy + r21 * wz
+    az = r02 * wx + r12 * wy + r22 * wz
+    cg = math.sqrt(ax * ax + az * az)
+    bk = atan2(ax, az)                                                         # Eq. (6)
+    gk = atan2(-ay, cg)
+    na = math.sqrt(cg * cg + ay * ay)
+    if cg > 0.0:
+        inv = 1.0 / cg
+        sb, cb = ax * inv, az * inv
+    else:                                     # the link along the local y axis: beta = 0
+        sb, cb = 0.0, 1.0
+    inv = 1.0 / na
+    sg, cg = -ay * inv, cg * inv
+    ca, sa = params[1, k], params[2, k]
+    sgsb, sgcb = sg * sb, sg * cb
+    m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
+    m10, m11, m12 = sa * cg, ca * cg, -sg
+    m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cg * cb
+    r00, r01, r02 = (r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21,
+                     r00 * m02 + r01 * m12 + r02 * m22)
+    r10, r11, r12 = (r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21,
+                     r10 * m02 + r11 * m12 + r12 * m22)
+    r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
+                     r20 * m02 + r21 * m12 + r22 * m22)
+    return bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22
+
+
 @njit(**_JIT)
 def angles_target(params, p, beta, gamma, rot):
     """Eq. (17)-(19) and (6) from the centres ``p`` (n+1, 3), with the forward kinematics of those angles.
@@ -204,33 +266,10 @@ def angles_target(params, p, beta, gamma, rot):
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px = py = pz = 0.0
     for k in range(n):
+        bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22 = joint_step(params, p, k, r00, r01, r02, r10, r11, r12,
+                                                                        r20, r21, r22)
+        beta[k], gamma[k] = bk, gk
         li = params[0, k]
-        wx = p[k + 1, 0] - p[k, 0]                                                 # Eq. (17), unnormalized
-        wy = p[k + 1, 1] - p[k, 1]
-        wz = p[k + 1, 2] - p[k, 2]
-        ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
-        ay = r01 * wx + r11 * wy + r21 * wz
-        az = r02 * wx + r12 * wy + r22 * wz
-        cg = math.hypot(ax, az)
-        beta[k] = math.atan2(ax, az)                                               # Eq. (6)
-        gamma[k] = math.atan2(-ay, cg)
-        na = math.sqrt(cg * cg + ay * ay)
-        if cg > 0.0:
-            sb, cb = ax / cg, az / cg
-        else:                                     # the link along the local y axis: beta = 0
-            sb, cb = 0.0, 1.0
-        sg, cg = -ay / na, cg / na
-        ca, sa = params[1, k], params[2, k]
-        sgsb, sgcb = sg * sb, sg * cb
-        m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
-        m10, m11, m12 = sa * cg, ca * cg, -sg
-        m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cg * cb
-        r00, r01, r02 = (r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21,
-                         r00 * m02 + r01 * m12 + r02 * m22)
-        r10, r11, r12 = (r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21,
-                         r10 * m02 + r11 * m12 + r12 * m22)
-        r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
-                         r20 * m02 + r21 * m12 + r22 * m22)
         px, py, pz = px + li * r02, py + li * r12, pz + li * r22
     rot[0, 0], rot[0, 1], rot[0, 2] = r00, r01, r02
     rot[1, 0], rot[1, 1], rot[1, 2] = r10, r11, r12
@@ -238,7 +277,7 @@ def angles_target(params, p, beta, gamma, rot):
     return px, py, pz
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def within_box(params, beta, gamma):
     """Every beta_k, gamma_k inside the joint box with :data:`LIMIT_TOL` slack (NaN is outside).
 
@@ -260,7 +299,7 @@ def within_box(params, beta, gamma):
     return True
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def tool_errors(t, rot, px, py, pz):
     """Roll, position and approach errors of a reached tool against the target.
 
@@ -285,7 +324,7 @@ def tool_errors(t, rot, px, py, pz):
     nrx, nry, nrz = rot[0, 0], rot[1, 0], rot[2, 0]
     ntx, nty, ntz = t[0], t[4], t[8]
     cx, cy, cz = nry * ntz - nrz * nty, nrz * ntx - nrx * ntz, nrx * nty - nry * ntx
-    roll = np.arctan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
+    roll = atan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
     pe = np.sqrt((px - t[3]) ** 2 + (py - t[7]) ** 2 + (pz - t[11]) ** 2)
     ae = np.sqrt((rot[0, 2] - ax) ** 2 + (rot[1, 2] - ay) ** 2 + (rot[2, 2] - az) ** 2)
     return roll, pe, ae
@@ -320,21 +359,13 @@ def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
         (feasible, degenerate, within_limits, roll_error, position_error, approach_error).
     """
     n = beta.shape[0]
-    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
-    ln = params[0, n - 1]
-    p[0, 0] = p[0, 1] = p[0, 2] = 0.0
-    p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
-    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
-    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
-    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
+    place_tip(params, t, p)
     alive = True
     degenerate = False
     for i in range(n - 2, 0, -1):
-        k = n - 2 - i
-        r0 = dist[2 * k + 1] if i > 1 else params[0, 0]
-        ok, degen = place_section(params, i, p, r0, dist[2 * k], br[k])
+        ok, degen = _section(params, i, p, dist, br)
         alive = alive and ok                        # a failed section fails the rest
-        sec_ok[k] = alive
+        sec_ok[n - 2 - i] = alive
         degenerate = degenerate or degen
     if not alive:
         p[:, :] = np.nan
@@ -342,6 +373,81 @@ def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
     within = alive and within_box(params, beta, gamma)
     roll, pe, ae = tool_errors(t, rot, px, py, pz)
     return alive, degenerate, within, roll, pe, ae
+
+
+@njit(**_INLINE)
+def place_tip(params, t, p):
+    """O_0, O_n and O_{n-1} (Eq. 4) into ``p``.
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (7, n) from :func:`chain_params`.
+    t : numpy.ndarray
+        (16,) the target, row-major.
+    p : numpy.ndarray
+        (n+1, 3) output: rows 0, n-1 and n are written.
+    """
+    n = p.shape[0] - 1
+    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
+    ln = params[0, n - 1]
+    p[0, 0] = p[0, 1] = p[0, 2] = 0.0
+    p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
+    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
+    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
+    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
+
+
+@njit(**_INLINE)
+def _section(params, i, p, dist, br):
+    """Section i of :func:`solve_target` (Eq. 7-9) with its distances from the paper-order ``dist``."""
+    k = p.shape[0] - 3 - i
+    r0 = dist[2 * k + 1] if i > 1 else params[0, 0]
+    return place_section(params, i, p, r0, dist[2 * k], br[k])
+
+
+@njit(**_INLINE)
+def _solve_pair(params, ta, da, ba, tb, db, bb, pa, pb, out_a, out_b, rot, sec_a, sec_b):
+    """:func:`solve_target` for two targets a and b at once, step by step (each section, each joint of
+    the one, then of the other): the two chains of dependent operations are independent, so the
+    processor overlaps them. The same functions (place_section, joint_step, within_box, tool_errors) on
+    the same operands as solve_target: the same results. ``out_a``, ``out_b``: (2, n) beta and gamma.
+    Returns the two tuples of :func:`solve_target`."""
+    n = params.shape[1]
+    place_tip(params, ta, pa)
+    place_tip(params, tb, pb)
+    alive_a = alive_b = True
+    dg_a = dg_b = False
+    for i in range(n - 2, 0, -1):
+        ok_a, d_a = _section(params, i, pa, da, ba)
+        ok_b, d_b = _section(params, i, pb, db, bb)
+        alive_a, alive_b = alive_a and ok_a, alive_b and ok_b
+        sec_a[n - 2 - i], sec_b[n - 2 - i] = alive_a, alive_b
+        dg_a, dg_b = dg_a or d_a, dg_b or d_b
+    if not alive_a:
+        pa[:, :] = np.nan
+    if not alive_b:
+        pb[:, :] = np.nan
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    xa = ya = za = xb = yb = zb = 0.0
+    for k in range(n):                                # angles_target, the two interleaved
+        out_a[0, k], out_a[1, k], a00, a01, a02, a10, a11, a12, a20, a21, a22 = joint_step(
+            params, pa, k, a00, a01, a02, a10, a11, a12, a20, a21, a22)
+        out_b[0, k], out_b[1, k], b00, b01, b02, b10, b11, b12, b20, b21, b22 = joint_step(
+            params, pb, k, b00, b01, b02, b10, b11, b12, b20, b21, b22)
+        li = params[0, k]
+        xa, ya, za = xa + li * a02, ya + li * a12, za + li * a22
+        xb, yb, zb = xb + li * b02, yb + li * b12, zb + li * b22
+    rot[0, 0], rot[0, 1], rot[0, 2] = a00, a01, a02
+    rot[1, 0], rot[1, 1], rot[1, 2] = a10, a11, a12
+    rot[2, 0], rot[2, 1], rot[2, 2] = a20, a21, a22
+    va = (alive_a, dg_a, alive_a and within_box(params, out_a[0], out_a[1])) + tool_errors(ta, rot, xa, ya, za)
+    rot[0, 0], rot[0, 1], rot[0, 2] = b00, b01, b02
+    rot[1, 0], rot[1, 1], rot[1, 2] = b10, b11, b12
+    rot[2, 0], rot[2, 1], rot[2, 2] = b20, b21, b22
+    vb = (alive_b, dg_b, alive_b and within_box(params, out_b[0], out_b[1])) + tool_errors(tb, rot, xb, yb, zb)
+    return va, vb
 
 
 @njit(**_JIT)
@@ -367,9 +473,11 @@ def check_inputs(tip, dist):
     worst, det_min = 0.0, np.inf
     for b in range(tip.shape[0]):
         t = tip[b]
-        for k in range(16):
-            if not np.isfinite(t[k]):
-                return INPUT_NONFINITE_POSE, worst, det_min
+        acc = 0.0
+        for k in range(16):                           # x - x is NaN exactly when x is NaN or infinite
+            acc += t[k] - t[k]
+        if acc != 0.0:
+            return INPUT_NONFINITE_POSE, worst, det_min
         if (abs(t[12]) > 1e-3 or abs(t[13]) > 1e-3 or abs(t[14]) > 1e-3 or abs(t[15] - 1.0) > 1e-3) \
                 and code == INPUT_OK:
             code = INPUT_LAST_ROW
@@ -381,9 +489,11 @@ def check_inputs(tip, dist):
                + (t[0] * t[5] - t[4] * t[1]) * t[10])
         det_min = min(det_min, det)
     for b in range(dist.shape[0]):
+        acc = 0.0
         for k in range(dist.shape[1]):
-            if not np.isfinite(dist[b, k]):
-                return INPUT_NONFINITE_DISTANCES, worst, det_min
+            acc += dist[b, k] - dist[b, k]
+        if acc != 0.0:
+            return INPUT_NONFINITE_DISTANCES, worst, det_min
     if code != INPUT_OK:
         return code, worst, det_min
     for b in range(dist.shape[0]):
@@ -421,14 +531,37 @@ def solve_batch(params, tip, dist, br, fout, bout):
     checks = check_inputs(tip, dist)
     n = params.shape[1]
     rot = np.empty((3, 3))
-    j = 2 * n + 3 * (n + 1)
-    for b in range(tip.shape[0]):
-        f = fout[b]                                   # the outputs written in place: views of the row
-        feas, degen, within, roll, pe, ae = solve_target(params, tip[b], dist[b], br[b], f[j - 3 * (n + 1):j].reshape(
-            (n + 1, 3)), f[:n], f[n:2 * n], rot, bout[b, 3:])
-        f[j], f[j + 1], f[j + 2] = roll, pe, ae
-        bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
+    p = np.empty((2, n + 1, 3))                       # two targets' outputs, copied into their rows after
+    ang = np.empty((2, 2, n))
+    sec = np.empty((2, n - 2), np.bool_)
+    count = tip.shape[0]
+    for b in range(0, count, 2):                      # two at a time (_solve_pair); an odd last one paired with itself
+        c = min(b + 1, count - 1)
+        va, vb = _solve_pair(params, tip[b], dist[b], br[b], tip[c], dist[c], br[c], p[0], p[1], ang[0], ang[1], rot,
+                             sec[0], sec[1])
+        _write_row(fout[b], bout[b], p[0], ang[0], sec[0], va)
+        if c > b:
+            _write_row(fout[c], bout[c], p[1], ang[1], sec[1], vb)
     return checks
+
+
+@njit(**_INLINE)
+def _write_row(f, bo, p, ang, sec, v):
+    """One target's results into its float and bool rows (the layout of FLOAT_FIELDS / BOOL_FIELDS)."""
+    n = ang.shape[1]
+    for k in range(n):
+        f[k] = ang[0, k]
+        f[n + k] = ang[1, k]
+    for k in range(n + 1):
+        f[2 * n + 3 * k] = p[k, 0]
+        f[2 * n + 3 * k + 1] = p[k, 1]
+        f[2 * n + 3 * k + 2] = p[k, 2]
+    j = 5 * n + 3
+    feas, degen, within, roll, pe, ae = v
+    f[j], f[j + 1], f[j + 2] = roll, pe, ae
+    bo[0], bo[1], bo[2] = feas, degen, within
+    for k in range(n - 2):
+        bo[3 + k] = sec[k]
 
 
 @njit(**_JIT)
