@@ -296,6 +296,9 @@ def _circle_frame(circle: SphereCircle, ref):
     """rho (distance of ref from the axis), w (unit, from the centre towards ref's side), v = u x w."""
     m = circle.centre - np.asarray(ref, float)
     perp = m - dot(m, circle.axis)[..., None] * circle.axis
+    # projected twice: for ref near the axis, perp is a small difference of large terms whose rounding
+    # leaves an axial part of relative size eps |m| / rho in w (p then leaves the spheres by r times that)
+    perp = perp - dot(perp, circle.axis)[..., None] * circle.axis
     rho = norm(perp)
     small = rho <= COLLINEAR_TOL * np.maximum(norm(m), 1.0)
     with np.errstate(divide="ignore", invalid="ignore"):

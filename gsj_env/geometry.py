@@ -372,7 +372,15 @@ def action_of(iv: Interval, joint):
         a1 = 0.0 if hi - lo <= 1e-15 else 2.0 * (mag - lo) / (hi - lo) - 1.0
         if degenerate:
             a1 = 2.0 * mag / math.pi - 1.0
-        ok = ok and lo - 1e-7 <= mag <= hi + 1e-7
+        inside = lo - 1e-7 <= mag <= hi + 1e-7
+        if ok and not inside:
+            # near an end of the theta interval the phi range opens like a square root of the distance to
+            # it, so theta's 1e-9 tolerance is one of ~1e-4 in phi there: the range 1e-9 further in counts
+            for t in (theta + 1e-9, theta - 1e-9):
+                if iv.theta_lo <= t <= iv.theta_hi:
+                    lo_t, hi_t, _ = _phi_range(iv, math.cos(t), math.sin(t))
+                    inside = inside or lo_t - 1e-7 <= mag <= hi_t + 1e-7
+        ok = ok and inside
     a2 = 1.0 if branch else -1.0
     clip = lambda x: -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)  # noqa: E731
     return (clip(a0), clip(a1), a2), ok

@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -119,6 +119,8 @@ def test_batched_equals_looped():
 
 @settings(max_examples=100, deadline=None)
 @given(c1=vec, c2=vec, ref=vec, r1=st.floats(0.2, 2), r2=st.floats(0.2, 2), phi=st.floats(-3.1, 3.1))
+@example(c1=np.zeros(3), c2=np.full(3, 0.75), ref=np.array([2.01930425e-08, 0.0, 0.0]), r1=1.0, r2=1.0,
+         phi=0.0)                                      # ref 1.6e-8 from the axis: w must stay perpendicular to it
 def test_circle_of_two_spheres(c1, c2, ref, r1, r2, phi):
     D = np.linalg.norm(c2 - c1)
     circ = sphere_circle(c1, r1, c2, r2)
@@ -128,7 +130,7 @@ def test_circle_of_two_spheres(c1, c2, ref, r1, r2, phi):
     if not circ.exists or circ.radius < 1e-6:
         return
     p = point_on_circle(circ, ref, phi)
-    np.testing.assert_allclose([np.linalg.norm(p - c1), np.linalg.norm(p - c2)], [r1, r2], atol=1e-9)
+    np.testing.assert_allclose([np.linalg.norm(p - c1), np.linalg.norm(p - c2)], [r1, r2], rtol=0, atol=1e-9)
     lo, hi = circle_distance_range(circ, ref)
     assert lo - 1e-9 <= np.linalg.norm(p - ref) <= hi + 1e-9
     m = circ.centre - ref

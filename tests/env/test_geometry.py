@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from gsj_core import (Chain, angles_from_joints, distances_from_joints, forward, joint_centres, lO_interval,
@@ -150,6 +150,7 @@ def test_angles_and_tool_match_gsj_core(n):
 
 @settings(max_examples=100, deadline=None)
 @given(a=actions, seed=st.integers(0, 2 ** 31), section=st.sampled_from([3, 2, 1]))
+@example(a=(-1.0, 0.0, 0.0), seed=223, section=2)      # theta at its lower end, the phi range one point wide
 def test_action_of_inverts_place(a, seed, section):
     chain, consts = CHAINS[5], CONSTS[5]
     J = joint_centres(chain, *random_config(chain, np.random.default_rng(seed)))
