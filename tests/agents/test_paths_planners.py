@@ -98,10 +98,12 @@ def test_continuation_beats_independent_on_the_paper_x_path(paper_x):
 
 
 def test_continuation_keeps_distances_where_it_can(paper_x):
-    """The paper's rule: along the -x line (built from a constant-distance solution) most waypoints keep
-    the previous distances exactly."""
+    """The paper's rule: along the -x line some waypoints keep the previous distances exactly, and the
+    count in ``info`` is theirs. Without centring (``centre=0``): centring moves the start configuration
+    towards the largest clearance, on purpose away from the distances the path was built from, and the kept
+    distances then leave the joint box at every waypoint but the last few, or at all of them."""
     with Problem(paper_x) as prob:
-        res = make_path_planner("continuation").follow(prob, paper_x.path, seed=0)
+        res = make_path_planner("continuation:centre=0").follow(prob, paper_x.path, seed=0)
     kept = [t for t in range(1, len(paper_x.path)) if np.allclose(res.distances[t], res.distances[t - 1], atol=1e-9)]
     assert len(kept) == res.info["kept"]
     assert res.info["kept"] >= 1
