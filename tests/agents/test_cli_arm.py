@@ -122,10 +122,22 @@ def test_solve_without_arm_is_the_paper_arm_and_says_so(bad):
     bad(["solve", "--world", world, "--target", *map(repr, target)], "--world", "out of reach")
 
 
-def test_policy_for_another_arm_is_a_clear_error(bad):
+def test_the_paper_arms_model_for_another_arm_is_a_clear_error(bad):
     world, target = _suite_entry(8, 0)
-    bad(["solve", "--arm", SNAKE8, "--world", world, "--target", *map(repr, target), "--method", "policy"],
-        "--method policy", "does not match")
+    five = os.path.join(ROOT, "agents", "models", "tunnelreach_ppo.zip")
+    bad(["solve", "--arm", SNAKE8, "--world", world, "--target", *map(repr, target), "--method", "policy",
+         "--model", five], "--method policy", "does not match")
+
+
+def test_the_shipped_models_serve_another_arm(capsys):
+    """Without --model the multi-arm model (agents.model.ARMS_MODEL) serves an 8-joint arm, its answer
+    verified like any other (exit 0 solved, 1 not)."""
+    world, target = _suite_entry(8, 0)
+    code = main(["solve", "--arm", SNAKE8, "--world", world, "--target", *map(repr, target), "--method",
+                 "policy-search", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == (0 if out["success"] else 1)
+    assert out["success"] and out["collision_free"] and out["target_met"] and len(out["beta"]) == 8
 
 
 # ------------------------------------------------------------------------------------------ gsj evaluate --arm
