@@ -24,7 +24,6 @@ Randomness comes only from ``np_random`` (seeded by ``reset(seed=...)``) and exp
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 
@@ -36,37 +35,14 @@ from gsj_core import Chain
 from .. import worlds as W
 from ..arms import arm_sampler
 from ..observation import OBS_VERSION
-from ..problem import ChainConstants, Problem, chain_key
+from ..problem import ChainConstants, Problem
 from ..sim import Check, Sim
 
-__all__ = ["TunnelEnvBase", "chain_constants"]
+__all__ = ["TunnelEnvBase"]
 
 #: the env's default query margin: the reward needs clearances up to its clearance_ref (0.05) only, and
 #: the query cost grows with the margin (gsj_env.sim)
 ENV_MARGIN = 0.05
-
-
-@functools.lru_cache(maxsize=16)
-def _constants_for_key(key):
-    n, lengths, twists, blo, bhi, glo, ghi, radius = key
-    f = functools.partial(np.frombuffer, dtype=float)
-    return ChainConstants(Chain(n, f(lengths), f(twists), f(blo), f(bhi), f(glo), f(ghi), radius))
-
-
-def chain_constants(chain: Chain) -> ChainConstants:
-    """ChainConstants memoised by the chain's parameters (a pure function; the Eq. 11 bounds are too slow
-    to recompute for every environment).
-
-    Parameters
-    ----------
-    chain : gsj_core.Chain
-
-    Returns
-    -------
-    gsj_env.problem.ChainConstants
-        Shared between all environments of equal chains (read-only).
-    """
-    return _constants_for_key(chain_key(chain))
 
 
 def parse_action(action, size: int) -> tuple:
@@ -219,7 +195,7 @@ class TunnelEnvBase(gym.Env):
                 raise ValueError("arms: TunnelPath's action size depends on n; only TunnelReach takes arms")
             self.arms = arm_sampler(arms)
         self.chain = chain
-        self.consts = chain_constants(chain)
+        self.consts = ChainConstants.shared(chain)
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.pool_size = int(pool_size)
@@ -328,7 +304,7 @@ class TunnelEnvBase(gym.Env):
         """Switch the env to another arm (``arms``): its constants, a new Sim (the old one closed, its
         worlds forgotten), then :meth:`_chain_changed` for the subclass's own per-arm state."""
         self.chain = chain
-        self.consts = chain_constants(chain)
+        self.consts = ChainConstants.shared(chain)
         old = self.sim
         old.close()                  # first: pybullet allows one GUI client per process
         self.sim = Sim(chain, self.margin, gui=old.gui, visual=old.visual)

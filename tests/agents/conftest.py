@@ -122,12 +122,11 @@ def _start_local_ray(ray):
 
 @pytest.fixture(scope="session")
 def _ray_of_the_session():
-    """Shuts down, at the end of the session, a Ray the tests started (a Ray running before is left alone)."""
+    """Shuts down, at the end of the session, the Ray the tests started."""
     ray = _ray_module()
-    before = ray.is_initialized()
     state = {"started": False}
     yield ray, state
-    if state["started"] and not before and ray.is_initialized():
+    if state["started"] and ray.is_initialized():
         ray.shutdown()
 
 
