@@ -67,6 +67,9 @@ def main(argv=None) -> int:
     try:
         planners = build_planners(args.methods)
         arms = [(f, load_arm(f)) for f in args.arm] if args.arm else [(None, None)]
+        for arm_file, chain in arms:                     # a bad --suite / --limit: before any long work
+            for name in args.suites:
+                load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
     except UserError as exc:
         ap.error(str(exc))
     all_records = {}

@@ -35,8 +35,13 @@ A link counts as collision-free when its clearance exceeds gsj_env's ``COLLISION
 verification's own test, everywhere in the search. The defaults (``beam=16``, ``samples=3``,
 ``rounds=4``, ``repair=32``; for ``strategy=dfs`` ``beam=4``, ``samples=16``, ``budget=5000``: see
 :data:`STRATEGY_DEFAULTS`) were chosen on the first 300 worlds of the hard family's validation split,
-never on a test suite (docs/training.md, "Tuning policy-search"). Every random number comes from the
-planner's ``rng``: same seed, same answer.
+never on a test suite (docs/training.md, "Tuning policy-search"), for the paper's arm and its policy.
+While a multi-arm model serves the problem (another arm than the paper's, without ``model=``), ``beam``
+and ``samples`` not given default to :data:`MULTI_ARM_DEFAULTS` (``beam=4``, ``samples=1``), chosen on
+the validation worlds of the 8- and 12-joint arms (docs/training.md, "One policy for arms of 4 to 16
+joints"): each beam node costs an observation and a forward pass per section, and a narrow first round
+solves most of those targets; ``options()`` reports the values of the model in use. Every random number
+comes from the planner's ``rng``: same seed, same answer.
 """
 
 from __future__ import annotations
@@ -47,16 +52,21 @@ import numpy as np
 
 from gsj_env.sim import COLLISION_TOL
 
-from ..model import ModelSet, warm_up
+from ..model import ModelSet, multi_arm, warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
 from .options import Option, bool_option
 
-__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS"]
+__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS"]
 
 #: ``beam`` and ``samples`` when not given, per strategy (chosen on hard validation worlds,
 #: docs/training.md): the beam search wants many partial arms and few draws each; the depth-first
 #: variant checks candidates ``beam`` at a time and wants more draws per node.
 STRATEGY_DEFAULTS = {"beam": {"beam": 16, "samples": 3}, "dfs": {"beam": 4, "samples": 16}}
+
+#: ``beam`` and ``samples`` when not given and a multi-arm model (:func:`agents.model.multi_arm`) serves the
+#: problem (chosen on the validation worlds of the 8- and 12-joint arms, docs/training.md): the cost of the
+#: beam grows with the sections, and the rounds widen it where a narrow one fails (``dfs``: as above)
+MULTI_ARM_DEFAULTS = {"beam": {"beam": 4, "samples": 1}, "dfs": STRATEGY_DEFAULTS["dfs"]}
 
 #: candidates of the repair checked per batch (2 queries each): the nearest to the policy's bend come
 #: first and usually clear, so small batches waste few queries
@@ -72,9 +82,9 @@ class PolicySearchPlanner(Planner):
         The SB3 zip of the policy (default the shipped model).
     beam : int, optional
         Partial arms kept per section (candidates per batch for ``strategy="dfs"``); default
-        :data:`STRATEGY_DEFAULTS`.
+        :data:`STRATEGY_DEFAULTS`, or :data:`MULTI_ARM_DEFAULTS` while a multi-arm model serves the problem.
     samples : int, optional
-        Draws from the policy's Gaussian per partial arm; default :data:`STRATEGY_DEFAULTS`.
+        Draws from the policy's Gaussian per partial arm; default as ``beam``.
     spread : float, default 1.0
         Factor on the Gaussian's standard deviation.
     min_std : float, default 0.15
@@ -112,11 +122,12 @@ class PolicySearchPlanner(Planner):
                  strategy: str = "beam", budget: int = 5000, repair: int = 32):
         if strategy not in STRATEGY_DEFAULTS:
             raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
+        self.strategy = strategy
         self.models = ModelSet(model)
         self.model_path, self.policy, self.observer = self.models.entries[0]
-        defaults = STRATEGY_DEFAULTS[strategy]
-        self.beam = int_option("beam", defaults["beam"] if beam is None else beam)
-        self.samples = int_option("samples", defaults["samples"] if samples is None else samples)
+        self._given = {"beam": None if beam is None else int_option("beam", beam),
+                       "samples": None if samples is None else int_option("samples", samples)}
+        self._defaults_for(multi_arm(self.policy))
         self.spread = float_option("spread", spread, 0.0, strict=False)
         self.min_std = float_option("min_std", min_std, 0.0, strict=False)
         self.rounds = int_option("rounds", rounds)
@@ -124,7 +135,6 @@ class PolicySearchPlanner(Planner):
         self.limit_weight = float_option("limit_weight", limit_weight, 0.0, strict=False)
         self.value_weight = float_option("value_weight", value_weight, 0.0, strict=False)
         self.policy_first = bool_option("policy_first", policy_first)
-        self.strategy = strategy
         self.budget = int_option("budget", budget)
         self.repair = int_option("repair", repair, minimum=0)
 
@@ -148,7 +158,13 @@ class PolicySearchPlanner(Planner):
         ModelMismatch
         """
         self.model_path, self.policy, self.observer = self.models.pick(problem)
+        self._defaults_for(multi_arm(self.policy))
         warm_up(problem, self.observer)
+
+    def _defaults_for(self, multi: bool) -> None:
+        """``beam`` and ``samples`` as given, else the defaults of the model in use (module doc)."""
+        defaults = (MULTI_ARM_DEFAULTS if multi else STRATEGY_DEFAULTS)[self.strategy]
+        self.beam, self.samples = (defaults[k] if self._given[k] is None else self._given[k] for k in ("beam", "samples"))
 
     # ------------------------------------------------------------------ helpers
     def _observe_many(self, problem, section, Js):
@@ -375,9 +391,9 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
         The SB3 zip of the policy (default the shipped model).
     beam : int, optional
         Partial arms kept per section (candidates per batch for ``strategy="dfs"``); default
-        :data:`STRATEGY_DEFAULTS`.
+        :data:`STRATEGY_DEFAULTS`, or :data:`MULTI_ARM_DEFAULTS` while a multi-arm model serves the problem.
     samples : int, optional
-        Draws from the policy's Gaussian per partial arm; default :data:`STRATEGY_DEFAULTS`.
+        Draws from the policy's Gaussian per partial arm; default as ``beam``.
     spread : float, default 1.0
         Factor on the Gaussian's standard deviation.
     min_std : float, default 0.15

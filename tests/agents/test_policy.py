@@ -245,6 +245,32 @@ def test_policy_search_depth_first_variant():
     assert solved >= 3
 
 
+def test_policy_search_defaults_follow_the_model_in_use():
+    """beam / samples not given: STRATEGY_DEFAULTS while the paper's model serves, MULTI_ARM_DEFAULTS while
+    the multi-arm model serves an 8-joint arm (and back); given values are kept whatever the model."""
+    from gsj_core import Chain
+    from gsj_env import Problem, worlds
+    from agents.planners import make_planner
+    from agents.planners.policy_search import MULTI_ARM_DEFAULTS, STRATEGY_DEFAULTS
+
+    shipped = P.shipped_model_paths()
+    if len(shipped) < 2:
+        pytest.skip("no shipped multi-arm model")
+    snake8 = Chain.from_file(os.path.join(os.path.dirname(__file__), "..", "..", "examples", "arms", "snake8.json"))
+    auto, given = make_planner("policy-search"), make_planner("policy-search", beam=7, samples=2)
+    assert MULTI_ARM_DEFAULTS["beam"] != STRATEGY_DEFAULTS["beam"]
+    for chain, defaults in ((snake8, MULTI_ARM_DEFAULTS), (None, STRATEGY_DEFAULTS)):
+        with Problem(worlds.suite("heldout", chain=chain)[0], chain) as prob:
+            for planner in (auto, given):
+                planner.check_problem(prob)
+            assert auto.model_path == (shipped[1] if chain is not None else shipped[0])
+            assert (auto.options()["beam"], auto.options()["samples"]) == (defaults["beam"]["beam"],
+                                                                           defaults["beam"]["samples"])
+            assert (given.options()["beam"], given.options()["samples"]) == (7, 2)
+            res = auto.plan(prob, seed=0)
+            assert res.success and prob.check(res.joints).collides is False
+
+
 @pytest.mark.parametrize("kwargs, version", [({"suite": "heldout", "obs_version": 1}, 1), ({"suite": "heldout"}, 2),
                                              ({"arms": "mixed", "pool_size": 2, "refresh_every": 3}, 2)])
 def test_observer_reproduces_the_env_observation(kwargs, version):
