@@ -51,11 +51,12 @@ import time
 
 import numpy as np
 
-from gsj_core import Chain, angles_from_joints, distance_bounds, distances_from_joints, dls_ik, joint_centres
+from gsj_core import angles_from_joints, distance_bounds, distances_from_joints, dls_ik, joint_centres
 from gsj_core import solve_continuous
 
 from ..planners import REGISTRY, make_planner
 from ..planners.base import clearance_floor, float_option, int_option
+from ..planners.dls import inset_chain
 from ..planners.options import Option
 from .base import MAX_STEP_DEG, PathPlanner, PathProposal
 
@@ -374,9 +375,7 @@ class ContinuationPlanner(PathPlanner):
         by damped least squares from the previous angles (gsj_core.dls_ik on the box shrunk by
         NUMERICAL_INSET, so that the closed form's re-solve of its distances stays inside the true box;
         the seed clipped into that box): its distances, or None when it does not converge."""
-        e = NUMERICAL_INSET
-        inner = Chain(chain.n, chain.lengths, chain.twists, chain.beta_lo + e, chain.beta_hi - e, chain.gamma_lo + e,
-                      chain.gamma_hi - e, chain.link_radius)
+        inner = inset_chain(chain, NUMERICAL_INSET)
         lo = np.concatenate([inner.beta_lo, inner.gamma_lo])
         hi = np.concatenate([inner.beta_hi, inner.gamma_hi])
         res = dls_ik(inner, tip.pose, q0=np.clip(q_prev, lo, hi), iters=100, tol=1e-7, max_step=0.05)
@@ -457,23 +456,23 @@ class ContinuationPlanner(PathPlanner):
                 f"{problem.query_count - q0} queries)")
 
 
-def make(start: str = "oracle", start_budget: int | None = None, budget: int = 600, radius: float = 0.2,
+def make(start: str = "dls", start_budget: int | None = None, budget: int = 600, radius: float = 0.2,
          rings: int = 4, samples: int = 48, max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0,
          starts: int = 9, rounds: int = 4, enough: int = 16, margin: float = 0.1, patience: int = 12,
-         fallback: str = "random", fallback_budget: int | None = 3000, centre: int = 6,
+         fallback: str = "none", fallback_budget: int | None = 3000, centre: int = 6,
          keep_margin: float = 0.02) -> ContinuationPlanner:
     """Registry factory of ``continuation`` (``continuation:budget=300:starts=1``).
 
     Parameters
     ----------
-    start : str, default "oracle"
+    start : str, default "dls"
         The reach planner of the first waypoint (:data:`agents.planners.REGISTRY`).
     start_budget : int, optional
         Its ``budget``.
     budget, radius, rings, samples, max_step_deg, min_clearance, starts, rounds, enough, margin, patience, centre,
     keep_margin
         As :class:`ContinuationPlanner`.
-    fallback : str, default "random"
+    fallback : str, default "none"
         The reach planner of a start waypoint the start planner does not solve, or "none".
     fallback_budget : int, optional, default 3000
         Its ``budget`` (None: the planner's own default).

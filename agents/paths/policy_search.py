@@ -362,7 +362,7 @@ class PathPolicySearchPlanner(LearnedPath):
 
 def make(model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
          budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03,
-         start: str = "policy-search", accept_deg: float = 2.5, reverse: bool = True,
+         start: str = "dls", accept_deg: float = 2.5, reverse: bool = True,
          repair: str = "continuation") -> PathPolicySearchPlanner:
     """Registry factory of the ``policy-search`` path method (``policy-search:budget=200:start=none``).
 

@@ -5,7 +5,7 @@
     planner = make_planner("greedy", k=32)           # or make_planner("greedy:k=32")
     result = planner.plan(problem, seed=0)           # a PlanResult
 
-Built-in methods: ``random``, ``greedy``, ``grid``, ``oracle``. The learned methods ``policy`` and
+Built-in methods: ``random``, ``greedy``, ``grid``, ``oracle``, ``dls``. The learned methods ``policy`` and
 ``policy-search`` are registered lazily by module path: ``agents/planners/policy.py`` and
 ``agents/planners/policy_search.py`` each define ``make(**options) -> Planner`` and ``OPTIONS`` (the
 option specs, :mod:`agents.planners.options`, checked before ``make`` is called); the registry imports
@@ -32,6 +32,8 @@ REGISTRY: dict[str, Entry] = {
     "greedy": Entry("agents.planners.greedy", summary="per section the best clearance of K candidates"),
     "grid": Entry("agents.planners.grid", summary="the paper's determination algorithm (Figure 7), depth-first"),
     "oracle": Entry("agents.planners.oracle", summary="sampling with backtracking, a large budget"),
+    "dls": Entry("agents.planners.dls", summary="damped least squares from random seeds in the joint box, "
+                                              "the first clear configuration"),
     "policy": Entry("agents.planners.policy", learned=True, summary="the learned policy, one forward pass per section"),
     "policy-search": Entry("agents.planners.policy_search", learned=True,
                            summary="the policy proposes, a small beam keeps the best candidates"),
