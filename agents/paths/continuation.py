@@ -126,6 +126,15 @@ def nearby_distances(previous, span, radius: float, rings: int, samples: int, rn
     return D[np.all(D > 0.0, axis=1)]
 
 
+class _Known:
+    """A start configuration handed in (``propose_path(known=...)``) where a PlanResult would be."""
+
+    success, reason, solve_ms, queries = True, "", 0.0, 0
+
+    def __init__(self, joints):
+        self.joints = joints
+
+
 class ContinuationPlanner(PathPlanner):
     """The paper's constant-distance rule with branches by continuity and a nearby search (module doc).
 
@@ -208,18 +217,35 @@ class ContinuationPlanner(PathPlanner):
         if self.fallback is not None:
             self.fallback.check_problem(problem)
 
-    def propose_path(self, problem, tips: list, rng: np.random.Generator) -> PathProposal:
-        """Attempts from up to ``starts`` start configurations (see :meth:`PathPlanner.propose_path`)."""
+    def propose_path(self, problem, tips: list, rng: np.random.Generator, known: dict | None = None) -> PathProposal:
+        """Attempts from up to ``starts`` start configurations (module doc).
+
+        Parameters
+        ----------
+        problem, tips, rng
+            As :meth:`agents.paths.base.PathPlanner.propose_path`.
+        known : dict of int to numpy.ndarray, optional
+            Configurations (n+1, 3) another planner already found at some waypoints, clear of the walls
+            and inside the joint box (the passes of ``policy-search``): an attempt starting from such a
+            waypoint centres it instead of calling the start planner there (the first attempt at that
+            waypoint only; ``info["known_starts"]`` counts them).
+
+        Returns
+        -------
+        PathProposal
+        """
+        known = dict(known or {})
         W = len(tips)
         best, best_key = None, None
-        tried, start_ms, start_q, fell, gain = 0, 0.0, 0, 0, 0.0
+        tried, start_ms, start_q, fell, gain, used = 0, 0.0, 0, 0, 0.0, 0
         failed = set()
         for a in range(self.starts):
             s = start_index(a, W, failed)
             if s is None:
                 break
             tried += 1
-            joints, reasons, stats = self._attempt(problem, tips, rng, s)
+            joints, reasons, stats = self._attempt(problem, tips, rng, s, known.pop(s, None))
+            used += stats["known_start"]
             if joints[s] is None:
                 failed.add(s)
             start_ms += stats["start_ms"]
@@ -233,21 +259,25 @@ class ContinuationPlanner(PathPlanner):
             if all(done):
                 break
         joints, reasons, stats = best
-        info = {k: v for k, v in stats.items() if k not in ("fallback_start", "centre_gain")}
+        info = {k: v for k, v in stats.items() if k not in ("fallback_start", "centre_gain", "known_start")}
         return PathProposal(joints, reasons, dict(info, attempts=tried, start_ms=start_ms, start_queries=start_q,
-                                                  fallback_starts=fell, centre_gain=gain))
+                                                  fallback_starts=fell, centre_gain=gain, known_starts=used))
 
     # ------------------------------------------------------------------ one attempt
-    def _attempt(self, problem, tips, rng, s):
-        """From a start configuration at waypoint ``s`` forwards to the end, then backwards to 0."""
+    def _attempt(self, problem, tips, rng, s, J_known=None):
+        """From a start configuration at waypoint ``s`` (``J_known``, or the start planner's) forwards to
+        the end, then backwards to 0."""
         W = len(tips)
         chain = problem.chain
         joints = [None] * W
         reasons = ["not attempted (a waypoint between it and the start failed)"] * W
         stats = {"start_waypoint": s, "kept": 0, "searched": 0, "candidates": 0, "fallback_start": 0,
-                 "centre_gain": 0.0}
+                 "centre_gain": 0.0, "known_start": int(J_known is not None)}
         problem.use_tip(tips[s])
-        res = self.start.plan(problem, seed=rng)
+        if J_known is not None:
+            res = _Known(np.asarray(J_known, float))
+        else:
+            res = self.start.plan(problem, seed=rng)
         stats["start_ms"], stats["start_queries"] = res.solve_ms, res.queries
         if not res.success and self.fallback is not None:
             why = f"start ({self.start.name}): {res.reason or 'no solution'}"

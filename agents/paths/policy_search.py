@@ -94,9 +94,10 @@ class PathPolicySearchPlanner(LearnedPath):
     reverse : bool, default True
         When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved, or restarted after
         the first, follow the path again from its last waypoint backwards and keep the better pass.
-    repair : agents.paths.base.PathPlanner or None, optional
+    repair : agents.paths.continuation.ContinuationPlanner or None, optional
         The path planner that follows the path when the kept pass leaves a waypoint beyond
-        ``max_step_deg`` or unsolved (None: no repair).
+        ``max_step_deg`` or unsolved (None: no repair); the configurations the passes accepted at their
+        first waypoints are its known starts there (``known``).
 
     Raises
     ------
@@ -113,8 +114,9 @@ class PathPolicySearchPlanner(LearnedPath):
                  budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03, start: Planner | None = None,
                  accept_deg: float = 2.5, reverse: bool = True, repair: PathPlanner | None = None):
         super().__init__(model)
-        if repair is not None and not isinstance(repair, PathPlanner):
-            raise ValueError(f"repair: expected an agents.paths.PathPlanner or None, got {type(repair).__name__}")
+        if repair is not None and not isinstance(repair, continuation.ContinuationPlanner):
+            raise ValueError(f"repair: expected an agents.paths.continuation.ContinuationPlanner or None, got "
+                             f"{type(repair).__name__}")
         self.repair = repair
         self.accept_deg = float_option("accept_deg", accept_deg, 0.0, strict=False)
         self.reverse = bool_option("reverse", reverse)
@@ -174,18 +176,21 @@ class PathPolicySearchPlanner(LearnedPath):
             ``reversed`` (the backward pass was kept), ``stopped`` (passes ended early for the repair)
             and, when the repair ran, ``repaired`` (its configurations were kept).
         """
-        fwd = self._pass(problem, tips, rng)
+        fwd, first = self._pass(problem, tips, rng)
+        known = {} if first is None else {0: first}
         if not self.reverse or self._good(fwd):
             best, info = fwd, dict(fwd.info)
         else:
-            back = self._pass(problem, tips[::-1], rng)
+            back, last = self._pass(problem, tips[::-1], rng)
+            if last is not None:
+                known[len(tips) - 1] = last
             back = PathProposal(back.joints[::-1], back.reasons[::-1], back.info)
             best = back if self._score(back) > self._score(fwd) else fwd
             info = {k: fwd.info[k] + back.info[k] for k in fwd.info}
             info["reversed"] = best is back
         if self.repair is None or self._score(best)[0]:
             return PathProposal(best.joints, best.reasons, info)
-        fix = self.repair.propose_path(problem, tips, rng)
+        fix = self.repair.propose_path(problem, tips, rng, known=known)
         info["repaired"] = all(j is not None for j in fix.joints)
         return PathProposal(fix.joints, fix.reasons, info) if info["repaired"] else PathProposal(best.joints,
                                                                                                  best.reasons, info)
@@ -198,13 +203,15 @@ class PathPolicySearchPlanner(LearnedPath):
         bad = prop.info["beyond_step"] + prop.info["exhausted"]
         return (bad == 0, -bad, -prop.info["restarts"])
 
-    def _pass(self, problem: Problem, tips: list, rng: np.random.Generator) -> PathProposal:
-        """One pass along ``tips`` in their order (module doc, steps 1-3)."""
+    def _pass(self, problem: Problem, tips: list, rng: np.random.Generator) -> tuple:
+        """One pass along ``tips`` in their order (module doc, steps 1-3): its PathProposal and the
+        configuration it accepted at its first waypoint (clear, inside the joint box; None when none)."""
         pol = self.policy
         consts = problem.consts
         std = np.exp(pol.log_std)
         prev = prev2 = prev_q = prev_a = None
         joints, reasons = [], []
+        first = None
         stats = {"searched": 0, "candidates": 0, "beyond_step": 0, "restarts": 0, "exhausted": 0, "stopped": 0}
         for t, tip in enumerate(tips):
             problem.use_tip(tip)
@@ -235,6 +242,15 @@ class PathPolicySearchPlanner(LearnedPath):
                 if res.success:
                     stats["restarts"] += 1
                     got = self._measure(problem, (res.joints.tolist(), 0), prev_q, 0.0, None)
+            if got is None and self.repair is not None:
+                stats["exhausted"] += 1
+                stats["stopped"] += 1
+                joints.extend([None] * (len(tips) - t))
+                reasons.append(f"no clear candidate within {self.budget} queries"
+                               + ("" if self.start is None else f", nor from {self.start.name}")
+                               + " (the pass stops here; the repair follows the path)")
+                reasons.extend(["not attempted (the pass stopped before it)"] * (len(tips) - t - 1))
+                break
             if got is None:
                 stats["exhausted"] += 1
                 rows, dead = place_waypoint(consts, tip, a0.tolist(), prev_rows)
@@ -249,10 +265,12 @@ class PathPolicySearchPlanner(LearnedPath):
                 stats["beyond_step"] += 1
             joints.append(np.array(rows))
             reasons.append("")
+            if t == 0:
+                first = joints[0]
             restarted = prev_q is not None and step > self.max_step_deg
             prev, prev2, prev_q = previous_of(rows), (None if restarted else prev), q
             prev_a = a if a is not None else prev_a
-        return PathProposal(joints, reasons, stats)
+        return PathProposal(joints, reasons, stats), first
 
     # ------------------------------------------------------------------ the parts
     def _measure(self, problem, placed, prev_q, tie, action):
