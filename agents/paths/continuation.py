@@ -1,7 +1,9 @@
 """``continuation``: the paper's rule along a path (Section 4.2-4.3), made to survive the walls.
 
-The first waypoint is solved by a reach planner (``start``, default ``oracle``). From then on, at every
-waypoint:
+The first waypoint is solved by a reach planner (``start``, default ``dls``: damped least squares from
+random seeds in the joint box, :mod:`agents.planners.dls`; the first waypoint of a hard insertion path
+bends every joint close to its limit, where the depth-first ``oracle`` of the distances rarely lands inside
+the box within its budget). From then on, at every waypoint:
 
 1. **Keep the distances** of the previous waypoint and let the closed form give the next configuration
    (Eq. 4, 7-9), each section's root of Eq. (9) chosen by continuity, the one nearest the previous
@@ -26,9 +28,9 @@ waypoint:
 A waypoint with no such configuration ends that direction of the attempt. An attempt starts from one
 waypoint (:func:`start_index`: the first, then the last, then the middle), solved by the start planner
 (``Planner.plan``: its answer verified, the verification's queries counted here; where it finds none, by
-the ``fallback`` reach planner, default ``random``, which checks the joint box before any query and so
-solves the waypoints near the joint limits where the depth-first ``oracle`` runs out of budget; counted
-in ``info["fallback_starts"]``), **centred** (``centre`` rounds of a hill climb at the start waypoint: the
+the ``fallback`` reach planner when there is one, default none, e.g. ``fallback=random``, which checks the
+joint box before any query; counted in ``info["fallback_starts"]``) or handed in (``propose_path(known=
+...)``: a configuration another planner found there, ``info["known_starts"]``), **centred** (``centre`` rounds of a hill climb at the start waypoint: the
 nearby distances of one ring around the best so far, solved by continuity, inside the joint box, the one
 whose links clear the walls by the most kept, the ring halved when none is clearer: an arm in the middle
 of the narrow space is the one from which the rest of the path stays reachable), and follows the path
@@ -39,8 +41,7 @@ attempt that solved the longest prefix from waypoint 0 (then the most waypoints)
 ``info``: ``start_waypoint``, ``kept`` (waypoints where the distances were kept), ``searched``,
 ``candidates``, ``attempts``, and ``start_ms`` / ``start_queries``, what the start configurations took over
 all attempts (start planner, fallback, centring; the rest of ``solve_ms`` / ``queries`` is the continuation
-itself), ``fallback_starts`` and
-``centre_gain`` (how much the centring raised the start's smallest link clearance, summed over attempts).
+itself), ``fallback_starts``, ``known_starts`` and ``centre_gain`` (how much the centring raised the start's smallest link clearance, summed over attempts).
 Link n is fixed by each target: its clearance is measured once per waypoint (``Problem.tip_clearance``).
 """
 

@@ -22,25 +22,31 @@ Waypoint t = 0 .. W-1 (the previous waypoint is the last one accepted):
    first clear one is accepted; a clear one beyond ``max_step_deg`` only when none within it is clear
    (the waypoint is then solved, the path not followed smoothly). ``budget`` collision queries per
    waypoint at most for the search.
-3. **Restart.** When the search finds nothing, the reach planner ``start`` (default the learned
-   ``policy-search``) solves the waypoint on its own (its queries counted; continuity is then lost at
+3. **Restart.** When the search finds nothing, the reach planner ``start`` (default ``dls``, damped
+   least squares from random seeds in the joint box, :mod:`agents.planners.dls`: the first waypoint of
+   a hard insertion path bends every joint close to its limit, where the sampling planners rarely land
+   inside the box) solves the waypoint on its own (its queries counted; continuity is then lost at
    that waypoint); ``start=none`` leaves the waypoint with the policy's own proposal for the
    verification to judge, with the reason.
-
-4. **Backwards.** When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved or
-   restarted after the first, the path is followed again from its last waypoint to its first and the
-   better pass is kept (``reverse``).
+4. **Backwards** (``reverse=True``; off by default). When the forward pass leaves a waypoint beyond
+   ``max_step_deg``, unsolved or restarted after the first, the path is followed again from its last
+   waypoint to its first and the better pass is kept.
 5. **Repair.** With a ``repair`` planner, a pass stops at the first waypoint after its first that the
    search cannot reach within ``max_step_deg`` (no restart there: a restarted waypoint is never a smooth
-   step; ``info["stopped"]`` counts such passes). When the kept pass still leaves a waypoint beyond
-   ``max_step_deg`` or unsolved, the ``repair`` path planner (default :mod:`agents.paths.continuation`, its own attempts from fresh,
-   centred start configurations) follows the path, and its configurations replace the pass's when it
-   finds one for every waypoint; ``info["repaired"]`` says so (``repair=none``: no repair). On the hard
-   insertion paths the policy's passes end at the most bent waypoint from the wrong family of
-   configurations; this is where the repair's time goes.
+   step), and at any waypoint that neither the search nor the restart solves (``info["stopped"]``
+   counts such passes): the repair is then the only way the path can still be followed, so no later
+   waypoint is restarted. When the kept pass still leaves a waypoint beyond ``max_step_deg`` or
+   unsolved, the ``repair`` path planner (default :mod:`agents.paths.continuation`, its own attempts
+   from fresh, centred start configurations) follows the path, and its configurations replace the
+   pass's when it finds one for every waypoint; ``info["repaired"]`` says so (``repair=none``: no
+   repair). The configurations the passes accepted at their first waypoints (waypoint 0, and the last
+   one for a backward pass) are handed to the repair as known starts (its first attempt there centres
+   them instead of solving the waypoint again; ``info["known_starts"]``).
 
-The defaults (``samples=32``, ``radius=0.03``, ``accept_deg=2.5``, ``reverse=True``) were chosen on the
-50 ``validation`` paths, never on a held-out suite (docs/training.md, "The path policy"). Every random
+The defaults ``samples=32``, ``radius=0.03``, ``accept_deg=2.5`` were chosen on the 50 ``validation``
+paths, ``start=dls`` and ``reverse=False`` on the 50 ``validation-hard`` paths (where the backward pass
+cost more than the repair it sometimes saved; on ``validation`` both follow every path), never on a
+held-out suite (docs/training.md, "The path policy"; docs/planners.md). Every random
 number comes from the planner's ``rng``: same seed, same answer.
 """
 
@@ -59,7 +65,7 @@ from ..planners import REGISTRY, make_planner
 from ..planners.base import Planner, float_option, int_option
 from ..planners.options import Option, bool_option
 from . import continuation
-from .base import MAX_STEP_DEG, PathPlanner, PathProposal
+from .base import MAX_STEP_DEG, PathProposal
 from .policy import LearnedPath, _within, joint_angles
 
 __all__ = ["PathPolicySearchPlanner", "make", "OPTIONS"]
@@ -91,9 +97,10 @@ class PathPolicySearchPlanner(LearnedPath):
     accept_deg : float, default 2.5
         The policy's own proposal is accepted without a search only when no joint moves more than this
         (deg); otherwise the search looks for a smaller step (the proposal among its candidates' peers).
-    reverse : bool, default True
+    reverse : bool, default False
         When the forward pass leaves a waypoint beyond ``max_step_deg``, unsolved, or restarted after
-        the first, follow the path again from its last waypoint backwards and keep the better pass.
+        the first, follow the path again from its last waypoint backwards and keep the better pass
+        (before the repair).
     repair : agents.paths.continuation.ContinuationPlanner or None, optional
         The path planner that follows the path when the kept pass leaves a waypoint beyond
         ``max_step_deg`` or unsolved (None: no repair); the configurations the passes accepted at their
@@ -112,7 +119,7 @@ class PathPolicySearchPlanner(LearnedPath):
 
     def __init__(self, model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
                  budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03, start: Planner | None = None,
-                 accept_deg: float = 2.5, reverse: bool = True, repair: PathPlanner | None = None):
+                 accept_deg: float = 2.5, reverse: bool = False, repair: continuation.ContinuationPlanner | None = None):
         super().__init__(model)
         if repair is not None and not isinstance(repair, continuation.ContinuationPlanner):
             raise ValueError(f"repair: expected an agents.paths.continuation.ContinuationPlanner or None, got "
@@ -174,7 +181,8 @@ class PathPolicySearchPlanner(LearnedPath):
             ``exhausted`` (waypoints where the search found nothing), ``restarts`` (waypoints solved by
             ``start``), summed over both passes when the path was also followed backwards, then
             ``reversed`` (the backward pass was kept), ``stopped`` (passes ended early for the repair)
-            and, when the repair ran, ``repaired`` (its configurations were kept).
+            and, when the repair ran, ``repaired`` (its configurations were kept) and ``known_starts``
+            (its attempts that started from a pass's configuration).
         """
         fwd, first = self._pass(problem, tips, rng)
         known = {} if first is None else {0: first}
@@ -192,6 +200,7 @@ class PathPolicySearchPlanner(LearnedPath):
             return PathProposal(best.joints, best.reasons, info)
         fix = self.repair.propose_path(problem, tips, rng, known=known)
         info["repaired"] = all(j is not None for j in fix.joints)
+        info["known_starts"] = fix.info["known_starts"]
         return PathProposal(fix.joints, fix.reasons, info) if info["repaired"] else PathProposal(best.joints,
                                                                                                  best.reasons, info)
 
@@ -380,7 +389,7 @@ class PathPolicySearchPlanner(LearnedPath):
 
 def make(model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, min_std: float = 0.05,
          budget: int = 400, max_step_deg: float = MAX_STEP_DEG, radius: float = 0.03,
-         start: str = "dls", accept_deg: float = 2.5, reverse: bool = True,
+         start: str = "dls", accept_deg: float = 2.5, reverse: bool = False,
          repair: str = "continuation") -> PathPolicySearchPlanner:
     """Registry factory of the ``policy-search`` path method (``policy-search:budget=200:start=none``).
 
@@ -395,7 +404,7 @@ def make(model=None, samples: int = 32, rounds: int = 3, spread: float = 1.0, mi
     start : str, default "policy-search"
         The reach planner of the restart (:data:`agents.planners.REGISTRY`), or "none".
     accept_deg : float, default 2.5
-    reverse : bool, default True
+    reverse : bool, default False
         As :class:`PathPolicySearchPlanner`.
     repair : str, default "continuation"
         The repair path planner (:mod:`agents.paths.continuation` with its defaults), or "none".

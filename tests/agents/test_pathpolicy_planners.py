@@ -125,3 +125,21 @@ def test_bad_options_are_one_error(path_model):
                        ("policy-search:repair=oracle", "repair")):
         with pytest.raises(UserError, match=word):
             make_path_planner(spec, model=path_model)
+
+
+def test_policy_search_hands_its_first_waypoint_to_the_repair(path_model):
+    """A hard path whose pass is restarted at waypoint 0 (by dls) and stops later: the repair starts from
+    that configuration (``known_starts``) and follows the path. A restart that finds nothing (greedy at
+    the most bent waypoint) stops the pass at once: one restart tried, not one at every later waypoint."""
+    world = path_suite("validation-hard")[2]
+    res = _follow(make_path_planner("policy-search:budget=4", model=path_model), world, seed=0)
+    assert res.info["restarts"] == 1 and res.info["stopped"] == 1
+    assert res.info["repaired"] is True and res.info["known_starts"] == 1 and res.followed()
+    planner = make_path_planner("policy-search:budget=4:start=greedy", model=path_model)
+    calls = []
+    plan = planner.start.plan
+    planner.start.plan = lambda *a, **k: calls.append(1) or plan(*a, **k)
+    res = _follow(planner, world, seed=0)
+    assert res.info["restarts"] == 0 and res.info["exhausted"] == 1 and res.info["stopped"] == 1
+    assert len(calls) == 1 and res.info["known_starts"] == 0
+    assert res.info["repaired"] is True and res.followed()

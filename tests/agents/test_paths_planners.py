@@ -200,9 +200,10 @@ def test_fallback_solves_the_start_and_says_so(path_world):
     """An oracle with one query cannot solve waypoint 0: the fallback reach planner does, counted in the
     info; without a fallback the path fails at its start with the start planner's reason."""
     with Problem(path_world) as prob:
-        fb = make_path_planner("continuation:start_budget=1:starts=1").follow(prob, path_world.path, seed=0)
-        none = make_path_planner("continuation:start_budget=1:starts=1:fallback=none").follow(prob, path_world.path,
-                                                                                             seed=0)
+        fb = make_path_planner("continuation:start=oracle:start_budget=1:starts=1:fallback=random").follow(
+            prob, path_world.path, seed=0)
+        none = make_path_planner("continuation:start=oracle:start_budget=1:starts=1").follow(prob, path_world.path,
+                                                                                            seed=0)
     assert fb.info["fallback_starts"] == 1 and fb.waypoint_success[0]
     _verify_independently(path_world, path_world.path, fb)
     assert not none.success and none.completed == 0 and none.info["fallback_starts"] == 0
@@ -217,7 +218,7 @@ def test_centring_raises_the_start_clearance(path_world):
 
     from agents.planners.base import clearance_floor
 
-    planner = make_path_planner("continuation")
+    planner = make_path_planner("continuation:start=oracle")
     hard = path_suite("validation-hard")[24]
     with Problem(hard) as prob:
         prob.use_tip(prob.tip_for(hard.path[-1]))
@@ -233,3 +234,26 @@ def test_centring_raises_the_start_clearance(path_world):
     with Problem(path_world) as prob:
         res = make_path_planner("continuation:centre=0:starts=1").follow(prob, path_world.path, seed=0)
     assert res.info["centre_gain"] == 0.0
+
+
+def test_known_start_is_centred_not_solved_again(path_world, monkeypatch):
+    """A configuration handed in for waypoint 0 (``known``) is where the first attempt starts: without
+    centring it is waypoint 0's answer exactly, no start planner runs (no start time, no start queries)
+    and ``known_starts`` says so; a known configuration for a waypoint no attempt starts from is unused."""
+    planner = make_path_planner("continuation:centre=0:starts=1")
+    W = len(path_world.path)
+    with Problem(path_world) as prob:
+        ref = planner.follow(prob, path_world.path, seed=0)
+        J0 = ref.joints[0].copy()
+        tips = [prob.tip_for(T) for T in path_world.path]
+        calls = []
+        plan = planner.start.plan
+        monkeypatch.setattr(planner.start, "plan", lambda *a, **k: calls.append(1) or plan(*a, **k))
+        prop = planner.propose_path(prob, tips, np.random.default_rng(1), known={0: J0})
+        assert calls == []
+        other = planner.propose_path(prob, tips, np.random.default_rng(1), known={3: J0})
+    assert ref.success and ref.info["known_starts"] == 0
+    np.testing.assert_array_equal(prop.joints[0], J0)
+    assert prop.info["known_starts"] == 1 and prop.info["start_queries"] == 0 and calls == [1]
+    assert all(j is not None for j in prop.joints) and len(prop.joints) == W
+    assert other.info["known_starts"] == 0 and other.info["start_queries"] > 0
