@@ -6,7 +6,8 @@ machine's load drifts: only an interleaved comparison separates a code change fr
 
 The base revision's ``agents/paths/MODULE.py`` is read with ``git show`` and imported as a sibling module
 of this tree's ``agents.paths`` (its relative imports resolve to this tree's ``agents.paths.base``,
-``agents.planners``, ...; so it measures a change of that one module). Both planners are built with the
+``agents.planners``, ...; so it measures a change of that one module, and of the path modules it uses by
+name, :data:`SIBLINGS`: ``policy-search``'s repair is the base's ``continuation``). Both planners are built with the
 module's ``make()`` defaults (``--model`` for the learned ones); path k is followed with the seed
 ``agents.evaluate.target_seed(seed, k)`` by both. Prints per side the followed paths, the median and mean
 ms per waypoint over paths and the mean queries per waypoint, and the load average before and after.
@@ -33,6 +34,10 @@ sys.path.insert(0, str(ROOT))
 
 MODULES = {"continuation": "continuation", "policy-search": "policy_search", "independent": "independent",
            "policy": "policy"}
+
+#: path modules a method's module uses by name (``from . import continuation``): the base's own are
+#: imported too and put in its place, so that the base side is the base revision's method as a whole
+SIBLINGS = {"policy-search": ("continuation",)}
 
 
 def import_base(rev: str, module: str, folder: str):
@@ -73,6 +78,8 @@ def main(argv=None) -> int:
     kw = {} if args.model is None or args.method not in ("policy", "policy-search") else {"model": args.model}
     with tempfile.TemporaryDirectory() as folder:
         base_mod = import_base(args.base, module, folder)
+        for sib in SIBLINGS.get(args.method, ()):
+            setattr(base_mod, sib, import_base(args.base, sib, folder))
         sides = {"base": base_mod.make(**kw), "new": new_mod.make(**kw)}
     suite = load_path_suite(args.suite, limit=args.limit)
     ms = {k: [] for k in sides}

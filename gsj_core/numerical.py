@@ -187,7 +187,7 @@ def _iterate(chain: Chain, q, target_p, target_a, damping, max_step, lo, hi, ste
 
 
 def dls_ik(chain: Chain, tip_pose, q0=None, *, iters: int = 300, damping: float = 0.05, tol: float = 1e-6,
-           max_step: float | None = 0.2) -> DLSResult:
+           max_step: float | None = 0.2, compiled: bool = False) -> DLSResult:
     """Damped-least-squares IK for tip position + approach within the joint box, batched (module doc).
 
     Parameters
@@ -207,6 +207,10 @@ def dls_ik(chain: Chain, tip_pose, q0=None, *, iters: int = 300, damping: float 
         Convergence threshold on both the position error and the approach error (> 0).
     max_step : float or None, optional
         Largest change of any angle per step, radians (> 0), or None for no step limit.
+    compiled : bool, optional
+        Run the same iteration compiled, one seed at a time (:func:`gsj_core.dls_kernel.dls_batch`):
+        faster for small batches (the planners' starts and predictors), equal to rounding; False (the
+        default) is the numpy yardstick the benchmarks time.
 
     Returns
     -------
@@ -219,6 +223,8 @@ def dls_ik(chain: Chain, tip_pose, q0=None, *, iters: int = 300, damping: float 
     """
     if not isinstance(chain, Chain):
         raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
+    if not isinstance(compiled, (bool, np.bool_)):
+        raise ValueError(f"compiled: expected True or False, got {compiled!r}")
     if isinstance(iters, bool) or not isinstance(iters, (int, np.integer)) or iters < 1:
         raise ValueError(f"iters: expected a positive integer, got {iters!r}")
     iters = int(iters)
@@ -250,6 +256,15 @@ def dls_ik(chain: Chain, tip_pose, q0=None, *, iters: int = 300, damping: float 
     target_a = np.ascontiguousarray(target_a.T)
     lo, hi = lo[:, None], hi[:, None]
 
+    if compiled and flat:
+        from .dls_kernel import dls_batch
+
+        qc, ok, its, ep, ea = dls_batch(np.asarray(chain.lengths, float), np.asarray(chain.twists, float), lo[:, 0],
+                                        hi[:, 0], np.ascontiguousarray(target_p.T), np.ascontiguousarray(target_a.T),
+                                        np.ascontiguousarray(q0, float), iters, damping, tol,
+                                        0.0 if max_step is None else max_step)
+        return DLSResult(qc[:, :n].reshape(lead + (n,)), qc[:, n:].reshape(lead + (n,)), ok.reshape(lead),
+                         its.reshape(lead), ep.reshape(lead), ea.reshape(lead))
     iterations = np.full(flat, iters, dtype=int)
     if flat == 0:
         empty = np.empty(lead + (n,))

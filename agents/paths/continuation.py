@@ -403,13 +403,13 @@ class ContinuationPlanner(PathPlanner):
     @staticmethod
     def _numerical(chain, tip, q_prev):
         """The configuration nearest the previous one that meets the current target inside the joint box,
-        by damped least squares from the previous angles (gsj_core.dls_ik on the box shrunk by
+        by damped least squares from the previous angles (gsj_core.dls_ik, compiled, on the box shrunk by
         NUMERICAL_INSET, so that the closed form's re-solve of its distances stays inside the true box;
         the seed clipped into that box): its distances, or None when it does not converge."""
         inner = inset_chain(chain, NUMERICAL_INSET)
         lo = np.concatenate([inner.beta_lo, inner.gamma_lo])
         hi = np.concatenate([inner.beta_hi, inner.gamma_hi])
-        res = dls_ik(inner, tip.pose, q0=np.clip(q_prev, lo, hi), iters=100, tol=1e-7, max_step=0.05)
+        res = dls_ik(inner, tip.pose, q0=np.clip(q_prev, lo, hi), iters=100, tol=1e-7, max_step=0.05, compiled=True)
         if not bool(res.success):
             return None
         return distances_from_joints(chain, joint_centres(chain, res.beta, res.gamma))[0]

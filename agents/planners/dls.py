@@ -6,21 +6,21 @@ the numerical IK starts from the joint box instead. One round:
 
 1. ``seeds`` angle vectors drawn uniformly in the joint box shrunk by :data:`DLS_INSET` on every side;
 2. :func:`gsj_core.dls_ik` (damped least squares on the 2n angles, clamped to that box after every step,
-   batched over the seeds; ``iters`` steps at most, tolerance :data:`DLS_TOL` on position and approach)
-   moves every seed onto the target, :data:`DLS_CHUNK` steps at a time; after each chunk the seeds that
-   converged are joint centres O_0..O_n (Eq. 1-3), inside the box by construction (so the closed form's
-   recovery of their angles, Eq. 17-19, stays inside the true box), and the others iterate on from
-   where they are only if none of those is clear (an easy target costs one chunk);
+   compiled: ``compiled=True``; ``iters`` steps at most, tolerance :data:`DLS_TOL` on position and
+   approach) moves every seed onto the target, :data:`DLS_CHUNK` steps at a time; after each chunk the
+   seeds that converged are joint centres O_0..O_n (Eq. 1-3), inside the box by construction (so the
+   closed form's recovery of their angles, Eq. 17-19, stays inside the true box), and the others
+   iterate on from where they are only if none of those is clear (an easy target costs one chunk);
 3. duplicates removed (seeds that converged to the same configuration: angles equal once rounded to
-   multiples of :data:`DLS_SAME` rad), the new ones are checked against the walls one by one in the order the seeds were drawn, link by link (links
-   n-1 .. 1; link n is fixed by the target and measured once, ``Problem.tip_clearance``), stopping at the
-   first link that touches (clearance at or below :func:`agents.planners.base.clearance_floor`); the
-   first configuration whose links all clear is the answer.
+   multiples of :data:`DLS_SAME` rad), the new ones are checked against the walls one by one in the
+   order the seeds were drawn, link by link (links n-1 .. 1; link n is fixed by the target and measured
+   once, ``Problem.tip_clearance``), stopping at the first link that touches (clearance at or below
+   :func:`agents.planners.base.clearance_floor`); the first configuration whose links all clear is the
+   answer.
 
 Up to ``rounds`` rounds of fresh seeds, and ``budget`` collision queries at most. When no round finds a
 clear configuration, the first converged one is returned for the verification to judge (with the
-reason), or none when no seed converged. Every
-seed comes from the planner's ``rng``: same seed, same answer. Not the paper's method (it does not choose
+reason), or none when no seed converged. Every seed comes from the planner's ``rng``: same seed, same answer. Not the paper's method (it does not choose
 the distances of Eq. 10-11: they follow from the angles), but the same target and the same verification.
 """
 
@@ -133,7 +133,7 @@ class DLSPlanner(Planner):
             q = rng.uniform(lo, hi, (self.seeds, 2 * n))
             for done in range(0, self.iters, DLS_CHUNK):
                 res = dls_ik(inner, pose, q0=q, iters=min(DLS_CHUNK, self.iters - done), tol=DLS_TOL,
-                             max_step=self.max_step)
+                             max_step=self.max_step, compiled=True)
                 qs = np.concatenate([res.beta, res.gamma], axis=1)
                 conv = qs[res.success]
                 q = qs[~res.success]
