@@ -1,7 +1,9 @@
 """``continuation``: the paper's rule along a path (Section 4.2-4.3), made to survive the walls.
 
-The first waypoint is solved by a reach planner (``start``, default ``oracle``). From then on, at every
-waypoint:
+The first waypoint is solved by a reach planner (``start``, default ``dls``: damped least squares from
+random seeds in the joint box, :mod:`agents.planners.dls`; the first waypoint of a hard insertion path
+bends every joint close to its limit, where the depth-first ``oracle`` of the distances rarely lands inside
+the box within its budget). From then on, at every waypoint:
 
 1. **Keep the distances** of the previous waypoint and let the closed form give the next configuration
    (Eq. 4, 7-9), each section's root of Eq. (9) chosen by continuity, the one nearest the previous
@@ -26,9 +28,9 @@ waypoint:
 A waypoint with no such configuration ends that direction of the attempt. An attempt starts from one
 waypoint (:func:`start_index`: the first, then the last, then the middle), solved by the start planner
 (``Planner.plan``: its answer verified, the verification's queries counted here; where it finds none, by
-the ``fallback`` reach planner, default ``random``, which checks the joint box before any query and so
-solves the waypoints near the joint limits where the depth-first ``oracle`` runs out of budget; counted
-in ``info["fallback_starts"]``), **centred** (``centre`` rounds of a hill climb at the start waypoint: the
+the ``fallback`` reach planner when there is one, default none, e.g. ``fallback=random``, which checks the
+joint box before any query; counted in ``info["fallback_starts"]``) or handed in (``propose_path(known=
+...)``: a configuration another planner found there, ``info["known_starts"]``), **centred** (``centre`` rounds of a hill climb at the start waypoint: the
 nearby distances of one ring around the best so far, solved by continuity, inside the joint box, the one
 whose links clear the walls by the most kept, the ring halved when none is clearer: an arm in the middle
 of the narrow space is the one from which the rest of the path stays reachable), and follows the path
@@ -39,8 +41,7 @@ attempt that solved the longest prefix from waypoint 0 (then the most waypoints)
 ``info``: ``start_waypoint``, ``kept`` (waypoints where the distances were kept), ``searched``,
 ``candidates``, ``attempts``, and ``start_ms`` / ``start_queries``, what the start configurations took over
 all attempts (start planner, fallback, centring; the rest of ``solve_ms`` / ``queries`` is the continuation
-itself), ``fallback_starts`` and
-``centre_gain`` (how much the centring raised the start's smallest link clearance, summed over attempts).
+itself), ``fallback_starts``, ``known_starts`` and ``centre_gain`` (how much the centring raised the start's smallest link clearance, summed over attempts).
 Link n is fixed by each target: its clearance is measured once per waypoint (``Problem.tip_clearance``).
 """
 
@@ -51,11 +52,12 @@ import time
 
 import numpy as np
 
-from gsj_core import Chain, angles_from_joints, distance_bounds, distances_from_joints, dls_ik, joint_centres
+from gsj_core import angles_from_joints, distance_bounds, distances_from_joints, dls_ik, joint_centres
 from gsj_core import solve_continuous
 
 from ..planners import REGISTRY, make_planner
 from ..planners.base import clearance_floor, float_option, int_option
+from ..planners.dls import inset_chain
 from ..planners.options import Option
 from .base import MAX_STEP_DEG, PathPlanner, PathProposal
 
@@ -123,6 +125,15 @@ def nearby_distances(previous, span, radius: float, rings: int, samples: int, rn
         out.append(previous + r * np.concatenate([axes, u]) * span)
     D = np.concatenate(out)
     return D[np.all(D > 0.0, axis=1)]
+
+
+class _Known:
+    """A start configuration handed in (``propose_path(known=...)``) where a PlanResult would be."""
+
+    success, reason, solve_ms, queries = True, "", 0.0, 0
+
+    def __init__(self, joints):
+        self.joints = joints
 
 
 class ContinuationPlanner(PathPlanner):
@@ -207,18 +218,35 @@ class ContinuationPlanner(PathPlanner):
         if self.fallback is not None:
             self.fallback.check_problem(problem)
 
-    def propose_path(self, problem, tips: list, rng: np.random.Generator) -> PathProposal:
-        """Attempts from up to ``starts`` start configurations (see :meth:`PathPlanner.propose_path`)."""
+    def propose_path(self, problem, tips: list, rng: np.random.Generator, known: dict | None = None) -> PathProposal:
+        """Attempts from up to ``starts`` start configurations (module doc).
+
+        Parameters
+        ----------
+        problem, tips, rng
+            As :meth:`agents.paths.base.PathPlanner.propose_path`.
+        known : dict of int to numpy.ndarray, optional
+            Configurations (n+1, 3) another planner already found at some waypoints, clear of the walls
+            and inside the joint box (the passes of ``policy-search``): an attempt starting from such a
+            waypoint centres it instead of calling the start planner there (the first attempt at that
+            waypoint only; ``info["known_starts"]`` counts them).
+
+        Returns
+        -------
+        PathProposal
+        """
+        known = dict(known or {})
         W = len(tips)
         best, best_key = None, None
-        tried, start_ms, start_q, fell, gain = 0, 0.0, 0, 0, 0.0
+        tried, start_ms, start_q, fell, gain, used = 0, 0.0, 0, 0, 0.0, 0
         failed = set()
         for a in range(self.starts):
             s = start_index(a, W, failed)
             if s is None:
                 break
             tried += 1
-            joints, reasons, stats = self._attempt(problem, tips, rng, s)
+            joints, reasons, stats = self._attempt(problem, tips, rng, s, known.pop(s, None))
+            used += stats["known_start"]
             if joints[s] is None:
                 failed.add(s)
             start_ms += stats["start_ms"]
@@ -232,21 +260,25 @@ class ContinuationPlanner(PathPlanner):
             if all(done):
                 break
         joints, reasons, stats = best
-        info = {k: v for k, v in stats.items() if k not in ("fallback_start", "centre_gain")}
+        info = {k: v for k, v in stats.items() if k not in ("fallback_start", "centre_gain", "known_start")}
         return PathProposal(joints, reasons, dict(info, attempts=tried, start_ms=start_ms, start_queries=start_q,
-                                                  fallback_starts=fell, centre_gain=gain))
+                                                  fallback_starts=fell, centre_gain=gain, known_starts=used))
 
     # ------------------------------------------------------------------ one attempt
-    def _attempt(self, problem, tips, rng, s):
-        """From a start configuration at waypoint ``s`` forwards to the end, then backwards to 0."""
+    def _attempt(self, problem, tips, rng, s, J_known=None):
+        """From a start configuration at waypoint ``s`` (``J_known``, or the start planner's) forwards to
+        the end, then backwards to 0."""
         W = len(tips)
         chain = problem.chain
         joints = [None] * W
         reasons = ["not attempted (a waypoint between it and the start failed)"] * W
         stats = {"start_waypoint": s, "kept": 0, "searched": 0, "candidates": 0, "fallback_start": 0,
-                 "centre_gain": 0.0}
+                 "centre_gain": 0.0, "known_start": int(J_known is not None)}
         problem.use_tip(tips[s])
-        res = self.start.plan(problem, seed=rng)
+        if J_known is not None:
+            res = _Known(np.asarray(J_known, float))
+        else:
+            res = self.start.plan(problem, seed=rng)
         stats["start_ms"], stats["start_queries"] = res.solve_ms, res.queries
         if not res.success and self.fallback is not None:
             why = f"start ({self.start.name}): {res.reason or 'no solution'}"
@@ -371,15 +403,13 @@ class ContinuationPlanner(PathPlanner):
     @staticmethod
     def _numerical(chain, tip, q_prev):
         """The configuration nearest the previous one that meets the current target inside the joint box,
-        by damped least squares from the previous angles (gsj_core.dls_ik on the box shrunk by
+        by damped least squares from the previous angles (gsj_core.dls_ik, compiled, on the box shrunk by
         NUMERICAL_INSET, so that the closed form's re-solve of its distances stays inside the true box;
         the seed clipped into that box): its distances, or None when it does not converge."""
-        e = NUMERICAL_INSET
-        inner = Chain(chain.n, chain.lengths, chain.twists, chain.beta_lo + e, chain.beta_hi - e, chain.gamma_lo + e,
-                      chain.gamma_hi - e, chain.link_radius)
+        inner = inset_chain(chain, NUMERICAL_INSET)
         lo = np.concatenate([inner.beta_lo, inner.gamma_lo])
         hi = np.concatenate([inner.beta_hi, inner.gamma_hi])
-        res = dls_ik(inner, tip.pose, q0=np.clip(q_prev, lo, hi), iters=100, tol=1e-7, max_step=0.05)
+        res = dls_ik(inner, tip.pose, q0=np.clip(q_prev, lo, hi), iters=100, tol=1e-7, max_step=0.05, compiled=True)
         if not bool(res.success):
             return None
         return distances_from_joints(chain, joint_centres(chain, res.beta, res.gamma))[0]
@@ -457,23 +487,23 @@ class ContinuationPlanner(PathPlanner):
                 f"{problem.query_count - q0} queries)")
 
 
-def make(start: str = "oracle", start_budget: int | None = None, budget: int = 600, radius: float = 0.2,
+def make(start: str = "dls", start_budget: int | None = None, budget: int = 600, radius: float = 0.2,
          rings: int = 4, samples: int = 48, max_step_deg: float = MAX_STEP_DEG, min_clearance: float = 0.0,
          starts: int = 9, rounds: int = 4, enough: int = 16, margin: float = 0.1, patience: int = 12,
-         fallback: str = "random", fallback_budget: int | None = 3000, centre: int = 6,
+         fallback: str = "none", fallback_budget: int | None = 3000, centre: int = 6,
          keep_margin: float = 0.02) -> ContinuationPlanner:
     """Registry factory of ``continuation`` (``continuation:budget=300:starts=1``).
 
     Parameters
     ----------
-    start : str, default "oracle"
+    start : str, default "dls"
         The reach planner of the first waypoint (:data:`agents.planners.REGISTRY`).
     start_budget : int, optional
         Its ``budget``.
     budget, radius, rings, samples, max_step_deg, min_clearance, starts, rounds, enough, margin, patience, centre,
     keep_margin
         As :class:`ContinuationPlanner`.
-    fallback : str, default "random"
+    fallback : str, default "none"
         The reach planner of a start waypoint the start planner does not solve, or "none".
     fallback_budget : int, optional, default 3000
         Its ``budget`` (None: the planner's own default).
