@@ -2,8 +2,13 @@
 
 Section i = n-2 .. 1: the observation the environment would give in that state,
 ``problem.observe(section, J)``, goes through the policy network's mean head (no sampling), the action
-is clipped to [-1, 1]^3 and placed with ``problem.place``. No collision query is made (the observation's
-rays are counted in ``rays``); the answer is verified by ``problem.evaluate`` like every other method.
+is clipped to [-1, 1]^3 and placed with ``problem.place``. The joint box can be checked only once the arm
+is complete (the last section fixes the first joints' angles): where that arm is outside it, the last bend
+is replaced by the nearest of ``repair`` bends per branch whose arm is inside (the policy's branch first;
+:meth:`agents.planners.base.Walk.last_bends_in_box`, the same candidates as ``policy-search``'s repair),
+reported as ``info["box_repaired"]``; ``repair=0`` keeps the network's arm. No collision query is made
+(the observation's rays are counted in ``rays``); the answer is verified by ``problem.evaluate`` like
+every other method.
 
 The model's pieces (the numpy network, loading, the checks, the observation) live in
 :mod:`agents.model`, shared with training.
@@ -16,10 +21,13 @@ import numpy as np
 from gsj_env import Problem
 
 from ..model import ModelSet, warm_up
-from .base import Planner, Proposal
+from .base import Planner, Proposal, Walk, int_option
 from .options import Option
 
-__all__ = ["PolicyPlanner", "make", "OPTIONS"]
+__all__ = ["PolicyPlanner", "make", "OPTIONS", "REPAIR"]
+
+#: bends of the last section tried per branch by the joint-box repair (module doc; 0 turns it off)
+REPAIR = 32
 
 
 # ------------------------------------------------------------------------------------- planner
@@ -31,6 +39,10 @@ class PolicyPlanner(Planner):
     model : str or os.PathLike, optional
         The SB3 zip of the policy (default the shipped models, :func:`agents.model.shipped_model_paths`:
         the paper's arm's model where it applies, else the multi-arm model when shipped).
+    repair : int, default :data:`REPAIR`
+        When the policy's complete arm is outside the joint box, its last bend is replaced by the nearest
+        of ``repair`` bends per branch whose arm is inside (its branch first; pure kinematics, no
+        collision query; ``info["box_repaired"]``). 0: the network's arm as it is.
 
     Raises
     ------
@@ -43,13 +55,14 @@ class PolicyPlanner(Planner):
     name = "policy"
     stochastic = False
 
-    def __init__(self, model: str | None = None):
+    def __init__(self, model: str | None = None, repair: int = REPAIR):
         self.models = ModelSet(model)
         self.model_path, self.policy, self.observer = self.models.entries[0]
+        self.repair = int_option("repair", repair, minimum=0)
 
     def options(self) -> dict:
-        """The planner's settings: ``{"model": path}``."""
-        return {"model": self.model_path}
+        """The planner's settings: ``{"model": path, "repair": bends}``."""
+        return {"model": self.model_path, "repair": self.repair}
 
     def check_problem(self, problem: Problem) -> None:
         """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
@@ -69,32 +82,41 @@ class PolicyPlanner(Planner):
         warm_up(problem, self.observer)
 
     def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:
-        """The policy's arm (``rng`` is not used: the rollout is deterministic)."""
+        """The policy's arm, its last bend moved into the joint box when ``repair`` (``rng`` is not used: the
+        rollout is deterministic)."""
         J = problem.start()
         pol = self.policy
+        info = {"box_repaired": False}
         for section in problem.sections:
             a = pol.act(self.observer(problem, section, J))
             pl = problem.place(section, J, a)
             if not pl.ok:
-                return Proposal(None, reason=f"dead end at section {section}", dead_end=True)
-            J = problem.with_joint(J, section, pl.joint)
-        return Proposal(J)
+                return Proposal(None, reason=f"dead end at section {section}", dead_end=True, info=info)
+            before, J = J, problem.with_joint(J, section, pl.joint)
+        if self.repair and not Walk.within_limits_many(problem, J[None])[0]:
+            cand = Walk.last_bends_in_box(problem, before, a, self.repair)
+            if len(cand):
+                J = problem.with_joint(before, 1, cand[0])
+                info["box_repaired"] = True
+        return Proposal(J, info=info)
 
 
-def make(model: str | None = None) -> PolicyPlanner:
-    """Registry factory of ``policy`` (``policy:model=path/to/model.zip``).
+def make(model: str | None = None, repair: int = REPAIR) -> PolicyPlanner:
+    """Registry factory of ``policy`` (``policy:model=path/to/model.zip:repair=0``).
 
     Parameters
     ----------
     model : str, optional
         The model file (default the shipped model).
+    repair : int, default :data:`REPAIR`
+        Bends of the last section tried per branch when the policy's arm is outside the joint box (0: off).
 
     Returns
     -------
     PolicyPlanner
     """
-    return PolicyPlanner(model=model)
+    return PolicyPlanner(model=model, repair=repair)
 
 
 #: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
-OPTIONS = {"model": Option("path", none_ok=True)}
+OPTIONS = {"model": Option("path", none_ok=True), "repair": Option("int", low=0)}

@@ -203,21 +203,9 @@ class PolicySearchPlanner(Planner):
 
     def _repair_last(self, problem, J, action, info):
         """The repair of step 1 (module doc): a complete arm or None."""
-        a0 = np.linspace(-1.0, 1.0, self.repair)
-        own = 1.0 if action[2] >= 0 else -1.0
-        acts = np.concatenate([np.stack([a0, np.full_like(a0, action[1]), np.full_like(a0, b)], axis=1)
-                               for b in (own, -own)])
-        pls = problem.place_many(1, J, acts)
-        ok = np.asarray(pls.ok, bool)
-        if not ok.any():
-            return None
-        cand = pls.joints[ok]
-        inside = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
-        # closeness to the policy's bend, the policy's branch first (ties: stable order)
-        cost = np.abs(acts[ok, 0] - float(np.clip(action[0], -1.0, 1.0))) + 4.0 * (acts[ok, 2] != own)
-        order = [k for k in np.argsort(cost, kind="stable") if inside[k]]
-        for start in range(0, len(order), REPAIR_BATCH):
-            batch = cand[order[start:start + REPAIR_BATCH]]
+        cand = Walk.last_bends_in_box(problem, J, action, self.repair)
+        for start in range(0, len(cand), REPAIR_BATCH):
+            batch = cand[start:start + REPAIR_BATCH]
             info["candidates"] += len(batch)
             c = Walk.candidate_clearance(problem, 1, batch, J)
             hit = np.flatnonzero(c > COLLISION_TOL)          # what the verification demands

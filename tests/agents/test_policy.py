@@ -245,6 +245,38 @@ def test_policy_search_depth_first_variant():
     assert solved >= 3
 
 
+def test_policy_box_repair_moves_the_last_bend_into_the_joint_box():
+    """``policy``'s repair (default on): where the network's arm ends outside the joint box, the nearest
+    last bend inside it is taken, with no collision query; an arm already inside is left as it is; a bad
+    ``repair`` is one line naming it."""
+    _shipped_or_skip()
+    from gsj_core import angles_from_joints
+    from gsj_env import Problem, worlds
+    from agents.errors import UserError
+    from agents.planners import make_planner
+    from agents.planners.policy import REPAIR
+
+    assert make_planner("policy").options()["repair"] == REPAIR > 0
+    raw, rep = make_planner("policy", repair=0), make_planner("policy")
+    suite = worlds.suite("heldout")
+    for k in (4, 37, 0):                    # 4, 37: the network's arm leaves the box; 0: it does not
+        with Problem(suite[k]) as prob:
+            a, b = raw.plan(prob, seed=0), rep.plan(prob, seed=0)
+            assert a.queries == 0 and b.queries == 0
+            if k == 0:
+                assert a.success and b.success and np.array_equal(a.joints, b.joints)
+                assert b.info["box_repaired"] is False
+                continue
+            assert not a.success and "outside the joint box" in a.reason
+            assert b.success and b.info["box_repaired"] is True
+            np.testing.assert_array_equal(b.joints[2:], a.joints[2:])          # only O_1 moved
+            beta, gamma = angles_from_joints(prob.chain, b.joints)
+            assert prob.chain.within_limits(beta, gamma)                      # independent of the planner
+            assert prob.check(b.joints).collides is False
+    with pytest.raises(UserError, match="repair"):
+        make_planner("policy", repair=-1)
+
+
 def test_policy_search_defaults_follow_the_model_in_use():
     """beam / samples not given: STRATEGY_DEFAULTS while the paper's model serves, MULTI_ARM_DEFAULTS while
     the multi-arm model serves an 8-joint arm (and back); given values are kept whatever the model."""
