@@ -42,7 +42,7 @@ def register(subparsers) -> None:
                    help="X Y Z AX AY AZ: tip position and approach vector in the base frame")
     p.add_argument("--method", default=DEFAULT_METHOD,
                    help=f"NAME or NAME:key=value[:...] (default {DEFAULT_METHOD}; random, greedy, grid, oracle, "
-                        "policy, policy-search)")
+                        "dls, policy, policy-search)")
     add_arm_argument(p)
     p.add_argument("--model", metavar="FILE", help="model file for the learned methods")
     p.add_argument("--seed", default="0", metavar="S", help="seed of the stochastic methods (default 0)")

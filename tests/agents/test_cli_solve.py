@@ -153,3 +153,14 @@ def test_target_is_required(capsys, pipe):
     with pytest.raises(SystemExit) as exc:
         main(["solve", "--world", pipe])
     assert exc.value.code == 2
+
+
+def test_solve_help_names_every_reach_method(capsys):
+    """``gsj solve --help`` (kept light: no planner import) lists every registered reach planner."""
+    from agents.planners import REGISTRY
+
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    listed = text.split("(default oracle;", 1)[1].split(")", 1)[0]
+    assert {m.strip() for m in listed.split(",")} == set(REGISTRY)
