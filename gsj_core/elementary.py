@@ -50,7 +50,7 @@ _C1, _C2, _C3, _C4, _C5, _C6 = (4.16666666666666019037e-02, -1.38888888888741095
                                 2.08757232129817482790e-09, -1.13596475577881948265e-11)
 
 
-@njit(**_JIT)
+@njit(**_JIT, inline="always")
 def atan2(y, x):
     """The angle of the point (x, y), radians in [-pi, pi] (C99's atan2, polynomial form).
 
@@ -64,8 +64,6 @@ def atan2(y, x):
     float
         atan2(y, x); NaN if either is NaN.
     """
-    if x != x or y != y:
-        return x + y
     ax, ay = abs(x), abs(y)
     mx, mn = (ax, ay) if ax >= ay else (ay, ax)
     if ax == ay:                                   # equal magnitudes (both infinite included), or both zero
@@ -86,7 +84,7 @@ def atan2(y, x):
         r = ((_PIO2_HI + a) if neg else (_PIO2_HI - a)) + _PIO2_LO
     else:
         r = (_PI_HI - a) + _PI_LO if neg else a
-    return math.copysign(r, y)
+    return x + y if (x != x or y != y) else math.copysign(r, y)     # NaN last: no early exit (vectorizes)
 
 
 @njit(**_JIT)

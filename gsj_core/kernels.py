@@ -92,6 +92,13 @@ _INLINE = dict(_JIT, inline="always")
 
 
 @njit(**_INLINE)
+def _fmax(a, b):
+    """max(a, b) as numba's builtin computes it (b if b > a else a), written out: the builtin is a call,
+    which keeps LLVM from vectorizing the block loops of :func:`solve_batch`."""
+    return b if b > a else a
+
+
+@njit(**_INLINE)
 def intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
     """Three spheres about c0 = origin (r0), c1 = u1 (r1), c2 = u2 (r2): Eq. (7)-(9), robust local frame.
 
@@ -113,7 +120,7 @@ def intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
     d2 = u1x * u1x + u1y * u1y + u1z * u1z
     q2 = u2x * u2x + u2y * u2y + u2z * u2z
     r02, r12, r22 = r0 * r0, r1 * r1, r2 * r2
-    s2 = max(max(d2, q2), max(r02, max(r12, r22)))
+    s2 = _fmax(_fmax(d2, q2), _fmax(r02, _fmax(r12, r22)))
     d = np.sqrt(d2)
     inv_d = 1.0 / d
     exx, exy, exz = u1x * inv_d, u1y * inv_d, u1z * inv_d
@@ -140,14 +147,14 @@ def intersect(u1x, u1y, u1z, u2x, u2y, u2z, r0, r1, r2):
     s1 = np.sqrt(s2)
     err = _EPS * (s2 + 2 * abs(x) * s2 * inv_d + 2 * abs(y) * (s2 + abs(i) * s1) * inv_j)
     tol = TANGENT_FACTOR * err
-    miss_tol = max(tol, EXIST_TOL * s2)
+    miss_tol = _fmax(tol, EXIST_TOL * s2)
     exists = z2 >= -miss_tol
     if collinear:
         consistent = abs((x - i) ** 2 + z2 - r22) <= 1e-9 * s2
         exists = consistent and exists and (d2 > _COL2 * s2)
     tangent = exists and (z2 <= tol)
     degenerate = collinear and exists and not tangent
-    z = 0.0 if tangent else np.sqrt(max(z2, 0.0))
+    z = 0.0 if tangent else np.sqrt(_fmax(z2, 0.0))
     if degenerate:                 # the two arbitrary roots at +/- the circle radius along e_y
         y = z
         ezx, ezy, ezz = eyx, eyy, eyz
@@ -179,13 +186,34 @@ def place_section(params, i, p, r0, lv, branch):
         (ok, degenerate): the intersection exists and is unique; the centres were collinear with a
         whole circle of solutions.
     """
-    bx, by, bz, ezx, ezy, ezz, z, exists, tangent, degen = intersect(
-        p[i + 1, 0], p[i + 1, 1], p[i + 1, 2], p[i + 2, 0], p[i + 2, 1], p[i + 2, 2], r0, params[0, i], lv)
+    x, y, z, ok, degen = section_point(p[i + 1, 0], p[i + 1, 1], p[i + 1, 2], p[i + 2, 0], p[i + 2, 1], p[i + 2, 2],
+                                       r0, params[0, i], lv, branch)
+    p[i, 0], p[i, 1], p[i, 2] = x, y, z
+    return ok, degen
+
+
+@njit(**_INLINE)
+def section_point(c1x, c1y, c1z, c2x, c2y, c2z, r0, r1, lv, branch):
+    """O_i of a section (Eq. 7-9) from the centres c1 = O_{i+1}, c2 = O_{i+2} as floats (the scalar step
+    of :func:`place_section` and of the block loops of :func:`solve_batch`).
+
+    Parameters
+    ----------
+    c1x, c1y, c1z, c2x, c2y, c2z : float
+        O_{i+1} and O_{i+2}.
+    r0, r1, lv : float
+        l_{O,i} (the distance from O_0), l_{i+1} (from O_{i+1}) and l_{v,i+1} (from O_{i+2}).
+    branch : bool
+        The root on the positive side of the plane (O_0, O_{i+1}, O_{i+2}).
+
+    Returns
+    -------
+    tuple
+        (x, y, z, ok, degenerate) as :func:`place_section`.
+    """
+    bx, by, bz, ezx, ezy, ezz, z, exists, tangent, degen = intersect(c1x, c1y, c1z, c2x, c2y, c2z, r0, r1, lv)
     sz = z if branch else -z
-    p[i, 0] = bx + sz * ezx
-    p[i, 1] = by + sz * ezy
-    p[i, 2] = bz + sz * ezz
-    return exists and not degen, degen
+    return bx + sz * ezx, by + sz * ezy, bz + sz * ezz, exists and not degen, degen
 
 
 @njit(**_INLINE)
@@ -208,9 +236,29 @@ def joint_step(params, p, k, r00, r01, r02, r10, r11, r12, r20, r21, r22):
     tuple of float
         (beta_k, gamma_k, then ^0R_{k+1} row-major).
     """
-    wx = p[k + 1, 0] - p[k, 0]                                                 # Eq. (17), unnormalized
-    wy = p[k + 1, 1] - p[k, 1]
-    wz = p[k + 1, 2] - p[k, 2]
+    return joint_rotation(p[k + 1, 0] - p[k, 0], p[k + 1, 1] - p[k, 1], p[k + 1, 2] - p[k, 2],   # Eq. (17)
+                          params[1, k], params[2, k], r00, r01, r02, r10, r11, r12, r20, r21, r22)
+
+
+@njit(**_INLINE)
+def joint_rotation(wx, wy, wz, ca, sa, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """One joint from its link vector as floats: Eq. (19), (6), then Eq. (2) (the scalar step of
+    :func:`joint_step` and of the block loops of :func:`solve_batch`).
+
+    Parameters
+    ----------
+    wx, wy, wz : float
+        O_{k+1} - O_k (Eq. 17, unnormalized).
+    ca, sa : float
+        cos and sin of the twist alpha_k.
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 : float
+        ^0R_k (row-major).
+
+    Returns
+    -------
+    tuple of float
+        (beta_k, gamma_k, then ^0R_{k+1} row-major).
+    """
     ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
     ay = r01 * wx + r11 * wy + r21 * wz
     az = r02 * wx + r12 * wy + r22 * wz
@@ -225,7 +273,6 @@ def joint_step(params, p, k, r00, r01, r02, r10, r11, r12, r20, r21, r22):
         sb, cb = 0.0, 1.0
     inv = 1.0 / na
     sg, cg = -ay * inv, cg * inv
-    ca, sa = params[1, k], params[2, k]
     sgsb, sgcb = sg * sb, sg * cb
     m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
     m10, m11, m12 = sa * cg, ca * cg, -sg
@@ -293,10 +340,16 @@ def within_box(params, beta, gamma):
     bool
     """
     for k in range(beta.shape[0]):
-        if not (beta[k] >= params[3, k] - LIMIT_TOL and beta[k] <= params[4, k] + LIMIT_TOL
-                and gamma[k] >= params[5, k] - LIMIT_TOL and gamma[k] <= params[6, k] + LIMIT_TOL):
+        if not angle_in_box(beta[k], gamma[k], params[3, k], params[4, k], params[5, k], params[6, k]):
             return False
     return True
+
+
+@njit(**_INLINE)
+def angle_in_box(b, g, b_lo, b_hi, g_lo, g_hi):
+    """beta = ``b`` and gamma = ``g`` inside the box [b_lo, b_hi] x [g_lo, g_hi] with :data:`LIMIT_TOL` slack
+    (NaN is outside); the test of :func:`within_box`."""
+    return (b >= b_lo - LIMIT_TOL) & (b <= b_hi + LIMIT_TOL) & (g >= g_lo - LIMIT_TOL) & (g <= g_hi + LIMIT_TOL)
 
 
 @njit(**_INLINE)
@@ -319,14 +372,19 @@ def tool_errors(t, rot, px, py, pz):
     tuple of float
         (roll_error, position_error, approach_error).
     """
-    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
-    ax, ay, az = t[2] * inv_a, t[6] * inv_a, t[10] * inv_a
-    nrx, nry, nrz = rot[0, 0], rot[1, 0], rot[2, 0]
-    ntx, nty, ntz = t[0], t[4], t[8]
+    return tool_errors_of(t[0], t[4], t[8], t[2], t[6], t[10], t[3], t[7], t[11], rot[0, 0], rot[1, 0], rot[2, 0],
+                          rot[0, 2], rot[1, 2], rot[2, 2], px, py, pz)
+
+
+@njit(**_INLINE)
+def tool_errors_of(ntx, nty, ntz, tax, tay, taz, tpx, tpy, tpz, nrx, nry, nrz, arx, ary, arz, px, py, pz):
+    """:func:`tool_errors` from floats: the target's n, a (unnormalized) and p, the reached n, a and p."""
+    inv_a = 1.0 / np.sqrt(tax * tax + tay * tay + taz * taz)
+    ax, ay, az = tax * inv_a, tay * inv_a, taz * inv_a
     cx, cy, cz = nry * ntz - nrz * nty, nrz * ntx - nrx * ntz, nrx * nty - nry * ntx
     roll = atan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
-    pe = np.sqrt((px - t[3]) ** 2 + (py - t[7]) ** 2 + (pz - t[11]) ** 2)
-    ae = np.sqrt((rot[0, 2] - ax) ** 2 + (rot[1, 2] - ay) ** 2 + (rot[2, 2] - az) ** 2)
+    pe = np.sqrt((px - tpx) ** 2 + (py - tpy) ** 2 + (pz - tpz) ** 2)
+    ae = np.sqrt((arx - ax) ** 2 + (ary - ay) ** 2 + (arz - az) ** 2)
     return roll, pe, ae
 
 
@@ -389,13 +447,16 @@ def place_tip(params, t, p):
         (n+1, 3) output: rows 0, n-1 and n are written.
     """
     n = p.shape[0] - 1
-    inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
-    ln = params[0, n - 1]
     p[0, 0] = p[0, 1] = p[0, 2] = 0.0
     p[n, 0], p[n, 1], p[n, 2] = t[3], t[7], t[11]
-    p[n - 1, 0] = t[3] - ln * t[2] * inv_a                                          # Eq. (4)
-    p[n - 1, 1] = t[7] - ln * t[6] * inv_a
-    p[n - 1, 2] = t[11] - ln * t[10] * inv_a
+    p[n - 1, 0], p[n - 1, 1], p[n - 1, 2] = last_joint(params[0, n - 1], t[3], t[7], t[11], t[2], t[6], t[10])
+
+
+@njit(**_INLINE)
+def last_joint(ln, px, py, pz, ax, ay, az):
+    """O_{n-1} = p_n - l_n a_n (Eq. 4), a_n normalized; floats in and out (:func:`place_tip`'s step)."""
+    inv_a = 1.0 / np.sqrt(ax * ax + ay * ay + az * az)
+    return px - ln * ax * inv_a, py - ln * ay * inv_a, pz - ln * az * inv_a
 
 
 @njit(**_INLINE)
@@ -404,50 +465,6 @@ def _section(params, i, p, dist, br):
     k = p.shape[0] - 3 - i
     r0 = dist[2 * k + 1] if i > 1 else params[0, 0]
     return place_section(params, i, p, r0, dist[2 * k], br[k])
-
-
-@njit(**_INLINE)
-def _solve_pair(params, ta, da, ba, tb, db, bb, pa, pb, out_a, out_b, rot, sec_a, sec_b):
-    """:func:`solve_target` for two targets a and b at once, step by step (each section, each joint of
-    the one, then of the other): the two chains of dependent operations are independent, so the
-    processor overlaps them. The same functions (place_section, joint_step, within_box, tool_errors) on
-    the same operands as solve_target: the same results. ``out_a``, ``out_b``: (2, n) beta and gamma.
-    Returns the two tuples of :func:`solve_target`."""
-    n = params.shape[1]
-    place_tip(params, ta, pa)
-    place_tip(params, tb, pb)
-    alive_a = alive_b = True
-    dg_a = dg_b = False
-    for i in range(n - 2, 0, -1):
-        ok_a, d_a = _section(params, i, pa, da, ba)
-        ok_b, d_b = _section(params, i, pb, db, bb)
-        alive_a, alive_b = alive_a and ok_a, alive_b and ok_b
-        sec_a[n - 2 - i], sec_b[n - 2 - i] = alive_a, alive_b
-        dg_a, dg_b = dg_a or d_a, dg_b or d_b
-    if not alive_a:
-        pa[:, :] = np.nan
-    if not alive_b:
-        pb[:, :] = np.nan
-    a00, a01, a02, a10, a11, a12, a20, a21, a22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-    b00, b01, b02, b10, b11, b12, b20, b21, b22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-    xa = ya = za = xb = yb = zb = 0.0
-    for k in range(n):                                # angles_target, the two interleaved
-        out_a[0, k], out_a[1, k], a00, a01, a02, a10, a11, a12, a20, a21, a22 = joint_step(
-            params, pa, k, a00, a01, a02, a10, a11, a12, a20, a21, a22)
-        out_b[0, k], out_b[1, k], b00, b01, b02, b10, b11, b12, b20, b21, b22 = joint_step(
-            params, pb, k, b00, b01, b02, b10, b11, b12, b20, b21, b22)
-        li = params[0, k]
-        xa, ya, za = xa + li * a02, ya + li * a12, za + li * a22
-        xb, yb, zb = xb + li * b02, yb + li * b12, zb + li * b22
-    rot[0, 0], rot[0, 1], rot[0, 2] = a00, a01, a02
-    rot[1, 0], rot[1, 1], rot[1, 2] = a10, a11, a12
-    rot[2, 0], rot[2, 1], rot[2, 2] = a20, a21, a22
-    va = (alive_a, dg_a, alive_a and within_box(params, out_a[0], out_a[1])) + tool_errors(ta, rot, xa, ya, za)
-    rot[0, 0], rot[0, 1], rot[0, 2] = b00, b01, b02
-    rot[1, 0], rot[1, 1], rot[1, 2] = b10, b11, b12
-    rot[2, 0], rot[2, 1], rot[2, 2] = b20, b21, b22
-    vb = (alive_b, dg_b, alive_b and within_box(params, out_b[0], out_b[1])) + tool_errors(tb, rot, xb, yb, zb)
-    return va, vb
 
 
 @njit(**_JIT)
@@ -503,9 +520,21 @@ def check_inputs(tip, dist):
     return code, worst, det_min
 
 
+#: targets per block of :func:`solve_batch` (each step of the equations is a loop over the block's lanes)
+BLOCK = 64
+
+
 @njit(**_JIT)
 def solve_batch(params, tip, dist, br, fout, bout):
-    """:func:`solve_target` for every row.
+    """:func:`solve_target` for every row, in blocks of :data:`BLOCK` targets.
+
+    Structure of arrays: each step of the equations (Eq. 4; each section's Eq. 7-9; each joint's
+    Eq. 17-19, 6 and 2; the box; the tool errors) is a loop over the block's lanes calling the same
+    inlined scalar functions as :func:`solve_target` (:func:`last_joint`, :func:`section_point`,
+    :func:`joint_rotation`, :func:`angle_in_box`, :func:`tool_errors_of`) on per-lane arrays, without
+    calls or branches that LLVM cannot turn into selects, so that it vectorizes across targets. The
+    operations are solve_target's in the same order (no fused multiply-adds): the results are equal bit
+    for bit.
 
     Parameters
     ----------
@@ -530,38 +559,109 @@ def solve_batch(params, tip, dist, br, fout, bout):
     """
     checks = check_inputs(tip, dist)
     n = params.shape[1]
-    rot = np.empty((3, 3))
-    p = np.empty((2, n + 1, 3))                       # two targets' outputs, copied into their rows after
-    ang = np.empty((2, 2, n))
-    sec = np.empty((2, n - 2), np.bool_)
     count = tip.shape[0]
-    for b in range(0, count, 2):                      # two at a time (_solve_pair); an odd last one paired with itself
-        c = min(b + 1, count - 1)
-        va, vb = _solve_pair(params, tip[b], dist[b], br[b], tip[c], dist[c], br[c], p[0], p[1], ang[0], ang[1], rot,
-                             sec[0], sec[1])
-        _write_row(fout[b], bout[b], p[0], ang[0], sec[0], va)
-        if c > b:
-            _write_row(fout[c], bout[c], p[1], ang[1], sec[1], vb)
+    # per-lane rows (lane j of a row: target b0 + j), split by role so that each lane loop needs only a
+    # few run-time alias checks between arrays (LLVM's limit is 8), within an array the rows a loop
+    # touches being a constant distance apart
+    pc = np.empty((3 * (n + 1), BLOCK))              # row 3i + c: coordinate c of O_i
+    ang = np.empty((2 * n, BLOCK))                   # beta_k, then gamma_k
+    acc = np.empty((17, BLOCK))                      # ^0R_k row-major, the tool point, a link vector, angles
+    flag = np.empty((n + 1, BLOCK), np.bool_)        # alive, degenerate, within, section_feasible
+    if pc.shape[1] != BLOCK or ang.shape[1] != BLOCK or acc.shape[1] != BLOCK or flag.shape[1] != BLOCK:
+        raise AssertionError("solve_batch: lane arrays")  # never: tells LLVM the row stride (a constant)
+    for b0 in range(0, count, BLOCK):
+        b1 = min(b0 + BLOCK, count)
+        _solve_block(params, tip[b0:b1], dist[b0:b1], br[b0:b1], pc, ang, acc, flag)
+        _write_block(fout[b0:b1], bout[b0:b1], pc, ang, acc, flag)
     return checks
 
 
 @njit(**_INLINE)
-def _write_row(f, bo, p, ang, sec, v):
-    """One target's results into its float and bool rows (the layout of FLOAT_FIELDS / BOOL_FIELDS)."""
-    n = ang.shape[1]
-    for k in range(n):
-        f[k] = ang[0, k]
-        f[n + k] = ang[1, k]
-    for k in range(n + 1):
-        f[2 * n + 3 * k] = p[k, 0]
-        f[2 * n + 3 * k + 1] = p[k, 1]
-        f[2 * n + 3 * k + 2] = p[k, 2]
-    j = 5 * n + 3
-    feas, degen, within, roll, pe, ae = v
-    f[j], f[j + 1], f[j + 2] = roll, pe, ae
-    bo[0], bo[1], bo[2] = feas, degen, within
-    for k in range(n - 2):
-        bo[3 + k] = sec[k]
+def _solve_block(params, tip, dist, br, pc, ang, acc, flag):
+    """The rows of ``tip`` (at most BLOCK) through the closed form into the lanes of pc, ang, acc and
+    flag (:func:`solve_batch`'s layout); rows 9-11 of acc are left holding the roll, position and
+    approach errors."""
+    n = params.shape[1]
+    nb = tip.shape[0]
+    ln = params[0, n - 1]
+    for j in range(nb):                               # Eq. (4)
+        pc[0, j] = pc[1, j] = pc[2, j] = 0.0
+        pc[3 * n, j], pc[3 * n + 1, j], pc[3 * n + 2, j] = tip[j, 3], tip[j, 7], tip[j, 11]
+        pc[3 * n - 3, j], pc[3 * n - 2, j], pc[3 * n - 1, j] = last_joint(ln, tip[j, 3], tip[j, 7], tip[j, 11],
+                                                                          tip[j, 2], tip[j, 6], tip[j, 10])
+        flag[0, j] = True
+        flag[1, j] = False
+    for i in range(n - 2, 0, -1):                     # Eq. (7)-(9), section by section
+        k = n - 2 - i
+        r1 = params[0, i]
+        c, e, first = 3 * i, 2 * k + 1 if i > 1 else 2 * k, i == 1
+        l1 = params[0, 0]
+        for j in range(nb):
+            r0 = dist[j, e]                           # l_O,i; for section 1, l_1 (read unconditionally: a select)
+            r0 = l1 if first else r0
+            x, y, z, ok, degen = section_point(pc[c + 3, j], pc[c + 4, j], pc[c + 5, j], pc[c + 6, j], pc[c + 7, j],
+                                               pc[c + 8, j], r0, r1, dist[j, 2 * k], br[j, k])
+            pc[c, j], pc[c + 1, j], pc[c + 2, j] = x, y, z
+            alive = flag[0, j] & ok                   # a failed section fails the rest
+            flag[0, j] = alive
+            flag[3 + k, j] = alive
+            flag[1, j] = flag[1, j] | degen
+    for r in range(3 * (n + 1)):                      # NaN centres where a section failed
+        for j in range(nb):
+            pc[r, j] = pc[r, j] if flag[0, j] else np.nan
+    for r in range(12):
+        v = 1.0 if r == 0 or r == 4 or r == 8 else 0.0
+        for j in range(nb):
+            acc[r, j] = v
+    for k in range(n):                                # Eq. (17)-(19), (6), (2) and the tool point (Eq. 3)
+        ca, sa, lk = params[1, k], params[2, k], params[0, k]
+        c = 3 * k
+        for j in range(nb):                           # the link vector O_{k+1} - O_k (Eq. 17) into rows 12-14
+            acc[12, j] = pc[c + 3, j] - pc[c, j]
+            acc[13, j] = pc[c + 4, j] - pc[c + 1, j]
+            acc[14, j] = pc[c + 5, j] - pc[c + 2, j]
+        for j in range(nb):
+            bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22 = joint_rotation(
+                acc[12, j], acc[13, j], acc[14, j], ca, sa, acc[0, j], acc[1, j], acc[2, j], acc[3, j], acc[4, j],
+                acc[5, j], acc[6, j], acc[7, j], acc[8, j])
+            acc[15, j], acc[16, j] = bk, gk
+            acc[0, j], acc[1, j], acc[2, j], acc[3, j], acc[4, j], acc[5, j] = r00, r01, r02, r10, r11, r12
+            acc[6, j], acc[7, j], acc[8, j] = r20, r21, r22
+            acc[9, j] = acc[9, j] + lk * r02
+            acc[10, j] = acc[10, j] + lk * r12
+            acc[11, j] = acc[11, j] + lk * r22
+        for j in range(nb):
+            ang[k, j], ang[n + k, j] = acc[15, j], acc[16, j]
+    for j in range(nb):
+        flag[2, j] = flag[0, j]
+    for k in range(n):                                # the joint box
+        b_lo, b_hi, g_lo, g_hi = params[3, k], params[4, k], params[5, k], params[6, k]
+        for j in range(nb):
+            flag[2, j] = flag[2, j] & angle_in_box(ang[k, j], ang[n + k, j], b_lo, b_hi, g_lo, g_hi)
+    for j in range(nb):                               # the tool errors against the target
+        roll, pe, ae = tool_errors_of(tip[j, 0], tip[j, 4], tip[j, 8], tip[j, 2], tip[j, 6], tip[j, 10], tip[j, 3],
+                                      tip[j, 7], tip[j, 11], acc[0, j], acc[3, j], acc[6, j], acc[2, j], acc[5, j],
+                                      acc[8, j], acc[9, j], acc[10, j], acc[11, j])
+        acc[9, j], acc[10, j], acc[11, j] = roll, pe, ae
+
+
+@njit(**_INLINE)
+def _write_block(fout, bout, pc, ang, acc, flag):
+    """The lanes of a block into their float and bool rows (the layout of FLOAT_FIELDS / BOOL_FIELDS:
+    beta, gamma, joints, then the three errors; the flags)."""
+    n = bout.shape[1] - 1
+    for r in range(2 * n):
+        for j in range(fout.shape[0]):
+            fout[j, r] = ang[r, j]
+    for r in range(3 * (n + 1)):
+        for j in range(fout.shape[0]):
+            fout[j, 2 * n + r] = pc[r, j]
+    for r in range(3):
+        for j in range(fout.shape[0]):
+            fout[j, 5 * n + 3 + r] = acc[9 + r, j]
+    for r in range(n + 1):
+        for j in range(fout.shape[0]):
+            bout[j, r] = flag[r, j]
 
 
 @njit(**_JIT)

@@ -108,3 +108,61 @@ def test_solve_batch_pairs_equal_solve_target_bit_for_bit(n, count):
         want = np.concatenate([bb, gg, p.reshape(-1), [roll, pe, ae]])
         np.testing.assert_array_equal(fout[b], want)
         np.testing.assert_array_equal(bout[b], np.concatenate([[feas, degen, within], sec]))
+
+
+def _rows_of_solve_target(P, tip, d, br):
+    """solve_target row by row, laid out as solve_batch's float and bool buffers."""
+    n = P.shape[1]
+    fs, bs = [], []
+    for b in range(tip.shape[0]):
+        p, bb, gg, rot, sec = np.empty((n + 1, 3)), np.empty(n), np.empty(n), np.empty((3, 3)), np.empty(n - 2, bool)
+        feas, degen, within, roll, pe, ae = K.solve_target(P, tip[b], d[b], br[b], p, bb, gg, rot, sec)
+        fs.append(np.concatenate([bb, gg, p.reshape(-1), [roll, pe, ae]]))
+        bs.append(np.concatenate([[feas, degen, within], sec]))
+    return np.array(fs).reshape(-1, 5 * n + 6), np.array(bs, bool).reshape(-1, n + 1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.sampled_from([3, 5, 12]), count=st.integers(0, 3 * K.BLOCK + 5), seed=st.integers(0, 2 ** 31))
+def test_solve_batch_blocks_equal_solve_target_bit_for_bit(n, count, seed):
+    """solve_batch's structure-of-arrays blocks (BLOCK lanes, a shorter last block) give every row exactly
+    what solve_target gives it: feasible rows, rows whose spheres miss, rows out of the box, the straight
+    arm (collinear centres, tangent intersections) and non-finite inputs (the kernel writes them anyway)."""
+    c = Chain.paper() if n == 5 else Chain.uniform(n)
+    P = K.chain_params(c)
+    rng = np.random.default_rng(seed)
+    beta, gamma = rng.uniform(-2 * LIM, 2 * LIM, (2, count, n))
+    kind = rng.integers(0, 5, count)
+    beta[kind == 3] = gamma[kind == 3] = 0.0           # the straight arm
+    F = forward(c, beta, gamma)
+    d, br = distances_from_joints(c, F[..., :3, 3])
+    d[kind == 1, 0] *= 0.3                             # spheres miss
+    d[kind == 2] *= rng.uniform(0.9, 1.1, d[kind == 2].shape)
+    tip = np.ascontiguousarray(F[:, -1].reshape(count, 16))
+    tip[kind == 4, 3] = rng.choice([np.nan, np.inf], (kind == 4).sum()) if count else 0.0
+    fout, bout = np.empty((count, 5 * n + 6)), np.empty((count, n + 1), bool)
+    K.solve_batch(P, tip, d, br, fout, bout)
+    want_f, want_b = _rows_of_solve_target(P, tip, d, br)
+    np.testing.assert_array_equal(fout, want_f)
+    np.testing.assert_array_equal(bout, want_b)
+
+
+def test_solve_batch_vectorizes_across_targets(tmp_path):
+    """The block loops compile to packed double-precision divisions and square roots (vectors of lanes),
+    the point of the structure-of-arrays layout: a call to a non-inlined function or a conditional load
+    in a lane loop (numba's builtin max, for one) silently turns them back into scalar code. Compiled
+    afresh in a subprocess with an empty numba cache (numba shows no assembly for cached code)."""
+    import os
+    import subprocess
+    import sys
+    code = ("import numpy as np, gsj_core as G\n"
+            "from gsj_core import kernels as K\n"
+            "c = G.Chain.paper()\n"
+            "K.solve_batch(K.chain_params(c), np.zeros((0, 16)), np.zeros((0, 5)), np.zeros((0, 3), bool),\n"
+            "              np.empty((0, 31)), np.empty((0, 6), bool))\n"
+            "asm = K.solve_batch.inspect_asm(K.solve_batch.signatures[0])\n"
+            "print(asm.count('divpd'), asm.count('sqrtpd'))\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    divpd, sqrtpd = map(int, out.stdout.split()[-2:])
+    assert divpd > 0 and sqrtpd > 0, out.stdout
