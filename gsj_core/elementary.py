@@ -4,11 +4,12 @@ The C library's ``atan2``, ``sin`` and ``cos`` are opaque calls from compiled co
 argument reduction for the whole real line; the kernels call them in every joint of every target
 (Eq. 6 takes two atan2 per joint; the forward kinematics of gsj_core.ik_joint a sin and a cos per
 angle). These are the classic polynomial forms, as compiled scalar functions (called, not inlined by
-numba: inlining them costs more compile time than it saves, benchmarks/README.md):
+numba, where inlining costs more compile time than it saves, benchmarks/README.md; atan2 also inlined,
+as :data:`atan2_inline`, into the loops of gsj_core.kernels.solve_batch that vectorize across targets):
 
-* :func:`atan2` : the reduction to t = min(|x|, |y|) / max(|x|, |y|) in [0, 1], Cephes' rational
-  approximation of atan on [0, 0.66] (and on (0.66, 1] through atan t = pi/4 + atan((t-1)/(t+1)),
-  computed as (min - max) / (min + max): two divisions in all), the octant restored with pi/2 and pi
+* :func:`atan2` (and :data:`atan2_inline`, the same function inlined) : the reduction to
+  t = min(|x|, |y|) / max(|x|, |y|) in [0, 1], Cephes' rational approximation of atan on [0, 0.66]
+  (and on (0.66, 1] through atan t = pi/4 + atan((t-1)/(t+1)), computed as (min - max) / (min + max): two divisions in all), the octant restored with pi/2 and pi
   split in two doubles. Within a few units in the last place of
   the correctly rounded value (the tests compare with ``math.atan2``); signed zeros, infinities and
   NaN as C99's atan2.
@@ -25,7 +26,7 @@ import math
 
 from numba import njit
 
-__all__ = ["atan2", "sin_cos"]
+__all__ = ["atan2", "atan2_inline", "sin_cos"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -50,8 +51,7 @@ _C1, _C2, _C3, _C4, _C5, _C6 = (4.16666666666666019037e-02, -1.38888888888741095
                                 2.08757232129817482790e-09, -1.13596475577881948265e-11)
 
 
-@njit(**_JIT, inline="always")
-def atan2(y, x):
+def _atan2(y, x):
     """The angle of the point (x, y), radians in [-pi, pi] (C99's atan2, polynomial form).
 
     Parameters
@@ -85,6 +85,13 @@ def atan2(y, x):
     else:
         r = (_PI_HI - a) + _PI_LO if neg else a
     return x + y if (x != x or y != y) else math.copysign(r, y)     # NaN last: no early exit (vectorizes)
+
+
+#: :func:`_atan2` compiled as a function of its own (called from compiled code)
+atan2 = njit(**_JIT)(_atan2)
+#: the same function inlined into its callers (numba IR inlining), for the loops that LLVM vectorizes
+#: across targets (gsj_core.kernels.solve_batch): a call would keep them scalar
+atan2_inline = njit(**_JIT, inline="always")(_atan2)
 
 
 @njit(**_JIT)

@@ -27,7 +27,7 @@ from numba import njit
 
 from .elementary import sin_cos
 
-__all__ = ["tool_frame", "pose_jacobian", "close_pose", "distances_of_centres"]
+__all__ = ["tool_frame", "pose_jacobian", "ldl_solve6", "close_pose", "distances_of_centres"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -60,7 +60,7 @@ def tool_frame(t, goal):
     goal[9], goal[10], goal[11] = t[3], t[7], t[11]
 
 
-@njit(**_JIT)
+@njit(**_JIT, inline="always")
 def pose_jacobian(params, beta, gamma, goal, free_roll, p, err, jac):
     """Forward kinematics (Eq. 1-3) of the angles, the 6-D error to ``goal`` and the geometric Jacobian.
 
@@ -140,33 +140,40 @@ def pose_jacobian(params, beta, gamma, goal, free_roll, p, err, jac):
     return s
 
 
-@njit(**_JIT)
-def _cholesky_solve6(a, y):
-    """a x = y for a symmetric positive definite 6 x 6 ``a`` given by its lower triangle (Cholesky in
-    place); x overwrites y. False if not positive definite."""
+@njit(**_JIT, inline="always")
+def ldl_solve6(a, y):
+    """a x = y for a symmetric positive definite 6 x 6 ``a`` given by its lower triangle: a = L D L^T in
+    place (unit L below the diagonal, D on it; the upper triangle holds the products L_jk D_k), then
+    two substitutions and one scaling; x overwrites y. False if not positive definite (some D_j <= 0,
+    the test of a Cholesky factorization). One division per column and six independent ones for the
+    scaling, no square root: a shorter chain of dependent long-latency operations than Cholesky's."""
     for j in range(6):
         s = a[j, j]
         for k in range(j):
-            s -= a[j, k] * a[j, k]
+            w = a[j, k] * a[k, k]                     # L_jk D_k
+            a[k, j] = w
+            s -= a[j, k] * w
         if not s > 0.0:
             return False
-        d = np.sqrt(s)
-        a[j, j] = d
+        a[j, j] = s
+        inv = 1.0 / s
         for i in range(j + 1, 6):
-            s = a[i, j]
+            t = a[i, j]
             for k in range(j):
-                s -= a[i, k] * a[j, k]
-            a[i, j] = s / d
-    for i in range(6):
+                t -= a[i, k] * a[k, j]
+            a[i, j] = t * inv
+    for i in range(6):                                # L z = y
         s = y[i]
         for k in range(i):
             s -= a[i, k] * y[k]
-        y[i] = s / a[i, i]
-    for i in range(5, -1, -1):
+        y[i] = s
+    for i in range(6):                                # D w = z
+        y[i] = y[i] / a[i, i]
+    for i in range(5, -1, -1):                        # L^T x = w
         s = y[i]
         for k in range(i + 1, 6):
             s -= a[k, i] * y[k]
-        y[i] = s / a[i, i]
+        y[i] = s
     return True
 
 
@@ -248,7 +255,7 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
                     a[e, f] = s
                 a[e, e] += mu
                 y[e] = err[e]
-            if _cholesky_solve6(a, y):
+            if ldl_solve6(a, y):
                 for j in range(q):
                     if held[j]:
                         d = 0.0
@@ -274,7 +281,7 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
                     a[e, f] = s
                 a[e, e] += mu
                 y[e] = err[e]
-            if not _cholesky_solve6(a, y):
+            if not ldl_solve6(a, y):
                 mu *= 10.0
                 tries += 1
                 continue

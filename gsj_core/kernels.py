@@ -1,4 +1,4 @@
-"""Compiled (numba) kernels of the closed form: one target at a time, looped by the batched drivers.
+"""Compiled (numba) kernels of the closed form: per target, and in blocks of targets for a batch.
 
 One implementation of the equations serves every path: :func:`gsj_core.solve` calls
 :func:`solve_batch` for one target or a million, :func:`gsj_core.ik` calls :func:`place_section` and
@@ -12,9 +12,10 @@ One implementation of the equations serves every path: :func:`gsj_core.solve` ca
   (Eq. 1-3) of the angles found (the tool rotation and tip), read without trigonometry.
 * :func:`joint_step` : one joint of :func:`angles_target` (Eq. 17-19, 6 and 2).
 * :func:`solve_target` / :func:`solve_batch` : Eq. (4), the sections i = n-2 .. 1, the angles and the
-  checks of :class:`gsj_core.Solution`, per target / for a batch (two targets at a time, interleaved
-  step by step through the same functions, so that the processor overlaps their chains of dependent
-  divisions and square roots).
+  checks of :class:`gsj_core.Solution`, per target / for a batch (blocks of :data:`BLOCK` targets as
+  structures of arrays, each step a loop over the block that LLVM vectorizes across targets, through
+  the same scalar functions: :func:`last_joint`, :func:`section_point`, :func:`joint_rotation`,
+  :func:`angle_in_box`, :func:`tool_errors_of`).
 
 The small per-step functions are inlined into their callers (numba ``inline="always"``: no call and
 no array views per target); solve_target and angles_target are not (inlined into gsj_core.ik's several
@@ -33,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from .chain import Chain
-from .elementary import atan2
+from .elementary import atan2, atan2_inline
 from .spheres import COLLINEAR_TOL, EXIST_TOL, TANGENT_FACTOR
 
 __all__ = ["chain_params", "intersect", "place_section", "place_tip", "joint_step", "angles_target", "solve_target",
@@ -91,10 +92,16 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _INLINE = dict(_JIT, inline="always")
 
 
+def _with_atan2(make):
+    """Two compilations of one inlined scalar function that calls atan2: ``make(atan2)`` for the scalar
+    paths (elementary.atan2 called: less to compile into every caller) and ``make(atan2_inline)`` for the
+    block loops of :func:`solve_batch` (no call in the loop, so that LLVM vectorizes it)."""
+    return njit(**_INLINE)(make(atan2)), njit(**_INLINE)(make(atan2_inline))
+
+
 @njit(**_INLINE)
 def _fmax(a, b):
-    """max(a, b) as numba's builtin computes it (b if b > a else a), written out: the builtin is a call,
-    which keeps LLVM from vectorizing the block loops of :func:`solve_batch`."""
+    """max(a, b) as numba's builtin computes it, written out (the builtin is a call: no vectorizing)."""
     return b if b > a else a
 
 
@@ -240,50 +247,56 @@ def joint_step(params, p, k, r00, r01, r02, r10, r11, r12, r20, r21, r22):
                           params[1, k], params[2, k], r00, r01, r02, r10, r11, r12, r20, r21, r22)
 
 
-@njit(**_INLINE)
-def joint_rotation(wx, wy, wz, ca, sa, r00, r01, r02, r10, r11, r12, r20, r21, r22):
-    """One joint from its link vector as floats: Eq. (19), (6), then Eq. (2) (the scalar step of
-    :func:`joint_step` and of the block loops of :func:`solve_batch`).
+def _joint_rotation_of(atan2):
+    """:func:`joint_rotation` calling the given atan2 (:func:`_with_atan2`)."""
 
-    Parameters
-    ----------
-    wx, wy, wz : float
-        O_{k+1} - O_k (Eq. 17, unnormalized).
-    ca, sa : float
-        cos and sin of the twist alpha_k.
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 : float
-        ^0R_k (row-major).
+    def joint_rotation(wx, wy, wz, ca, sa, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+        """One joint from its link vector as floats: Eq. (19), (6), then Eq. (2) (the scalar step of
+        :func:`joint_step` and of the block loops of :func:`solve_batch`).
 
-    Returns
-    -------
-    tuple of float
-        (beta_k, gamma_k, then ^0R_{k+1} row-major).
-    """
-    ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
-    ay = r01 * wx + r11 * wy + r21 * wz
-    az = r02 * wx + r12 * wy + r22 * wz
-    cg = math.sqrt(ax * ax + az * az)
-    bk = atan2(ax, az)                                                         # Eq. (6)
-    gk = atan2(-ay, cg)
-    na = math.sqrt(cg * cg + ay * ay)
-    if cg > 0.0:
-        inv = 1.0 / cg
-        sb, cb = ax * inv, az * inv
-    else:                                     # the link along the local y axis: beta = 0
-        sb, cb = 0.0, 1.0
-    inv = 1.0 / na
-    sg, cg = -ay * inv, cg * inv
-    sgsb, sgcb = sg * sb, sg * cb
-    m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
-    m10, m11, m12 = sa * cg, ca * cg, -sg
-    m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cg * cb
-    r00, r01, r02 = (r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21,
-                     r00 * m02 + r01 * m12 + r02 * m22)
-    r10, r11, r12 = (r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21,
-                     r10 * m02 + r11 * m12 + r12 * m22)
-    r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
-                     r20 * m02 + r21 * m12 + r22 * m22)
-    return bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22
+        Parameters
+        ----------
+        wx, wy, wz : float
+            O_{k+1} - O_k (Eq. 17, unnormalized).
+        ca, sa : float
+            cos and sin of the twist alpha_k.
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 : float
+            ^0R_k (row-major).
+
+        Returns
+        -------
+        tuple of float
+            (beta_k, gamma_k, then ^0R_{k+1} row-major).
+        """
+        ax = r00 * wx + r10 * wy + r20 * wz                                        # Eq. (19): R^T a
+        ay = r01 * wx + r11 * wy + r21 * wz
+        az = r02 * wx + r12 * wy + r22 * wz
+        cg = math.sqrt(ax * ax + az * az)
+        bk = atan2(ax, az)                                                         # Eq. (6)
+        gk = atan2(-ay, cg)
+        na = math.sqrt(cg * cg + ay * ay)
+        if cg > 0.0:
+            inv = 1.0 / cg
+            sb, cb = ax * inv, az * inv
+        else:                                     # the link along the local y axis: beta = 0
+            sb, cb = 0.0, 1.0
+        inv = 1.0 / na
+        sg, cg = -ay * inv, cg * inv
+        sgsb, sgcb = sg * sb, sg * cb
+        m00, m01, m02 = ca * cb + sa * sgsb, ca * sgsb - sa * cb, cg * sb          # Eq. (2)
+        m10, m11, m12 = sa * cg, ca * cg, -sg
+        m20, m21, m22 = sa * sgcb - ca * sb, sa * sb + ca * sgcb, cg * cb
+        r00, r01, r02 = (r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21,
+                         r00 * m02 + r01 * m12 + r02 * m22)
+        r10, r11, r12 = (r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21,
+                         r10 * m02 + r11 * m12 + r12 * m22)
+        r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
+                         r20 * m02 + r21 * m12 + r22 * m22)
+        return bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22
+    return joint_rotation
+
+
+joint_rotation, _joint_rotation_v = _with_atan2(_joint_rotation_of)
 
 
 @njit(**_JIT)
@@ -376,16 +389,22 @@ def tool_errors(t, rot, px, py, pz):
                           rot[0, 2], rot[1, 2], rot[2, 2], px, py, pz)
 
 
-@njit(**_INLINE)
-def tool_errors_of(ntx, nty, ntz, tax, tay, taz, tpx, tpy, tpz, nrx, nry, nrz, arx, ary, arz, px, py, pz):
-    """:func:`tool_errors` from floats: the target's n, a (unnormalized) and p, the reached n, a and p."""
-    inv_a = 1.0 / np.sqrt(tax * tax + tay * tay + taz * taz)
-    ax, ay, az = tax * inv_a, tay * inv_a, taz * inv_a
-    cx, cy, cz = nry * ntz - nrz * nty, nrz * ntx - nrx * ntz, nrx * nty - nry * ntx
-    roll = atan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
-    pe = np.sqrt((px - tpx) ** 2 + (py - tpy) ** 2 + (pz - tpz) ** 2)
-    ae = np.sqrt((arx - ax) ** 2 + (ary - ay) ** 2 + (arz - az) ** 2)
-    return roll, pe, ae
+def _tool_errors_of(atan2):
+    """:func:`tool_errors_of` calling the given atan2 (:func:`_with_atan2`)."""
+
+    def tool_errors_of(ntx, nty, ntz, tax, tay, taz, tpx, tpy, tpz, nrx, nry, nrz, arx, ary, arz, px, py, pz):
+        """:func:`tool_errors` from floats: the target's n, a (unnormalized) and p, the reached n, a and p."""
+        inv_a = 1.0 / np.sqrt(tax * tax + tay * tay + taz * taz)
+        ax, ay, az = tax * inv_a, tay * inv_a, taz * inv_a
+        cx, cy, cz = nry * ntz - nrz * nty, nrz * ntx - nrx * ntz, nrx * nty - nry * ntx
+        roll = atan2(cx * ax + cy * ay + cz * az, nrx * ntx + nry * nty + nrz * ntz)
+        pe = np.sqrt((px - tpx) ** 2 + (py - tpy) ** 2 + (pz - tpz) ** 2)
+        ae = np.sqrt((arx - ax) ** 2 + (ary - ay) ** 2 + (arz - az) ** 2)
+        return roll, pe, ae
+    return tool_errors_of
+
+
+tool_errors_of, _tool_errors_of_v = _with_atan2(_tool_errors_of)
 
 
 @njit(**_JIT)
@@ -589,8 +608,7 @@ def _solve_block(params, tip, dist, br, pc, ang, acc, flag):
         pc[3 * n, j], pc[3 * n + 1, j], pc[3 * n + 2, j] = tip[j, 3], tip[j, 7], tip[j, 11]
         pc[3 * n - 3, j], pc[3 * n - 2, j], pc[3 * n - 1, j] = last_joint(ln, tip[j, 3], tip[j, 7], tip[j, 11],
                                                                           tip[j, 2], tip[j, 6], tip[j, 10])
-        flag[0, j] = True
-        flag[1, j] = False
+        flag[0, j], flag[1, j] = True, False
     for i in range(n - 2, 0, -1):                     # Eq. (7)-(9), section by section
         k = n - 2 - i
         r1 = params[0, i]
@@ -621,15 +639,13 @@ def _solve_block(params, tip, dist, br, pc, ang, acc, flag):
             acc[13, j] = pc[c + 4, j] - pc[c + 1, j]
             acc[14, j] = pc[c + 5, j] - pc[c + 2, j]
         for j in range(nb):
-            bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22 = joint_rotation(
+            bk, gk, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _joint_rotation_v(
                 acc[12, j], acc[13, j], acc[14, j], ca, sa, acc[0, j], acc[1, j], acc[2, j], acc[3, j], acc[4, j],
                 acc[5, j], acc[6, j], acc[7, j], acc[8, j])
             acc[15, j], acc[16, j] = bk, gk
             acc[0, j], acc[1, j], acc[2, j], acc[3, j], acc[4, j], acc[5, j] = r00, r01, r02, r10, r11, r12
             acc[6, j], acc[7, j], acc[8, j] = r20, r21, r22
-            acc[9, j] = acc[9, j] + lk * r02
-            acc[10, j] = acc[10, j] + lk * r12
-            acc[11, j] = acc[11, j] + lk * r22
+            acc[9, j], acc[10, j], acc[11, j] = acc[9, j] + lk * r02, acc[10, j] + lk * r12, acc[11, j] + lk * r22
         for j in range(nb):
             ang[k, j], ang[n + k, j] = acc[15, j], acc[16, j]
     for j in range(nb):
@@ -639,7 +655,7 @@ def _solve_block(params, tip, dist, br, pc, ang, acc, flag):
         for j in range(nb):
             flag[2, j] = flag[2, j] & angle_in_box(ang[k, j], ang[n + k, j], b_lo, b_hi, g_lo, g_hi)
     for j in range(nb):                               # the tool errors against the target
-        roll, pe, ae = tool_errors_of(tip[j, 0], tip[j, 4], tip[j, 8], tip[j, 2], tip[j, 6], tip[j, 10], tip[j, 3],
+        roll, pe, ae = _tool_errors_of_v(tip[j, 0], tip[j, 4], tip[j, 8], tip[j, 2], tip[j, 6], tip[j, 10], tip[j, 3],
                                       tip[j, 7], tip[j, 11], acc[0, j], acc[3, j], acc[6, j], acc[2, j], acc[5, j],
                                       acc[8, j], acc[9, j], acc[10, j], acc[11, j])
         acc[9, j], acc[10, j], acc[11, j] = roll, pe, ae

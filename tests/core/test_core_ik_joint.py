@@ -102,3 +102,23 @@ def test_close_pose_free_roll_meets_position_and_approach_only():
     np.testing.assert_allclose(F[:3, 3], T[:3, 3], atol=1e-11)
     np.testing.assert_allclose(F[:3, 2], T[:3, 2], atol=1e-11)
     assert np.abs(F[:3, 0] - T[:3, 0]).max() > 1e-6          # the roll was left free
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2 ** 31), scale=st.sampled_from([1e-6, 1.0, 1e6]), damp=st.sampled_from([0.0, 1e-10, 1.0]))
+def test_ldl_solve6_solves_symmetric_positive_definite_systems(seed, scale, damp):
+    """ldl_solve6 (close_pose's 6 x 6 solve, from the lower triangle) against numpy's LU solve, on
+    J J^T + damp I of random 6 x 10 Jacobians over scales; an indefinite matrix is refused."""
+    from gsj_core.ik_joint import ldl_solve6
+    rng = np.random.default_rng(seed)
+    J = rng.normal(size=(6, 10)) * scale
+    A = J @ J.T + damp * np.eye(6)
+    y = rng.normal(size=6)
+    a = np.tril(A) + np.triu(rng.normal(size=(6, 6)), 1)      # only the lower triangle may be read
+    x = y.copy()
+    assert ldl_solve6(a, x)
+    want = np.linalg.solve(A, y)
+    np.testing.assert_allclose(A @ x, y, rtol=0, atol=1e-9 * np.linalg.norm(A, 2) * np.linalg.norm(want) + 1e-12)
+    B = A.copy()
+    B[5, 5] = -abs(B[5, 5]) - 1.0                              # indefinite: the last pivot is negative
+    assert not ldl_solve6(np.tril(B), y.copy())
