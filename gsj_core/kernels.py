@@ -539,6 +539,8 @@ def check_inputs(tip, dist):
     return code, worst, det_min
 
 
+#: precedence of check_inputs' codes, as it returns them for a whole batch (non-finite pose first)
+_CODE_RANK = (0, 4, 2, 3, 1)
 #: targets per block of :func:`solve_batch` (each step of the equations is a loop over the block's lanes)
 BLOCK = 64
 
@@ -573,15 +575,15 @@ def solve_batch(params, tip, dist, br, fout, bout):
     Returns
     -------
     tuple
-        :func:`check_inputs` of ``tip`` and ``dist``, run first; the outputs are written in any case
-        (the caller raises on a code other than ``INPUT_OK``, or on a bad rotation block).
+        :func:`check_inputs` of ``tip`` and ``dist`` (run block by block, the codes combined in its
+        order of precedence); the outputs are written in any case (the caller raises on a code other
+        than ``INPUT_OK``, or on a bad rotation block).
     """
-    checks = check_inputs(tip, dist)
     n = params.shape[1]
     count = tip.shape[0]
-    # per-lane rows (lane j of a row: target b0 + j), split by role so that each lane loop needs only a
-    # few run-time alias checks between arrays (LLVM's limit is 8), within an array the rows a loop
-    # touches being a constant distance apart
+    code, worst, det_min = INPUT_OK, 0.0, np.inf
+    # per-lane rows (lane j: target b0 + j), split by role so that a lane loop needs few run-time alias
+    # checks between arrays (LLVM allows 8); within an array its rows lie a constant distance apart
     pc = np.empty((3 * (n + 1), BLOCK))              # row 3i + c: coordinate c of O_i
     ang = np.empty((2 * n, BLOCK))                   # beta_k, then gamma_k
     acc = np.empty((17, BLOCK))                      # ^0R_k row-major, the tool point, a link vector, angles
@@ -590,9 +592,12 @@ def solve_batch(params, tip, dist, br, fout, bout):
         raise AssertionError("solve_batch: lane arrays")  # never: tells LLVM the row stride (a constant)
     for b0 in range(0, count, BLOCK):
         b1 = min(b0 + BLOCK, count)
+        c, w, d = check_inputs(tip[b0:b1], dist[b0:b1])    # the block's rows, read again while in cache
+        code = c if _CODE_RANK[c] > _CODE_RANK[code] else code
+        worst, det_min = max(worst, w), min(det_min, d)
         _solve_block(params, tip[b0:b1], dist[b0:b1], br[b0:b1], pc, ang, acc, flag)
         _write_block(fout[b0:b1], bout[b0:b1], pc, ang, acc, flag)
-    return checks
+    return code, worst, det_min
 
 
 @njit(**_INLINE)
@@ -664,19 +669,16 @@ def _solve_block(params, tip, dist, br, pc, ang, acc, flag):
 @njit(**_INLINE)
 def _write_block(fout, bout, pc, ang, acc, flag):
     """The lanes of a block into their float and bool rows (the layout of FLOAT_FIELDS / BOOL_FIELDS:
-    beta, gamma, joints, then the three errors; the flags)."""
+    beta, gamma, joints, then the three errors; the flags), row by row (contiguous stores)."""
     n = bout.shape[1] - 1
-    for r in range(2 * n):
-        for j in range(fout.shape[0]):
+    for j in range(fout.shape[0]):
+        for r in range(2 * n):
             fout[j, r] = ang[r, j]
-    for r in range(3 * (n + 1)):
-        for j in range(fout.shape[0]):
+        for r in range(3 * (n + 1)):
             fout[j, 2 * n + r] = pc[r, j]
-    for r in range(3):
-        for j in range(fout.shape[0]):
+        for r in range(3):
             fout[j, 5 * n + 3 + r] = acc[9 + r, j]
-    for r in range(n + 1):
-        for j in range(fout.shape[0]):
+        for r in range(n + 1):
             bout[j, r] = flag[r, j]
 
 

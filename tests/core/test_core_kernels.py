@@ -166,3 +166,38 @@ def test_solve_batch_vectorizes_across_targets(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     divpd, sqrtpd = map(int, out.stdout.split()[-2:])
     assert divpd > 0 and sqrtpd > 0, out.stdout
+
+
+@settings(max_examples=60, deadline=None)
+@given(count=st.integers(0, 3 * K.BLOCK + 5), seed=st.integers(0, 2 ** 31),
+       faults=st.lists(st.tuples(st.sampled_from(["nan_pose", "last_row", "nan_dist", "zero_dist", "skew"]),
+                                 st.floats(0, 1)), max_size=3))
+def test_solve_batch_checks_block_by_block_as_check_inputs_does_at_once(count, seed, faults):
+    """solve_batch runs check_inputs block by block and combines the codes: the same code as
+    check_inputs on the whole batch (a non-finite pose anywhere first, then non-finite distances, a
+    wrong last row, a distance <= 0), and when it is INPUT_OK the same worst deviation and det."""
+    c = Chain.paper()
+    P = K.chain_params(c)
+    rng = np.random.default_rng(seed)
+    beta, gamma = rng.uniform(-LIM, LIM, (2, count, 5))
+    F = forward(c, beta, gamma)
+    d, br = distances_from_joints(c, F[..., :3, 3])
+    tip = np.ascontiguousarray(F[:, -1].reshape(count, 16))
+    for kind, where in faults if count else []:
+        r = min(int(where * count), count - 1)
+        if kind == "nan_pose":
+            tip[r, 5] = np.nan
+        elif kind == "last_row":
+            tip[r, 15] = 2.0
+        elif kind == "nan_dist":
+            d[r, 1] = np.inf
+        elif kind == "zero_dist":
+            d[r, 0] = 0.0
+        else:
+            tip[r, 0] *= 1.01
+    fout, bout = np.empty((count, 31)), np.empty((count, 6), bool)
+    got = K.solve_batch(P, tip, d, br, fout, bout)
+    want = K.check_inputs(tip, d)
+    assert got[0] == want[0]
+    if want[0] == K.INPUT_OK:
+        assert got[1] == want[1] and got[2] == want[2]
