@@ -13,6 +13,7 @@ on them gives the verdict: the closed form, not this iteration, decides a succes
   perpendicular to it), the one whose zero error means roll, approach and position errors all zero.
 * :func:`pose_jacobian` : forward kinematics (Eq. 1-3) of the angles, the 6-D error and the 6 x 2n
   geometric Jacobian.
+* :func:`ldl_solve6` : its 6 x 6 damped normal equations, L D L^T.
 * :func:`close_pose` : the iteration.
 * :func:`distances_of_centres` : joint centres -> distances and branches (paper order).
 

@@ -269,8 +269,9 @@ def solve(chain: Chain, tip_pose, distances, branches) -> Solution:
 
     Notes
     -----
-    The equations run compiled, one target at a time (:func:`gsj_core.kernels.solve_batch`); a single
-    target and a batch take the same code. The arrays of the result are views of two buffers per call
+    The equations run compiled (:func:`gsj_core.kernels.solve_batch`: blocks of targets, each step
+    vectorized across them, through the scalar functions of :func:`gsj_core.kernels.solve_target`); a
+    single target and a batch take the same code. The arrays of the result are views of two buffers per call
     (one float, one bool, a row per target).
     """
     if not isinstance(chain, Chain):
