@@ -9,10 +9,10 @@ as :data:`atan2_inline`, into the loops of gsj_core.kernels.solve_batch that vec
 
 * :func:`atan2` (and :data:`atan2_inline`, the same function inlined) : the reduction to
   t = min(|x|, |y|) / max(|x|, |y|) in [0, 1], Cephes' rational approximation of atan on [0, 0.66]
-  (and on (0.66, 1] through atan t = pi/4 + atan((t-1)/(t+1)), computed as (min - max) / (min + max): two divisions in all), the octant restored with pi/2 and pi
-  split in two doubles. Within a few units in the last place of
-  the correctly rounded value (the tests compare with ``math.atan2``); signed zeros, infinities and
-  NaN as C99's atan2.
+  (and on (0.66, 1] through atan t = pi/4 + atan((t-1)/(t+1)), computed as (min - max) / (min + max):
+  two divisions in all), the octant restored with pi/2 and pi split in two doubles; NaN tested last
+  (a select, no early return). Within a few units in the last place of the correctly rounded value
+  (the tests compare with ``math.atan2``); signed zeros, infinities and NaN as C99's atan2.
 * :func:`sin_cos` : fdlibm's kernels (the minimax polynomials of degree 13 and 14 on [-pi/4, pi/4],
   under one unit in the last place there); outside [-pi/4, pi/4] the C library's ``sin`` and ``cos``
   (a joint angle rarely leaves that interval: the kernels' angles are bends of a universal joint).

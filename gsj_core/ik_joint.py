@@ -147,7 +147,20 @@ def ldl_solve6(a, y):
     place (unit L below the diagonal, D on it; the upper triangle holds the products L_jk D_k), then
     two substitutions and one scaling; x overwrites y. False if not positive definite (some D_j <= 0,
     the test of a Cholesky factorization). One division per column and six independent ones for the
-    scaling, no square root: a shorter chain of dependent long-latency operations than Cholesky's."""
+    scaling, no square root: a shorter chain of dependent long-latency operations than Cholesky's.
+
+    Parameters
+    ----------
+    a : numpy.ndarray
+        (6, 6) float; its lower triangle is the matrix (the upper one is not read); overwritten.
+    y : numpy.ndarray
+        (6,) float, the right-hand side; overwritten with the solution.
+
+    Returns
+    -------
+    bool
+        False (``y`` then undefined) when the matrix is not positive definite.
+    """
     for j in range(6):
         s = a[j, j]
         for k in range(j):

@@ -35,6 +35,8 @@ from numba import njit
 
 from .chain import Chain
 from .elementary import atan2, atan2_inline
+from .kernel_checks import (INPUT_LAST_ROW, INPUT_NONFINITE_DISTANCES, INPUT_NONFINITE_POSE,  # noqa: F401
+                            INPUT_NONPOSITIVE_DISTANCES, INPUT_OK, check_inputs)
 from .spheres import COLLINEAR_TOL, EXIST_TOL, TANGENT_FACTOR
 
 __all__ = ["chain_params", "intersect", "place_section", "place_tip", "joint_step", "angles_target", "solve_target",
@@ -47,12 +49,6 @@ _COL2 = COLLINEAR_TOL ** 2
 #: slack of the joint-limit test (as :meth:`gsj_core.Chain.within_limits`' default)
 LIMIT_TOL = 1e-9
 
-#: return codes of the input checks of :func:`solve_batch`
-INPUT_OK = 0
-INPUT_NONFINITE_POSE = 1
-INPUT_LAST_ROW = 2
-INPUT_NONFINITE_DISTANCES = 3
-INPUT_NONPOSITIVE_DISTANCES = 4
 
 #: float results per target, in the order of the float buffer: (name, width as a function of n)
 FLOAT_FIELDS = (("beta", lambda n: n), ("gamma", lambda n: n), ("joints", lambda n: 3 * (n + 1)),
@@ -360,8 +356,20 @@ def within_box(params, beta, gamma):
 
 @njit(**_INLINE)
 def angle_in_box(b, g, b_lo, b_hi, g_lo, g_hi):
-    """beta = ``b`` and gamma = ``g`` inside the box [b_lo, b_hi] x [g_lo, g_hi] with :data:`LIMIT_TOL` slack
-    (NaN is outside); the test of :func:`within_box`."""
+    """beta = ``b`` and gamma = ``g`` inside the box [b_lo, b_hi] x [g_lo, g_hi] with :data:`LIMIT_TOL` slack.
+
+    Parameters
+    ----------
+    b, g : float
+        The joint's angles, radians.
+    b_lo, b_hi, g_lo, g_hi : float
+        Its limits.
+
+    Returns
+    -------
+    bool
+        The test of :func:`within_box` (NaN is outside).
+    """
     return (b >= b_lo - LIMIT_TOL) & (b <= b_hi + LIMIT_TOL) & (g >= g_lo - LIMIT_TOL) & (g <= g_hi + LIMIT_TOL)
 
 
@@ -393,7 +401,20 @@ def _tool_errors_of(atan2):
     """:func:`tool_errors_of` calling the given atan2 (:func:`_with_atan2`)."""
 
     def tool_errors_of(ntx, nty, ntz, tax, tay, taz, tpx, tpy, tpz, nrx, nry, nrz, arx, ary, arz, px, py, pz):
-        """:func:`tool_errors` from floats: the target's n, a (unnormalized) and p, the reached n, a and p."""
+        """:func:`tool_errors` from floats.
+
+        Parameters
+        ----------
+        ntx, nty, ntz, tax, tay, taz, tpx, tpy, tpz : float
+            The target's n, a (any positive length) and p.
+        nrx, nry, nrz, arx, ary, arz, px, py, pz : float
+            The reached tool's n, a and p.
+
+        Returns
+        -------
+        tuple of float
+            (roll_error, position_error, approach_error) as :func:`tool_errors`.
+        """
         inv_a = 1.0 / np.sqrt(tax * tax + tay * tay + taz * taz)
         ax, ay, az = tax * inv_a, tay * inv_a, taz * inv_a
         cx, cy, cz = nry * ntz - nrz * nty, nrz * ntx - nrx * ntz, nrx * nty - nry * ntx
@@ -473,7 +494,20 @@ def place_tip(params, t, p):
 
 @njit(**_INLINE)
 def last_joint(ln, px, py, pz, ax, ay, az):
-    """O_{n-1} = p_n - l_n a_n (Eq. 4), a_n normalized; floats in and out (:func:`place_tip`'s step)."""
+    """O_{n-1} = p_n - l_n a_n (Eq. 4), a_n normalized (:func:`place_tip`'s step).
+
+    Parameters
+    ----------
+    ln : float
+        The last link's length l_n.
+    px, py, pz, ax, ay, az : float
+        The tool point p_n and approach a_n (any positive length) of the target.
+
+    Returns
+    -------
+    tuple of float
+        O_{n-1}.
+    """
     inv_a = 1.0 / np.sqrt(ax * ax + ay * ay + az * az)
     return px - ln * ax * inv_a, py - ln * ay * inv_a, pz - ln * az * inv_a
 
@@ -484,59 +518,6 @@ def _section(params, i, p, dist, br):
     k = p.shape[0] - 3 - i
     r0 = dist[2 * k + 1] if i > 1 else params[0, 0]
     return place_section(params, i, p, r0, dist[2 * k], br[k])
-
-
-@njit(**_JIT)
-def check_inputs(tip, dist):
-    """The value checks of :func:`gsj_core.solve`, compiled.
-
-    Finite pose, last row [0, 0, 0, 1] (to 1e-3), finite and positive distances; then the rotation
-    block: worst |R^T R - I| and smallest det R.
-
-    Parameters
-    ----------
-    tip : numpy.ndarray
-        (B, 16) poses, row-major.
-    dist : numpy.ndarray
-        (B, 2n-5) distances (or (0, 0) to check poses only).
-
-    Returns
-    -------
-    tuple
-        (code, worst, det_min) with code one of the ``INPUT_*`` constants (the first failure met).
-    """
-    code = INPUT_OK
-    worst, det_min = 0.0, np.inf
-    for b in range(tip.shape[0]):
-        t = tip[b]
-        acc = 0.0
-        for k in range(16):                           # x - x is NaN exactly when x is NaN or infinite
-            acc += t[k] - t[k]
-        if acc != 0.0:
-            return INPUT_NONFINITE_POSE, worst, det_min
-        if (abs(t[12]) > 1e-3 or abs(t[13]) > 1e-3 or abs(t[14]) > 1e-3 or abs(t[15] - 1.0) > 1e-3) \
-                and code == INPUT_OK:
-            code = INPUT_LAST_ROW
-        for k in range(3):
-            for m in range(k, 3):
-                s = t[k] * t[m] + t[4 + k] * t[4 + m] + t[8 + k] * t[8 + m]
-                worst = max(worst, abs(s - 1.0) if k == m else abs(s))
-        det = ((t[4] * t[9] - t[8] * t[5]) * t[2] + (t[8] * t[1] - t[0] * t[9]) * t[6]
-               + (t[0] * t[5] - t[4] * t[1]) * t[10])
-        det_min = min(det_min, det)
-    for b in range(dist.shape[0]):
-        acc = 0.0
-        for k in range(dist.shape[1]):
-            acc += dist[b, k] - dist[b, k]
-        if acc != 0.0:
-            return INPUT_NONFINITE_DISTANCES, worst, det_min
-    if code != INPUT_OK:
-        return code, worst, det_min
-    for b in range(dist.shape[0]):
-        for k in range(dist.shape[1]):
-            if not dist[b, k] > 0:
-                return INPUT_NONPOSITIVE_DISTANCES, worst, det_min
-    return code, worst, det_min
 
 
 #: precedence of check_inputs' codes, as it returns them for a whole batch (non-finite pose first)
