@@ -17,12 +17,8 @@ __all__ = ["check_inputs", "INPUT_OK", "INPUT_NONFINITE_POSE", "INPUT_LAST_ROW",
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
-#: return codes of the input checks of :func:`solve_batch`
-INPUT_OK = 0
-INPUT_NONFINITE_POSE = 1
-INPUT_LAST_ROW = 2
-INPUT_NONFINITE_DISTANCES = 3
-INPUT_NONPOSITIVE_DISTANCES = 4
+#: the return codes of :func:`check_inputs`
+INPUT_OK, INPUT_NONFINITE_POSE, INPUT_LAST_ROW, INPUT_NONFINITE_DISTANCES, INPUT_NONPOSITIVE_DISTANCES = range(5)
 
 
 @njit(**_JIT)
