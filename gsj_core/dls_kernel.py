@@ -2,7 +2,7 @@
 
 The same iteration as :mod:`gsj_core.numerical` (its module doc: forward kinematics Eq. 1-3 of the
 angles, the residual of position and approach, the analytic Jacobian from the joint axes, the step
-dq = J^T (J J^T + lambda^2 I)^-1 e by a 6 x 6 Cholesky solve, scaled to ``max_step``, the joint box by
+dq = J^T (J J^T + lambda^2 I)^-1 e by the 6 x 6 LDL^T solve of :func:`gsj_core.ik_joint.ldl_solve6`, scaled to ``max_step``, the joint box by
 clamping), written per seed for the small batches of the planners (a start configuration from a few
 hundred seeds, one predictor per path waypoint), where the numpy version's cost is its per-iteration
 overhead. :func:`gsj_core.dls_ik` calls :func:`dls_batch` with ``compiled=True``; the two agree to
@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from .ik_joint import ldl_solve6
 
 __all__ = ["dls_batch"]
 
@@ -66,30 +68,8 @@ def _errors_and_step(lengths, ca, sa, q, tp, ta, lam2, jac, res, step):
             for k in range(2 * n):
                 s += jac[i, k] * jac[j, k]
             a[i, j] = s + (lam2 if i == j else 0.0)
-    low = np.zeros((6, 6))
-    inv = np.empty(6)
-    for j in range(6):                                                    # Cholesky
-        s = a[j, j]
-        for k in range(j):
-            s -= low[j, k] * low[j, k]
-        inv[j] = 1.0 / math.sqrt(s)
-        for i in range(j + 1, 6):
-            s = a[i, j]
-            for k in range(j):
-                s -= low[i, k] * low[j, k]
-            low[i, j] = s * inv[j]
-    y = np.empty(6)
-    for i in range(6):                                                    # L y = e
-        s = e[i]
-        for k in range(i):
-            s -= low[i, k] * y[k]
-        y[i] = s * inv[i]
-    x = np.empty(6)
-    for i in range(5, -1, -1):                                            # L^T x = y
-        s = y[i]
-        for k in range(i + 1, 6):
-            s -= low[k, i] * x[k]
-        x[i] = s * inv[i]
+    x = res[:6].copy()                                                    # e, solved in place
+    ldl_solve6(a, x)                      # (J J^T + lambda^2 I) x = e; positive definite: damping > 0
     for k in range(2 * n):                                                # dq = J^T x
         s = 0.0
         for i in range(6):
