@@ -56,7 +56,7 @@ from gsj_core import angles_from_joints, distance_bounds, distances_from_joints,
 from gsj_core import solve_continuous
 
 from ..planners import REGISTRY, make_planner
-from ..planners.base import clearance_floor, float_option, int_option
+from ..planners.base import arm_clearance, clearance_floor, float_option, int_option
 from ..planners.dls import inset_chain
 from ..planners.options import Option
 from .base import MAX_STEP_DEG, PathPlanner, PathProposal
@@ -315,16 +315,6 @@ class ContinuationPlanner(PathPlanner):
                 joints[t], reasons[t] = J, ""
         return joints, reasons, stats
 
-    def _clearance(self, problem, rows, floor) -> float:
-        """The smallest clearance of links n-1 .. 1 of ``rows`` (counted queries), stopping at the first
-        link at or below ``floor`` (then that link's clearance)."""
-        c_min = math.inf
-        for link in range(problem.n - 1, 0, -1):
-            c_min = min(c_min, problem.segment_clearance(rows[link - 1], rows[link], link))
-            if c_min <= floor:
-                break
-        return c_min
-
     def centred(self, problem, tip, J0, span, floor, rng):
         """A start configuration moved towards the middle of the narrow space (module doc): ``centre``
         rounds of one ring of nearby distances (Eq. 10-11 ranges) around the best so far, solved at the
@@ -355,7 +345,7 @@ class ContinuationPlanner(PathPlanner):
             return J0, 0.0
         chain = problem.chain
         best = J0
-        c0 = c_best = self._clearance(problem, J0.tolist(), floor)
+        c0 = c_best = arm_clearance(problem, J0.tolist(), floor)
         r = self.radius
         for _ in range(self.centre):
             d = distances_from_joints(chain, best)[0]
@@ -364,7 +354,7 @@ class ContinuationPlanner(PathPlanner):
             full, _, ok, _, excess = self._candidates(chain, tip, best, q, D)
             improved = False
             for k in np.flatnonzero(ok & (excess <= 0.0)).tolist():
-                c = self._clearance(problem, full[k].tolist(), floor)
+                c = arm_clearance(problem, full[k].tolist(), floor)
                 if c > c_best:
                     best, c_best, improved = full[k], c, True
             if not improved:
@@ -471,7 +461,7 @@ class ContinuationPlanner(PathPlanner):
                 break
             tried += 1
             since += 1
-            c_min = self._clearance(problem, full[k].tolist(), floor)
+            c_min = arm_clearance(problem, full[k].tolist(), floor)
             if c_min <= floor:
                 continue
             if c_min > best_c:

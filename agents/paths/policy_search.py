@@ -62,7 +62,7 @@ from gsj_env.pathobs import place_waypoint, previous_of
 from gsj_env.sim import COLLISION_TOL
 
 from ..planners import REGISTRY, make_planner
-from ..planners.base import Planner, float_option, int_option
+from ..planners.base import Planner, arm_clearance, float_option, int_option
 from ..planners.options import Option, bool_option
 from . import continuation
 from .base import MAX_STEP_DEG, PathProposal
@@ -233,7 +233,8 @@ class PathPolicySearchPlanner(LearnedPath):
                 reasons.append("link n (fixed by the target) touches a wall")
                 continue
             got = self._measure(problem, place_waypoint(consts, tip, a0.tolist(), prev_rows), prev_q, 0.0, a0)
-            if got is None or got[0] > self.accept_deg or not self._clear(problem, got[3]):
+            if (got is None or got[0] > self.accept_deg
+                    or not arm_clearance(problem, got[3], COLLISION_TOL) > COLLISION_TOL):
                 stats["searched"] += 1
                 pred = None if prev2 is None else 2.0 * np.asarray(prev.distances) - np.asarray(prev2.distances)
                 got, placed = self._search(problem, tip, a0, prev, prev_a, prev_q, std, rng, spent0, pred)
@@ -295,15 +296,6 @@ class PathPolicySearchPlanner(LearnedPath):
             return (0.0, tie, action, rows, q)
         d = (q - prev_q + math.pi) % (2.0 * math.pi) - math.pi
         return (math.degrees(float(np.abs(d).max())), tie, action, rows, q)
-
-    def _clear(self, problem, rows) -> bool:
-        """Every link but link n clear (link n is the target's, measured once per waypoint), checked in
-        the order the joints were placed, stopping at the first that touches (counted queries)."""
-        n = problem.n
-        for k in range(n - 1, 0, -1):
-            if problem.segment_clearance(rows[k - 1], rows[k], k) <= COLLISION_TOL:
-                return False
-        return True
 
     def _candidates(self, problem, tip, r, a0, prev, prev_a, prev_q, std, rng, pred=None):
         """Round ``r``'s candidates, measured (module doc): actions, and distances from the second waypoint on."""
@@ -376,13 +368,13 @@ class PathPolicySearchPlanner(LearnedPath):
                     continue
                 if problem.query_count - spent0 + problem.n - 1 > self.budget:
                     return None, placed
-                if self._clear(problem, cand[3]):
+                if arm_clearance(problem, cand[3], COLLISION_TOL) > COLLISION_TOL:
                     return cand, placed
         beyond.sort(key=lambda c: (c[0], c[1]))
         for cand in beyond:
             if problem.query_count - spent0 + problem.n - 1 > self.budget:
                 break
-            if self._clear(problem, cand[3]):
+            if arm_clearance(problem, cand[3], COLLISION_TOL) > COLLISION_TOL:
                 return cand, placed
         return None, placed
 

@@ -455,32 +455,13 @@ class Walk:
         beta, gamma = angles_from_joints(problem.chain, full)
         return problem.chain.within_limits(beta, gamma)
 
-
     @staticmethod
     def last_bends_in_box(problem, J: np.ndarray, action, count: int) -> np.ndarray:
-        """Placements of the last section near an action whose complete arm is inside the joint box (no
-        collision query).
-
-        ``count`` bends spread over section 1's admissible interval (action component 0 from -1 to 1) at
-        the action's angle on the placing circle (component 1), on the action's branch and on the other;
-        those that exist and complete an arm inside the joint box (:meth:`within_limits_many`), ordered by
-        closeness to the action's bend, its branch first (ties in the order of the bends).
-
-        Parameters
-        ----------
-        problem : gsj_env.Problem
-        J : numpy.ndarray
-            (n+1, 3) joints, O_1 not yet placed.
-        action : numpy.ndarray
-            (3,) the action the candidates are near.
-        count : int
-            Bends per branch (>= 2).
-
-        Returns
-        -------
-        numpy.ndarray
-            (K, 3) positions of O_1, K >= 0.
-        """
+        """Positions of O_1 (K, 3), K >= 0, near ``action`` whose complete arm (J, O_1 not yet placed) is inside
+        the joint box (no collision query): ``count`` >= 1 bends spread over section 1's admissible interval
+        (action component 0 from -1 to 1) at the action's angle on the placing circle (component 1), on its
+        branch and on the other; those that exist and are inside (:meth:`within_limits_many`), ordered by
+        closeness to the action's bend, its branch first (ties in the order of the bends)."""
         a0 = np.linspace(-1.0, 1.0, count)
         own = 1.0 if action[2] >= 0 else -1.0
         acts = np.concatenate([np.stack([a0, np.full_like(a0, action[1]), np.full_like(a0, b)], axis=1)
@@ -638,6 +619,24 @@ def clearance_floor(min_clearance: float) -> float:
     float
     """
     return max(float(min_clearance), COLLISION_TOL)
+
+
+def arm_clearance(problem, rows, floor: float) -> float:
+    """The smallest clearance of links n-1 .. 1 of a complete configuration ``rows`` (n+1, 3), one counted
+    query a link in the order the joints are placed, stopping at the first link at or below ``floor``
+    (then that link's clearance); link n is the target's (``Problem.tip_clearance``).
+
+    Returns
+    -------
+    float
+        ``> floor`` exactly when every link clears.
+    """
+    c_min = math.inf
+    for link in range(problem.n - 1, 0, -1):
+        c_min = min(c_min, problem.segment_clearance(rows[link - 1], rows[link], link))
+        if c_min <= floor:
+            break
+    return c_min
 
 
 def int_option(name: str, value, minimum: int = 1) -> int:

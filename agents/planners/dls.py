@@ -30,7 +30,7 @@ import numpy as np
 
 from gsj_core import Chain, dls_ik, joint_centres
 
-from .base import Planner, Proposal, clearance_floor, float_option, int_option
+from .base import Planner, Proposal, arm_clearance, clearance_floor, float_option, int_option
 from .options import Option
 
 __all__ = ["DLSPlanner", "make", "OPTIONS", "DLS_INSET", "DLS_TOL", "DLS_CHUNK", "DLS_SAME", "inset_chain"]
@@ -146,7 +146,7 @@ class DLSPlanner(Planner):
                         if problem.query_count - q_start + n - 1 > self.budget:
                             return self._failed(first_seen, info, f"no clear configuration in {self.budget} queries")
                         info["checked"] += 1
-                        if self._clear(problem, rows, floor):
+                        if arm_clearance(problem, rows, floor) > floor:
                             return Proposal(rows, attempts=info["checked"], info=info)
                 if not len(q):
                     break
@@ -165,15 +165,6 @@ class DLSPlanner(Planner):
                 seen.add(b)
                 fresh.append(k)
         return q[fresh]
-
-    @staticmethod
-    def _clear(problem, rows, floor) -> bool:
-        """Links n-1 .. 1 of ``rows`` all clear by more than ``floor`` (counted queries, stopping at the
-        first that does not)."""
-        for link in range(problem.n - 1, 0, -1):
-            if problem.segment_clearance(rows[link - 1], rows[link], link) <= floor:
-                return False
-        return True
 
     @staticmethod
     def _failed(J, info, reason) -> Proposal:
