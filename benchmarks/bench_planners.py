@@ -67,16 +67,15 @@ def main(argv=None) -> int:
     try:
         planners = build_planners(args.methods)
         arms = [(f, load_arm(f)) for f in args.arm] if args.arm else [(None, None)]
-        for arm_file, chain in arms:                     # a bad --suite / --limit: before any long work
-            for name in args.suites:
-                load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
+        suites = {(arm_file, name): load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
+                  for arm_file, chain in arms for name in args.suites}   # a bad --suite / --limit: before any work
     except UserError as exc:
         ap.error(str(exc))
     all_records = {}
     t0 = time.perf_counter()
     pool = LocalWorkers(args.workers - 1) if args.ray is None and (args.workers or 1) > 1 else None
     try:
-        _suites(args, arms, planners, pool, all_records)
+        _suites(args, arms, suites, planners, pool, all_records)
     finally:
         if pool is not None:
             pool.close()
@@ -91,11 +90,12 @@ def main(argv=None) -> int:
     return 0
 
 
-def _suites(args, arms, planners, pool, all_records) -> None:
-    """Every suite for every arm (the local processes of ``pool``, started once, serve them all)."""
+def _suites(args, arms, suites, planners, pool, all_records) -> None:
+    """Every suite for every arm (``suites``: loaded per (arm file, name); the local processes of ``pool``,
+    started once, serve them all)."""
     for arm_file, chain in arms:
         for name in args.suites:
-            suite = load_suite(name, limit=args.limit, chain=chain, arm_file=arm_file)
+            suite = suites[(arm_file, name)]
             if args.ray is not None or (args.workers or 1) > 1:
                 runs = run_suite_parallel(suite, args.methods, seed=args.seed, chain=chain, workers=args.workers,
                                           ray=args.ray, desc=name, keep_worlds=bool(args.out), pool=pool)
