@@ -41,7 +41,7 @@ import numpy as np
 
 from gsj_core.kernels import angles_target
 
-__all__ = ["Interval", "section_interval", "place", "place_theta_phi", "place_distances", "action_of",
+__all__ = ["Interval", "section_interval", "place", "place_batch", "place_theta_phi", "place_distances", "action_of",
            "angles_and_tool", "angles_of_rows", "bend_angle", "section_distances", "link_quaternion",
            "placement_frame", "TINY"]
 
@@ -285,6 +285,46 @@ def place(iv: Interval, a0: float, a1: float, a2: float):
         mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
     phi = -mag if branch else mag
     return place_theta_phi(iv, theta, phi), theta, phi, branch
+
+
+def place_batch(iv: Interval, actions: np.ndarray):
+    """:func:`place` for K actions of one section at once (numpy over the actions; the same formulas).
+
+    Parameters
+    ----------
+    iv : Interval
+        ``iv.ok`` must be True.
+    actions : numpy.ndarray
+        (K, 3) float, already clipped to [-1, 1].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (joints (K, 3), theta (K,), branch (K,) bool), as :func:`place` gives them one by one.
+    """
+    a0, a1, a2 = actions[:, 0], actions[:, 1], actions[:, 2]
+    theta = iv.theta_lo + 0.5 * (a0 + 1.0) * (iv.theta_hi - iv.theta_lo)
+    ct, st = np.cos(theta), np.sin(theta)
+    branch = a2 >= 0.0
+    _, _, _, _, cosA, sinA = iv.frame
+    den = st * sinA
+    flat = den <= 1e-12
+    safe = np.where(flat, 1.0, den)
+    if iv.section == 1:
+        mag = np.where(flat, 0.5 * (a1 + 1.0) * math.pi,
+                       np.arccos(np.clip((math.cos(iv.psi_a) - ct * cosA) / safe, -1.0, 1.0)))
+    else:                                   # _phi_range, elementwise
+        lo = np.arccos(np.clip((math.cos(iv.psi_a) - ct * cosA) / safe, -1.0, 1.0))
+        hi = np.arccos(np.clip((math.cos(iv.psi_b) - ct * cosA) / safe, -1.0, 1.0))
+        mid = 0.5 * (lo + hi)
+        swap = lo > hi
+        lo, hi = np.where(flat, 0.0, np.where(swap, mid, lo)), np.where(flat, math.pi, np.where(swap, mid, hi))
+        mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
+    phi = np.where(branch, -mag, mag)
+    e1, e2, e3 = (np.asarray(e, float) for e in iv.frame[:3])
+    a, b = st * np.cos(phi), st * np.sin(phi)
+    joints = np.asarray(iv.p1, float) + iv.L * (ct[:, None] * e1 + a[:, None] * e2 + b[:, None] * e3)
+    return joints, theta, branch
 
 
 def place_distances(iv: Interval, l_v: float, l_O: float, branch: bool):

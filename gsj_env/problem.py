@@ -381,14 +381,7 @@ class Problem:
             return Placements(section, np.zeros(K, bool), np.full((K, 3), np.nan), nan, nan.copy(),
                               acts[:, 2] >= 0, nan.copy(), np.zeros(K, bool), clipped)
         p2 = self._p2_of(iv)
-        joints = np.empty((K, 3))
-        th = np.empty(K)
-        br = np.empty(K, bool)
-        for k, (a0, a1, a2) in enumerate(acts.tolist()):
-            j, theta, _, b = geo.place(iv, a0, a1, a2)
-            joints[k] = j
-            th[k] = theta
-            br[k] = b
+        joints, th, br = geo.place_batch(iv, acts)
         lv = np.linalg.norm(joints - np.asarray(p2), axis=1)
         lO = np.linalg.norm(joints, axis=1)
         return Placements(section, np.ones(K, bool), joints, lv, lO, br, th, np.ones(K, bool), clipped)

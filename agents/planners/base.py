@@ -455,26 +455,6 @@ class Walk:
         beta, gamma = angles_from_joints(problem.chain, full)
         return problem.chain.within_limits(beta, gamma)
 
-    @staticmethod
-    def last_bends_in_box(problem, J: np.ndarray, action, count: int) -> np.ndarray:
-        """Positions of O_1 (K, 3), K >= 0, near ``action`` whose complete arm (J, O_1 not yet placed) is inside
-        the joint box (no collision query): ``count`` >= 1 bends spread over section 1's admissible interval
-        (action component 0 from -1 to 1) at the action's angle on the placing circle (component 1), on its
-        branch and on the other; those that exist and are inside (:meth:`within_limits_many`), ordered by
-        closeness to the action's bend, its branch first (ties in the order of the bends)."""
-        a0 = np.linspace(-1.0, 1.0, count)
-        own = 1.0 if action[2] >= 0 else -1.0
-        acts = np.concatenate([np.stack([a0, np.full_like(a0, action[1]), np.full_like(a0, b)], axis=1)
-                               for b in (own, -own)])
-        pls = problem.place_many(1, J, acts)
-        ok = np.asarray(pls.ok, bool)
-        if not ok.any():
-            return np.zeros((0, 3))
-        cand = pls.joints[ok]
-        inside = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
-        cost = np.abs(acts[ok, 0] - float(np.clip(action[0], -1.0, 1.0))) + 4.0 * (acts[ok, 2] != own)
-        return cand[[k for k in np.argsort(cost, kind="stable") if inside[k]]]
-
 
 class DepthFirst:
     """Depth-first search over the sections i = n-2 .. 1, shared by ``grid`` and ``oracle``.

@@ -3,12 +3,15 @@
 Section i = n-2 .. 1: the observation the environment would give in that state,
 ``problem.observe(section, J)``, goes through the policy network's mean head (no sampling), the action
 is clipped to [-1, 1]^3 and placed with ``problem.place``. The joint box can be checked only once the arm
-is complete (the last section fixes the first joints' angles): where that arm is outside it, the last bend
-is replaced by the nearest of ``repair`` bends per branch whose arm is inside (the policy's branch first;
-:meth:`agents.planners.base.Walk.last_bends_in_box`, the same candidates as ``policy-search``'s repair),
-reported as ``info["box_repaired"]``; ``repair=0`` keeps the network's arm. No collision query is made
-(the observation's rays are counted in ``rays``); the answer is verified by ``problem.evaluate`` like
-every other method.
+is complete (the last section fixes the first joints' angles): where that arm is outside it, it is moved
+into the box by kinematics alone (:mod:`agents.planners.box_repair`): the last bend replaced by the nearest
+of ``repair`` bends per branch whose arm is inside (the policy's branch first; the same candidates as
+``policy-search``'s repair), else, when none is, the bend of one earlier section moved to the nearest of
+``backtrack`` values along its interval (the sections nearest the base first, the later actions replayed)
+with the last bend chosen again; reported as ``info["box_repaired"]`` and ``info["backtracked"]`` (the
+section moved, or None). ``repair=0`` keeps the network's arm, ``backtrack=0`` moves the last bend only. No
+collision query is made (the observation's rays are counted in ``rays``); the answer is verified by
+``problem.evaluate`` like every other method.
 
 The model's pieces (the numpy network, loading, the checks, the observation) live in
 :mod:`agents.model`, shared with training.
@@ -22,12 +25,17 @@ from gsj_env import Problem
 
 from ..model import ModelSet, warm_up
 from .base import Planner, Proposal, Walk, int_option
+from .box_repair import backtrack_into_box, last_bends_in_box
 from .options import Option
 
-__all__ = ["PolicyPlanner", "make", "OPTIONS", "REPAIR"]
+__all__ = ["PolicyPlanner", "make", "OPTIONS", "REPAIR", "BACKTRACK"]
 
 #: bends of the last section tried per branch by the joint-box repair (module doc; 0 turns it off)
 REPAIR = 32
+
+#: values of an earlier section's bend tried when no last bend brings the arm into the joint box (module
+#: doc; 0 turns it off; chosen on the validation worlds of the 8- and 12-joint arms, docs/training.md)
+BACKTRACK = 17
 
 
 # ------------------------------------------------------------------------------------- planner
@@ -43,6 +51,10 @@ class PolicyPlanner(Planner):
         When the policy's complete arm is outside the joint box, its last bend is replaced by the nearest
         of ``repair`` bends per branch whose arm is inside (its branch first; pure kinematics, no
         collision query; ``info["box_repaired"]``). 0: the network's arm as it is.
+    backtrack : int, default :data:`BACKTRACK`
+        When no last bend will do, the values of one earlier section's bend tried (the sections nearest
+        the base first; :func:`agents.planners.box_repair.backtrack_into_box`; ``info["backtracked"]``
+        the section moved). 0: the last bend only.
 
     Raises
     ------
@@ -55,14 +67,15 @@ class PolicyPlanner(Planner):
     name = "policy"
     stochastic = False
 
-    def __init__(self, model: str | None = None, repair: int = REPAIR):
+    def __init__(self, model: str | None = None, repair: int = REPAIR, backtrack: int = BACKTRACK):
         self.models = ModelSet(model)
         self.model_path, self.policy, self.observer = self.models.entries[0]
         self.repair = int_option("repair", repair, minimum=0)
+        self.backtrack = int_option("backtrack", backtrack, minimum=0)
 
     def options(self) -> dict:
-        """The planner's settings: ``{"model": path, "repair": bends}``."""
-        return {"model": self.model_path, "repair": self.repair}
+        """The planner's settings: ``{"model": path, "repair": bends, "backtrack": values}``."""
+        return {"model": self.model_path, "repair": self.repair, "backtrack": self.backtrack}
 
     def check_problem(self, problem: Problem) -> None:
         """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
@@ -82,26 +95,34 @@ class PolicyPlanner(Planner):
         warm_up(problem, self.observer)
 
     def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:
-        """The policy's arm, its last bend moved into the joint box when ``repair`` (``rng`` is not used: the
+        """The policy's arm, moved into the joint box when ``repair`` (module doc; ``rng`` is not used: the
         rollout is deterministic)."""
         J = problem.start()
         pol = self.policy
-        info = {"box_repaired": False}
+        info = {"box_repaired": False, "backtracked": None}
+        steps = []                                     # (J before the section, action) per section
         for section in problem.sections:
             a = pol.act(self.observer(problem, section, J))
             pl = problem.place(section, J, a)
             if not pl.ok:
                 return Proposal(None, reason=f"dead end at section {section}", dead_end=True, info=info)
-            before, J = J, problem.with_joint(J, section, pl.joint)
+            steps.append((J, a))
+            J = problem.with_joint(J, section, pl.joint)
         if self.repair and not Walk.within_limits_many(problem, J[None])[0]:
-            cand = Walk.last_bends_in_box(problem, before, a, self.repair)
+            before = steps[-1][0]
+            cand = last_bends_in_box(problem, before, a, self.repair)
             if len(cand):
                 J = problem.with_joint(before, 1, cand[0])
                 info["box_repaired"] = True
+            elif self.backtrack:
+                moved, section = backtrack_into_box(problem, steps, self.repair, self.backtrack)
+                if moved is not None:
+                    J = moved
+                    info["box_repaired"], info["backtracked"] = True, section
         return Proposal(J, info=info)
 
 
-def make(model: str | None = None, repair: int = REPAIR) -> PolicyPlanner:
+def make(model: str | None = None, repair: int = REPAIR, backtrack: int = BACKTRACK) -> PolicyPlanner:
     """Registry factory of ``policy`` (``policy:model=path/to/model.zip:repair=0``).
 
     Parameters
@@ -110,13 +131,15 @@ def make(model: str | None = None, repair: int = REPAIR) -> PolicyPlanner:
         The model file (default the shipped model).
     repair : int, default :data:`REPAIR`
         Bends of the last section tried per branch when the policy's arm is outside the joint box (0: off).
+    backtrack : int, default :data:`BACKTRACK`
+        Values of one earlier section's bend tried when no last bend will do (0: off).
 
     Returns
     -------
     PolicyPlanner
     """
-    return PolicyPlanner(model=model, repair=repair)
+    return PolicyPlanner(model=model, repair=repair, backtrack=backtrack)
 
 
 #: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
-OPTIONS = {"model": Option("path", none_ok=True), "repair": Option("int", low=0)}
+OPTIONS = {"model": Option("path", none_ok=True), "repair": Option("int", low=0), "backtrack": Option("int", low=0)}

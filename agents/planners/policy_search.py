@@ -54,6 +54,7 @@ from gsj_env.sim import COLLISION_TOL
 
 from ..model import ModelSet, multi_arm, warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
+from .box_repair import last_bends_in_box
 from .options import Option, bool_option
 
 __all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS"]
@@ -203,7 +204,7 @@ class PolicySearchPlanner(Planner):
 
     def _repair_last(self, problem, J, action, info):
         """The repair of step 1 (module doc): a complete arm or None."""
-        cand = Walk.last_bends_in_box(problem, J, action, self.repair)
+        cand = last_bends_in_box(problem, J, action, self.repair)
         for start in range(0, len(cand), REPAIR_BATCH):
             batch = cand[start:start + REPAIR_BATCH]
             info["candidates"] += len(batch)

@@ -162,6 +162,24 @@ def test_action_of_inverts_place(a, seed, section):
     assert np.abs(np.array(again) - np.array(joint)).max() < 1e-7
 
 
+@settings(max_examples=100, deadline=None)
+@given(seed=st.integers(0, 2 ** 31), section=st.sampled_from([3, 2, 1]), scale=st.sampled_from([1.0, 0.0]))
+def test_place_batch_is_place(seed, section, scale):
+    """place_batch gives place's joint, bend and branch for every action (the actions' ends and 0 too;
+    scale 0: the straight arm, where the placing circle degenerates)."""
+    chain, consts = CHAINS[5], CONSTS[5]
+    rng = np.random.default_rng(seed)
+    J = joint_centres(chain, *random_config(chain, rng, scale))
+    iv = consts.interval(section, tuple(J[section + 1]), tuple(J[section + 2]))
+    assert iv.ok
+    acts = np.concatenate([rng.uniform(-1, 1, (32, 3)), [[-1, -1, -1], [1, 1, 1], [0, 0, 0], [-1, 1, 0]]])
+    joints, theta, branch = geo.place_batch(iv, acts)
+    for k, a in enumerate(acts):
+        joint, th, _, br = geo.place(iv, *a)
+        assert np.abs(joints[k] - np.array(joint)).max() < 1e-12
+        assert abs(theta[k] - th) < 1e-15 and branch[k] == br
+
+
 def test_placement_frame_and_branch_side():
     """e1, e2, e3 orthonormal, right-handed; branch True is the e3 <= 0 side (module doc)."""
     rng = np.random.default_rng(0)

@@ -1,0 +1,60 @@
+"""The joint-box repairs of ``policy`` (agents.planners.box_repair): the offsets tried, the backtracking
+into the box on an 8-joint arm's world, checked independently of the planner."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from agents import model as P
+from agents.planners.box_repair import bend_offsets
+
+SNAKE8 = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "arms", "snake8.json")
+
+
+@settings(max_examples=200, deadline=None)
+@given(a=st.floats(-1.5, 1.5, allow_nan=False), count=st.integers(1, 40))
+def test_bend_offsets_are_the_nearest_other_values_first(a, count):
+    values = bend_offsets(a, count)
+    own = float(np.clip(a, -1.0, 1.0))
+    assert len(values) <= count and len(np.unique(values)) == len(values)
+    assert np.all((values >= -1.0) & (values <= 1.0)) and own not in values
+    assert np.all(np.diff(np.abs(values - own)) >= 0)                  # nearest first
+    expected = set(np.clip(own + np.linspace(-1.0, 1.0, count), -1.0, 1.0)) - {own}
+    assert set(values) == expected
+
+
+def test_policy_backtracks_an_earlier_bend_into_the_joint_box():
+    """Validation world 42 of the 8-joint arm: the network's arm ends outside the box (and no last bend
+    brings it inside); ``policy`` moves section 3's bend, replays sections 2 and 1 and solves it with no
+    collision query. The angles are checked by gsj_core, the walls by pybullet; the rows the move did
+    not touch are the network's; ``backtrack=0`` is the last-bend repair alone; a bad value is refused."""
+    if len(P.shipped_model_paths()) < 2:
+        pytest.skip("no shipped multi-arm model")
+    from gsj_core import Chain, angles_from_joints
+    from gsj_env import Problem, worlds
+    from agents.errors import UserError
+    from agents.planners import make_planner
+    from agents.planners.policy import BACKTRACK
+
+    chain = Chain.from_file(SNAKE8)
+    assert make_planner("policy").options()["backtrack"] == BACKTRACK > 0
+    raw, last, full = make_planner("policy", repair=0), make_planner("policy", backtrack=0), make_planner("policy")
+    with Problem(worlds.suite("validation", chain=chain)[42], chain) as prob:
+        a, b, c = raw.plan(prob, seed=0), last.plan(prob, seed=0), full.plan(prob, seed=0)
+        assert a.queries == b.queries == c.queries == 0
+        assert not a.success and "outside the joint box" in a.reason
+        assert not b.success and b.info["box_repaired"] is False and b.info["backtracked"] is None
+        assert c.success and c.info["box_repaired"] is True and c.info["backtracked"] == 3
+        np.testing.assert_array_equal(c.joints[4:], a.joints[4:])            # O_4 .. O_8 as the network put them
+        assert not np.allclose(c.joints[3], a.joints[3])
+        beta, gamma = angles_from_joints(chain, c.joints)
+        assert chain.within_limits(beta, gamma)
+        assert np.allclose(np.linalg.norm(np.diff(c.joints, axis=0), axis=1), chain.lengths, atol=1e-9)
+        assert prob.check(c.joints).collides is False
+    with pytest.raises(UserError, match="backtrack"):
+        make_planner("policy", backtrack=-1)
