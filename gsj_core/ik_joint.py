@@ -13,6 +13,7 @@ on them gives the verdict: the closed form, not this iteration, decides a succes
   perpendicular to it), the one whose zero error means roll, approach and position errors all zero.
 * :func:`pose_jacobian` : forward kinematics (Eq. 1-3) of the angles, the 6-D error and the 6 x 2n
   geometric Jacobian.
+* :func:`gram6` : the damped 6 x 6 Gram matrix J J^T + mu I of the free joints' columns.
 * :func:`ldl_solve6` : its 6 x 6 damped normal equations, L D L^T.
 * :func:`close_pose` : the iteration.
 * :func:`distances_of_centres` : joint centres -> distances and branches (paper order).
@@ -28,7 +29,7 @@ from numba import njit
 
 from .elementary import sin_cos
 
-__all__ = ["tool_frame", "pose_jacobian", "ldl_solve6", "close_pose", "distances_of_centres"]
+__all__ = ["tool_frame", "pose_jacobian", "gram6", "ldl_solve6", "close_pose", "distances_of_centres"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -139,6 +140,62 @@ def pose_jacobian(params, beta, gamma, goal, free_roll, p, err, jac):
     for e in range(6):
         s += err[e] * err[e]
     return s
+
+
+@njit(**_JIT, inline="always")
+def gram6(jac, held, masked, mu, a):
+    """The damped Gram matrix J J^T + mu I of a 6 x q Jacobian, over the columns not held (lower triangle).
+
+    The 21 sums are kept in registers and advanced column by column: 21 independent chains of
+    additions instead of 21 chains one after another (each sum is still added in the order of the
+    columns, so the result is that of the sums written out entry by entry, bit for bit).
+
+    Parameters
+    ----------
+    jac : numpy.ndarray
+        (6, q) float.
+    held : numpy.ndarray
+        (q,) bool: the columns left out when ``masked``.
+    masked : bool
+        Leave out the columns where ``held`` is True (else every column counts).
+    mu : float
+        Added to the diagonal.
+    a : numpy.ndarray
+        (6, 6) float output; its lower triangle is written (the upper one is not).
+    """
+    a00 = a10 = a11 = a20 = a21 = a22 = a30 = a31 = a32 = a33 = 0.0
+    a40 = a41 = a42 = a43 = a44 = a50 = a51 = a52 = a53 = a54 = a55 = 0.0
+    for j in range(jac.shape[1]):
+        if masked and held[j]:
+            continue
+        j0, j1, j2, j3, j4, j5 = jac[0, j], jac[1, j], jac[2, j], jac[3, j], jac[4, j], jac[5, j]
+        a00 += j0 * j0
+        a10 += j1 * j0
+        a11 += j1 * j1
+        a20 += j2 * j0
+        a21 += j2 * j1
+        a22 += j2 * j2
+        a30 += j3 * j0
+        a31 += j3 * j1
+        a32 += j3 * j2
+        a33 += j3 * j3
+        a40 += j4 * j0
+        a41 += j4 * j1
+        a42 += j4 * j2
+        a43 += j4 * j3
+        a44 += j4 * j4
+        a50 += j5 * j0
+        a51 += j5 * j1
+        a52 += j5 * j2
+        a53 += j5 * j3
+        a54 += j5 * j4
+        a55 += j5 * j5
+    a[0, 0] = a00 + mu
+    a[1, 0], a[1, 1] = a10, a11 + mu
+    a[2, 0], a[2, 1], a[2, 2] = a20, a21, a22 + mu
+    a[3, 0], a[3, 1], a[3, 2], a[3, 3] = a30, a31, a32, a33 + mu
+    a[4, 0], a[4, 1], a[4, 2], a[4, 3], a[4, 4] = a40, a41, a42, a43, a44 + mu
+    a[5, 0], a[5, 1], a[5, 2], a[5, 3], a[5, 4], a[5, 5] = a50, a51, a52, a53, a54, a55 + mu
 
 
 @njit(**_JIT, inline="always")
@@ -261,13 +318,8 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
         if it >= SLOW_ITERS and cost > SLOW_COST:    # hopeless: a start that converges does so fast
             break
         if free < q:                                  # release the held joints that the step with every
-            for e in range(6):                        # joint free moves back into the box
-                for f in range(e + 1):
-                    s = 0.0
-                    for j in range(q):
-                        s += jac[e, j] * jac[f, j]
-                    a[e, f] = s
-                a[e, e] += mu
+            gram6(jac, held, False, mu, a)            # joint free moves back into the box
+            for e in range(6):
                 y[e] = err[e]
             if ldl_solve6(a, y):
                 for j in range(q):
@@ -286,14 +338,8 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
         tc = cost
         tries = 0
         while tries < 8:
-            for e in range(6):                        # J J^T + mu I over the free joints, lower triangle
-                for f in range(e + 1):
-                    s = 0.0
-                    for j in range(q):
-                        if not held[j]:
-                            s += jac[e, j] * jac[f, j]
-                    a[e, f] = s
-                a[e, e] += mu
+            gram6(jac, held, True, mu, a)             # J J^T + mu I over the free joints, lower triangle
+            for e in range(6):
                 y[e] = err[e]
             if not ldl_solve6(a, y):
                 mu *= 10.0
