@@ -54,7 +54,7 @@ from numba import njit
 from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
-from .ik_joint import close_pose, distances_of_centres, tool_frame
+from .ik_joint import close_pose_in, distances_of_centres, tool_frame
 from .ik_coords import build, coords_near, reference_curve, splitmix_uniform
 from .kernels import (INPUT_OK, angles_target, chain_params, check_inputs, place_tip, solve_target, tool_errors,
                       within_box)
@@ -63,6 +63,7 @@ from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
 __all__ = ["IKSolution", "ik", "ik_bounds"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+_INLINE = dict(_JIT, inline="always")
 #: draws per round of the search; the usable ones of a round are tried smallest roll error first
 ROUND = 16
 #: refinements tried per round (the draws of smallest residual)
@@ -155,7 +156,7 @@ def ik_bounds(chain: Chain) -> np.ndarray:
 BOX_MARGIN = 1e-6
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
     """Residual of the coordinates u: res[0] the roll error (0 unless ``roll``), res[1 + k] and
     res[1 + n + k] how far beta_k, gamma_k lie outside the box shrunk by BOX_MARGIN. False if the
@@ -165,7 +166,7 @@ def _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
     return _residual_of(params, t, p, beta, gamma, rot, roll, res)
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _residual_of(params, t, p, beta, gamma, rot, roll, res):
     """:func:`_residual` of the configuration already built in ``p``."""
     n = params.shape[1]
@@ -179,7 +180,7 @@ def _residual_of(params, t, p, beta, gamma, rot, roll, res):
     return np.isfinite(r)
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _done(res, tol):
     """The roll within tol and every angle inside the box by at least 0.9 BOX_MARGIN."""
     if not abs(res[0]) <= tol:
@@ -190,7 +191,7 @@ def _done(res, tol):
     return True
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _sq(res):
     s = 0.0
     for k in range(res.shape[0]):
@@ -312,20 +313,21 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
     return _done(res, tol)
 
 
-@njit(**_JIT)
-def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, tol, ctr, out):
+@njit(**_INLINE)
+def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, tol, ctr, op, ob, og,
+               osec):
     """From the angles of a configuration built by the closed form: :func:`gsj_core.ik_joint.close_pose`,
     then the distances and branches of the centres reached and the verdict of
-    :func:`gsj_core.kernels.solve_target` on them, written into ``out`` (the Solution row views p, beta,
-    gamma, section_feasible). Returns (success: errors <= 0.1 tol and within the box, then
+    :func:`gsj_core.kernels.solve_target` on them, written into ``op``, ``ob``, ``og``, ``osec`` (the
+    Solution row's p, beta, gamma, section_feasible). Returns (success: errors <= 0.1 tol and within the box, then
     solve_target's tuple). ``dist`` and ``br`` hold the distances and branches; beta, gamma and p are
     overwritten."""
-    if not close_pose(params, goal, not roll, beta, gamma, p, jw, a6, vec, trial, held, JOINT_ITERS, JOINT_TOL,
-                      ctr) <= JOINT_TOL:
+    if not close_pose_in(params, goal, not roll, beta, gamma, p, jw, a6, vec, trial, held, JOINT_ITERS, JOINT_TOL,
+                         ctr) <= JOINT_TOL:
         return False, (False, False, False, np.nan, np.nan, np.nan)
     distances_of_centres(p, dist, br)                 # p: the centres of the angles returned
     ctr[0] += 1
-    v = solve_target(params, t, dist, br, out[0], out[1], out[2], rot, out[3])
+    v = solve_target(params, t, dist, br, op, ob, og, rot, osec)
     feas, degen, within, rr, pe, ae = v
     return within and pe <= 0.1 * tol and ae <= 0.1 * tol and (abs(rr) <= 0.1 * tol or not roll), v
 
@@ -382,16 +384,20 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
     trial = np.empty((2, n))
     held = np.empty(2 * n, np.bool_)
     jr = 2 * n + 3 * (n + 1)
-    dist_out = fout[:, 5 * n + 6:]
-    br_out = bout[:, n + 1:2 * n - 1]
+    t = np.empty(16)                                  # the target and its Solution row, local (no views per
+    bits = t.view(np.uint64)                          # target or draw: each costs reference counting)
+    op = np.empty((n + 1, 3))
+    ob = np.empty(n)
+    og = np.empty(n)
+    osec = np.empty(n - 2, np.bool_)
+    du = np.empty(m)                                  # the draw being built
+    dbr = np.empty(n - 2, np.bool_)
     for b in range(tip.shape[0]):
-        t = tip[b]
-        f = fout[b]                                   # the Solution row, written in place
-        out = (f[2 * n:jr].reshape((n + 1, 3)), f[:n], f[n:2 * n], bout[b, 3:])
+        for k in range(16):
+            t[k] = tip[b, k]
         verdict = (False, False, False, np.nan, np.nan, np.nan)
         ctr[0] = 0
         state[0] = np.uint64(seed)
-        bits = t.view(np.uint64)
         for k in range(12):                           # the stream: seed and the pose's own bits
             splitmix_uniform(state)
             state[0] ^= bits[k]
@@ -412,36 +418,39 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
                 a += 1
                 inscribed = a <= samples // 2
                 for k in range(n - 2):
-                    cand_br[kept, k] = splitmix_uniform(state) < 0.5
+                    dbr[k] = splitmix_uniform(state) < 0.5
                     lo = (bnd[4, k] - bnd[0, k]) / (bnd[1, k] - bnd[0, k]) if inscribed else 0.0
-                    cand_u[kept, 2 * k] = lo + (1.0 - lo) * splitmix_uniform(state)
+                    du[2 * k] = lo + (1.0 - lo) * splitmix_uniform(state)
                     if 2 * k + 1 < m:
-                        cand_u[kept, 2 * k + 1] = splitmix_uniform(state)
+                        du[2 * k + 1] = splitmix_uniform(state)
                 if a == 4:                            # the fourth draw: every distance at its largest
                     for k in range(m):                # (the stretched arm, the only answer at full reach)
-                        cand_u[kept, k] = 1.0
+                        du[k] = 1.0
                 if a % 2 == 1 or a == 2:              # around a reference curve (module doc)
                     s0 = chord * (0.5 + splitmix_uniform(state))
                     s1 = chord * (0.5 + splitmix_uniform(state))
                     reference_curve(params, t, s0, s1, ref)
-                    if not (coords_near(params, bnd, t, ref, cand_u[kept], cand_br[kept], p, dist, ctr)
+                    if not (coords_near(params, bnd, t, ref, du, dbr, p, dist, ctr)
                             and _residual_of(params, t, p, beta, gamma, rot, roll, res)):
                         continue
-                elif not _residual(params, bnd, t, cand_u[kept], cand_br[kept], p, dist, ctr, beta, gamma, rot, roll,
-                                   res):
+                elif not _residual(params, bnd, t, du, dbr, p, dist, ctr, beta, gamma, rot, roll, res):
                     continue
+                for k in range(m):                    # kept for the fallback
+                    cand_u[kept, k] = du[k]
+                for k in range(n - 2):
+                    cand_br[kept, k] = dbr[k]
                 cand_r[kept] = _sq(res)
                 cand_in[kept] = _done(res, np.inf)
                 kept += 1
                 if not roll and cand_in[kept - 1]:    # within the box: position and approach are met
                     for k in range(m):
-                        u[k] = cand_u[kept - 1, k]
+                        u[k] = du[k]
                     for k in range(n - 2):
-                        br[k] = cand_br[kept - 1, k]
+                        br[k] = dbr[k]
                     found = True
                     break
                 ok, verdict = _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot,
-                                         tol, ctr, out)
+                                         tol, ctr, op, ob, og, osec)
                 if ok:
                     found = True
                     joint = True
@@ -468,19 +477,25 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
         if found:
             if not joint:
                 build(params, bnd, t, u, br, p, dist, ctr)
-            for k in range(m):
-                dist_out[b, k] = dist[k]
         else:
             for k in range(m):
-                dist_out[b, k] = np.nan
-        for k in range(n - 2):
-            br_out[b, k] = br[k]
-        if not joint:                                 # (a joint-space answer was judged into the row already)
-            verdict = solve_target(params, t, dist_out[b], br, out[0], out[1], out[2], rot, out[3])
+                dist[k] = np.nan
+        if not joint:                                 # (a joint-space answer was judged already)
+            verdict = solve_target(params, t, dist, br, op, ob, og, rot, osec)
         feas, degen, within, rr, pe, ae = verdict
-        f = fout[b]
-        f[jr], f[jr + 1], f[jr + 2] = rr, pe, ae
+        for k in range(n):                            # the Solution row (layout of IKSolution.VIEWS)
+            fout[b, k] = ob[k]
+            fout[b, n + k] = og[k]
+        for k in range(n + 1):
+            for e in range(3):
+                fout[b, 2 * n + 3 * k + e] = op[k, e]
+        fout[b, jr], fout[b, jr + 1], fout[b, jr + 2] = rr, pe, ae
+        for k in range(m):
+            fout[b, 5 * n + 6 + k] = dist[k]
         bout[b, 0], bout[b, 1], bout[b, 2] = feas, degen, within
+        for k in range(n - 2):
+            bout[b, 3 + k] = osec[k]
+            bout[b, n + 1 + k] = br[k]
         bout[b, 2 * n - 1] = within and pe <= tol and ae <= tol and (abs(rr) <= tol or not roll)
 
 

@@ -55,7 +55,7 @@ def _range_to_circle(cx, cy, cz, ax, ay, az, rad, qx, qy, qz):
     return np.sqrt(max(base - two, 0.0)), np.sqrt(max(base + two, 0.0))
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def _section_range(params, bnd, p, i, k, lv):
     """The interval the coordinate of section i draws from, given the centres already placed.
 
@@ -90,7 +90,7 @@ def _section_range(params, bnd, p, i, k, lv):
     return True, lo, hi
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def build(params, bnd, t, u, br, p, dist, ctr):
     """Place O_{n-1} .. O_1 (Eq. 4, 7-9) from the coordinates ``u`` in [0, 1] (module doc).
 
@@ -146,7 +146,7 @@ def build(params, bnd, t, u, br, p, dist, ctr):
     return True
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def reference_curve(params, t, s0, s1, ref):
     """Reference centres along a cubic Hermite curve from O_0 to O_{n-1} (the shape to draw around).
 
@@ -173,23 +173,32 @@ def reference_curve(params, t, s0, s1, ref):
     total = 0.0
     for k in range(n - 1):
         total += params[0, k]
-    # the curve's arc length at SAMPLES + 1 parameters (the reference points are spaced by arc length)
-    arc = np.empty(_CURVE_SAMPLES + 1)
-    arc[0] = 0.0
+    # the curve's arc length over SAMPLES chords (the reference points are spaced by arc length); summed once
+    # for the whole curve, then again chord by chord while walking to each point (no scratch array: the
+    # same sums in the same order)
     x0 = y0 = z0 = 0.0
+    length = 0.0
     for j in range(1, _CURVE_SAMPLES + 1):
         x1, y1, z1 = _hermite(j / _CURVE_SAMPLES, s0, s1, qx, qy, qz, ax, ay, az)
-        arc[j] = arc[j - 1] + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+        length = length + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
         x0, y0, z0 = x1, y1, z1
+    x0 = y0 = z0 = 0.0                                 # the chord (j, j + 1) and the arc length at both ends
+    x1, y1, z1 = _hermite(1 / _CURVE_SAMPLES, s0, s1, qx, qy, qz, ax, ay, az)
+    arc0 = 0.0
+    arc1 = arc0 + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
     acc = 0.0
     j = 0
     for k in range(1, n - 1):
         acc += params[0, k - 1]
-        want = acc / total * arc[_CURVE_SAMPLES]
-        while j < _CURVE_SAMPLES - 1 and arc[j + 1] < want:
+        want = acc / total * length
+        while j < _CURVE_SAMPLES - 1 and arc1 < want:
             j += 1
-        seg = arc[j + 1] - arc[j]
-        s = (j + ((want - arc[j]) / seg if seg > 0 else 0.0)) / _CURVE_SAMPLES
+            x0, y0, z0 = x1, y1, z1
+            x1, y1, z1 = _hermite((j + 1) / _CURVE_SAMPLES, s0, s1, qx, qy, qz, ax, ay, az)
+            arc0 = arc1
+            arc1 = arc0 + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+        seg = arc1 - arc0
+        s = (j + ((want - arc0) / seg if seg > 0 else 0.0)) / _CURVE_SAMPLES
         ref[k, 0], ref[k, 1], ref[k, 2] = _hermite(s, s0, s1, qx, qy, qz, ax, ay, az)
 
 
@@ -205,7 +214,7 @@ def _hermite(s, s0, s1, qx, qy, qz, ax, ay, az):
     return h01 * qx + h11 * s1 * ax, h01 * qy + h11 * s1 * ay, h10 * s0 + h01 * qz + h11 * s1 * az
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def coords_near(params, bnd, t, ref, u, br, p, dist, ctr):
     """The coordinates u and branches whose configuration follows the reference centres ``ref``.
 

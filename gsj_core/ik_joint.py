@@ -15,7 +15,7 @@ on them gives the verdict: the closed form, not this iteration, decides a succes
   geometric Jacobian.
 * :func:`gram6` : the damped 6 x 6 Gram matrix J J^T + mu I of the free joints' columns.
 * :func:`ldl_solve6` : its 6 x 6 damped normal equations, L D L^T.
-* :func:`close_pose` : the iteration.
+* :func:`close_pose`, :func:`close_pose_in` : the iteration (the latter with its scratch given).
 * :func:`distances_of_centres` : joint centres -> distances and branches (paper order).
 
 Compiled with ``cache=True`` like gsj_core.kernels; the chain enters as
@@ -29,12 +29,12 @@ from numba import njit
 
 from .elementary import sin_cos
 
-__all__ = ["tool_frame", "pose_jacobian", "gram6", "ldl_solve6", "close_pose", "distances_of_centres"]
+__all__ = ["tool_frame", "pose_jacobian", "gram6", "ldl_solve6", "close_pose", "close_pose_in", "distances_of_centres"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def tool_frame(t, goal):
     """The goal frame of target ``t``: a = its normalized approach, n = its n made perpendicular to a.
 
@@ -292,11 +292,36 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
     float
         |err| of the angles left in ``beta``, ``gamma``.
     """
+    q = 2 * beta.shape[0]
+    if jac.shape[0] < 12:
+        return close_pose_in(params, goal, free_roll, beta, gamma, p, np.empty((12, q)), a, vec, trial, held, iters, tol,
+                           ctr)
+    return close_pose_in(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held, iters, tol, ctr)
+
+
+@njit(**_JIT, _nrt=False)
+def close_pose_in(params, goal, free_roll, beta, gamma, p, buf, a, vec, trial, held, iters, tol, ctr):
+    """:func:`close_pose` with a (12, 2n) Jacobian scratch ``buf`` (the iterate's rows 0-5, the trial's 6-11).
+
+    Compiled without numba's reference counting (``_nrt=False``: it allocates nothing and keeps no array
+    beyond the call), so that a call does not pay an atomic increment and decrement per array argument.
+
+    Parameters
+    ----------
+    params, goal, free_roll, beta, gamma, p, a, vec, trial, held, iters, tol, ctr
+        As :func:`close_pose`.
+    buf : numpy.ndarray
+        (12, 2n) float scratch.
+
+    Returns
+    -------
+    float
+        As :func:`close_pose`.
+    """
     n = beta.shape[0]
     q = 2 * n
     err, terr, y = vec[0], vec[1], vec[2]
     tb, tg = trial[0], trial[1]
-    buf = jac if jac.shape[0] >= 12 else np.empty((12, q))
     jac, jt = buf[0:6], buf[6:12]                     # the iterate's Jacobian and the trial's
     for k in range(n):                                # the start clamped into the box; what was outside is held
         lo, hi = params[3, k], params[4, k]
@@ -384,7 +409,7 @@ def close_pose(params, goal, free_roll, beta, gamma, p, jac, a, vec, trial, held
     return np.sqrt(cost)
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def distances_of_centres(p, dist, br):
     """The inverse map of Eq. (7)-(9): joint centres -> distances (paper order) and branches.
 

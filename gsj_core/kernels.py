@@ -295,7 +295,7 @@ def _joint_rotation_of(atan2):
 joint_rotation, _joint_rotation_v = _with_atan2(_joint_rotation_of)
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def angles_target(params, p, beta, gamma, rot):
     """Eq. (17)-(19) and (6) from the centres ``p`` (n+1, 3), with the forward kinematics of those angles.
 
@@ -428,7 +428,7 @@ def _tool_errors_of(atan2):
 tool_errors_of, _tool_errors_of_v = _with_atan2(_tool_errors_of)
 
 
-@njit(**_JIT)
+@njit(**_JIT, _nrt=False)
 def solve_target(params, t, dist, br, p, beta, gamma, rot, sec_ok):
     """The closed form for one target (Eq. 4, 7-9 for i = n-2 .. 1, 17-19, 6).
 
