@@ -63,7 +63,8 @@ from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
 __all__ = ["IKSolution", "ik", "ik_bounds"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
-_INLINE = dict(_JIT, inline="always")
+#: the kernels called per draw allocate nothing: compiled without reference counting (module doc)
+_BARE = dict(_JIT, _nrt=False)
 #: draws per round of the search; the usable ones of a round are tried smallest roll error first
 ROUND = 16
 #: refinements tried per round (the draws of smallest residual)
@@ -156,7 +157,7 @@ def ik_bounds(chain: Chain) -> np.ndarray:
 BOX_MARGIN = 1e-6
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
     """Residual of the coordinates u: res[0] the roll error (0 unless ``roll``), res[1 + k] and
     res[1 + n + k] how far beta_k, gamma_k lie outside the box shrunk by BOX_MARGIN. False if the
@@ -166,7 +167,7 @@ def _residual(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, res):
     return _residual_of(params, t, p, beta, gamma, rot, roll, res)
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _residual_of(params, t, p, beta, gamma, rot, roll, res):
     """:func:`_residual` of the configuration already built in ``p``."""
     n = params.shape[1]
@@ -180,7 +181,7 @@ def _residual_of(params, t, p, beta, gamma, rot, roll, res):
     return np.isfinite(r)
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _done(res, tol):
     """The roll within tol and every angle inside the box by at least 0.9 BOX_MARGIN."""
     if not abs(res[0]) <= tol:
@@ -191,7 +192,7 @@ def _done(res, tol):
     return True
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _sq(res):
     s = 0.0
     for k in range(res.shape[0]):
@@ -313,7 +314,7 @@ def _refine(params, bnd, t, u, br, p, dist, ctr, beta, gamma, rot, roll, tol, it
     return _done(res, tol)
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _joint_try(params, t, goal, roll, beta, gamma, p, jw, a6, vec, trial, held, dist, br, rot, tol, ctr, op, ob, og,
                osec):
     """From the angles of a configuration built by the closed form: :func:`gsj_core.ik_joint.close_pose`,
