@@ -16,9 +16,12 @@ import math
 import numpy as np
 from numba import njit
 
-from .ik_joint import ldl_solve6
+from .ik_joint import gram6, ldl_solve6
 
 __all__ = ["dls_batch"]
+
+#: gram6's mask, unused here (every column counts)
+_NONE_HELD = np.zeros(0, np.bool_)
 
 
 @njit(cache=True, error_model="numpy")
@@ -62,12 +65,7 @@ def _errors_and_step(lengths, ca, sa, q, tp, ta, lam2, jac, res, step):
         jac[0, j], jac[1, j], jac[2, j] = wy * lz - wz * ly, wz * lx - wx * lz, wx * ly - wy * lx
         jac[3, j], jac[4, j], jac[5, j] = wy * c2z - wz * c2y, wz * c2x - wx * c2z, wx * c2y - wy * c2x
     a = np.empty((6, 6))
-    for i in range(6):
-        for j in range(i + 1):
-            s = 0.0
-            for k in range(2 * n):
-                s += jac[i, k] * jac[j, k]
-            a[i, j] = s + (lam2 if i == j else 0.0)
+    gram6(jac, _NONE_HELD, False, lam2, a)                                # J J^T + lambda^2 I, lower triangle
     x = res[:6].copy()                                                    # e, solved in place
     ldl_solve6(a, x)                      # (J J^T + lambda^2 I) x = e; positive definite: damping > 0
     for k in range(2 * n):                                                # dq = J^T x
