@@ -41,6 +41,11 @@ trying each draw at once and stopping at the first success:
 
 Each target has its own random stream (splitmix64 of the seed and the bits of the pose), so the answer
 for a pose does not depend on the batch it was solved in, nor on its place there.
+
+The kernels called per draw (here, in gsj_core.ik_coords, gsj_core.ik_joint and gsj_core.kernels) are
+compiled with numba's ``_nrt=False``: they allocate nothing and keep no array, so a call does not
+increment and decrement the reference count of each array argument (atomic operations), and
+:func:`ik_batch` works on local scratch (no array view per target or draw).
 """
 
 from __future__ import annotations
@@ -63,7 +68,7 @@ from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
 __all__ = ["IKSolution", "ik", "ik_bounds"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
-#: the kernels called per draw allocate nothing: compiled without reference counting (module doc)
+#: the kernels called per draw, compiled without reference counting (module doc)
 _BARE = dict(_JIT, _nrt=False)
 #: draws per round of the search; the usable ones of a round are tried smallest roll error first
 ROUND = 16
