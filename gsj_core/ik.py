@@ -60,7 +60,7 @@ from ._validate import POSE_TOL, float_array, trailing_shape
 from .chain import Chain
 from .distances import distance_bounds
 from .ik_joint import close_pose_in, distances_of_centres, tool_frame
-from .ik_coords import build, coords_near, reference_curve, splitmix_uniform
+from .ik_coords import CURVE_SAMPLES, build, coords_near, reference_curve_in, splitmix_uniform
 from .kernels import (INPUT_OK, angles_target, chain_params, check_inputs, place_tip, solve_target, tool_errors,
                       within_box)
 from .solve import Solution, buffer_column, buffer_scalar, solution_from_buffers
@@ -397,6 +397,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
     og = np.empty(n)
     osec = np.empty(n - 2, np.bool_)
     du = np.empty(m)                                  # the draw being built
+    arc = np.empty(CURVE_SAMPLES + 1)                 # reference_curve_in's scratch
     dbr = np.empty(n - 2, np.bool_)
     for b in range(tip.shape[0]):
         for k in range(16):
@@ -435,7 +436,7 @@ def ik_batch(params, bnd, tip, seed, roll, samples, tol, fout, bout, iout):
                 if a % 2 == 1 or a == 2:              # around a reference curve (module doc)
                     s0 = chord * (0.5 + splitmix_uniform(state))
                     s1 = chord * (0.5 + splitmix_uniform(state))
-                    reference_curve(params, t, s0, s1, ref)
+                    reference_curve_in(params, t, s0, s1, ref, arc)
                     if not (coords_near(params, bnd, t, ref, du, dbr, p, dist, ctr)
                             and _residual_of(params, t, p, beta, gamma, rot, roll, res)):
                         continue

@@ -2,7 +2,7 @@
 
 * :func:`build` : the configuration of coordinates u (Eq. 4, 7-9; the intervals of Eq. 10-11 given
   the centres already placed), the never-miss draws of :func:`gsj_core.ik` (its module doc).
-* :func:`reference_curve`, :func:`coords_near` : the reference-curve draws for long arms: centres along
+* :func:`reference_curve` (:func:`reference_curve_in`), :func:`coords_near` : the reference-curve draws for long arms: centres along
   a cubic Hermite curve from O_0 to O_{n-1}, and the coordinates and branches that follow them.
 * :func:`splitmix_uniform` : the per-target random stream.
 
@@ -17,7 +17,7 @@ from numba import njit
 
 from .kernels import place_section, place_tip
 
-__all__ = ["build", "reference_curve", "coords_near", "splitmix_uniform"]
+__all__ = ["build", "reference_curve", "reference_curve_in", "coords_near", "splitmix_uniform", "CURVE_SAMPLES"]
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -146,7 +146,7 @@ def build(params, bnd, t, u, br, p, dist, ctr):
     return True
 
 
-@njit(**_JIT, _nrt=False)
+@njit(**_JIT)
 def reference_curve(params, t, s0, s1, ref):
     """Reference centres along a cubic Hermite curve from O_0 to O_{n-1} (the shape to draw around).
 
@@ -165,6 +165,21 @@ def reference_curve(params, t, s0, s1, ref):
     ref : numpy.ndarray
         (n+1, 3) output (rows 0 .. n-1 written).
     """
+    reference_curve_in(params, t, s0, s1, ref, np.empty(CURVE_SAMPLES + 1))
+
+
+@njit(**_JIT, _nrt=False)
+def reference_curve_in(params, t, s0, s1, ref, arc):
+    """:func:`reference_curve` with its scratch given (compiled without reference counting, as
+    gsj_core.ik's kernels called per draw).
+
+    Parameters
+    ----------
+    params, t, s0, s1, ref
+        As :func:`reference_curve`.
+    arc : numpy.ndarray
+        (CURVE_SAMPLES + 1,) float scratch: the curve's arc length at the ends of its chords.
+    """
     n = params.shape[1]
     place_tip(params, t, ref)
     inv_a = 1.0 / np.sqrt(t[2] * t[2] + t[6] * t[6] + t[10] * t[10])
@@ -173,37 +188,27 @@ def reference_curve(params, t, s0, s1, ref):
     total = 0.0
     for k in range(n - 1):
         total += params[0, k]
-    # the curve's arc length over SAMPLES chords (the reference points are spaced by arc length); summed once
-    # for the whole curve, then again chord by chord while walking to each point (no scratch array: the
-    # same sums in the same order)
+    # the curve's arc length at SAMPLES + 1 parameters (the reference points are spaced by arc length)
+    arc[0] = 0.0
     x0 = y0 = z0 = 0.0
-    length = 0.0
-    for j in range(1, _CURVE_SAMPLES + 1):
-        x1, y1, z1 = _hermite(j / _CURVE_SAMPLES, s0, s1, qx, qy, qz, ax, ay, az)
-        length = length + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+    for j in range(1, CURVE_SAMPLES + 1):
+        x1, y1, z1 = _hermite(j / CURVE_SAMPLES, s0, s1, qx, qy, qz, ax, ay, az)
+        arc[j] = arc[j - 1] + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
         x0, y0, z0 = x1, y1, z1
-    x0 = y0 = z0 = 0.0                                 # the chord (j, j + 1) and the arc length at both ends
-    x1, y1, z1 = _hermite(1 / _CURVE_SAMPLES, s0, s1, qx, qy, qz, ax, ay, az)
-    arc0 = 0.0
-    arc1 = arc0 + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
     acc = 0.0
     j = 0
     for k in range(1, n - 1):
         acc += params[0, k - 1]
-        want = acc / total * length
-        while j < _CURVE_SAMPLES - 1 and arc1 < want:
+        want = acc / total * arc[CURVE_SAMPLES]
+        while j < CURVE_SAMPLES - 1 and arc[j + 1] < want:
             j += 1
-            x0, y0, z0 = x1, y1, z1
-            x1, y1, z1 = _hermite((j + 1) / _CURVE_SAMPLES, s0, s1, qx, qy, qz, ax, ay, az)
-            arc0 = arc1
-            arc1 = arc0 + np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
-        seg = arc1 - arc0
-        s = (j + ((want - arc0) / seg if seg > 0 else 0.0)) / _CURVE_SAMPLES
+        seg = arc[j + 1] - arc[j]
+        s = (j + ((want - arc[j]) / seg if seg > 0 else 0.0)) / CURVE_SAMPLES
         ref[k, 0], ref[k, 1], ref[k, 2] = _hermite(s, s0, s1, qx, qy, qz, ax, ay, az)
 
 
 #: the reference curve's arc length is summed over this many chords
-_CURVE_SAMPLES = 16
+CURVE_SAMPLES = 16
 
 
 @njit(**_JIT)
