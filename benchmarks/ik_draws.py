@@ -116,15 +116,21 @@ def errors_by_step(chain, starts, steps=9):
     return out
 
 
+def targets(n: int, count: int):
+    """bench_peers' targets: the arm (the paper's for n = 5, else uniform) and (count, 4, 4) tool poses of
+    random angles uniform in +-24 deg (seed 0)."""
+    chain = gsj_core.Chain.paper() if n == 5 else gsj_core.Chain.uniform(n)
+    lim = np.deg2rad(24.0)
+    beta, gamma = np.random.default_rng(0).uniform(-lim, lim, (2, count, n))
+    return chain, gsj_core.forward(chain, beta, gamma)[:, -1]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=5)
     ap.add_argument("--targets", type=int, default=2000)
     args = ap.parse_args(argv)
-    chain = gsj_core.Chain.paper() if args.n == 5 else gsj_core.Chain.uniform(args.n)
-    lim = np.deg2rad(24.0)
-    beta, gamma = np.random.default_rng(0).uniform(-lim, lim, (2, args.targets, args.n))
-    pose = gsj_core.forward(chain, beta, gamma)[:, -1]
+    chain, pose = targets(args.n, args.targets)
     sol = gsj_core.ik(chain, pose, seed=0)
     records, per, starts = replay(chain, pose)
     bad = int(np.sum((per[:, 0] != sol.attempts) | (per[:, 1] != sol.evaluations)))
