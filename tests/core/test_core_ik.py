@@ -225,3 +225,40 @@ def test_reference_curve_points_lie_on_the_hermite_curve_spaced_by_length(n, s0,
     assert np.linalg.norm(curve[near] - ref[1:n - 1], axis=1).max() < 1e-4        # on the curve
     want = np.cumsum(c.lengths[:n - 2]) / c.lengths[:n - 1].sum()
     np.testing.assert_allclose(arc[near] / arc[-1], want, atol=0.01)            # 32-chord arc length
+
+
+def test_ik_per_draw_kernels_have_no_reference_counting(tmp_path):
+    """The public kernels that ik calls per draw are compiled without numba's reference counting (they
+    allocate nothing; otherwise each call increments and decrements the count of its array arguments,
+    atomically): their own compiled bodies call neither NRT_incref nor NRT_decref. Compiled afresh in a
+    subprocess with an empty numba cache (numba shows no LLVM IR for cached code); the close_pose
+    wrapper, which allocates, is the control that does."""
+    import os
+    import subprocess
+    import sys
+    code = ("import re, gsj_core as G, gsj_core.paper\n"
+            "from gsj_core import ik_coords as C, ik_joint as J, kernels as K\n"
+            "c = G.Chain.paper()\n"
+            "G.ik(c, gsj_core.paper.tip_pose(), seed=0)\n"
+            "w = (np.empty((6, 10)), np.empty((6, 6)), np.empty((3, 6)), np.empty((2, 5)), np.empty(10, bool))\n"
+            "g = np.empty(12); J.tool_frame(np.ascontiguousarray(gsj_core.paper.tip_pose().reshape(16)), g)\n"
+            "J.close_pose(K.chain_params(c), g, False, np.zeros(5), np.zeros(5), np.empty((6, 3)), *w, 3, 1e-12,\n"
+            "             np.zeros(1, np.int64))\n"
+            "for f in (J.close_pose_in, C.build, C.coords_near, C.reference_curve_in, K.solve_target,\n"
+            "          K.angles_target, J.distances_of_centres, J.tool_frame, J.close_pose):\n"
+            "    name = f.__name__\n"
+            "    for block in re.split(r'\\n(?=define )', f.inspect_llvm(f.signatures[0])):\n"
+            "        head = block.split('\\n', 1)[0]\n"
+            "        m = re.search(r'@\"?([^\"(]+)', head)\n"
+            "        if not head.startswith('define') or 'cpython' in head or 'cfunc' in head or m is None:\n"
+            "            continue\n"
+            "        if re.sub(r'B\\d+v\\d+B.*', '', m.group(1)).endswith(str(len(name)) + name):\n"
+            "            print(name, block.count('@NRT_incref') + block.count('@NRT_decref'))\n"
+            "            break\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", "import numpy as np\n" + code], env=env, capture_output=True,
+                         text=True, check=True)
+    counts = dict((name, int(k)) for name, k in (line.split() for line in out.stdout.splitlines()))
+    assert len(counts) == 9, out.stdout
+    assert counts.pop("close_pose") > 0, out.stdout                  # the control: it allocates, so it counts
+    assert all(k == 0 for k in counts.values()), counts
