@@ -58,3 +58,42 @@ def test_policy_backtracks_an_earlier_bend_into_the_joint_box():
         assert prob.check(c.joints).collides is False
     with pytest.raises(UserError, match="backtrack"):
         make_planner("policy", backtrack=-1)
+
+
+@settings(max_examples=25, deadline=None)
+@given(world=st.integers(0, 199), seed=st.integers(0, 2 ** 31))
+def test_backtracked_arms_are_arms_inside_the_box(world, seed):
+    """Random rollouts (uniform actions) of the 8-joint arm on validation worlds: whenever
+    backtrack_into_box returns an arm, it is inside the joint box (gsj_core's angles), keeps every joint
+    the move did not touch, keeps the link lengths, and is the closed form's configuration for its own
+    distances and branches (gsj_core.solve)."""
+    from gsj_core import Chain, angles_from_joints, distances_from_joints, solve
+    from gsj_env import Problem, worlds
+    from agents.planners.base import Walk
+    from agents.planners.box_repair import backtrack_into_box, last_bends_in_box
+
+    chain = Chain.from_file(SNAKE8)
+    rng = np.random.default_rng(seed)
+    with Problem(worlds.suite("validation", chain=chain)[world], chain) as prob:
+        J, steps = prob.start(), []
+        for section in prob.sections:
+            a = rng.uniform(-1, 1, 3)
+            pl = prob.place(section, J, a)
+            if not pl.ok:
+                return                                   # a dead end: nothing to repair
+            steps.append((J, a))
+            J = prob.with_joint(J, section, pl.joint)
+        if Walk.within_limits_many(prob, J[None])[0] or len(last_bends_in_box(prob, steps[-1][0], steps[-1][1], 8)):
+            return                                       # inside already, or the last bend suffices
+        moved, back = backtrack_into_box(prob, steps, 8, 5)
+        if moved is None:
+            assert back is None
+            return
+        assert 2 <= back <= chain.n - 2
+        beta, gamma = angles_from_joints(chain, moved)
+        assert chain.within_limits(beta, gamma)
+        np.testing.assert_array_equal(moved[back + 1:], J[back + 1:])
+        assert np.allclose(np.linalg.norm(np.diff(moved, axis=0), axis=1), chain.lengths, atol=1e-9)
+        d, br = distances_from_joints(chain, moved)
+        sol = solve(chain, prob.target, d, br)
+        assert sol.feasible and np.abs(sol.joints - moved).max() < 1e-7
