@@ -1,7 +1,9 @@
 """Run control of ``gsj train``: signals turned into a clean stop, and the files of a run folder to resume.
 
 :func:`interrupt_on_signals` makes SIGTERM stop a training as Ctrl-C does (a KeyboardInterrupt that
-:func:`agents.train.train` catches to save the model); :func:`signals_ignored` protects the saving.
+:func:`agents.train.train` catches to save the model); :func:`signals_deferred` holds a signal until a file
+being written inside it is complete (the checkpoints and best models saved during the training:
+:func:`saves_finish_first`), and :func:`signals_ignored` protects the final saving.
 """
 
 from __future__ import annotations
@@ -14,14 +16,19 @@ import threading
 
 from .errors import UserError
 
-__all__ = ["interrupt_on_signals", "signals_ignored", "run_model", "zip_timesteps"]
+__all__ = ["interrupt_on_signals", "signals_deferred", "saves_finish_first", "signals_ignored", "run_model",
+           "zip_timesteps"]
+
+#: inside :func:`signals_deferred` blocks (depth) and the signal that arrived there, if any
+_DEFERRED = {"depth": 0, "pending": None}
 
 
 @contextlib.contextmanager
 def interrupt_on_signals():
-    """Context manager: SIGTERM raises KeyboardInterrupt (as SIGINT does) inside the block.
+    """Context manager: SIGINT and SIGTERM raise KeyboardInterrupt inside the block (at once, or at the
+    end of a :func:`signals_deferred` block they arrive in).
 
-    The old handler is restored afterwards. Outside the main thread (where Python cannot set handlers)
+    The old handlers are restored afterwards. Outside the main thread (where Python cannot set handlers)
     the block runs unchanged.
 
     Yields
@@ -33,13 +40,70 @@ def interrupt_on_signals():
         return
 
     def _raise(signum, frame):
+        if _DEFERRED["depth"]:
+            _DEFERRED["pending"] = signum
+            return
         raise KeyboardInterrupt(f"signal {signum}")
 
-    old = signal.signal(signal.SIGTERM, _raise)
+    old = {sig: signal.signal(sig, _raise) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def signals_deferred():
+    """Context manager: inside :func:`interrupt_on_signals`, a SIGINT or SIGTERM arriving in the block is
+    held until the block has run to its end, then raised as KeyboardInterrupt (a zip being written is
+    completed, not cut off with a corrupt file and an error that hides the interrupt).
+
+    Yields
+    ------
+    None
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On leaving the block, when a signal arrived inside it.
+    """
+    _DEFERRED["depth"] += 1
+    signum = None
+    try:
+        yield
+    finally:
+        _DEFERRED["depth"] -= 1
+        if not _DEFERRED["depth"]:                   # the outermost block: the held signal is this one's
+            signum, _DEFERRED["pending"] = _DEFERRED["pending"], None
+    if signum is not None:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+
+def saves_finish_first(algorithm: type) -> type:
+    """A subclass of a Stable-Baselines3 algorithm whose ``save`` runs inside :func:`signals_deferred`.
+
+    The checkpoints and the best model written during ``learn`` (by SB3's callbacks, through ``save``)
+    are then complete when Ctrl-C or SIGTERM stops the training; the zip is the algorithm's own.
+
+    Parameters
+    ----------
+    algorithm : type
+        E.g. ``stable_baselines3.PPO``.
+
+    Returns
+    -------
+    type
+        The subclass (same name; ``load`` returns instances of it).
+    """
+
+    class Saving(algorithm):
+        def save(self, *args, **kwargs):
+            with signals_deferred():
+                return super().save(*args, **kwargs)
+
+    Saving.__name__ = Saving.__qualname__ = algorithm.__name__
+    return Saving
 
 
 @contextlib.contextmanager

@@ -35,7 +35,7 @@ from .errors import UserError
 from .metadata import metadata_path, read_metadata
 from .model import chain_dict, export_numpy, observation_probe
 from .pathmodel import path_observation_probe
-from .runs import interrupt_on_signals, run_model, signals_ignored, zip_timesteps
+from .runs import interrupt_on_signals, run_model, saves_finish_first, signals_ignored, zip_timesteps
 from .zoo import import_path, load_hyperparams, split_hyperparams
 
 __all__ = ["DEFAULT_ENV", "ENV_IDS", "EVAL_SUITE", "TrainSettings", "TrainResult", "train", "make_env",
@@ -420,6 +420,8 @@ def train(s: TrainSettings) -> TrainResult:
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+
+    PPO = saves_finish_first(PPO)                # a checkpoint being written when a signal comes is completed
 
     torch.set_num_threads(1)
     hp = load_hyperparams(s.env_id, s.conf_file, s.hyperparams)

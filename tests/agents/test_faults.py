@@ -69,6 +69,43 @@ def test_signal_during_training_saves_the_model_and_resume_continues(tmp_path, s
     assert meta2["settings"]["hyperparams"]["n_steps"] == 32 and meta2["train_seconds"] >= meta["train_seconds"]
 
 
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_a_save_is_held_until_the_save_is_complete(tmp_path, sig):
+    """The race behind a training stopped while SB3's CheckpointCallback writes a zip (the interrupt used to
+    cut the zip off and surface as torch's RuntimeError, exit 3, nothing saved): a signal arriving inside
+    ``save`` of ``saves_finish_first(PPO)`` is raised once the zip is complete, and the zip loads; a signal
+    outside any deferred block still interrupts at once."""
+    from stable_baselines3 import PPO
+
+    from agents.runs import interrupt_on_signals, saves_finish_first, signals_deferred
+
+    class SignalledMidSave(saves_finish_first(PPO)):
+        def get_parameters(self):                  # called by save() while its zip is being written
+            os.kill(os.getpid(), sig)
+            return super().get_parameters()
+
+    model = SignalledMidSave("MlpPolicy", "Pendulum-v1", n_steps=32, batch_size=32, device="cpu",
+                             policy_kwargs=dict(net_arch=[8]))
+    path = tmp_path / "ckpt.zip"
+    with interrupt_on_signals():
+        with pytest.raises(KeyboardInterrupt):
+            model.save(path)
+        assert PPO.load(path, device="cpu").n_steps == 32             # complete, not cut off
+        reached = []
+        with pytest.raises(KeyboardInterrupt):
+            with signals_deferred():
+                with signals_deferred():
+                    os.kill(os.getpid(), sig)
+                    time.sleep(0.01)
+                    reached.append("inner")
+                reached.append("outer")                               # held to the outermost block's end
+        assert reached == ["inner", "outer"]
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), sig)
+            time.sleep(1.0)                                           # not deferred: at once
+    assert saves_finish_first(PPO).__name__ == "PPO"
+
+
 def test_resume_needs_a_larger_total(tmp_path):
     run = tmp_path / "run"
     T.train(T.TrainSettings(timesteps=32, out=str(run), hyperparams={"n_envs": 1, "n_steps": 32, "batch_size": 32,
