@@ -310,11 +310,10 @@ def place_batch(iv: Interval, actions: np.ndarray):
     den = st * sinA
     flat = den <= 1e-12
     safe = np.where(flat, 1.0, den)
+    lo = np.arccos(np.clip((math.cos(iv.psi_a) - ct * cosA) / safe, -1.0, 1.0))   # |phi| at psi_a
     if iv.section == 1:
-        mag = np.where(flat, 0.5 * (a1 + 1.0) * math.pi,
-                       np.arccos(np.clip((math.cos(iv.psi_a) - ct * cosA) / safe, -1.0, 1.0)))
+        mag = np.where(flat, 0.5 * (a1 + 1.0) * math.pi, lo)
     else:                                   # _phi_range, elementwise
-        lo = np.arccos(np.clip((math.cos(iv.psi_a) - ct * cosA) / safe, -1.0, 1.0))
         hi = np.arccos(np.clip((math.cos(iv.psi_b) - ct * cosA) / safe, -1.0, 1.0))
         mid = 0.5 * (lo + hi)
         swap = lo > hi
