@@ -44,6 +44,7 @@ class ChainConstants:
         if not isinstance(chain, Chain):
             raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
         self.chain = chain
+        self._last_interval = None      # (arguments, Interval) of the last interval() call
         self.n = chain.n
         self.lengths = [float(x) for x in chain.lengths]
         self.twists_cs = [(math.cos(a), math.sin(a)) for a in chain.twists]
@@ -109,10 +110,19 @@ class ChainConstants:
         Returns
         -------
         gsj_env.geometry.Interval
+            Read only: the last one is kept, and the same arguments again return the same object (an
+            observation and then a placement of one state ask for the same interval; equal floats give
+            equal intervals, so only the time changes).
         """
         i = section
-        return geo.section_interval(i, p1, p2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
-                                    self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
+        key = (i, p1[0], p1[1], p1[2], p2[0], p2[1], p2[2])
+        last = self._last_interval
+        if last is not None and last[0] == key:     # the observation, then the placement, of one state
+            return last[1]
+        iv = geo.section_interval(i, p1, p2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
+                                  self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
+        self._last_interval = (key, iv)
+        return iv
 
     def bend_excess(self, joint_index: int, theta: float) -> float:
         """Fraction of the way from the inscribed cone to the bend cone of UJ joint_index+1.

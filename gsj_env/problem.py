@@ -243,10 +243,10 @@ class Problem:
 
     def _p12(self, section, J):
         arr = _rows(J, self.n)
-        p1, p2 = arr[section + 1], arr[section + 2]
-        if not (np.all(np.isfinite(p1)) and np.all(np.isfinite(p2))):
+        p1, p2 = arr[section + 1].tolist(), arr[section + 2].tolist()
+        if not all(map(math.isfinite, p1 + p2)):
             raise ValueError(f"J: section {section} needs O_{section + 1} and O_{section + 2} placed (finite rows)")
-        return tuple(float(x) for x in p1), tuple(float(x) for x in p2)
+        return tuple(p1), tuple(p2)
 
     # ------------------------------------------------------------------ placing
     def interval(self, section: int, J) -> geo.Interval:
@@ -276,11 +276,11 @@ class Problem:
             raise ValueError(f"action: expected 3 numbers (l_v, l_O, branch) in [-1, 1], got {action!r}") from None
         if a.shape != (3,):
             raise ValueError(f"action: expected 3 numbers (l_v, l_O, branch) in [-1, 1], got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
+        a0, a1, a2 = a.tolist()
+        if not (math.isfinite(a0) and math.isfinite(a1) and math.isfinite(a2)):
             raise ValueError("action: expected finite numbers, found NaN or inf")
-        clipped = bool(np.any(np.abs(a) > 1.0))
-        a = np.clip(a, -1.0, 1.0)
-        return float(a[0]), float(a[1]), float(a[2]), clipped
+        clipped = abs(a0) > 1.0 or abs(a1) > 1.0 or abs(a2) > 1.0
+        return min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0), min(max(a2, -1.0), 1.0), clipped
 
     def _make(self, section, iv, res, clipped):
         joint, theta, phi, branch = res
@@ -474,17 +474,8 @@ class Problem:
         return self.sim.segment_clearance(a, b, self.consts.lengths[link - 1])
 
     def link_clearance(self, a, b) -> float:
-        """Clearance of the link capsule around the segment a -> b (one query, counted; validated).
-
-        Parameters
-        ----------
-        a, b : array_like
-            (3,) finite points; the capsule's length is |b - a|.
-
-        Returns
-        -------
-        float
-        """
+        """Clearance (float) of the link capsule around the segment a -> b, two (3,) finite points (its
+        length |b - a|; one query, counted; validated)."""
         a = np.asarray(a, float)
         b = np.asarray(b, float)
         if a.shape != (3,) or b.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
@@ -493,29 +484,42 @@ class Problem:
         self.query_count += 1
         return self.sim.segment_clearance(a.tolist(), b.tolist())
 
-    def links_clearance(self, A, B) -> np.ndarray:
+    def _segments(self, A, B):
+        A = np.asarray(A, float)
+        B = np.asarray(B, float)
+        if A.ndim != 2 or A.shape[1] != 3 or A.shape != B.shape:
+            raise ValueError(f"A, B: expected two arrays of shape (K, 3), got {A.shape} and {B.shape}")
+        if not (np.isfinite(A).all() and np.isfinite(B).all()):
+            raise ValueError("A, B: expected finite points")
+        self.sim.activate(self.slot)
+        self.query_count += len(A)
+        return zip(A.tolist(), B.tolist())
+
+    def links_clearance(self, A, B, bound: float | None = None) -> np.ndarray:
         """Clearance of K segments A[k] -> B[k] (K queries, counted).
 
         Parameters
         ----------
         A, B : array_like
             (K, 3) finite points each.
+        bound : float, optional
+            > COLLISION_TOL: clearances above it reported as it (cheaper; Sim.segment_clearance).
 
         Returns
         -------
         numpy.ndarray
             (K,).
         """
-        A = np.asarray(A, float)
-        B = np.asarray(B, float)
-        if A.ndim != 2 or A.shape[1] != 3 or A.shape != B.shape:
-            raise ValueError(f"A, B: expected two arrays of shape (K, 3), got {A.shape} and {B.shape}")
-        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
-            raise ValueError("A, B: expected finite points")
-        self.sim.activate(self.slot)
-        self.query_count += len(A)
+        if bound is not None and not (isinstance(bound, (int, float)) and COLLISION_TOL < bound):
+            raise ValueError(f"bound: expected a number above COLLISION_TOL ({COLLISION_TOL}), got {bound!r}")
         seg = self.sim.segment_clearance
-        return np.array([seg(a, b) for a, b in zip(A.tolist(), B.tolist())])
+        return np.array([seg(a, b, None, bound) for a, b in self._segments(A, B)])
+
+    def links_collide(self, A, B) -> np.ndarray:
+        """(K,) bool: ``links_clearance(A, B) <= COLLISION_TOL``, cheaper (gsj_env.sim.Sim.segment_collides;
+        K queries, counted; A, B as :meth:`links_clearance`)."""
+        hit = self.sim.segment_collides
+        return np.array([hit(a, b) for a, b in self._segments(A, B)], bool)
 
     def check(self, J) -> Check:
         """Per-link clearance of a complete configuration (n queries, counted).
@@ -655,8 +659,7 @@ class Problem:
             if spec is None:
                 from .observation import OBS_VERSION, layout
                 spec = self._obs_spec = layout(OBS_VERSION, self.consts)
-        arr = _rows(J, self.n)
-        return spec.build(self, section, [tuple(float(x) for x in row) for row in arr])
+        return spec.build(self, section, _rows(J, self.n).tolist())
 
     def rays(self, origins, ends) -> list:
         """Hit fractions of rays origin -> end in this Problem's world (gsj_env.sim.Sim.rays), counted

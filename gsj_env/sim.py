@@ -26,15 +26,22 @@ the capsule's radius minus its axis's distance to the nearest triangle (down to 
 crosses one), not pybullet's penetration depth. User URDFs are loaded as given and queried by pybullet.
 The costs measured are in docs/env.md and benchmarks/README.md.
 
-Rays (the environments' sensing) are cast with ``rayTestBatch`` against the world only: the arm's
-capsules belong to collision group 2 and rays use the mask of group 1. A triangle mesh of the same walls
-would cast rays faster, but pybullet never frees meshes made from vertex lists (even after
-resetSimulation or disconnect) and caches meshes loaded from files by name, which rules meshes out for
-endless procedural worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's meshes are
-not pybullet's at all: their rays are cast through the same tree as their clearance
-(gsj_env.meshrays.bvh_rays: exact ray-triangle hits, the fractions pybullet's rayTestBatch gives to 1e-6,
-tests/env/test_meshbvh.py), and they are built in pybullet only as visual shapes when the Sim renders
-(one per load: that memory is pybullet's).
+Rays (the environments' sensing) see the world only, never the arm. They are not pybullet's: a world's
+boxes (as their 12 triangles each, ``World.triangles``) and meshes are put into one tree when
+it is loaded (about 1 ms for a procedural world's ~100 boxes), and rays go through it
+(gsj_env.meshrays.bvh_rays: exact ray-triangle hits), about 4x cheaper than ``rayTestBatch`` against the
+boxes, whose hits are those of the exact boxes where pybullet's round the edges by its 0.001 margin (a
+fraction up to ~1e-3 larger there, equal elsewhere to 1e-12). pybullet's own triangle meshes would be
+ruled out anyway: pybullet never frees meshes made from vertex lists (even after resetSimulation or
+disconnect) and caches meshes loaded from files by name, which rules them out for endless procedural
+worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's meshes are built in pybullet only
+as visual shapes when the Sim renders (one per load: that memory is pybullet's). A world with a URDF is
+the exception: its shapes are pybullet's only, and its rays are ``rayTestBatch``'s (the arm's capsules in
+collision group 2, rays with the mask of group 1), with the meshes' tree beside them.
+
+A collision test (:meth:`Sim.segment_collides`: does the link's clearance reach ``COLLISION_TOL``?)
+needs no distance beyond it, so pybullet's query is bounded by ``COLLIDES_MARGIN`` there: the same
+answer (pybullet's distances below a bound do not depend on it), about a third of the cost.
 
 pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
 :meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
@@ -57,12 +64,15 @@ from .geometry import link_quaternion
 from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 from .meshrays import bvh_rays
 
-__all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "has_display"]
+__all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "COLLIDES_MARGIN", "has_display"]
 
 #: default query margin: clearances above it are reported as equal to it
 DEFAULT_MARGIN = 0.25
 #: a link collides iff its clearance <= COLLISION_TOL (covers pybullet's rounding of box edges)
 COLLISION_TOL = 1e-3
+#: the bound of pybullet's query in :meth:`Sim.segment_collides` (a collision test needs no clearance
+#: above COLLISION_TOL; the query's cost grows with its bound: ~20 against ~55 us at 0.25, benchmarks/README.md)
+COLLIDES_MARGIN = 0.01
 #: pybullet's limit on the children of one compound collision shape (MAX_COMPOUND_COLLISION_SHAPES)
 MAX_COMPOUND = 16
 #: multibody links per world body (a few bodies keep each createMultiBody call small)
@@ -95,13 +105,15 @@ class Check:
 
 
 class _Slot:
-    __slots__ = ("bodies", "offset", "key", "mesh")
+    __slots__ = ("bodies", "offset", "key", "mesh", "ray_tree", "pybullet_rays")
 
-    def __init__(self, bodies, offset, key, mesh=None):
+    def __init__(self, bodies, offset, key, mesh=None, ray_tree=None, pybullet_rays=True):
         self.bodies = bodies          # the pybullet bodies the clearance queries ask (boxes, URDF)
         self.offset = offset
         self.key = key
         self.mesh = mesh              # None, or the world's meshes as one gsj_env.meshbvh.MeshBVH
+        self.ray_tree = ray_tree      # None, or the tree the rays go through (the boxes' and meshes' triangles)
+        self.pybullet_rays = pybullet_rays   # rays also asked of pybullet (a URDF: its shapes are pybullet's only)
 
 
 class Sim:
@@ -252,12 +264,16 @@ class Sim:
         boxes, groups = world.boxes, world.groups
         if boxes is not None and len(boxes):
             bodies += self._build_boxes(boxes, groups, offset, world.box_colours)
-        mesh = None
+        mesh = ray_tree = None
         if world.meshes:
             verts, faces = merge_meshes(world.meshes)
-            mesh = build_bvh(verts, faces)
+            mesh = ray_tree = build_bvh(verts, faces)
             if self.visual:                      # pictures only: the queries and rays use the tree
                 self._build_mesh_visual(verts, faces, mesh.order, offset)
+        if boxes is not None and len(boxes) and world.urdf is None:
+            # rays through one tree of the boxes' (and meshes') triangles: exact boxes, ~4x cheaper than
+            # rayTestBatch (module doc); the clearance queries still ask pybullet's boxes
+            ray_tree = build_bvh(*world.triangles())
         if world.urdf is not None:
             try:
                 body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
@@ -267,7 +283,7 @@ class Sim:
             for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
                 pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
             bodies.append(body)
-        slot = _Slot(tuple(bodies), offset, key, mesh)
+        slot = _Slot(tuple(bodies), offset, key, mesh, ray_tree, pybullet_rays=world.urdf is not None or ray_tree is None)
         self._slots.append(slot)
         # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
         # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
@@ -299,6 +315,12 @@ class Sim:
     def active_slot(self) -> int | None:
         """The slot of the active world (None when no world is loaded)."""
         return None if self._active is None else self._slots.index(self._active)
+
+    @property
+    def active_offset(self) -> tuple | None:
+        """Where the active world's base frame sits in pybullet's space (x, y, z), for calls made to
+        pybullet directly (``client``); None when no world is loaded."""
+        return None if self._active is None else tuple(self._active.offset)
 
     @property
     def offset(self) -> tuple:
@@ -386,7 +408,7 @@ class Sim:
             pb.createMultiBody(0, -1, vis, basePosition=offset, physicsClientId=c)
 
     # ------------------------------------------------------------------ queries
-    def segment_clearance(self, a, b, length: float | None = None) -> float:
+    def segment_clearance(self, a, b, length: float | None = None, bound: float | None = None) -> float:
         """Clearance of the capsule of radius delta around the segment a -> b in the active world
         (module doc; counted in ``query_count``, not validated: the hot path).
 
@@ -397,12 +419,46 @@ class Sim:
         length : float, optional
             Selects the capsule (default |b - a|; a capsule of that length is created once if the chain
             has none).
+        bound : float, optional
+            Report clearances above ``bound`` (in (COLLISION_TOL, margin]) as ``bound``: pybullet's query
+            is bounded by it, the cheaper the lower, and its distances below it are the same. Against
+            meshes the query keeps ``margin`` (their branch and bound depends on the starting bound; the
+            value is then capped at ``bound``). Default ``margin``.
 
         Returns
         -------
         float
-            Capped at ``margin``; <= COLLISION_TOL collides, negative penetrates.
+            Capped at ``margin`` (or ``bound``); <= COLLISION_TOL collides, negative penetrates.
         """
+        if bound is None or bound >= self.margin:
+            return self._clearance(a, b, length, self.margin)
+        if self._active.mesh is not None:
+            return min(self._clearance(a, b, length, self.margin), bound)
+        return self._clearance(a, b, length, bound)
+
+    def segment_collides(self, a, b, length: float | None = None) -> bool:
+        """Whether that capsule collides (its :meth:`segment_clearance` <= COLLISION_TOL), one query
+        (counted), cheaper where the walls are pybullet's: their query is bounded by
+        :data:`COLLIDES_MARGIN` instead of ``margin`` (pybullet's distances below a bound do not depend on
+        it, so the answer is the same; fewer boxes are within reach). Against meshes the query is
+        :meth:`segment_clearance`'s, so that the answer is that of the same computation.
+
+        Parameters
+        ----------
+        a, b : sequence of float
+            As :meth:`segment_clearance`.
+        length : float, optional
+            As :meth:`segment_clearance`.
+
+        Returns
+        -------
+        bool
+        """
+        slot = self._active
+        margin = self.margin if slot.mesh is not None else min(self.margin, COLLIDES_MARGIN)
+        return self._clearance(a, b, length, margin) <= COLLISION_TOL
+
+    def _clearance(self, a, b, length, margin):
         ax, ay, az = a[0], a[1], a[2]
         dx, dy, dz = b[0] - ax, b[1] - ay, b[2] - az
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -410,7 +466,7 @@ class Sim:
             length = d
         slot = self._active
         self.query_count += 1
-        best = self.margin
+        best = margin
         if slot.bodies:
             body = self._caps_exact.get(length)
             if body is None:
@@ -424,7 +480,7 @@ class Sim:
             pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
                                                q, physicsClientId=c)
             for wb in slot.bodies:
-                for pt in pb.getClosestPoints(body, wb, self.margin, physicsClientId=c):
+                for pt in pb.getClosestPoints(body, wb, margin, physicsClientId=c):
                     if pt[8] < best:
                         best = pt[8]
         mesh = slot.mesh
@@ -495,12 +551,12 @@ class Sim:
             Hit fractions along each ray, 1.0 where nothing is hit.
         """
         slot = self._active
-        mesh = slot.mesh
+        tree = slot.ray_tree
         self.ray_count += len(origins)
-        if mesh is not None:
-            got = bvh_rays(mesh.tri, mesh.box, mesh.node, np.asarray(origins, float).reshape(-1, 3),
+        if tree is not None:
+            got = bvh_rays(tree.tri, tree.box, tree.node, np.asarray(origins, float).reshape(-1, 3),
                            np.asarray(ends, float).reshape(-1, 3)).tolist()
-            if not slot.bodies:
+            if not slot.pybullet_rays:
                 return got
         o = slot.offset
         if o[0] or o[1] or o[2]:
@@ -510,7 +566,7 @@ class Sim:
             fr, to = origins, ends
         out = pb.rayTestBatch(fr, to, collisionFilterMask=_WORLD_GROUP, physicsClientId=self.client)
         hits = [h[2] if h[0] >= 0 else 1.0 for h in out]
-        return hits if mesh is None else [min(x, y) for x, y in zip(hits, got)]
+        return hits if tree is None else [min(x, y) for x, y in zip(hits, got)]
 
     # ------------------------------------------------------------------ rendering
     def pose_arm(self, joints, target=None) -> None:

@@ -362,14 +362,15 @@ class Walk:
             Segments (A (K, 3), B (K, 3)).
         """
         K = joints_batch.shape[0]
-        nxt = np.broadcast_to(J[section + 1], (K, 3))
+        nxt = np.repeat(J[section + 1][None], K, axis=0)
         segs = [(joints_batch, nxt)]
         if section == 1:
             segs.append((np.zeros((K, 3)), joints_batch))
         return segs
 
     @staticmethod
-    def candidate_clearance(problem, section: int, joints_batch: np.ndarray, J: np.ndarray) -> np.ndarray:
+    def candidate_clearance(problem, section: int, joints_batch: np.ndarray, J: np.ndarray,
+                            bound: float | None = None) -> np.ndarray:
         """Clearance of the link(s) each candidate fixes (Eq. 12-16 by pybullet; the min of both links for section 1).
 
         Costs K collision queries (2K for section 1).
@@ -382,6 +383,8 @@ class Walk:
             (K, 3) candidate positions of O_section.
         J : numpy.ndarray
             (n+1, 3) joints placed so far.
+        bound : float, optional
+            Clearances above it reported as it (cheaper queries: gsj_env.Problem.links_clearance).
 
         Returns
         -------
@@ -390,8 +393,25 @@ class Walk:
         """
         out = None
         for a, b in Walk.fixed_links(problem, section, joints_batch, J):
-            c = np.asarray(problem.links_clearance(np.ascontiguousarray(a), np.ascontiguousarray(b)), float)
+            c = np.asarray(problem.links_clearance(np.ascontiguousarray(a), np.ascontiguousarray(b), bound=bound), float)
             out = c if out is None else np.minimum(out, c)
+        return out
+
+    @staticmethod
+    def candidate_collides(problem, section: int, joints_batch: np.ndarray, J: np.ndarray) -> np.ndarray:
+        """Whether the link(s) each candidate fixes collide: ``candidate_clearance(...) <= COLLISION_TOL``
+        (the verification's test), by the cheaper collision test (gsj_env.Problem.links_collide); K
+        queries (2K for section 1) with the arguments of :meth:`candidate_clearance`.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) bool.
+        """
+        out = None
+        for a, b in Walk.fixed_links(problem, section, joints_batch, J):
+            c = problem.links_collide(np.ascontiguousarray(a), np.ascontiguousarray(b))
+            out = c if out is None else out | c
         return out
 
     @staticmethod

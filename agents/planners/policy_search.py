@@ -2,7 +2,8 @@
 
 1. **Policy first.** The deterministic policy's arm (as ``policy``), each link checked as it is placed
    (n-1 queries for n = 5: the tip link's clearance is known) and the joint box. If it is a solution it
-   is returned: most targets cost that much.
+   is returned: most targets cost that much. These checks and the repair's need only whether a link
+   collides, and use the Sim's cheaper collision test (``Problem.links_collide``: the same answer).
    **Repair.** If that arm failed only at the last section (links 1-2 touch a wall, or the complete arm
    is outside the joint box), its earlier placements are kept and the last action is replaced:
    ``repair`` bends spread over the admissible interval of section 1, on both branches, are placed
@@ -26,21 +27,34 @@
    Children whose next section has no admissible placement (a dead end ahead: pure geometry, no query)
    are dropped.
 3. **Last section.** Complete arms are checked against the joint box (no query); the best collision-free
-   arm within the box is the answer. If none, the search restarts wider, up to ``rounds`` times: round
+   arm within the box is the answer. If none, step 1's repair is tried on each partial arm of the last
+   layer in the beam's order (its last bend re-chosen inside the box near the policy's mean action there,
+   the two links it fixes checked; ``info["beam_repaired"]``). If none, the search restarts wider, up to ``rounds`` times: round
    r (0, 1, ...) keeps ``beam * 2^r`` arms, draws ``samples * 2^r`` actions with ``spread * (1 + r)``
    and, from the second round on, half as many uniform actions (the policy may be wrong about a tunnel
    unlike those it was trained on: the uniform draws keep the search complete in the limit).
+4. **The oracle between rounds** (``oracle_budget`` > 0). After a failed round r (but the last) the
+   ``oracle``'s sampling search (:class:`agents.planners.oracle.OraclePlanner`: uniform samples, depth
+   first by clearance, no observation) runs with ``oracle_budget * 2^r`` queries, from the planner's
+   ``rng``; its solution, if it finds one, is the answer (``info["oracle_solved"]``). The two searches
+   often fail on different targets (where the policy leads the beam astray the oracle's clearance-greedy
+   dive may clear at once), and the doubling budgets bound what the oracle adds (a portfolio). Off by
+   default: on the validation worlds of the 8- and 12-joint arms (3 seeds) it bought 1-3 targets of
+   1,200 and cost the 12-joint arm 12-47% more time (docs/training.md).
 
 A link counts as collision-free when its clearance exceeds gsj_env's ``COLLISION_TOL`` (0.001), the
 verification's own test, everywhere in the search. The defaults (``beam=16``, ``samples=3``,
 ``rounds=4``, ``repair=32``; for ``strategy=dfs`` ``beam=4``, ``samples=16``, ``budget=5000``: see
 :data:`STRATEGY_DEFAULTS`) were chosen on the first 300 worlds of the hard family's validation split,
 never on a test suite (docs/training.md, "Tuning policy-search"), for the paper's arm and its policy.
-While a multi-arm model serves the problem (another arm than the paper's, without ``model=``), ``beam``
-and ``samples`` not given default to :data:`MULTI_ARM_DEFAULTS` (``beam=4``, ``samples=1``), chosen on
-the validation worlds of the 8- and 12-joint arms (docs/training.md, "One policy for arms of 4 to 16
-joints"): each beam node costs an observation and a forward pass per section, and a narrow first round
-solves most of those targets; ``options()`` reports the values of the model in use. Every random number
+``value_weight=0.01`` and ``oracle_budget=0`` (no oracle) likewise.
+While a multi-arm model serves the problem (another arm than the paper's, without ``model=``), ``beam``,
+``samples``, ``value_weight`` and ``oracle_budget`` not given default to :data:`MULTI_ARM_DEFAULTS`
+(``beam=4``, ``samples=1``, ``value_weight=0``, ``oracle_budget=0``), chosen on the validation worlds
+of the 8- and 12-joint arms (docs/training.md, "One policy for arms of 4 to 16 joints"): each beam node
+costs an observation and a forward pass per section, a narrow first round solves most of those targets,
+and the critic's tie-breaker costs an observation of every child and bought nothing there;
+``options()`` reports the values of the model in use. Every random number
 comes from the planner's ``rng``: same seed, same answer.
 """
 
@@ -50,28 +64,53 @@ import math
 
 import numpy as np
 
-from gsj_env.sim import COLLISION_TOL
+from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL
 
 from ..model import ModelSet, multi_arm, warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
 from .box_repair import last_bends_in_box
+from .oracle import OraclePlanner
 from .options import Option, bool_option
 
-__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS"]
+__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS", "unique_rows"]
 
-#: ``beam`` and ``samples`` when not given, per strategy (chosen on hard validation worlds,
-#: docs/training.md): the beam search wants many partial arms and few draws each; the depth-first
-#: variant checks candidates ``beam`` at a time and wants more draws per node.
-STRATEGY_DEFAULTS = {"beam": {"beam": 16, "samples": 3}, "dfs": {"beam": 4, "samples": 16}}
+#: ``beam``, ``samples``, ``value_weight`` and ``oracle_budget`` when not given, per strategy (chosen on
+#: hard validation worlds, docs/training.md): the beam search wants many partial arms and few draws each;
+#: the depth-first variant checks candidates ``beam`` at a time and wants more draws per node (the oracle
+#: between rounds is the beam strategy's only)
+STRATEGY_DEFAULTS = {"beam": {"beam": 16, "samples": 3, "value_weight": 0.01, "oracle_budget": 0},
+                     "dfs": {"beam": 4, "samples": 16, "value_weight": 0.01, "oracle_budget": 0}}
 
-#: ``beam`` and ``samples`` when not given and a multi-arm model (:func:`agents.model.multi_arm`) serves the
-#: problem (chosen on the validation worlds of the 8- and 12-joint arms, docs/training.md): the cost of the
-#: beam grows with the sections, and the rounds widen it where a narrow one fails (``dfs``: as above)
-MULTI_ARM_DEFAULTS = {"beam": {"beam": 4, "samples": 1}, "dfs": STRATEGY_DEFAULTS["dfs"]}
+#: the same when not given and a multi-arm model (:func:`agents.model.multi_arm`) serves the problem
+#: (chosen on the validation worlds of the 8- and 12-joint arms, docs/training.md): the cost of the beam
+#: grows with the sections, the rounds widen it where a narrow one fails, the critic's tie-breaker (an
+#: observation per child) bought nothing, nor did the oracle between rounds
+MULTI_ARM_DEFAULTS = {"beam": {"beam": 4, "samples": 1, "value_weight": 0.0, "oracle_budget": 0},
+                      "dfs": STRATEGY_DEFAULTS["dfs"]}
 
 #: candidates of the repair checked per batch (2 queries each): the nearest to the policy's bend come
 #: first and usually clear, so small batches waste few queries
 REPAIR_BATCH = 4
+
+
+def unique_rows(a: np.ndarray) -> np.ndarray:
+    """The distinct rows of ``a`` in lexicographic order: ``np.unique(a, axis=0)`` for finite (K, 3) floats,
+    without its structured-array view (most of its cost on the few rows of a beam node).
+
+    Parameters
+    ----------
+    a : numpy.ndarray
+        (K, 3) finite.
+
+    Returns
+    -------
+    numpy.ndarray
+        (k, 3), k <= K.
+    """
+    s = a[np.lexsort((a[:, 2], a[:, 1], a[:, 0]))]
+    keep = np.ones(len(s), bool)
+    keep[1:] = (s[1:] != s[:-1]).any(axis=1)
+    return s[keep]
 
 
 class PolicySearchPlanner(Planner):
@@ -96,8 +135,8 @@ class PolicySearchPlanner(Planner):
         Clearance above which the score no longer rewards clearance.
     limit_weight : float, default 0.5
         Weight of the bend excess (look-ahead on the joint box) in the score.
-    value_weight : float, default 0.01
-        Weight of the critic's V(s) in the score.
+    value_weight : float, optional
+        Weight of the critic's V(s) in the score (0: no critic); default 0.01, or as ``beam``.
     policy_first : bool, default True
         Try the deterministic policy's arm (and its repair) first.
     strategy : {"beam", "dfs"}, default "beam"
@@ -105,6 +144,9 @@ class PolicySearchPlanner(Planner):
         Collision queries at most (``strategy="dfs"``).
     repair : int, default 32
         Bends of the last section tried by the repair (0: no repair).
+    oracle_budget : int, optional
+        Queries of the oracle's search after the first failed round, doubled after each (0: none; module
+        doc, step 4); default 0, or as ``beam``.
 
     Raises
     ------
@@ -119,22 +161,23 @@ class PolicySearchPlanner(Planner):
 
     def __init__(self, model: str | None = None, beam: int | None = None, samples: int | None = None,
                  spread: float = 1.0, min_std: float = 0.15, rounds: int = 4, cap: float = 0.1,
-                 limit_weight: float = 0.5, value_weight: float = 0.01, policy_first: bool = True,
-                 strategy: str = "beam", budget: int = 5000, repair: int = 32):
+                 limit_weight: float = 0.5, value_weight: float | None = None, policy_first: bool = True,
+                 strategy: str = "beam", budget: int = 5000, repair: int = 32, oracle_budget: int | None = None):
         if strategy not in STRATEGY_DEFAULTS:
             raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
         self.strategy = strategy
         self.models = ModelSet(model)
         self.model_path, self.policy, self.observer = self.models.entries[0]
         self._given = {"beam": None if beam is None else int_option("beam", beam),
-                       "samples": None if samples is None else int_option("samples", samples)}
+                       "samples": None if samples is None else int_option("samples", samples),
+                       "value_weight": None if value_weight is None else float_option("value_weight", value_weight, 0.0, strict=False),
+                       "oracle_budget": None if oracle_budget is None else int_option("oracle_budget", oracle_budget, minimum=0)}
         self._defaults_for(multi_arm(self.policy))
         self.spread = float_option("spread", spread, 0.0, strict=False)
         self.min_std = float_option("min_std", min_std, 0.0, strict=False)
         self.rounds = int_option("rounds", rounds)
         self.cap = float_option("cap", cap)
         self.limit_weight = float_option("limit_weight", limit_weight, 0.0, strict=False)
-        self.value_weight = float_option("value_weight", value_weight, 0.0, strict=False)
         self.policy_first = bool_option("policy_first", policy_first)
         self.budget = int_option("budget", budget)
         self.repair = int_option("repair", repair, minimum=0)
@@ -145,7 +188,7 @@ class PolicySearchPlanner(Planner):
                 "min_std": self.min_std, "rounds": self.rounds, "cap": self.cap,
                 "limit_weight": self.limit_weight, "value_weight": self.value_weight,
                 "policy_first": self.policy_first, "strategy": self.strategy, "budget": self.budget,
-                "repair": self.repair}
+                "repair": self.repair, "oracle_budget": self.oracle_budget}
 
     def check_problem(self, problem) -> None:
         """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
@@ -165,7 +208,8 @@ class PolicySearchPlanner(Planner):
     def _defaults_for(self, multi: bool) -> None:
         """``beam`` and ``samples`` as given, else the defaults of the model in use (module doc)."""
         defaults = (MULTI_ARM_DEFAULTS if multi else STRATEGY_DEFAULTS)[self.strategy]
-        self.beam, self.samples = (defaults[k] if self._given[k] is None else self._given[k] for k in ("beam", "samples"))
+        self.beam, self.samples, self.value_weight, self.oracle_budget = (
+            defaults[k] if self._given[k] is None else self._given[k] for k in ("beam", "samples", "value_weight", "oracle_budget"))
 
     # ------------------------------------------------------------------ helpers
     def _observe_many(self, problem, section, Js):
@@ -179,9 +223,13 @@ class PolicySearchPlanner(Planner):
 
     @staticmethod
     def _bend(a, b, c):
+        """The angle between b - a and c - b, row by row ((K, 3) or (1, 3) each; np.cross and np.linalg.norm's
+        arithmetic written out: the same numbers, without their per-call cost on a few rows)."""
         u, v = b - a, c - b
-        cr = np.linalg.norm(np.cross(u, v), axis=-1)
-        return np.arctan2(cr, np.sum(u * v, axis=-1))
+        u0, u1, u2 = u[:, 0], u[:, 1], u[:, 2]
+        v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
+        x, y, z = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+        return np.arctan2(np.sqrt(x * x + y * y + z * z), (u * v).sum(axis=-1))
 
     def _policy_arm(self, problem):
         """The deterministic policy's arm, each new link checked as it is placed (one query per link). Returns (J or None, ok, last): ``last``
@@ -189,15 +237,13 @@ class PolicySearchPlanner(Planner):
         section is collision-free and the last section is not a dead end (where a repair can start), else
         None."""
         J = problem.start()
-        lc = None
         for section in problem.sections:
             action = self.policy.act(self.observer(problem, section, J))
             pl = problem.place(section, J, action)
             if not pl.ok:
                 return None, False, None
             before, J = J, problem.with_joint(J, section, pl.joint)
-            lc = float(Walk.candidate_clearance(problem, section, np.asarray(pl.joint, float)[None], J)[0])
-            if lc <= COLLISION_TOL:
+            if Walk.candidate_collides(problem, section, np.asarray(pl.joint, float)[None], J)[0]:
                 return None, False, ((before, action) if section == 1 else None)
         ok = bool(Walk.within_limits_many(problem, J[None])[0])
         return J, ok, (None if ok else (before, action))
@@ -208,8 +254,7 @@ class PolicySearchPlanner(Planner):
         for start in range(0, len(cand), REPAIR_BATCH):
             batch = cand[start:start + REPAIR_BATCH]
             info["candidates"] += len(batch)
-            c = Walk.candidate_clearance(problem, 1, batch, J)
-            hit = np.flatnonzero(c > COLLISION_TOL)          # what the verification demands
+            hit = np.flatnonzero(~Walk.candidate_collides(problem, 1, batch, J))   # the verification's test
             if hit.size:
                 return problem.with_joint(J, 1, batch[hit[0]])
         return None
@@ -217,7 +262,8 @@ class PolicySearchPlanner(Planner):
     # ------------------------------------------------------------------ plan
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
         """Policy first, repair, then the beam or depth-first search (module doc; see :meth:`Planner.propose`)."""
-        info = {"policy_arm": False, "repaired": False, "rounds": 0, "candidates": 0}
+        info = {"policy_arm": False, "repaired": False, "rounds": 0, "candidates": 0, "oracle_runs": 0,
+                "oracle_solved": False, "beam_repaired": False}
         if self.policy_first:
             J, ok, last = self._policy_arm(problem)
             if ok:
@@ -239,6 +285,12 @@ class PolicySearchPlanner(Planner):
             if found is not None:
                 return Proposal(found, attempts=r + 1, info=info)
             best_fail = fail if fail is not None else best_fail
+            if self.oracle_budget and r + 1 < self.rounds:          # the portfolio's other half (module doc)
+                info["oracle_runs"] += 1
+                got = OraclePlanner(budget=self.oracle_budget * grow).propose(problem, rng)
+                if got.joints is not None and not got.reason:
+                    info["oracle_solved"] = True
+                    return Proposal(got.joints, attempts=r + 1, info=info)
         return Proposal(best_fail, reason="beam found no collision-free arm within the joint box",
                         dead_end=best_fail is None, attempts=self.rounds, info=info)
 
@@ -277,11 +329,11 @@ class PolicySearchPlanner(Planner):
                     continue
                 cand = pls.joints[ok]
                 # de-duplicate identical placements (clipped actions, flipped branch at phi = 0)
-                cand = np.unique(np.round(cand, 12), axis=0)
+                cand = unique_rows(np.round(cand, 12))
                 info["candidates"] += len(cand)
-                c = Walk.candidate_clearance(problem, section, cand, J)
+                c = Walk.candidate_clearance(problem, section, cand, J, bound=max(self.cap, COLLIDES_MARGIN))
                 # bend at O_{i+1} (UJ i+2) between link i+2 and link i+1
-                bend = self._bend(np.broadcast_to(J[section + 2], cand.shape), np.broadcast_to(J[section + 1], cand.shape), cand)
+                bend = self._bend(J[section + 2][None], J[section + 1][None], cand)
                 ex = exc + np.maximum(bend - inscribed[section + 1], 0.0) / span[section + 1]
                 for m in range(len(cand)):
                     Jm = problem.with_joint(J, section, cand[m])
@@ -292,15 +344,21 @@ class PolicySearchPlanner(Planner):
                     if nxt is not None and not problem.interval(nxt, Jm).ok:
                         continue              # dead end ahead (pure geometry, no query)
                     children.append((min(clr, float(c[m])), float(ex[m]), Jm, float(c[m])))
+            if section == 1:
+                good = []
+                if children:
+                    within = Walk.within_limits_many(problem, np.stack([ch[2] for ch in children]))
+                    good = [ch for ch, w in zip(children, within) if w]
+                if good:
+                    return max(good, key=lambda ch: ch[0])[2], None
+                for k, (J, *_rest) in enumerate(beam):          # the repair of the last section, per arm
+                    found = self._repair_last(problem, J, acts[k, 0], info) if self.repair else None
+                    if found is not None:
+                        info["beam_repaired"] = True
+                        return found, None
+                return None, (children[0][2] if children else best_fail)
             if not children:
                 return None, best_fail
-            if section == 1:
-                full = np.stack([ch[2] for ch in children])
-                within = Walk.within_limits_many(problem, full)
-                good = [ch for ch, w in zip(children, within) if w]
-                if not good:
-                    return None, children[0][2]
-                return max(good, key=lambda ch: ch[0])[2], None
             scores = np.array([min(ch[0], self.cap) - self.limit_weight * ch[1] for ch in children])
             if self.value_weight > 0 and len(children) > width:
                 v = self.policy.value(self._observe_many(problem, nxt, [ch[2] for ch in children]))
@@ -329,8 +387,8 @@ class PolicySearchPlanner(Planner):
             acts = self._proposals(obs, rng, self.samples, self.spread * min(depth_visits[si], 3), uniform)[0]
             pls = problem.place_many(section, J, acts)
             ok = np.asarray(pls.ok, bool)
-            cand = np.unique(np.round(pls.joints[ok], 12), axis=0) if ok.any() else np.zeros((0, 3))
-            # keep the policy's order (mean first): np.unique sorted them, so re-rank by distance to the mean
+            cand = unique_rows(np.round(pls.joints[ok], 12)) if ok.any() else np.zeros((0, 3))
+            # keep the policy's order (mean first): unique_rows sorted them, so re-rank by distance to the mean
             if len(cand):
                 mean_joint = problem.place_many(section, J, acts[:1]).joints[0]
                 cand = cand[np.argsort(np.linalg.norm(cand - mean_joint, axis=1), kind="stable")]
@@ -370,8 +428,8 @@ class PolicySearchPlanner(Planner):
 
 def make(model: str | None = None, beam: int | None = None, samples: int | None = None, spread: float = 1.0,
          min_std: float = 0.15, rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5,
-         value_weight: float = 0.01, policy_first: bool = True, strategy: str = "beam", budget: int = 5000,
-         repair: int = 32) -> PolicySearchPlanner:
+         value_weight: float | None = None, policy_first: bool = True, strategy: str = "beam", budget: int = 5000,
+         repair: int = 32, oracle_budget: int | None = None) -> PolicySearchPlanner:
     """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``).
 
     Parameters
@@ -393,8 +451,8 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
         Clearance above which the score no longer rewards clearance.
     limit_weight : float, default 0.5
         Weight of the bend excess (look-ahead on the joint box) in the score.
-    value_weight : float, default 0.01
-        Weight of the critic's V(s) in the score.
+    value_weight : float, optional
+        Weight of the critic's V(s) in the score (0: no critic); default 0.01, or as ``beam``.
     policy_first : bool, default True
         Try the deterministic policy's arm (and its repair) first.
     strategy : {"beam", "dfs"}, default "beam"
@@ -402,6 +460,9 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
         Collision queries at most (``strategy="dfs"``).
     repair : int, default 32
         Bends of the last section tried by the repair (0: no repair).
+    oracle_budget : int, optional
+        Queries of the oracle's search after the first failed round, doubled after each (0: none; module
+        doc, step 4); default 0, or as ``beam``.
 
     Returns
     -------
@@ -409,7 +470,8 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
     """
     return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
                                rounds=rounds, cap=cap, limit_weight=limit_weight, value_weight=value_weight,
-                               policy_first=policy_first, strategy=strategy, budget=budget, repair=repair)
+                               policy_first=policy_first, strategy=strategy, budget=budget, repair=repair,
+                               oracle_budget=oracle_budget)
 
 
 #: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
@@ -417,6 +479,6 @@ OPTIONS = {
     "model": Option("path", none_ok=True), "beam": Option("int", low=1, none_ok=True),
     "samples": Option("int", low=1, none_ok=True), "spread": Option("float", low=0.0),
     "min_std": Option("float", low=0.0), "rounds": Option("int", low=1), "cap": Option("float", low=0.0, strict=True),
-    "limit_weight": Option("float", low=0.0), "value_weight": Option("float", low=0.0),
+    "limit_weight": Option("float", low=0.0), "value_weight": Option("float", low=0.0, none_ok=True),
     "policy_first": Option("bool"), "strategy": Option("choice", choices=("beam", "dfs")),
-    "budget": Option("int", low=1), "repair": Option("int", low=0)}
+    "budget": Option("int", low=1), "repair": Option("int", low=0), "oracle_budget": Option("int", low=0, none_ok=True)}

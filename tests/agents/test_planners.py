@@ -356,11 +356,15 @@ def test_searches_never_settle_on_a_graze(small_suite, monkeypatch, spec):
         assert planner.plan(prob, seed=0).success           # the world is solvable as it is
         asked = []
 
-        def grazing(A, B):
+        def grazing(A, B, bound=None):
             asked.append(len(np.atleast_2d(A)))
             return np.full(asked[-1], COLLISION_TOL / 2)
 
+        def grazing_verdict(A, B):                # the collision test of the same grazes
+            return grazing(A, B) <= COLLISION_TOL
+
         monkeypatch.setattr(prob, "links_clearance", grazing)
+        monkeypatch.setattr(prob, "links_collide", grazing_verdict)
         res = planner.plan(prob, seed=0)
     assert not res.success and sum(asked) > 0, res.reason
 

@@ -10,6 +10,8 @@ import types
 import gymnasium as gym
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import gsj_env
 from agents import model as P
@@ -291,16 +293,80 @@ def test_policy_search_defaults_follow_the_model_in_use():
     snake8 = Chain.from_file(os.path.join(os.path.dirname(__file__), "..", "..", "examples", "arms", "snake8.json"))
     auto, given = make_planner("policy-search"), make_planner("policy-search", beam=7, samples=2)
     assert MULTI_ARM_DEFAULTS["beam"] != STRATEGY_DEFAULTS["beam"]
+    assert STRATEGY_DEFAULTS["beam"]["value_weight"] > 0 == MULTI_ARM_DEFAULTS["beam"]["value_weight"]
     for chain, defaults in ((snake8, MULTI_ARM_DEFAULTS), (None, STRATEGY_DEFAULTS)):
         with Problem(worlds.suite("heldout", chain=chain)[0], chain) as prob:
             for planner in (auto, given):
                 planner.check_problem(prob)
             assert auto.model_path == (shipped[1] if chain is not None else shipped[0])
-            assert (auto.options()["beam"], auto.options()["samples"]) == (defaults["beam"]["beam"],
-                                                                           defaults["beam"]["samples"])
+            for key in ("beam", "samples", "value_weight", "oracle_budget"):
+                assert auto.options()[key] == defaults["beam"][key], key
             assert (given.options()["beam"], given.options()["samples"]) == (7, 2)
             res = auto.plan(prob, seed=0)
             assert res.success and prob.check(res.joints).collides is False
+
+
+def test_policy_search_repairs_the_last_section_of_a_failed_round():
+    """Step 3's repair: on held-out world 193 of the 8-joint arm (seed 0) the first round's complete arms
+    all fail, and one partial arm's last bend re-chosen inside the box clears: solved in that round
+    (verified here apart from the planner), where ``repair=0`` needs a second round."""
+    from gsj_core import Chain, angles_from_joints
+    from gsj_env import Problem, worlds
+    from agents.planners import make_planner
+
+    if len(P.shipped_model_paths()) < 2:
+        pytest.skip("no shipped multi-arm model")
+    snake8 = Chain.from_file(os.path.join(os.path.dirname(__file__), "..", "..", "examples", "arms", "snake8.json"))
+    with Problem(worlds.suite("heldout", chain=snake8)[193], snake8) as prob:
+        res = make_planner("policy-search").plan(prob, seed=0)
+        assert res.success and res.info["beam_repaired"] is True and res.info["rounds"] == 1
+        assert not res.info["policy_arm"] and not res.info["repaired"]
+        assert prob.check(res.joints).collides is False
+        beta, gamma = angles_from_joints(snake8, res.joints)
+        assert snake8.within_limits(beta, gamma)
+        off = make_planner("policy-search", repair=0).plan(prob, seed=0)
+        assert off.info["beam_repaired"] is False and off.info["rounds"] == 2
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 12), st.integers(0, 3), st.integers(0, 2**31 - 1))
+def test_unique_rows_is_numpys_unique(k, decimals, seed):
+    """unique_rows: np.unique(a, axis=0) (rows sorted, duplicates dropped), on rows with repeats."""
+    from agents.planners.policy_search import unique_rows
+
+    rng = np.random.default_rng(seed)
+    a = np.round(rng.normal(size=(k, 3)), decimals)
+    a = np.concatenate([a, a[rng.integers(0, k, size=rng.integers(0, 4))]])
+    np.testing.assert_array_equal(unique_rows(a), np.unique(a, axis=0))
+
+
+def test_policy_search_runs_the_oracle_between_rounds():
+    """``oracle_budget`` runs the oracle's search after a failed beam round (module doc, step 4): on
+    held-out world 104 of the 8-joint arm (seed 0) the first round fails and the oracle's 600 queries find
+    the arm, which is verified here apart from the planner; the default (0) searches as before (a second
+    beam round); the same seed gives the same arm; a bad budget is refused by name."""
+    from gsj_core import Chain, angles_from_joints
+    from gsj_env import Problem, worlds
+    from agents.errors import UserError
+    from agents.planners import make_planner
+
+    if len(P.shipped_model_paths()) < 2:
+        pytest.skip("no shipped multi-arm model")
+    snake8 = Chain.from_file(os.path.join(os.path.dirname(__file__), "..", "..", "examples", "arms", "snake8.json"))
+    with Problem(worlds.suite("heldout", chain=snake8)[104], snake8) as prob:
+        auto = make_planner("policy-search", oracle_budget=600)
+        res = auto.plan(prob, seed=0)
+        assert auto.options()["oracle_budget"] == 600
+        assert res.success and res.info["oracle_runs"] == 1 and res.info["oracle_solved"] is True
+        assert res.info["rounds"] == 1 and not res.info["policy_arm"] and not res.info["repaired"]
+        assert prob.check(res.joints).collides is False
+        beta, gamma = angles_from_joints(snake8, res.joints)
+        assert snake8.within_limits(beta, gamma)
+        np.testing.assert_array_equal(auto.plan(prob, seed=0).joints, res.joints)
+        off = make_planner("policy-search").plan(prob, seed=0)
+        assert off.success and off.info["oracle_runs"] == 0 and off.info["rounds"] == 2
+    with pytest.raises(UserError, match="oracle_budget"):
+        make_planner("policy-search", oracle_budget=-1)
 
 
 @pytest.mark.parametrize("kwargs, version", [({"suite": "heldout", "obs_version": 1}, 1), ({"suite": "heldout"}, 2),

@@ -83,6 +83,44 @@ def test_clearance_api_and_counters(prob):
     assert obs.dtype == np.float32 and prob.ray_count > 0
 
 
+def test_links_collide_is_the_clearance_verdict(prob):
+    """links_collide: links_clearance <= COLLISION_TOL link by link (the witness clear, the same links
+    pushed into the walls colliding), K queries, bad input named."""
+    from gsj_env.sim import COLLISION_TOL
+
+    w = prob.world
+    rng = np.random.default_rng(0)
+    A = np.concatenate([w.witness[:-1], w.witness[:-1] + rng.normal(size=(prob.n, 3)) * 0.5])
+    B = np.concatenate([w.witness[1:], w.witness[1:] + rng.normal(size=(prob.n, 3)) * 0.5])
+    prob.reset_counts()
+    hit = prob.links_collide(A, B)
+    assert hit.dtype == bool and prob.query_count == 2 * prob.n
+    np.testing.assert_array_equal(hit, prob.links_clearance(A, B) <= COLLISION_TOL)
+    assert not hit[:prob.n].any() and hit[prob.n:].any()
+    with pytest.raises(ValueError, match="A, B"):
+        prob.links_collide(A[:, :2], B[:, :2])
+    with pytest.raises(ValueError, match="finite"):
+        prob.links_collide(np.full((1, 3), np.nan), B[:1])
+
+
+def test_interval_is_remembered_for_the_same_state(prob):
+    """The constants keep the last interval: the same arguments give the same object, equal to a fresh
+    computation; other arguments a new one."""
+    from gsj_env import geometry as geo
+
+    c = prob.consts
+    J = prob.start()
+    p1, p2 = tuple(J[prob.n - 1].tolist()), tuple(J[prob.n].tolist())
+    s = prob.n - 2
+    a = c.interval(s, p1, p2)
+    assert c.interval(s, list(p1), list(p2)) is a and prob.interval(s, J) is a
+    fresh = geo.section_interval(s, p1, p2, c.lengths[s], c.lengths[s + 1], c.max_bend[s + 1],
+                                 c.lO_min.get(s, 0.0), c.lO_max.get(s, 0.0), c.lengths[0])
+    assert (fresh.ok, fresh.theta_lo, fresh.theta_hi, fresh.psi_a, fresh.psi_b) == (a.ok, a.theta_lo, a.theta_hi, a.psi_a, a.psi_b)
+    moved = (p1[0] + 1e-3, p1[1], p1[2])
+    assert c.interval(s, moved, p2) is not a
+
+
 def test_evaluate_verdicts(prob):
     """A configuration outside the joint box or into a wall is not a success, with the reason visible."""
     from gsj_core import forward

@@ -165,6 +165,77 @@ def test_rays_hit_the_pipe_wall(chain, as_mesh):
         sim.close()
 
 
+def _quat_matrix(q):
+    x, y, z, w = np.asarray(q, float) / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def slab_fractions(boxes, origins, ends):
+    """The first hit of each ray with the oriented boxes, by the slab test in each box's frame (origins
+    outside every box)."""
+    out = np.ones(len(origins))
+    for b in np.asarray(boxes, float):
+        R = _quat_matrix(b[6:10])
+        o = (origins - b[3:6]) @ R                 # R^T (p - c), row by row
+        d = (ends - origins) @ R
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1, t2 = (-b[0:3] - o) / d, (b[0:3] - o) / d
+        lo = np.where(d == 0, np.where(np.abs(o) <= b[0:3], -np.inf, np.inf), np.minimum(t1, t2)).max(axis=1)
+        hi = np.where(d == 0, np.where(np.abs(o) <= b[0:3], np.inf, -np.inf), np.maximum(t1, t2)).min(axis=1)
+        hit = (lo <= hi) & (lo >= 0) & (lo <= 1)
+        out[hit] = np.minimum(out[hit], lo[hit])
+    return out
+
+
+def test_rays_against_boxes_are_the_exact_boxes(chain):
+    """A procedural world's rays go through the tree of its boxes' triangles (module doc): the first hits
+    of the exact oriented boxes by an independent slab test, from points of the witness outward."""
+    from gsj_env import worlds
+
+    w = worlds.suite("heldout-hard")[3]
+    sim = Sim(chain)
+    try:
+        sim.load(w)
+        rng = np.random.default_rng(0)
+        o = w.witness[rng.integers(1, len(w.witness) - 1, 300)]
+        e = o + 1.5 * rng.normal(size=(300, 3))
+        got = np.array(sim.rays(o.tolist(), e.tolist()))
+        want = slab_fractions(w.boxes, o, e)
+        assert np.mean(want < 1) > 0.5 and sim.ray_count == 300
+        np.testing.assert_allclose(got, want, atol=1e-9)
+    finally:
+        sim.close()
+
+
+@pytest.mark.parametrize("as_mesh", [False, True])
+def test_segment_collides_is_the_clearance_test(chain, as_mesh):
+    """Sim.segment_collides: the verdict of segment_clearance <= COLLISION_TOL on links all over a pipe
+    (touching, penetrating, clear), one query each; below COLLIDES_MARGIN pybullet's distances are the same."""
+    from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL
+
+    world, _, t = pipe_world((0.3, -1, 0.2), as_mesh=as_mesh)
+    sim = Sim(chain)
+    try:
+        sim.load(world)
+        rng = np.random.default_rng(1)
+        verdicts = []
+        for _ in range(300):
+            a = rng.uniform(-0.25, 0.25, 3) + t * rng.uniform(-3, 3)
+            b = a + 0.5 * t + rng.normal(size=3) * 0.1
+            q = sim.query_count
+            hit = sim.segment_collides(a.tolist(), b.tolist())
+            assert sim.query_count == q + 1 and isinstance(hit, bool)
+            c = sim.segment_clearance(a.tolist(), b.tolist())
+            assert hit == (c <= COLLISION_TOL)
+            verdicts.append(hit)
+        assert 0.2 < np.mean(verdicts) < 0.8
+        assert COLLISION_TOL < COLLIDES_MARGIN < sim.margin
+    finally:
+        sim.close()
+
+
 def test_counters_and_validation(chain):
     world, _, _ = pipe_world((0, 0, 1))
     sim = Sim(chain)
