@@ -1,7 +1,8 @@
 """Rays against dense triangle meshes through the tree of gsj_env.meshbvh, in numba.
 
 The environments' sensing casts fans of rays (gsj_env.observation); against a user's mesh they go
-through the same tree of oriented boxes as the clearance queries: depth first, the child the ray enters
+through the same tree of oriented boxes as the clearance queries (and against a procedural world's boxes
+through a tree of their triangles, gsj_env.sim): depth first, the child the ray enters
 first on top, a node the ray misses or enters beyond the nearest hit so far skipped, each triangle of a
 leaf reached tested exactly (Moller and Trumbore). The hit fractions are those of pybullet's
 rayTestBatch on the same mesh to 1e-6 (tests/env/test_meshbvh.py). Compiled with ``cache=True``.
