@@ -103,6 +103,25 @@ def test_links_collide_is_the_clearance_verdict(prob):
         prob.links_collide(np.full((1, 3), np.nan), B[:1])
 
 
+def test_bounded_clearance_is_the_clearance_capped(prob):
+    """links_clearance(bound=b): min(clearance, b) link by link (pybullet's query bounded by b), the same
+    count of queries; a bound not above COLLISION_TOL is refused by name."""
+    w = prob.world
+    rng = np.random.default_rng(2)
+    A = np.concatenate([w.witness[:-1], w.witness[:-1] + rng.normal(size=(prob.n, 3)) * 0.3])
+    B = np.concatenate([w.witness[1:], w.witness[1:] + rng.normal(size=(prob.n, 3)) * 0.3])
+    full = prob.links_clearance(A, B)
+    for bound in (0.1, 0.02, 0.0011):
+        q = prob.query_count
+        got = prob.links_clearance(A, B, bound=bound)
+        assert prob.query_count == q + len(A)
+        np.testing.assert_array_equal(got, np.minimum(full, bound))
+    assert (full > 0.1).any() and (full < 0.02).any()
+    for bad in (0.0, 0.001, "x"):
+        with pytest.raises(ValueError, match="bound"):
+            prob.links_clearance(A, B, bound=bad)
+
+
 def test_interval_is_remembered_for_the_same_state(prob):
     """The constants keep the last interval: the same arguments give the same object, equal to a fresh
     computation; other arguments a new one."""

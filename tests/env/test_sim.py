@@ -212,7 +212,7 @@ def test_rays_against_boxes_are_the_exact_boxes(chain):
 @pytest.mark.parametrize("as_mesh", [False, True])
 def test_segment_collides_is_the_clearance_test(chain, as_mesh):
     """Sim.segment_collides: the verdict of segment_clearance <= COLLISION_TOL on links all over a pipe
-    (touching, penetrating, clear), one query each; below COLLIDES_MARGIN pybullet's distances are the same."""
+    (touching, penetrating, clear), one query each; a bounded clearance is the clearance capped."""
     from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL
 
     world, _, t = pipe_world((0.3, -1, 0.2), as_mesh=as_mesh)
@@ -229,6 +229,7 @@ def test_segment_collides_is_the_clearance_test(chain, as_mesh):
             assert sim.query_count == q + 1 and isinstance(hit, bool)
             c = sim.segment_clearance(a.tolist(), b.tolist())
             assert hit == (c <= COLLISION_TOL)
+            assert sim.segment_clearance(a.tolist(), b.tolist(), None, 0.05) == min(c, 0.05)   # bounded
             verdicts.append(hit)
         assert 0.2 < np.mean(verdicts) < 0.8
         assert COLLISION_TOL < COLLIDES_MARGIN < sim.margin
