@@ -2,8 +2,9 @@
 test, and a fan of 13 rays through gsj's tree against pybullet's ``rayTestBatch`` on the same boxes.
 
 Links: the configurations of the ``policy`` planner on the first ``--worlds`` held-out worlds of an arm
-(real links in real tunnels, most near a wall), each query timed ``--repeats`` times; rays: the fans
-of the TunnelReach observation at those configurations' joints. Prints the median us per call of each
+(real links in real tunnels, most near a wall), each query timed ``--repeats`` times; rays: a fan of the
+observation's 13 directions and length (1.2 l) from each inner joint of those configurations, along its
+link (the observation's own frame differs only in the azimuth of the fan). Prints the median us per call of each
 kind over the worlds, and checks on the way that the bounded query and the collision test agree with
 the full one (equal below the bound; the same verdict) and that the tree's rays equal pybullet's but
 at box edges (the largest difference and the share of rays that differ by more than 1e-9).
@@ -89,7 +90,7 @@ def main(argv=None) -> int:
                 e3 = np.cross(e1, e2)
                 ends = p1 + RAY_A * chain.lengths[k - 1] * (dirs[:, :1] * e1 + dirs[:, 1:2] * e2 + dirs[:, 2:] * e3)
                 fans.append(([p1.tolist()] * len(ends), ends.tolist()))
-            off = sim.active_offset
+            off = sim.offset
             pyb = [([(x + off[0], y + off[1], z + off[2]) for x, y, z in o], [(x + off[0], y + off[1], z + off[2]) for x, y, z in e])
                    for o, e in fans]
             for (o, e), (po, pe) in zip(fans, pyb):

@@ -317,12 +317,6 @@ class Sim:
         return None if self._active is None else self._slots.index(self._active)
 
     @property
-    def active_offset(self) -> tuple | None:
-        """Where the active world's base frame sits in pybullet's space (x, y, z), for calls made to
-        pybullet directly (``client``); None when no world is loaded."""
-        return None if self._active is None else tuple(self._active.offset)
-
-    @property
     def offset(self) -> tuple:
         """The active world's offset in the client (x, y, z); (0, 0, 0) when none is loaded."""
         return self._active.offset if self._active is not None else (0.0, 0.0, 0.0)
@@ -454,9 +448,7 @@ class Sim:
         -------
         bool
         """
-        slot = self._active
-        margin = self.margin if slot.mesh is not None else min(self.margin, COLLIDES_MARGIN)
-        return self._clearance(a, b, length, margin) <= COLLISION_TOL
+        return self.segment_clearance(a, b, length, COLLIDES_MARGIN) <= COLLISION_TOL
 
     def _clearance(self, a, b, length, margin):
         ax, ay, az = a[0], a[1], a[2]

@@ -206,7 +206,8 @@ class PolicySearchPlanner(Planner):
         warm_up(problem, self.observer)
 
     def _defaults_for(self, multi: bool) -> None:
-        """``beam`` and ``samples`` as given, else the defaults of the model in use (module doc)."""
+        """``beam``, ``samples``, ``value_weight`` and ``oracle_budget`` as given, else the defaults of the
+        model in use (module doc)."""
         defaults = (MULTI_ARM_DEFAULTS if multi else STRATEGY_DEFAULTS)[self.strategy]
         self.beam, self.samples, self.value_weight, self.oracle_budget = (
             defaults[k] if self._given[k] is None else self._given[k] for k in ("beam", "samples", "value_weight", "oracle_budget"))
@@ -351,8 +352,8 @@ class PolicySearchPlanner(Planner):
                     good = [ch for ch, w in zip(children, within) if w]
                 if good:
                     return max(good, key=lambda ch: ch[0])[2], None
-                for k, (J, *_rest) in enumerate(beam):          # the repair of the last section, per arm
-                    found = self._repair_last(problem, J, acts[k, 0], info) if self.repair else None
+                for k, (J, *_rest) in enumerate(beam if self.repair else ()):   # the last section's repair
+                    found = self._repair_last(problem, J, acts[k, 0], info)
                     if found is not None:
                         info["beam_repaired"] = True
                         return found, None
