@@ -71,7 +71,7 @@ DEFAULT_MARGIN = 0.25
 #: a link collides iff its clearance <= COLLISION_TOL (covers pybullet's rounding of box edges)
 COLLISION_TOL = 1e-3
 #: the bound of pybullet's query in :meth:`Sim.segment_collides` (a collision test needs no clearance
-#: above COLLISION_TOL; the query's cost grows with its bound: ~20 against ~55 us at 0.25, benchmarks/README.md)
+#: above COLLISION_TOL; the query's cost grows with its bound: ~19 against ~45 us at 0.25, benchmarks/bench_queries.py)
 COLLIDES_MARGIN = 0.01
 #: pybullet's limit on the children of one compound collision shape (MAX_COMPOUND_COLLISION_SHAPES)
 MAX_COMPOUND = 16
