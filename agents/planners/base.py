@@ -34,7 +34,7 @@ from gsj_env.sim import COLLISION_TOL
 from ..errors import ModelMismatch
 
 __all__ = ["Method", "Planner", "PlanResult", "Proposal", "ModelMismatch", "make_rng", "Walk", "int_option", "float_option",
-           "clearance_floor"]
+           "clearance_floor", "DepthFirst", "OUT_OF_BOX_SCORE"]
 
 
 def make_rng(seed) -> np.random.Generator:
@@ -484,8 +484,8 @@ class DepthFirst:
     candidates with clearance <= :func:`clearance_floor` (``min_clearance``, at least gsj_env's
     ``COLLISION_TOL``, below which the verification counts a collision) are pruned and the rest visited by decreasing
     clearance (at most ``branch`` per node; 0 = all). At the last section a candidate is a solution when
-    its links clear and the complete configuration is inside the joint box (no query). The best complete
-    attempt seen is kept for the report. ``planner`` supplies ``budget``, ``branch``, ``min_clearance``;
+    the complete configuration is inside the joint box (no query, checked first: :meth:`last_section`) and its
+    links clear. The best complete attempt seen is kept for the report. ``planner`` supplies ``budget``, ``branch``, ``min_clearance``;
     the budget holds inside a node too (:meth:`within_budget`): a search never spends more queries than it.
     One instance per target: no state between targets.
     """
@@ -500,6 +500,7 @@ class DepthFirst:
         self.root_dead = False
         self.best, self.best_score = None, -np.inf
         self.budget_cut = 0
+        self.out_of_box = 0
 
     def spent(self) -> int:
         """Collision queries spent by this search so far."""
@@ -575,22 +576,13 @@ class DepthFirst:
             if depth == 0:
                 self.root_dead = True
             return None
+        if depth == len(self.sections) - 1:
+            return self.last_section(section, J, cand)
         cand = self.within_budget(section, cand)
         if cand.shape[0] == 0:
             return None
         self.candidates += cand.shape[0]
         clear = Walk.candidate_clearance(self.problem, section, cand, J)          # Eq. (12)-(16)
-        if depth == len(self.sections) - 1:
-            full = Walk.complete_many(self.problem, J, cand)
-            within = Walk.within_limits_many(self.problem, full)
-            good = within & (clear > clearance_floor(self.p.min_clearance))
-            if good.any():
-                return full[int(np.argmax(np.where(good, clear, -np.inf)))]
-            score = np.where(within, clear, clear - 1e3)      # within-limits attempts rank first
-            j = int(np.argmax(score))
-            if score[j] > self.best_score:
-                self.best, self.best_score = full[j], float(score[j])
-            return None
         order = np.argsort(-clear, kind="stable")
         order = order[clear[order] > clearance_floor(self.p.min_clearance)]
         if self.p.branch:
@@ -602,6 +594,54 @@ class DepthFirst:
             if self.spent() >= self.p.budget:
                 return None
         return None
+
+    def last_section(self, section: int, J: np.ndarray, cand: np.ndarray):
+        """The last section's node: the joint box first (no query), then the queries of the arms inside it.
+
+        A candidate whose complete arm is outside the joint box cannot be a solution whatever its
+        clearance, so it is not queried (``out_of_box`` counts them): the answer is the same as querying
+        every candidate, for fewer queries. The best attempt kept for the report is the clearest arm inside
+        the box; an arm outside it (its clearance unknown) is kept, with the score
+        :data:`OUT_OF_BOX_SCORE`, only while no arm inside the box has been seen.
+
+        Parameters
+        ----------
+        section : int
+            The last section (1).
+        J : numpy.ndarray
+            (n+1, 3) joints placed so far.
+        cand : numpy.ndarray
+            (K, 3) candidate positions of O_1, K >= 1.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            A solution (n+1, 3), or None.
+        """
+        full = Walk.complete_many(self.problem, J, cand)
+        within = Walk.within_limits_many(self.problem, full)
+        outside = np.flatnonzero(~within)
+        self.out_of_box += outside.size
+        if outside.size and OUT_OF_BOX_SCORE > self.best_score:
+            self.best, self.best_score = full[outside[0]], OUT_OF_BOX_SCORE
+        cand = self.within_budget(section, cand[within])
+        if cand.shape[0] == 0:
+            return None
+        self.candidates += cand.shape[0]
+        clear = Walk.candidate_clearance(self.problem, section, cand, J)          # Eq. (12)-(16)
+        full = Walk.complete_many(self.problem, J, cand)
+        good = clear > clearance_floor(self.p.min_clearance)
+        if good.any():
+            return full[int(np.argmax(np.where(good, clear, -np.inf)))]
+        j = int(np.argmax(clear))
+        if clear[j] > self.best_score:
+            self.best, self.best_score = full[j], float(clear[j])
+        return None
+
+
+#: the report score of a complete attempt outside the joint box (not queried: its clearance is unknown),
+#: below that of every attempt inside it (a clearance, >= minus the link radius)
+OUT_OF_BOX_SCORE = -1e3
 
 
 def clearance_floor(min_clearance: float) -> float:

@@ -3,9 +3,10 @@
 Section i = n-2 .. 1: K actions drawn uniformly in [-1, 1]^3 are mapped into admissible placements in
 one batched ``Problem.place_many`` call; placing O_i fixes link i+1 (O_i - O_{i+1}), whose clearance is
 measured for every candidate (K collision queries). For the last section (i = 1) the candidate also
-fixes link 1 (O_0 - O_1), so the score is the smaller of both clearances (2K queries), and since the
-configuration is then complete, candidates inside the joint box are preferred (a check without
-collision queries). No backtracking: one pass, (n-1) K queries for n = 5 and K = 16: 64.
+fixes link 1 (O_0 - O_1), so the score is the smaller of both clearances (2 queries a candidate), and
+since the configuration is then complete, candidates inside the joint box are preferred (a check without
+collision queries, made first: when some are inside, only they are queried). No backtracking: one pass,
+at most (n-1) K queries, 64 for n = 5 and K = 16.
 """
 
 from __future__ import annotations
@@ -24,9 +25,10 @@ class GreedyPlanner(Planner):
     Parameters
     ----------
     k : int, default 16
-        Candidates per section (``k`` collision queries, 2k at the last section).
+        Candidates per section (``k`` collision queries, at most 2k at the last section).
     prefer_limits : bool, default True
-        At the last section, keep only candidates whose complete arm is within the joint box when any is.
+        At the last section, keep (and query) only candidates whose complete arm is within the joint box
+        when any is.
     """
 
     name = "greedy"
@@ -49,11 +51,11 @@ class GreedyPlanner(Planner):
             if not ok.any():
                 return Proposal(None, reason=f"dead end at section {section}", dead_end=True)
             cand = pls.joints[ok]
-            score = Walk.candidate_clearance(problem, section, cand, J)
-            if section == 1 and self.prefer_limits:
+            if section == 1 and self.prefer_limits:     # the joint box first: no query outside it if one is inside
                 within = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
                 if within.any():
-                    score = np.where(within, score, -np.inf)
+                    cand = cand[within]
+            score = Walk.candidate_clearance(problem, section, cand, J)
             J = problem.with_joint(J, section, cand[int(np.argmax(score))])
         return Proposal(J)
 

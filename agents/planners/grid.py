@@ -26,7 +26,8 @@ What Figure 7 does (Section 3.3.2), per section i (placing O_i, i.e. link i+1):
 Figure 7 enumerates every combination that passes (its Figure 8) and leaves the choice to the user. As a
 planner that has to return one configuration, this module walks the same tree depth-first: at each
 section the grid candidates that pass steps 3-4 are sorted by decreasing clearance and visited in that
-order, and the search stops at the first complete configuration that is inside the joint box. The
+order, and the search stops at the first complete configuration that is inside the joint box (checked
+before the last section's two queries, so a candidate outside it costs none: ``info["out_of_box"]``). The
 answer is deterministic (no random numbers). ``budget`` caps the collision queries (the full tree at the
 paper's step is far too large to walk), ``branch`` (0 = all, the paper's exhaustive choice) optionally
 caps the children visited per node.
@@ -228,7 +229,8 @@ class GridPlanner(Planner):
             return Proposal(None, reason=f"link {problem.n} (fixed by the target) touches a wall (clearance {tip:.3g})",
                             dead_end=True, attempts=0)
         found = search.expand(0, problem.start())
-        info = {"nodes": search.nodes, "candidates": search.candidates, "budget_cut": search.budget_cut}
+        info = {"nodes": search.nodes, "candidates": search.candidates, "budget_cut": search.budget_cut,
+                "out_of_box": search.out_of_box}
         if found is not None:
             return Proposal(found, attempts=search.nodes, info=info)
         budget_hit = search.spent() >= self.budget

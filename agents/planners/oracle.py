@@ -2,11 +2,12 @@
 
 Depth-first over the sections i = n-2 .. 1. At each node, ``k`` actions drawn uniformly in [-1, 1]^3
 are mapped into admissible placements (one ``Problem.place_many``) and the link each fixes is checked
-(k queries; 2k at the last section, where link 1 is fixed too). Candidates whose link touches a wall
-(clearance <= max(``min_clearance``, gsj_env's ``COLLISION_TOL``): ``base.clearance_floor``) are
-pruned; the others are visited in order of decreasing clearance,
-at most ``branch`` of them per node. At the last section a candidate is a solution when both links clear
-and the complete configuration is inside the joint box (gsj_core check, no query). When a whole tree is
+(k queries). Candidates whose link touches a wall (clearance <= max(``min_clearance``, gsj_env's
+``COLLISION_TOL``): ``base.clearance_floor``) are pruned; the others are visited in order of decreasing
+clearance, at most ``branch`` of them per node. At the last section a candidate is a solution when the
+complete configuration is inside the joint box (gsj_core check, no query; made first, so a candidate
+outside it is not queried: ``info["out_of_box"]`` counts them) and both links it fixes clear (2 queries).
+When a whole tree is
 exhausted, the search restarts from the root with fresh samples, until ``budget`` collision queries have
 been spent. Every node draws new samples, so the search covers the admissible set ever more densely as the
 budget grows; it only fails for a target that is unsolvable or very tight for its budget.
@@ -92,11 +93,12 @@ class OraclePlanner(Planner):
         while search.spent() < self.budget and restarts < self.max_restarts:
             found = search.expand(0, problem.start())
             if found is not None:
-                return Proposal(found, attempts=search.nodes, info={"nodes": search.nodes, "restarts": restarts})
+                return Proposal(found, attempts=search.nodes, info={"nodes": search.nodes, "restarts": restarts,
+                                                                    "out_of_box": search.out_of_box})
             if search.root_dead:
                 break                                   # no admissible placement of the first section at all
             restarts += 1
-        info = {"nodes": search.nodes, "restarts": restarts}
+        info = {"nodes": search.nodes, "restarts": restarts, "out_of_box": search.out_of_box}
         if search.best is None:
             why = (f"dead end at section {self.first_section(problem)}" if search.root_dead else
                    f"no complete configuration clear of the walls within {self.budget} queries")

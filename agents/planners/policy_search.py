@@ -1,8 +1,9 @@
 """``policy-search``: the learned policy proposes, a small beam keeps the best partial arms.
 
 1. **Policy first.** The deterministic policy's arm (as ``policy``), each link checked as it is placed
-   (n-1 queries for n = 5: the tip link's clearance is known) and the joint box. If it is a solution it
-   is returned: most targets cost that much. These checks and the repair's need only whether a link
+   (n-1 queries for n = 5: the tip link's clearance is known) and the joint box (checked before the last
+   section's queries: an arm outside it gets none). If it is a solution it is returned: most targets
+   cost that much. These checks and the repair's need only whether a link
    collides, and use the Sim's cheaper collision test (``Problem.links_collide``: the same answer).
    **Repair.** If that arm failed only at the last section (links 1-2 touch a wall, or the complete arm
    is outside the joint box), its earlier placements are kept and the last action is replaced:
@@ -26,8 +27,9 @@
    every clearance reaches the cap). The ``beam`` best survive.
    Children whose next section has no admissible placement (a dead end ahead: pure geometry, no query)
    are dropped.
-3. **Last section.** Complete arms are checked against the joint box (no query); the best collision-free
-   arm within the box is the answer. If none, step 1's repair is tried on each partial arm of the last
+3. **Last section.** Complete arms are checked against the joint box first (no query), and only those
+   inside it are queried (on the 8-joint arm's held-out worlds three in four were outside); the best
+   collision-free arm within the box is the answer. If none, step 1's repair is tried on each partial arm of the last
    layer in the beam's order (its last bend re-chosen inside the box near the policy's mean action there,
    the two links it fixes checked; ``info["beam_repaired"]``). If none, the search restarts wider, up to ``rounds`` times: round
    r (0, 1, ...) keeps ``beam * 2^r`` arms, draws ``samples * 2^r`` actions with ``spread * (1 + r)``
@@ -233,10 +235,11 @@ class PolicySearchPlanner(Planner):
         return np.arctan2(np.sqrt(x * x + y * y + z * z), (u * v).sum(axis=-1))
 
     def _policy_arm(self, problem):
-        """The deterministic policy's arm, each new link checked as it is placed (one query per link). Returns (J or None, ok, last): ``last``
-        = (the arm without O_1, the policy's action at section 1) when every link placed before the last
-        section is collision-free and the last section is not a dead end (where a repair can start), else
-        None."""
+        """The deterministic policy's arm, each new link checked as it is placed (one query per link; the
+        complete arm's joint box before the last section's queries, which an arm outside it does not get).
+        Returns (J or None, ok, last): ``last`` = (the arm without O_1, the policy's action at section 1)
+        when every link placed before the last section is collision-free and the last section is not a dead
+        end (where a repair can start), else None."""
         J = problem.start()
         for section in problem.sections:
             action = self.policy.act(self.observer(problem, section, J))
@@ -244,10 +247,11 @@ class PolicySearchPlanner(Planner):
             if not pl.ok:
                 return None, False, None
             before, J = J, problem.with_joint(J, section, pl.joint)
+            if section == 1 and not Walk.within_limits_many(problem, J[None])[0]:
+                return None, False, (before, action)          # the joint box first: no query for this arm
             if Walk.candidate_collides(problem, section, np.asarray(pl.joint, float)[None], J)[0]:
                 return None, False, ((before, action) if section == 1 else None)
-        ok = bool(Walk.within_limits_many(problem, J[None])[0])
-        return J, ok, (None if ok else (before, action))
+        return J, True, None
 
     def _repair_last(self, problem, J, action, info):
         """The repair of step 1 (module doc): a complete arm or None."""
@@ -315,7 +319,7 @@ class PolicySearchPlanner(Planner):
         span = np.maximum(chain.max_bend - inscribed, 1e-9)
         J0 = problem.start()
         beam = [(J0, math.inf, 0.0, None)]          # (J, min clearance so far, bend excess so far, last link's)
-        best_fail = None
+        best_fail = outside = None                  # a colliding complete arm inside the box / one outside it
         sections = tuple(problem.sections)
         for si, section in enumerate(sections):
             nxt = sections[si + 1] if si + 1 < len(sections) else None
@@ -331,6 +335,13 @@ class PolicySearchPlanner(Planner):
                 cand = pls.joints[ok]
                 # de-duplicate identical placements (clipped actions, flipped branch at phi = 0)
                 cand = unique_rows(np.round(cand, 12))
+                if nxt is None:                        # the last section: the joint box first, no query outside it
+                    within = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
+                    if not within.all():
+                        outside = problem.with_joint(J, section, cand[int(np.argmin(within))]) if outside is None else outside
+                        cand = cand[within]
+                        if not len(cand):
+                            continue
                 info["candidates"] += len(cand)
                 c = Walk.candidate_clearance(problem, section, cand, J, bound=max(self.cap, COLLIDES_MARGIN))
                 # bend at O_{i+1} (UJ i+2) between link i+2 and link i+1
@@ -345,19 +356,15 @@ class PolicySearchPlanner(Planner):
                     if nxt is not None and not problem.interval(nxt, Jm).ok:
                         continue              # dead end ahead (pure geometry, no query)
                     children.append((min(clr, float(c[m])), float(ex[m]), Jm, float(c[m])))
-            if section == 1:
-                good = []
+            if section == 1:                           # every child is a collision-free arm inside the box
                 if children:
-                    within = Walk.within_limits_many(problem, np.stack([ch[2] for ch in children]))
-                    good = [ch for ch, w in zip(children, within) if w]
-                if good:
-                    return max(good, key=lambda ch: ch[0])[2], None
+                    return max(children, key=lambda ch: ch[0])[2], None
                 for k, (J, *_rest) in enumerate(beam if self.repair else ()):   # the last section's repair
                     found = self._repair_last(problem, J, acts[k, 0], info)
                     if found is not None:
                         info["beam_repaired"] = True
                         return found, None
-                return None, (children[0][2] if children else best_fail)
+                return None, (best_fail if best_fail is not None else outside)
             if not children:
                 return None, best_fail
             scores = np.array([min(ch[0], self.cap) - self.limit_weight * ch[1] for ch in children])
@@ -393,6 +400,11 @@ class PolicySearchPlanner(Planner):
             if len(cand):
                 mean_joint = problem.place_many(section, J, acts[:1]).joints[0]
                 cand = cand[np.argsort(np.linalg.norm(cand - mean_joint, axis=1), kind="stable")]
+            if nxt is None and len(cand):                 # the last section: the joint box first, no query outside it
+                within = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
+                if not within.all() and best_fail[0] is None:
+                    best_fail[0] = problem.with_joint(J, section, cand[int(np.argmin(within))])
+                cand = cand[within]
             for start in range(0, len(cand), self.beam):
                 if problem.query_count - q0 >= self.budget:
                     return None
@@ -404,10 +416,7 @@ class PolicySearchPlanner(Planner):
                         continue
                     Jm = problem.with_joint(J, section, batch[m])
                     if nxt is None:
-                        if bool(Walk.within_limits_many(problem, Jm[None])[0]):
-                            return Jm
-                        best_fail[0] = Jm if best_fail[0] is None else best_fail[0]
-                        continue
+                        return Jm
                     if not problem.interval(nxt, Jm).ok:
                         continue
                     found = visit(Jm, si + 1, depth_visits)

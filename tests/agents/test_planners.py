@@ -368,3 +368,88 @@ def test_searches_never_settle_on_a_graze(small_suite, monkeypatch, spec):
         res = planner.plan(prob, seed=0)
     assert not res.success and sum(asked) > 0, res.reason
 
+
+
+# ------------------------------------------------------------------------- the joint box before queries
+def _record_last_section_queries(monkeypatch):
+    """Every candidate of section 1 that gets a query (clearance or collision test), with its arm."""
+    asked = []
+    clearance, collides = Walk.candidate_clearance, Walk.candidate_collides
+
+    def record(fn):
+        def wrapped(problem, section, joints_batch, J, *args, **kw):
+            if section == 1:
+                asked.append(Walk.complete_many(problem, J, np.asarray(joints_batch, float)))
+            return fn(problem, section, joints_batch, J, *args, **kw)
+        return staticmethod(wrapped)
+
+    monkeypatch.setattr(Walk, "candidate_clearance", record(clearance))
+    monkeypatch.setattr(Walk, "candidate_collides", record(collides))
+    return asked
+
+
+@pytest.mark.parametrize("spec", ["oracle:budget=3000", "grid:budget=3000", "greedy", "policy-search",
+                                  "policy-search:strategy=dfs"])
+def test_no_query_for_an_arm_outside_the_joint_box(small_suite, monkeypatch, spec):
+    """The last section's candidates are checked against the joint box first (no query): no search queries
+    a complete arm outside it (greedy: unless none of its candidates is inside), and every answer
+    verifies."""
+    if spec.startswith("policy"):
+        pytest.importorskip("stable_baselines3")
+    planner = make_planner(spec)
+    asked = _record_last_section_queries(monkeypatch)
+    outside = 0
+    for world in small_suite:
+        with Problem(world) as prob:
+            res = planner.plan(prob, seed=3)
+            if spec != "greedy":
+                assert res.success, (spec, res.reason)
+            if res.success:
+                _verify_independently(world, res)
+            for arms in asked:
+                inside = Walk.within_limits_many(prob, arms)
+                allowed = ~inside.any() if spec == "greedy" else False
+                assert inside.all() or allowed, f"{spec}: {int((~inside).sum())} of {len(arms)} queried arms outside the box"
+                outside += int((~inside).sum())
+        asked.clear()
+
+
+def _query_everything(self, section, J, cand):
+    """The last section as it was before the box came first: every candidate queried, then the box."""
+    from agents.planners.base import clearance_floor
+
+    cand = self.within_budget(section, cand)
+    if cand.shape[0] == 0:
+        return None
+    self.candidates += cand.shape[0]
+    clear = Walk.candidate_clearance(self.problem, section, cand, J)
+    full = Walk.complete_many(self.problem, J, cand)
+    within = Walk.within_limits_many(self.problem, full)
+    good = within & (clear > clearance_floor(self.p.min_clearance))
+    if good.any():
+        return full[int(np.argmax(np.where(good, clear, -np.inf)))]
+    return None
+
+
+@pytest.mark.parametrize("spec", ["oracle", "grid:budget=20000"])
+def test_box_first_gives_the_same_answer_for_fewer_queries(small_suite, monkeypatch, spec):
+    """Against a reference that queries every candidate of the last section before the box: the same arm
+    on every world (the tree below the last section is walked in the same order with the same samples),
+    never more queries, and fewer wherever a candidate was outside the box."""
+    from agents.planners.base import DepthFirst
+
+    planner = make_planner(spec)
+    ours, saved = [], 0
+    for world in small_suite:
+        with Problem(world) as prob:
+            ours.append(planner.plan(prob, seed=5))
+    monkeypatch.setattr(DepthFirst, "last_section", _query_everything)
+    for world, mine in zip(small_suite, ours):
+        with Problem(world) as prob:
+            ref = planner.plan(prob, seed=5)
+        assert mine.success and ref.success, (mine.reason, ref.reason)
+        assert np.array_equal(mine.joints, ref.joints)
+        assert mine.queries <= ref.queries
+        saved += ref.queries - mine.queries
+        assert (mine.queries < ref.queries) == (mine.info["out_of_box"] > 0)
+    assert saved > 0
