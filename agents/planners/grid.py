@@ -39,7 +39,8 @@ import numpy as np
 
 from gsj_core import distance_bounds, lO_interval, lv2_interval
 
-from .base import DepthFirst, Planner, Proposal, Walk, clearance_floor, float_option, int_option
+from .base import Planner, Proposal, Walk, clearance_floor, float_option, int_option
+from .depth_first import DepthFirst
 from .options import Option
 
 __all__ = ["GridPlanner", "make", "OPTIONS", "grid_points", "grid_pairs", "MAX_GRID_PAIRS"]

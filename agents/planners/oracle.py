@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import DepthFirst, Planner, Proposal, Walk, clearance_floor, float_option, int_option
+from .base import Planner, Proposal, Walk, clearance_floor, float_option, int_option
+from .depth_first import DepthFirst
 from .options import Option
 
 __all__ = ["OraclePlanner", "make", "OPTIONS"]

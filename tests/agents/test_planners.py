@@ -436,7 +436,7 @@ def test_box_first_gives_the_same_answer_for_fewer_queries(small_suite, monkeypa
     """Against a reference that queries every candidate of the last section before the box: the same arm
     on every world (the tree below the last section is walked in the same order with the same samples),
     never more queries, and fewer wherever a candidate was outside the box."""
-    from agents.planners.base import DepthFirst
+    from agents.planners.depth_first import DepthFirst
 
     planner = make_planner(spec)
     ours, saved = [], 0
