@@ -55,12 +55,13 @@ class DepthFirst:
         ----------
         section : int
         cand : numpy.ndarray
-            (K, 3) candidate positions of O_section.
+            (K, ...) the candidates: positions of O_section (K, 3), or at the last section their complete
+            arms (K, n+1, 3).
 
         Returns
         -------
         numpy.ndarray
-            (K', 3), K' <= K; empty when not even one candidate fits.
+            (K', ...), K' <= K rows of ``cand``; empty when not even one candidate fits.
         """
         cost = 2 if section == 1 else 1
         left = max(int(self.p.budget) - self.spent(), 0) // cost
@@ -162,12 +163,11 @@ class DepthFirst:
         self.out_of_box += outside.size
         if outside.size and OUT_OF_BOX_SCORE > self.best_score:
             self.best, self.best_score = full[outside[0]], OUT_OF_BOX_SCORE
-        cand = self.within_budget(section, cand[within])
-        if cand.shape[0] == 0:
+        full = self.within_budget(section, full[within])
+        if full.shape[0] == 0:
             return None
-        self.candidates += cand.shape[0]
-        clear = Walk.candidate_clearance(self.problem, section, cand, J)          # Eq. (12)-(16)
-        full = Walk.complete_many(self.problem, J, cand)
+        self.candidates += full.shape[0]
+        clear = Walk.candidate_clearance(self.problem, section, full[:, 1], J)    # Eq. (12)-(16)
         good = clear > clearance_floor(self.p.min_clearance)
         if good.any():
             return full[int(np.argmax(np.where(good, clear, -np.inf)))]

@@ -336,9 +336,10 @@ class PolicySearchPlanner(Planner):
                 # de-duplicate identical placements (clipped actions, flipped branch at phi = 0)
                 cand = unique_rows(np.round(cand, 12))
                 if nxt is None:                        # the last section: the joint box first, no query outside it
-                    within = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
+                    full = Walk.complete_many(problem, J, cand)
+                    within = Walk.within_limits_many(problem, full)
                     if not within.all():
-                        outside = problem.with_joint(J, section, cand[int(np.argmin(within))]) if outside is None else outside
+                        outside = full[int(np.argmin(within))] if outside is None else outside
                         cand = cand[within]
                         if not len(cand):
                             continue
@@ -401,9 +402,10 @@ class PolicySearchPlanner(Planner):
                 mean_joint = problem.place_many(section, J, acts[:1]).joints[0]
                 cand = cand[np.argsort(np.linalg.norm(cand - mean_joint, axis=1), kind="stable")]
             if nxt is None and len(cand):                 # the last section: the joint box first, no query outside it
-                within = Walk.within_limits_many(problem, Walk.complete_many(problem, J, cand))
+                full = Walk.complete_many(problem, J, cand)
+                within = Walk.within_limits_many(problem, full)
                 if not within.all() and best_fail[0] is None:
-                    best_fail[0] = problem.with_joint(J, section, cand[int(np.argmin(within))])
+                    best_fail[0] = full[int(np.argmin(within))]
                 cand = cand[within]
             for start in range(0, len(cand), self.beam):
                 if problem.query_count - q0 >= self.budget:
