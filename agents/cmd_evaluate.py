@@ -97,10 +97,12 @@ def run(args) -> int:
     limit = int_arg(args.limit, "--limit", minimum=1) if args.limit is not None else None
     workers = int_arg(args.workers, "--workers", minimum=1) if args.workers is not None else None
     if args.ray is None and (workers or 1) > 1:
-        from .parallel import LocalWorkers
+        from .parallel import LocalWorkers, default_start_method
 
-        with LocalWorkers(workers - 1) as pool:           # they start while this process loads the rest
-            return _run(args, seed, limit, workers, pool)
+        if default_start_method() == "spawn":
+            with LocalWorkers(workers - 1) as pool:       # they start while this process loads the rest
+                return _run(args, seed, limit, workers, pool)
+        # else forked once the suite and the planners are loaded, holding them (agents.parallel)
     return _run(args, seed, limit, workers, None)
 
 

@@ -34,6 +34,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,11 +42,14 @@ import numpy as np
 from gsj_core import Chain, arm_label
 from gsj_env import Problem
 from gsj_env import worlds as gsj_worlds
+from gsj_env.chainconsts import chain_key
+from gsj_env.sim import DEFAULT_MARGIN, Sim
 
 from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "WORLD_SUFFIXES", "Suite", "Run", "target_pose", "parse_target", "load_suite",
-           "load_user_world", "target_seed", "solve_target", "progress_postfix", "run_suite", "difficulty_of"]
+           "load_user_world", "target_seed", "target_sim", "one_blas_thread", "solve_target", "progress_postfix",
+           "run_suite", "difficulty_of"]
 
 #: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
 BUILTIN_SUITES = tuple(gsj_worlds.SUITES)
@@ -452,8 +456,62 @@ class Run:
         return float("nan") if self.world_difficulty is None else float(self.world_difficulty)
 
 
+def one_blas_thread():
+    """Limit the BLAS libraries loaded in this process (numpy's OpenBLAS) to one thread, from now on or,
+    used as a context manager, until its end (threadpoolctl).
+
+    An evaluation solves on one core per process: the planners' matrix products are a policy's
+    layers on one observation, too small for a pool of threads, whose spinning cost a one-process
+    ``gsj evaluate`` ~2 CPU s of the second core for nothing (and, with ``--workers 2``, slowed both
+    processes: 3.97 s against 3.17 s for a 4-second evaluation; benchmarks/README.md). :func:`run_suite`
+    and agents.parallel's evaluations run under it; forked processes inherit the limit.
+
+    Returns
+    -------
+    threadpoolctl.threadpool_limits
+    """
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
+
+
+class _ThreadSims(threading.local):
+    """Each thread's Sims, one per arm (:func:`target_sim`)."""
+
+    def __init__(self):
+        self.by_arm = {}
+
+
+_SIMS = _ThreadSims()
+
+
+def target_sim(chain: Chain) -> Sim:
+    """The Sim the targets of this thread are solved in, for ``chain``: built once, emptied for every
+    target (``Sim.clear``: resetSimulation, the capsules rebuilt), since a pybullet client of its own per
+    target cost ~11 ms to connect and disconnect, more than most targets take to solve.
+
+    Parameters
+    ----------
+    chain : gsj_core.Chain
+
+    Returns
+    -------
+    gsj_env.sim.Sim
+        With no world loaded (the last target's world stays loaded, and its memory held, until the
+        thread's next target or its end).
+    """
+    key = chain_key(chain)
+    sim = _SIMS.by_arm.get(key)
+    if sim is None or sim.closed:
+        sim = _SIMS.by_arm[key] = Sim(chain, DEFAULT_MARGIN)
+    else:
+        sim.clear()
+    return sim
+
+
 def solve_target(worlds, index: int, planners, seed: int = 0, chain=None, keep_world: bool = True) -> Run:
-    """Solve target ``index`` of ``worlds`` with every planner (one pybullet Problem shared by them).
+    """Solve target ``index`` of ``worlds`` with every planner (one Problem shared by them, in this thread's
+    Sim for the arm: :func:`target_sim`).
 
     Parameters
     ----------
@@ -478,7 +536,8 @@ def solve_target(worlds, index: int, planners, seed: int = 0, chain=None, keep_w
     """
     world = worlds[index]                     # built-in suites build their worlds on demand
     run = Run(index, world, target_seed(seed, index))
-    with Problem(world, chain) as problem:
+    arm = chain if chain is not None else (world.chain if world.chain is not None else Chain.paper())
+    with Problem(world, arm, sim=target_sim(arm)) as problem:
         run.chain = problem.chain
         for planner in planners:
             try:
@@ -544,10 +603,11 @@ def run_suite(worlds, planners, seed: int = 0, chain=None, progress: bool = True
 
     runs = []
     bar = tqdm(total=len(worlds), desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
-    for index in range(len(worlds)):
-        runs.append(solve_target(worlds, index, planners, seed, chain, keep_worlds))
-        bar.update(1)
-        if progress:
-            bar.set_postfix_str(progress_postfix(runs, [p.name for p in planners]), refresh=False)
+    with one_blas_thread():
+        for index in range(len(worlds)):
+            runs.append(solve_target(worlds, index, planners, seed, chain, keep_worlds))
+            bar.update(1)
+            if progress:
+                bar.set_postfix_str(progress_postfix(runs, [p.name for p in planners]), refresh=False)
     bar.close()
     return runs

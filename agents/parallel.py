@@ -20,9 +20,16 @@ fixed split would leave a core idle at the end). ``--workers N`` counts this pro
 started. A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set
 (pictures) each run gets its world from this process' suite.
 
-Local workers are started with ``spawn`` (fresh interpreters: nothing of this process is inherited), so a
-script that calls :func:`run_suite_parallel` with local processes needs the ``if __name__ == "__main__":``
-guard (``gsj`` and ``benchmarks/`` have it). On a Ray cluster every node needs gsj installed (the same
+How local workers start (:func:`default_start_method`): on Linux, while this process runs no other thread
+and has not loaded Ray, by ``fork`` once the suite and the planners are built here, so that a worker holds
+them from its first instant (no imports, no model to load: on a 2-core machine a 4-second evaluation ran
+1.3x faster than with spawned workers, benchmarks/README.md); elsewhere, with other threads running (a
+fork copies only the calling thread, and a lock another thread held would stay held in the child), or
+once Ray was loaded (its gRPC core is not fork-safe: a forked worker of a process that had run a local
+Ray died in one of three benchmark calls, and the tests saw a Ray call hang after a fork), by ``spawn``: fresh interpreters that import gsj and rebuild
+the suite and the planners from the command line. A script
+that calls :func:`run_suite_parallel` with spawned processes needs the ``if __name__ == "__main__":`` guard
+(``gsj`` and ``benchmarks/`` have it). On a Ray cluster every node needs gsj installed (the same
 version) and the world and model files at the same absolute paths (README, "More cores, a Ray cluster,
 sweeps").
 """
@@ -32,13 +39,15 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue
+import sys
 import threading
 import uuid
 from concurrent.futures import ProcessPoolExecutor
 
 from .errors import UserError
 
-__all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "ray_connect", "check_ray_address", "LOCAL_RAY"]
+__all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "default_start_method", "ray_connect",
+           "check_ray_address", "LOCAL_RAY"]
 
 #: the ``--ray`` value that starts a Ray on this machine (any other value is a cluster's address)
 LOCAL_RAY = "local"
@@ -65,13 +74,33 @@ class EvalWorker:
         for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):   # one core per worker
             os.environ.setdefault(var, "1")
         from .cli_args import build_planners
-        from .evaluate import load_suite
+        from .evaluate import load_suite, one_blas_thread
 
+        one_blas_thread()              # numpy may be loaded already (a Ray actor): the variables come too late
         self.suite = load_suite(source["spec"], target=source["target"], limit=source["limit"],
                                 chain=source["chain"], arm_file=source["arm_file"])
         self.planners = build_planners(methods, model)
         self.seed = int(seed)
         self.chain = chain
+
+    @classmethod
+    def from_parts(cls, suite, planners, seed: int = 0, chain=None) -> "EvalWorker":
+        """A worker holding a suite and planners built already (a forked process inherits them).
+
+        Parameters
+        ----------
+        suite : agents.evaluate.Suite
+        planners : list of agents.planners.Planner
+        seed : int, default 0
+        chain : gsj_core.Chain, optional
+
+        Returns
+        -------
+        EvalWorker
+        """
+        worker = cls.__new__(cls)
+        worker.suite, worker.planners, worker.seed, worker.chain = suite, list(planners), int(seed), chain
+        return worker
 
     def solve(self, index: int):
         """Target ``index`` solved by every planner, without its world.
@@ -133,31 +162,47 @@ class LocalWorkers:
     """Local worker processes started now, ahead of the work, and reused by every
     :func:`run_suite_parallel` given them (``pool=``) until :meth:`close`.
 
-    They import gsj while this process loads the suite and the models (``gsj evaluate --workers`` starts
-    them first), and a script that evaluates several suites starts them once. Each builds its
-    :class:`EvalWorker` for an evaluation at the first target it gets of it.
+    Spawned, they import gsj while this process loads the suite and the models (``gsj evaluate
+    --workers`` starts them first where workers are spawned), and a script that evaluates several suites
+    starts them once. Each builds its :class:`EvalWorker` for an evaluation at the first target it gets
+    of it, unless it was forked holding one (``prebuilt``).
 
     Parameters
     ----------
     processes : int
         How many (>= 1).
     start_method : {"spawn", "forkserver", "fork"}, default "spawn"
-        How they start (spawn: fresh interpreters, nothing of this process inherited).
+        How they start (spawn: fresh interpreters, nothing of this process inherited; fork: copies of
+        this process as it is now, started here, before this call returns).
+    prebuilt : tuple, optional
+        ``(key, EvalWorker)`` with ``start_method="fork"``: every process starts holding that worker for
+        the evaluation of that key (the key :func:`run_suite_parallel` hands its targets with).
 
     Raises
     ------
     UserError
         For ``processes`` < 1 (named ``--workers``).
+    ValueError
+        For ``prebuilt`` without ``fork``.
     """
 
-    def __init__(self, processes: int, start_method: str = "spawn"):
+    def __init__(self, processes: int, start_method: str = "spawn", prebuilt: tuple | None = None):
+        global _WORKER, _WORKER_KEY
         if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
             raise UserError(f"--workers: expected a positive integer, got {processes!r}")
+        if prebuilt is not None and start_method != "fork":
+            raise ValueError(f"prebuilt: only forked processes inherit a worker, not {start_method!r} ones")
         self.processes = processes
         self.executor = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context(start_method),
                                             initializer=_warm_process)
-        for _ in range(processes):
-            self.executor.submit(_started)
+        kept = _WORKER, _WORKER_KEY
+        if prebuilt is not None:
+            _WORKER_KEY, _WORKER = prebuilt
+        try:
+            for _ in range(processes):               # forked processes all start at the first submit
+                self.executor.submit(_started)
+        finally:
+            _WORKER, _WORKER_KEY = kept
 
     def close(self, wait: bool = True) -> None:
         """Stop the processes (after the targets they are solving; those not started are cancelled).
@@ -247,9 +292,21 @@ def check_ray_address(address: str, timeout: float = 5.0) -> None:
                         f"is the head started (ray start --head --port={port})?") from None
 
 
+def default_start_method() -> str:
+    """How :func:`run_suite_parallel` starts local workers unless told: ``"fork"`` on Linux while this
+    process runs no other thread and has not imported Ray (module doc), else ``"spawn"``.
+
+    Returns
+    -------
+    str
+    """
+    alone = threading.active_count() == 1 and "ray" not in sys.modules
+    return "fork" if sys.platform.startswith("linux") and alone else "spawn"
+
+
 def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int = 0, chain=None,
                        workers: int | None = None, ray: str | None = None, progress: bool = True,
-                       desc: str = "targets", keep_worlds: bool = True, start_method: str = "spawn",
+                       desc: str = "targets", keep_worlds: bool = True, start_method: str | None = None,
                        here: bool = True, pool: LocalWorkers | None = None) -> list:
     """:func:`agents.evaluate.run_suite` over several processes or a Ray cluster, with the same answers.
 
@@ -280,8 +337,10 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     desc : str, default "targets"
     keep_worlds : bool, default True
         Give each run its world (this process' suite; pictures need them).
-    start_method : {"spawn", "forkserver", "fork"}, default "spawn"
-        How local worker processes start (spawn: fresh interpreters, nothing inherited).
+    start_method : {"spawn", "forkserver", "fork"}, optional
+        How local worker processes start (default :func:`default_start_method`, decided at the call).
+        ``fork``: after the suite and the planners are built here, before any thread of this call
+        starts, each process holding them (:meth:`EvalWorker.from_parts`); otherwise each rebuilds them.
     here : bool, default True
         This process solves targets too (False: the workers alone; ``workers`` local processes are started).
     pool : LocalWorkers, optional
@@ -299,8 +358,6 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         For ``workers`` < 1, a suite without ``source``, Ray missing or unreachable, and what the
         workers raise (bad methods, a model that does not match the environment).
     """
-    from tqdm.auto import tqdm
-
     from .cli_args import build_planners
 
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -309,42 +366,61 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         raise UserError("a suite built by hand cannot be sent to workers: load it with agents.evaluate.load_suite")
     if pool is not None and ray is not None:
         raise ValueError("pool: local processes, not with ray")
+    if start_method is None:
+        start_method = default_start_method()
+    if start_method not in ("spawn", "forkserver", "fork"):
+        raise ValueError(f"start_method: expected 'spawn', 'forkserver' or 'fork', got {start_method!r}")
     model = os.path.abspath(model) if model else model
     planners = build_planners(methods, model)                         # fails here, not in a worker
     n = len(suite.worlds)
     args = (suite.source, methods, model, int(seed), chain)
     if ray is not None and ray not in (LOCAL_RAY, "auto"):
         check_ray_address(ray)                                         # at once, before anything starts
-    bar = tqdm(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
-    tally = _Tally([p.name for p in planners], bar if progress else None)
-    sched = _Scheduler(n, here)
-    helper = None
-    if here:
-        helper = threading.Thread(target=sched.solve_here, name="gsj-solve-here", daemon=True,
-                                  args=(suite.worlds, planners, int(seed), chain))
-        helper.start()
+    from .evaluate import one_blas_thread
+
+    key = uuid.uuid4().hex                   # this evaluation: a reused process rebuilds its EvalWorker
+    with one_blas_thread():                  # this process solves on one core too; forked workers inherit it
+        return _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc,
+                             keep_worlds, start_method, here, pool)
+
+
+def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
+                  start_method, here, pool) -> list:
+    from tqdm.auto import tqdm
+
+    own = None
+    spawned = min((workers or 1) - 1 if here else (workers or 1), n)
+    if ray is None and pool is None and spawned > 0:                  # started before any thread of ours
+        prebuilt = (key, EvalWorker.from_parts(suite, planners, seed, chain)) if start_method == "fork" else None
+        own = LocalWorkers(spawned, start_method, prebuilt=prebuilt)
     try:
-        if ray is None and pool is not None:
-            _local(args, pool, sched, tally)
-        elif ray is None:
-            spawned = min((workers or 1) - 1 if here else (workers or 1), n)
-            if spawned > 0:
-                own = LocalWorkers(spawned, start_method)
-                try:
-                    _local(args, own, sched, tally)
-                finally:                         # every run is back: the answer does not wait for their exit
-                    own.close(wait=False)
-            else:
+        bar = tqdm(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
+        tally = _Tally([p.name for p in planners], bar if progress else None)
+        sched = _Scheduler(n, here)
+        helper = None
+        if here:
+            helper = threading.Thread(target=sched.solve_here, name="gsj-solve-here", daemon=True,
+                                      args=(suite.worlds, planners, int(seed), chain))
+            helper.start()
+        try:
+            if ray is None and pool is not None:
+                _local(args, pool, sched, tally, key)
+            elif own is not None:
+                _local(args, own, sched, tally, key)
+            elif ray is None:
                 sched.drain(tally, None)
-        else:
-            _ray(args, ray, workers, n, sched, tally)
-    except BaseException:
-        sched.stop()
-        raise
+            else:
+                _ray(args, ray, workers, n, sched, tally)
+        except BaseException:
+            sched.stop()
+            raise
+        finally:
+            if helper is not None:
+                helper.join()
+            bar.close()
     finally:
-        if helper is not None:
-            helper.join()
-        bar.close()
+        if own is not None:                  # every run is back: the answer does not wait for their exit
+            own.close(wait=False)
     runs = sorted(tally.runs, key=lambda r: r.index)
     if keep_worlds:
         for run in runs:
@@ -445,9 +521,9 @@ class _Scheduler:
                 out = on_event(kind, payload)
 
 
-def _local(args, pool: LocalWorkers, sched: _Scheduler, tally: _Tally) -> None:
-    """The processes of ``pool`` beside this one: each is probed (built) before targets are handed to it."""
-    key = uuid.uuid4().hex                   # this evaluation: a reused process rebuilds its EvalWorker
+def _local(args, pool: LocalWorkers, sched: _Scheduler, tally: _Tally, key: str) -> None:
+    """The processes of ``pool`` beside this one: each is probed (built) before targets are handed to it;
+    ``key`` names this evaluation (a process holding another key's worker rebuilds it)."""
     futures, out = set(), 0
     procs = pool.processes
 

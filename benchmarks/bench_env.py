@@ -11,8 +11,9 @@ Prints a markdown table (medians of ``--repeats`` runs; the machine is shared, s
   all n-2 joints and ends with the final check): the "whole episode under 0.5 ms" goal.
 * gsj/TunnelPath-v0, random actions.
 * Problem API (planners): ``place`` + the new link's clearance, per candidate.
-* pybullet's share (one extra run of each TunnelReach row with pybullet's calls timed): the floor of a
-  step's cost that no Python change can lower, against the "step within 5x CartPole" goal.
+* The geometry's share (one extra run of each TunnelReach row with the Sim's clearance queries and fans
+  of rays timed: gsj_env.boxes and gsj's ray tree, numba, since 16 Dec; pybullet's calls before): what a
+  step costs below the environment's Python, against the "step within 5x CartPole" goal.
 * Building a world: a procedural tunnel with its witness (numpy) and loading it into pybullet, ms; the
   training env builds ``pool_size`` of them every ``refresh_every`` episodes.
 
@@ -91,17 +92,16 @@ def _time_whole(env, worlds, episodes):
     return steps / dt, dt / episodes, succ / episodes
 
 
-class _PybulletClock:
-    """Times every pybullet call the environments make per step (rayTestBatch, getClosestPoints,
-    resetBasePositionAndOrientation), by wrapping those module functions for one extra run (gsj_env.sim
-    looks them up at call time). The floor no Python change can lower: if it alone exceeds a budget,
-    the budget cannot be met with pybullet as the collision engine."""
+class _GeometryClock:
+    """Times the Sim's geometry calls the environments make per step (``Sim.segment_clearance``: a
+    capsule query, ``Sim.rays``: a fan of rays), by wrapping those methods for one extra run. What a step
+    costs below the environment's own Python."""
 
-    NAMES = ("rayTestBatch", "getClosestPoints", "resetBasePositionAndOrientation")
+    NAMES = ("rays", "segment_clearance")
 
     def __init__(self):
-        import pybullet
-        self.pb = pybullet
+        from gsj_env.sim import Sim
+        self.cls = Sim
         self.seconds = {k: 0.0 for k in self.NAMES}
         self.calls = {k: 0 for k in self.NAMES}
         self._orig = {}
@@ -109,7 +109,7 @@ class _PybulletClock:
     def __enter__(self):
         clock = time.perf_counter
         for name in self.NAMES:
-            f = getattr(self.pb, name)
+            f = getattr(self.cls, name)
             self._orig[name] = f
 
             def timed(*a, _f=f, _n=name, **kw):
@@ -119,12 +119,12 @@ class _PybulletClock:
                 finally:
                     self.seconds[_n] += clock() - t
                     self.calls[_n] += 1
-            setattr(self.pb, name, timed)
+            setattr(self.cls, name, timed)
         return self
 
     def __exit__(self, *exc):
         for name, f in self._orig.items():
-            setattr(self.pb, name, f)
+            setattr(self.cls, name, f)
 
     @property
     def total(self):
@@ -183,7 +183,7 @@ def main(argv=None):
     floor = []
     for name, run in (("random actions", lambda: _time_random(reach, args.steps, 99)),
                       ("whole episodes", lambda: _time_whole(whole, 20, args.episodes))):
-        clock = _PybulletClock()
+        clock = _GeometryClock()
         t = time.perf_counter()
         with clock:
             first = run()
@@ -203,19 +203,19 @@ def main(argv=None):
         label = name + (f" (success {statistics.median(succ):.0%})" if succ else "")
         print(f"| {label} | {sps:,.0f} | {1e6 / sps:.1f} | {ratio} | {ep} |")
     cart_us = 1e6 / cart_sps
-    print("\npybullet's share of gsj/TunnelReach-v0 (one more run with pybullet's calls timed; a floor: what no "
-          "Python change can remove)\n")
-    print("| run | us/step in all | pybullet us/step | pybullet vs CartPole | rays per step | queries per step |")
+    print("\nthe geometry's share of gsj/TunnelReach-v0 (one more run with the Sim's queries and rays timed: "
+          "what a step costs below the environment's Python)\n")
+    print("| run | us/step in all | geometry us/step | geometry vs CartPole | rays per step | queries per step |")
     print("|---|---:|---:|---:|---:|---:|")
     for name, clock, steps, dt in floor:
         pb_us = clock.total / steps * 1e6
         print(f"| {name} | {dt / steps * 1e6:.1f} | {pb_us:.1f} | {pb_us / cart_us:.1f}x | "
-              f"{clock.calls['rayTestBatch'] / steps:.2f} fans | {clock.calls['getClosestPoints'] / steps:.2f} |")
+              f"{clock.calls['rays'] / steps:.2f} fans | {clock.calls['segment_clearance'] / steps:.2f} |")
         for k in clock.NAMES:
             if clock.calls[k]:
                 print(f"|   {k} | | {clock.seconds[k] / steps * 1e6:.1f} | | "
                       f"{clock.seconds[k] / clock.calls[k] * 1e6:.1f} us per call | |")
-    print(f"\nbuilding one training world (generate + load into pybullet): {statistics.median(builds) * 1e3:.1f} ms "
+    print(f"\nbuilding one training world (generate + load into a Sim): {statistics.median(builds) * 1e3:.1f} ms "
           f"(median); with the defaults (16 worlds every 4000 episodes) that is "
           f"{16 * statistics.median(builds) / 4000 * 1e6:.0f} us per episode")
     for e in (cart, reach, whole, path):

@@ -34,7 +34,7 @@ from agents.errors import UserError  # noqa: E402
 from gsj_core import arm_title  # noqa: E402
 from agents.evaluate import load_suite, run_suite  # noqa: E402
 from agents.report import print_table, summarize  # noqa: E402
-from agents.parallel import LocalWorkers, run_suite_parallel  # noqa: E402
+from agents.parallel import LocalWorkers, default_start_method, run_suite_parallel  # noqa: E402
 
 
 def markdown(all_records: dict, with_arm: bool = False) -> str:
@@ -73,7 +73,9 @@ def main(argv=None) -> int:
         ap.error(str(exc))
     all_records = {}
     t0 = time.perf_counter()
-    pool = LocalWorkers(args.workers - 1) if args.ray is None and (args.workers or 1) > 1 else None
+    # spawned workers start now and serve every suite; forked ones start per suite holding it (agents.parallel)
+    pool = (LocalWorkers(args.workers - 1) if args.ray is None and (args.workers or 1) > 1
+            and default_start_method() == "spawn" else None)
     try:
         _suites(args, arms, suites, planners, pool, all_records)
     finally:

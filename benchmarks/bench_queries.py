@@ -1,12 +1,15 @@
 """The Sim's per-call costs on procedural worlds: clearance queries at the margin and bounded, the collision
-test, and a fan of 13 rays through gsj's tree against pybullet's ``rayTestBatch`` on the same boxes.
+test (gsj_env.boxes, numba), each against pybullet's ``getClosestPoints`` on the same boxes (the previous
+backend: compounds built by ``gsj_env.sim.build_boxes`` in a client of this script's own), and a fan of 13
+rays through gsj's tree against pybullet's ``rayTestBatch``.
 
 Links: the configurations of the ``policy`` planner on the first ``--worlds`` held-out worlds of an arm
 (real links in real tunnels, most near a wall), each query timed ``--repeats`` times; rays: a fan of the
 observation's 13 directions and length (1.2 l) from each inner joint of those configurations, along its
 link (the observation's own frame differs only in the azimuth of the fan). Prints the median us per call of each
 kind over the worlds, and checks on the way that the bounded query and the collision test agree with
-the full one (equal below the bound; the same verdict) and that the tree's rays equal pybullet's but
+the full one (equal below the bound; the same verdict), that the clearances equal pybullet's (the largest
+difference where the link's axis stays outside the boxes) and that the tree's rays equal pybullet's but
 at box edges (the largest difference and the share of rays that differ by more than 1e-9).
 
 Usage: .venv/bin/python benchmarks/bench_queries.py [--arm examples/arms/snake8.json] [--worlds 20]
@@ -35,7 +38,8 @@ from agents.errors import UserError  # noqa: E402
 from agents.evaluate import load_suite  # noqa: E402
 from gsj_env import Problem  # noqa: E402
 from gsj_env.observation import FAN_A, RAY_A, fan_directions  # noqa: E402
-from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL  # noqa: E402
+from gsj_env.geometry import link_quaternion  # noqa: E402
+from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL, build_boxes  # noqa: E402
 
 
 def _per_call(fn, calls: int, repeats: int) -> float:
@@ -43,6 +47,34 @@ def _per_call(fn, calls: int, repeats: int) -> float:
     for _ in range(repeats):
         fn()
     return (time.perf_counter() - t) / (repeats * calls) * 1e6
+
+
+class _Bullet:
+    """pybullet's clearance query on a world's boxes, as the Sim asked it before gsj_env.boxes."""
+
+    def __init__(self, world, chain):
+        self.c = pb.connect(pb.DIRECT)
+        self.bodies = build_boxes(self.c, world.boxes, world.groups)
+        self.caps = {}
+        for length in set(float(x) for x in chain.lengths):
+            shape = pb.createCollisionShape(pb.GEOM_CAPSULE, radius=chain.link_radius, height=length, physicsClientId=self.c)
+            self.caps[length] = pb.createMultiBody(0, shape, physicsClientId=self.c)
+
+    def clearance(self, a, b, length, margin):
+        dx, dy, dz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+        d = (dx * dx + dy * dy + dz * dz) ** 0.5
+        body = self.caps[length]
+        pb.resetBasePositionAndOrientation(body, (a[0] + 0.5 * dx, a[1] + 0.5 * dy, a[2] + 0.5 * dz),
+                                           link_quaternion(dx / d, dy / d, dz / d), physicsClientId=self.c)
+        best = margin
+        for wb in self.bodies:
+            for pt in pb.getClosestPoints(body, wb, margin, physicsClientId=self.c):
+                if pt[8] < best:
+                    best = pt[8]
+        return best
+
+    def close(self):
+        pb.disconnect(physicsClientId=self.c)
 
 
 def main(argv=None) -> int:
@@ -58,9 +90,10 @@ def main(argv=None) -> int:
     except UserError as exc:
         ap.error(str(exc))
     dirs = np.array(fan_directions(FAN_A))
-    cost = {k: [] for k in ("clearance (margin 0.25)", "clearance (bound 0.1)", "collision test", "13 rays, gsj's tree",
+    cost = {k: [] for k in ("clearance (margin 0.25)", "clearance (margin 0.25), pybullet", "clearance (bound 0.1)",
+                            "collision test", "collision test (bound 0.01), pybullet", "13 rays, gsj's tree",
                             "13 rays, pybullet rayTestBatch")}
-    worst, differing, rays_seen = 0.0, 0, 0
+    worst, differing, rays_seen, worst_clearance = 0.0, 0, 0, 0.0
     for i in range(len(suite.worlds)):
         with Problem(suite.worlds[i], chain=chain) as prob:
             policy.check_problem(prob)
@@ -69,17 +102,25 @@ def main(argv=None) -> int:
                 continue
             sim = prob.sim
             sim.activate(prob.slot)
+            bullet = _Bullet(suite.worlds[i], chain)
             rows = J.tolist()
-            segs = [(rows[k], rows[k + 1], chain.lengths[k]) for k in range(chain.n)]
+            segs = [(rows[k], rows[k + 1], float(chain.lengths[k])) for k in range(chain.n)]
             for a, b, L in segs:                                   # the cheaper forms give the same answers
                 full = sim.segment_clearance(a, b, L)
                 bounded = sim.segment_clearance(a, b, L, 0.1)
                 assert bounded == min(full, 0.1), (full, bounded)
                 assert sim.segment_collides(a, b, L) == (full <= COLLISION_TOL)
+                ref = bullet.clearance(a, b, L, sim.margin)
+                if ref > -chain.link_radius:                       # the axis outside the boxes (module gsj_env.boxes)
+                    worst_clearance = max(worst_clearance, abs(ref - full))
             n = len(segs)
             cost["clearance (margin 0.25)"].append(_per_call(lambda: [sim.segment_clearance(a, b, L) for a, b, L in segs], n, args.repeats))
+            cost["clearance (margin 0.25), pybullet"].append(_per_call(
+                lambda: [bullet.clearance(a, b, L, sim.margin) for a, b, L in segs], n, args.repeats))
             cost["clearance (bound 0.1)"].append(_per_call(lambda: [sim.segment_clearance(a, b, L, 0.1) for a, b, L in segs], n, args.repeats))
             cost["collision test"].append(_per_call(lambda: [sim.segment_collides(a, b, L) for a, b, L in segs], n, args.repeats))
+            cost["collision test (bound 0.01), pybullet"].append(_per_call(
+                lambda: [bullet.clearance(a, b, L, COLLIDES_MARGIN) <= COLLISION_TOL for a, b, L in segs], n, args.repeats))
             fans = []
             for k in range(2, chain.n):                          # a fan from each inner joint along its link
                 p1, p2 = J[k - 1], J[k]
@@ -90,24 +131,23 @@ def main(argv=None) -> int:
                 e3 = np.cross(e1, e2)
                 ends = p1 + RAY_A * chain.lengths[k - 1] * (dirs[:, :1] * e1 + dirs[:, 1:2] * e2 + dirs[:, 2:] * e3)
                 fans.append(([p1.tolist()] * len(ends), ends.tolist()))
-            off = sim.offset
-            pyb = [([(x + off[0], y + off[1], z + off[2]) for x, y, z in o], [(x + off[0], y + off[1], z + off[2]) for x, y, z in e])
-                   for o, e in fans]
-            for (o, e), (po, pe) in zip(fans, pyb):
+            for o, e in fans:
                 tree = np.array(sim.rays(o, e))
-                ref = np.array([h[2] if h[0] >= 0 else 1.0 for h in pb.rayTestBatch(po, pe, physicsClientId=sim.client)])
+                ref = np.array([h[2] if h[0] >= 0 else 1.0 for h in pb.rayTestBatch(o, e, physicsClientId=bullet.c)])
                 d = np.abs(tree - ref)
                 worst = max(worst, float(d.max()))
                 differing += int((d > 1e-9).sum())
                 rays_seen += len(d)
             cost["13 rays, gsj's tree"].append(_per_call(lambda: [sim.rays(o, e) for o, e in fans], len(fans), args.repeats))
             cost["13 rays, pybullet rayTestBatch"].append(_per_call(
-                lambda: [pb.rayTestBatch(o, e, physicsClientId=sim.client) for o, e in pyb], len(fans), args.repeats))
+                lambda: [pb.rayTestBatch(o, e, physicsClientId=bullet.c) for o, e in fans], len(fans), args.repeats))
+            bullet.close()
     print(f"arm {args.arm}: {len(cost['collision test'])} worlds, the policy's links and fans, {args.repeats} repeats")
     print("| call | us per call (median over worlds) |")
     print("| --- | ---: |")
     for k, v in cost.items():
         print(f"| {k} | {statistics.median(v):.1f} |")
+    print(f"clearances: gsj_env.boxes and pybullet differ by at most {worst_clearance:.2g} (axes outside the boxes)")
     print(f"rays: the tree and pybullet differ by at most {worst:.2g} (box edges); {differing} of {rays_seen} "
           f"differ by more than 1e-9. COLLIDES_MARGIN = {COLLIDES_MARGIN}")
     return 0

@@ -4,7 +4,9 @@ Each repeat runs the modes interleaved on the same suite and methods, as ``gsj e
 process pool's start, and Ray's start and stop, are inside the timed span):
 
 - ``one``: :func:`agents.evaluate.run_suite` in this process;
-- ``workers``: ``run_suite_parallel(workers=N)``, this process solving beside N - 1 started ones;
+- ``workers``: ``run_suite_parallel(workers=N)``, this process solving beside N - 1 started ones (started
+  by ``--start-method``, default what ``gsj evaluate`` would use here: agents.parallel.default_start_method,
+  decided before this script's CPU-sampling thread runs);
 - ``ray``: ``run_suite_parallel(ray="local", workers=RAY_WORKERS)``, this process beside the actors;
 - ``workers-alone`` / ``ray-alone``: the same with ``here=False`` (only the started workers / actors solve);
 - ``cli-one`` / ``cli-workers`` / ``cli-ray``: the whole command, ``python -m agents.cli evaluate ... --json``
@@ -20,7 +22,8 @@ apart from the waiting (with free cores, N solvers take about CPU / N).
 
 Usage: .venv/bin/python benchmarks/bench_scale.py [--suite heldout-hard] [--methods oracle,policy-search]
        [--limit N] [--workers 2] [--ray-workers K] [--repeats 3] [--seed 0]
-       [--modes one workers ray workers-alone ray-alone]
+       [--modes one workers ray workers-alone ray-alone] [--start-method fork|spawn|forkserver]
+       (forked workers and the Ray modes in separate calls: a process that ran Ray does not fork safely)
 """
 
 from __future__ import annotations
@@ -44,7 +47,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from agents.cli_args import build_planners  # noqa: E402
 from agents.evaluate import load_suite, run_suite  # noqa: E402
-from agents.parallel import run_suite_parallel  # noqa: E402
+from agents.parallel import default_start_method, run_suite_parallel  # noqa: E402
 
 
 def answers(runs) -> list:
@@ -156,7 +159,13 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--modes", nargs="+", default=["one", "workers", "ray"], choices=MODES)
+    ap.add_argument("--start-method", default=default_start_method(), choices=("fork", "spawn", "forkserver"),
+                    help="how the local workers start (default: gsj evaluate's choice on this machine)")
     args = ap.parse_args(argv)
+    local = {"workers", "workers-alone"} & set(args.modes)
+    if args.start_method == "fork" and local and {"ray", "ray-alone"} & set(args.modes):
+        ap.error("--modes: forked workers and a Ray in one call: a forked worker of a process that ran Ray "
+                 "can die (gRPC); run the Ray modes in a call of their own, or pass --start-method spawn")
     suite = load_suite(args.suite, limit=args.limit)
     planners = build_planners(args.methods)
     times = {m: [] for m in args.modes}
@@ -181,7 +190,7 @@ def main(argv=None) -> int:
                     runs = run_suite_parallel(fresh, args.methods, seed=args.seed,
                                               workers=args.ray_workers if ray else args.workers,
                                               ray="local" if ray else None, progress=False, keep_worlds=False,
-                                              here=not mode.endswith("-alone"))
+                                              here=not mode.endswith("-alone"), start_method=args.start_method)
                 times[mode].append(time.perf_counter() - t0)
             cpus[mode].append(_own_cpu() - c0 + kids.total)
             kid_cpus[mode].append(kids.total)
@@ -205,7 +214,7 @@ def main(argv=None) -> int:
             if not same:
                 print("the answers differ from the first run's", file=sys.stderr)
                 return 1
-    print(f"\n{suite.name}: {len(suite.worlds)} targets, methods {args.methods}, --workers {args.workers}, "
+    print(f"\n{suite.name}: {len(suite.worlds)} targets, methods {args.methods}, --workers {args.workers} (started by {args.start_method}), "
           f"Ray actors {args.ray_workers or 'default (one per CPU but one, beside this process)'}, {args.repeats} repeats, {os.cpu_count()} CPUs, "
           f"load average now {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print("| mode | median s | runs s | speed-up vs one (cli-: vs gsj evaluate) | CPU s (median) | of which started "

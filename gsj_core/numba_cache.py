@@ -1,5 +1,5 @@
 """Numba's on-disk cache kept in step with the sources (called first by ``gsj_core`` and ``gsj_env``: the
-mesh kernels of gsj_env.meshbvh and meshrays).
+kernels of gsj_env.meshbvh, meshrays and boxes).
 
 Kernels compiled with ``cache=True`` are stored in the package's ``__pycache__`` and reused while the
 *file that defines each kernel* is unchanged (numba compares that one file's modification time and

@@ -22,7 +22,7 @@ import os as _os
 
 from gsj_core.numba_cache import refresh_cache as _refresh_cache
 
-_refresh_cache(_os.path.dirname(__file__))     # the mesh kernels' cache, as gsj_core's (gsj_core/numba_cache.py)
+_refresh_cache(_os.path.dirname(__file__))     # the mesh and box kernels' cache, as gsj_core's (gsj_core/numba_cache.py)
 
 from . import worlds
 from .arms import ArmSampler

@@ -49,7 +49,8 @@ class Problem:
     margin : float, optional
         The clearance query margin (default gsj_env.sim.DEFAULT_MARGIN).
     sim : gsj_env.sim.Sim, optional
-        Share a pybullet client (the world is loaded into it); by default the Problem owns one.
+        Share a pybullet client (the world is loaded into it; built for this arm, else ValueError); by
+        default the Problem owns one.
     constants : ChainConstants, optional
         Precomputed per-chain numbers; default :meth:`ChainConstants.shared` (computed once per process
         for equal chains).
@@ -96,6 +97,9 @@ class Problem:
             sim = Sim(chain, DEFAULT_MARGIN if margin is None else margin, gui=gui, visual=visual)
         elif margin is not None and abs(margin - sim.margin) > 0:
             raise ValueError(f"margin: a shared Sim has margin {sim.margin}, got {margin}")
+        elif not sim.chain.same_as(chain):
+            raise ValueError(f"sim: a shared Sim holds the capsules of another arm ({arm_label(sim.chain)}), "
+                             f"not of {arm_label(chain)}")
         self.sim = sim
         self.margin = sim.margin
         try:

@@ -1,30 +1,31 @@
 """The pybullet side: one client per Sim, worlds built once, one capsule per link moved between queries.
 
-Clearance of a link (the paper's Eq. 12-16, with pybullet doing the geometry): the link is a capsule of
-radius delta = ``chain.link_radius`` around its axis segment O_{k-1} O_k, and its clearance is the signed
-distance from the capsule surface to the nearest wall, ``getClosestPoints(capsule, wall, margin)``:
+Clearance of a link (the paper's Eq. 12-16): the link is a capsule of radius delta = ``chain.link_radius``
+around its axis segment O_{k-1} O_k, and its clearance is the signed distance from the capsule surface to
+the nearest wall:
 
 * exact where it is below ``margin`` (the query bound), reported as ``margin`` ("at least") above it;
-  exact on box faces, but pybullet rounds the edges and corners of boxes by its 0.001 collision margin,
-  so near a box edge a clearance reads up to (sqrt(3) - 1) * 0.001 = 7.3e-4 too large
-  (tests/env/test_sim.py); against triangle meshes (gsj_env.meshbvh, not pybullet) at most
-  ``MESH_TOL`` = 5e-4 below the exact distance and never above it;
-* <= 0 where the capsule touches or penetrates a wall (negative: pybullet's penetration depth);
+  exact on box faces, but the boxes' edges and corners are rounded by pybullet's 0.001 collision margin
+  (its definition of a box, kept), so near a box edge a clearance reads up to (sqrt(3) - 1) * 0.001 =
+  7.3e-4 above the sharp box's (tests/env/test_sim.py); against triangle meshes (gsj_env.meshbvh) at
+  most ``MESH_TOL`` = 5e-4 below the exact distance and never above it;
+* <= 0 where the capsule touches or penetrates a wall (negative: minus the penetration depth);
 * a link collides iff its clearance <= ``COLLISION_TOL`` = 0.001, which covers that rounding: a
   configuration called collision-free is collision-free with the exact boxes.
 
-Why boxes: against a static concave triangle mesh, Bullet tests every triangle whose box overlaps the
-capsule's axis-aligned box (enlarged by the margin), hundreds for an oblique link inside a tube. The
-procedural worlds are therefore built from convex boxes (compounds of <= MAX_COMPOUND boxes per
-multibody link, pybullet's compound limit), for which the query is an order of magnitude cheaper; its
-cost grows with the margin (more boxes within reach). User meshes stay exact triangle meshes, but their
-clearance is not pybullet's: a world's meshes are merged into one tree of oriented boxes over their triangles
-(gsj_env.meshbvh, numba) and a link's clearance against them is the signed distance from the
-capsule's surface to the nearest triangle, found by branch and bound to within MESH_TOL below (the cost
-does not grow with the triangles in the capsule's box). Against meshes, a negative clearance is
-the capsule's radius minus its axis's distance to the nearest triangle (down to -radius where the axis
-crosses one), not pybullet's penetration depth. User URDFs are loaded as given and queried by pybullet.
-The costs measured are in docs/env.md and benchmarks/README.md.
+Who computes it: against a world's boxes, gsj_env.boxes (numba): pybullet's own answer for its rounded
+boxes, equal to ``getClosestPoints``' to ~1e-15 wherever the axis stays outside the boxes (deeper, the
+exact penetration depth, which pybullet's EPA solver matches on 99.9% of configurations), in ~5 us a
+query instead of ~47 (benchmarks/bench_queries.py). pybullet builds the boxes only for the pictures
+(``visual``) and for a URDF world, whose shapes are pybullet's alone and queried by it. User meshes stay
+exact triangle meshes, but their clearance is not pybullet's: a world's meshes are merged into one tree of
+oriented boxes over their triangles (gsj_env.meshbvh, numba: against a concave triangle mesh Bullet tests
+every triangle whose box overlaps the capsule's, hundreds for an oblique link inside a tube) and a link's
+clearance against them is the signed distance from the capsule's surface to the nearest triangle, found
+by branch and bound to within MESH_TOL below (the cost does not grow with the triangles in the capsule's
+box). Against meshes, a negative clearance is the capsule's radius minus its axis's distance to the
+nearest triangle (down to -radius where the axis crosses one), not a penetration depth. The costs
+measured are in docs/env.md and benchmarks/README.md.
 
 Rays (the environments' sensing) see the world only, never the arm. They are not pybullet's: a world's
 boxes (as their 12 triangles each, ``World.triangles``) and meshes are put into one tree when
@@ -40,8 +41,8 @@ the exception: its shapes are pybullet's only, and its rays are ``rayTestBatch``
 collision group 2, rays with the mask of group 1), with the meshes' tree beside them.
 
 A collision test (:meth:`Sim.segment_collides`: does the link's clearance reach ``COLLISION_TOL``?)
-needs no distance beyond it, so pybullet's query is bounded by ``COLLIDES_MARGIN`` there: the same
-answer (pybullet's distances below a bound do not depend on it), about a third of the cost.
+needs no distance beyond it, so the query is bounded by ``COLLIDES_MARGIN`` there: the same answer (the
+distances below a bound do not depend on it; fewer boxes are measured).
 
 pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
 :meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
@@ -60,11 +61,12 @@ import pybullet as pb
 
 from gsj_core import Chain
 
+from .boxes import boxes_clearance, pack_boxes
 from .geometry import link_quaternion
 from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 from .meshrays import bvh_rays
 
-__all__ = ["Sim", "Check", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "COLLIDES_MARGIN", "has_display"]
+__all__ = ["Sim", "Check", "build_boxes", "DEFAULT_MARGIN", "MAX_COMPOUND", "COLLISION_TOL", "COLLIDES_MARGIN", "has_display"]
 
 #: default query margin: clearances above it are reported as equal to it
 DEFAULT_MARGIN = 0.25
@@ -104,11 +106,91 @@ class Check:
     min_clearance: float
 
 
-class _Slot:
-    __slots__ = ("bodies", "offset", "key", "mesh", "ray_tree", "pybullet_rays")
+def build_boxes(client: int, boxes, groups, offset=(0.0, 0.0, 0.0), colours=None, visual: bool = False) -> list:
+    """A world's boxes as pybullet bodies (static, in the world collision group): each group a compound of
+    <= :data:`MAX_COMPOUND` boxes, :data:`_LINKS_PER_BODY` + 1 compounds per multibody.
 
-    def __init__(self, bodies, offset, key, mesh=None, ray_tree=None, pybullet_rays=True):
-        self.bodies = bodies          # the pybullet bodies the clearance queries ask (boxes, URDF)
+    The Sim builds them for its pictures and a URDF world's rays (its clearance queries are
+    gsj_env.boxes'); ``benchmarks/bench_queries.py`` for pybullet's query, the previous backend.
+
+    Parameters
+    ----------
+    client : int
+        The pybullet client.
+    boxes : array_like
+        (K, 10) half extents, centre, quaternion (x, y, z, w).
+    groups : array_like
+        (K,) ints: the boxes of a group become one compound.
+    offset : sequence of float
+        Where the world's origin sits in the client.
+    colours : array_like, optional
+        (K, 4) RGBA (alpha 0: no visual shape).
+    visual : bool
+        Also create visual shapes.
+
+    Returns
+    -------
+    list of int
+        The bodies.
+    """
+    c = client
+    boxes = np.asarray(boxes, float)
+    groups = np.asarray(groups)
+    order = np.argsort(groups, kind="stable")
+    boxes, groups = boxes[order], groups[order]
+    if colours is not None:
+        colours = np.asarray(colours, float)[order]
+    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+    ends = np.r_[starts[1:], len(groups)]
+    col_shapes, vis_shapes = [], []
+    for s, e in zip(starts, ends):
+        if e - s > MAX_COMPOUND:
+            raise ValueError(f"world: a box group holds {e - s} boxes; pybullet allows {MAX_COMPOUND}")
+        b = boxes[s:e]
+        half = b[:, 0:3].tolist()
+        pos = b[:, 3:6].tolist()
+        orn = b[:, 6:10].tolist()
+        col_shapes.append(pb.createCollisionShapeArray([pb.GEOM_BOX] * (e - s), halfExtents=half,
+                                                       collisionFramePositions=pos,
+                                                       collisionFrameOrientations=orn, physicsClientId=c))
+        if visual:
+            keep = np.ones(e - s, bool) if colours is None else colours[s:e, 3] > 0
+            if np.any(keep):
+                m = int(keep.sum())
+                rgba = ([[0.6, 0.65, 0.7, 1.0]] * m if colours is None else colours[s:e][keep].tolist())
+                vis_shapes.append(pb.createVisualShapeArray(
+                    [pb.GEOM_BOX] * m, halfExtents=b[keep, 0:3].tolist(),
+                    visualFramePositions=b[keep, 3:6].tolist(),
+                    visualFrameOrientations=b[keep, 6:10].tolist(),
+                    rgbaColors=rgba, physicsClientId=c))
+            else:
+                vis_shapes.append(-1)
+        else:
+            vis_shapes.append(-1)
+    bodies = []
+    for k in range(0, len(col_shapes), _LINKS_PER_BODY + 1):
+        cs = col_shapes[k:k + _LINKS_PER_BODY + 1]
+        vs = vis_shapes[k:k + _LINKS_PER_BODY + 1]
+        m = len(cs) - 1
+        body = pb.createMultiBody(
+            0, cs[0], vs[0], basePosition=offset,
+            linkMasses=[0] * m, linkCollisionShapeIndices=cs[1:], linkVisualShapeIndices=vs[1:],
+            linkPositions=[[0, 0, 0]] * m, linkOrientations=[[0, 0, 0, 1]] * m,
+            linkInertialFramePositions=[[0, 0, 0]] * m, linkInertialFrameOrientations=[[0, 0, 0, 1]] * m,
+            linkParentIndices=[0] * m, linkJointTypes=[pb.JOINT_FIXED] * m,
+            linkJointAxis=[[0, 0, 1]] * m, physicsClientId=c)
+        for link in range(-1, m):
+            pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
+        bodies.append(body)
+    return bodies
+
+
+class _Slot:
+    __slots__ = ("bodies", "offset", "key", "boxes", "mesh", "ray_tree", "pybullet_rays")
+
+    def __init__(self, bodies, offset, key, boxes=None, mesh=None, ray_tree=None, pybullet_rays=True):
+        self.bodies = bodies          # the pybullet bodies the clearance queries ask (a URDF's)
+        self.boxes = boxes            # None, or the world's boxes for gsj_env.boxes.boxes_clearance
         self.offset = offset
         self.key = key
         self.mesh = mesh              # None, or the world's meshes as one gsj_env.meshbvh.MeshBVH
@@ -200,6 +282,7 @@ class Sim:
         r = float(self.chain.link_radius)
         self._caps = {}
         self._caps_exact = {}        # the chain's capsules by exact float length (segment_clearance: no rounding per query)
+        self._chain_length = {}      # round(length, 12) -> the chain's length (a segment's own length, rounded, selects it)
         self.link_body = []
         colour = [0.95, 0.55, 0.1, 1.0]
         for length in self.chain.lengths:
@@ -207,6 +290,7 @@ class Sim:
             if key not in self._caps:
                 self._caps[key] = self._make_capsule(float(length), r, colour)
             self._caps_exact[float(length)] = self._caps[key]
+            self._chain_length.setdefault(key, float(length))
             # one body per link (links of equal length still get their own, for rendering)
             self.link_body.append(self._make_capsule(float(length), r, colour) if self.visual else self._caps[key])
         self._marker = None
@@ -262,8 +346,12 @@ class Sim:
         bodies = []
         c = self.client
         boxes, groups = world.boxes, world.groups
+        packed = None
         if boxes is not None and len(boxes):
-            bodies += self._build_boxes(boxes, groups, offset, world.box_colours)
+            packed = pack_boxes(boxes)
+            if self.visual or world.urdf is not None:
+                # pybullet's boxes serve the pictures and a URDF world's rays only: the queries use ``packed``
+                build_boxes(c, boxes, groups, offset, world.box_colours, self.visual)
         mesh = ray_tree = None
         if world.meshes:
             verts, faces = merge_meshes(world.meshes)
@@ -283,7 +371,8 @@ class Sim:
             for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
                 pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
             bodies.append(body)
-        slot = _Slot(tuple(bodies), offset, key, mesh, ray_tree, pybullet_rays=world.urdf is not None or ray_tree is None)
+        slot = _Slot(tuple(bodies), offset, key, packed, mesh, ray_tree,
+                     pybullet_rays=world.urdf is not None or ray_tree is None)
         self._slots.append(slot)
         # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
         # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
@@ -321,60 +410,6 @@ class Sim:
         """The active world's offset in the client (x, y, z); (0, 0, 0) when none is loaded."""
         return self._active.offset if self._active is not None else (0.0, 0.0, 0.0)
 
-    def _build_boxes(self, boxes, groups, offset, colours=None):
-        """Boxes (K, 10): half extents, centre, quaternion (x, y, z, w); groups (K,) ints (each group a
-        compound of <= MAX_COMPOUND boxes, sorted by group)."""
-        c = self.client
-        boxes = np.asarray(boxes, float)
-        groups = np.asarray(groups)
-        order = np.argsort(groups, kind="stable")
-        boxes, groups = boxes[order], groups[order]
-        if colours is not None:
-            colours = np.asarray(colours, float)[order]
-        starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
-        ends = np.r_[starts[1:], len(groups)]
-        col_shapes, vis_shapes = [], []
-        for s, e in zip(starts, ends):
-            if e - s > MAX_COMPOUND:
-                raise ValueError(f"world: a box group holds {e - s} boxes; pybullet allows {MAX_COMPOUND}")
-            b = boxes[s:e]
-            half = b[:, 0:3].tolist()
-            pos = b[:, 3:6].tolist()
-            orn = b[:, 6:10].tolist()
-            col_shapes.append(pb.createCollisionShapeArray([pb.GEOM_BOX] * (e - s), halfExtents=half,
-                                                           collisionFramePositions=pos,
-                                                           collisionFrameOrientations=orn, physicsClientId=c))
-            if self.visual:
-                keep = np.ones(e - s, bool) if colours is None else colours[s:e, 3] > 0
-                if np.any(keep):
-                    m = int(keep.sum())
-                    rgba = ([[0.6, 0.65, 0.7, 1.0]] * m if colours is None else colours[s:e][keep].tolist())
-                    vis_shapes.append(pb.createVisualShapeArray(
-                        [pb.GEOM_BOX] * m, halfExtents=b[keep, 0:3].tolist(),
-                        visualFramePositions=b[keep, 3:6].tolist(),
-                        visualFrameOrientations=b[keep, 6:10].tolist(),
-                        rgbaColors=rgba, physicsClientId=c))
-                else:
-                    vis_shapes.append(-1)
-            else:
-                vis_shapes.append(-1)
-        bodies = []
-        for k in range(0, len(col_shapes), _LINKS_PER_BODY + 1):
-            cs = col_shapes[k:k + _LINKS_PER_BODY + 1]
-            vs = vis_shapes[k:k + _LINKS_PER_BODY + 1]
-            m = len(cs) - 1
-            body = pb.createMultiBody(
-                0, cs[0], vs[0], basePosition=offset,
-                linkMasses=[0] * m, linkCollisionShapeIndices=cs[1:], linkVisualShapeIndices=vs[1:],
-                linkPositions=[[0, 0, 0]] * m, linkOrientations=[[0, 0, 0, 1]] * m,
-                linkInertialFramePositions=[[0, 0, 0]] * m, linkInertialFrameOrientations=[[0, 0, 0, 1]] * m,
-                linkParentIndices=[0] * m, linkJointTypes=[pb.JOINT_FIXED] * m,
-                linkJointAxis=[[0, 0, 1]] * m, physicsClientId=c)
-            for link in range(-1, m):
-                pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
-            bodies.append(body)
-        return bodies
-
     def _build_mesh_visual(self, verts, faces, order, offset):
         """A mesh as pybullet bodies without collision shapes, for the pictures (queries and rays never
         see them): one body when it fits one shared-memory command (<= _MESH_VERTS vertices and
@@ -411,13 +446,13 @@ class Sim:
         a, b : sequence of float
             3-sequences of Python floats (base frame).
         length : float, optional
-            Selects the capsule (default |b - a|; a capsule of that length is created once if the chain
-            has none).
+            The capsule's length (default: the chain's link length equal to |b - a| to 1e-12, else
+            |b - a|; a URDF world's pybullet capsule of that length is created once if the chain has none).
         bound : float, optional
-            Report clearances above ``bound`` (in (COLLISION_TOL, margin]) as ``bound``: pybullet's query
-            is bounded by it, the cheaper the lower, and its distances below it are the same. Against
-            meshes the query keeps ``margin`` (their branch and bound depends on the starting bound; the
-            value is then capped at ``bound``). Default ``margin``.
+            Report clearances above ``bound`` (in (COLLISION_TOL, margin]) as ``bound``: the boxes' (and a
+            URDF's) query is bounded by it, the cheaper the lower, and its distances below it are the
+            same. Against meshes the query keeps ``margin`` (their branch and bound depends on the
+            starting bound; the value is then capped at ``bound``). Default ``margin``.
 
         Returns
         -------
@@ -432,9 +467,9 @@ class Sim:
 
     def segment_collides(self, a, b, length: float | None = None) -> bool:
         """Whether that capsule collides (its :meth:`segment_clearance` <= COLLISION_TOL), one query
-        (counted), cheaper where the walls are pybullet's: their query is bounded by
-        :data:`COLLIDES_MARGIN` instead of ``margin`` (pybullet's distances below a bound do not depend on
-        it, so the answer is the same; fewer boxes are within reach). Against meshes the query is
+        (counted), cheaper where the walls are boxes (or a URDF's): their query is bounded by
+        :data:`COLLIDES_MARGIN` instead of ``margin`` (the distances below a bound do not depend on it,
+        so the answer is the same; fewer boxes are within reach). Against meshes the query is
         :meth:`segment_clearance`'s, so that the answer is that of the same computation.
 
         Parameters
@@ -455,10 +490,21 @@ class Sim:
         dx, dy, dz = b[0] - ax, b[1] - ay, b[2] - az
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
         if length is None:
-            length = d
+            # a segment as long as a link (to 1e-12) is that link's capsule: the same number as the
+            # link's own query (Problem.check), whatever the rounding of the segment's endpoints
+            length = self._chain_length.get(round(d, 12), d)
         slot = self._active
         self.query_count += 1
         best = margin
+        # the capsule's axis: ``length`` centred on the segment's midpoint, along it (along z if a = b)
+        if d > 0.0:
+            h = 0.5 * length / d
+            ux, uy, uz = h * dx, h * dy, h * dz
+        else:
+            ux, uy, uz = 0.0, 0.0, 0.5 * length
+        mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+        if slot.boxes is not None:
+            best = boxes_clearance(slot.boxes, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz, self._radius, best)
         if slot.bodies:
             body = self._caps_exact.get(length)
             if body is None:
@@ -469,21 +515,13 @@ class Sim:
                 q = (0.0, 0.0, 0.0, 1.0)
             o = slot.offset
             c = self.client
-            pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
-                                               q, physicsClientId=c)
+            pb.resetBasePositionAndOrientation(body, (mx + o[0], my + o[1], mz + o[2]), q, physicsClientId=c)
             for wb in slot.bodies:
                 for pt in pb.getClosestPoints(body, wb, margin, physicsClientId=c):
                     if pt[8] < best:
                         best = pt[8]
         mesh = slot.mesh
         if mesh is not None:
-            # the capsule's axis: ``length`` centred on the segment's midpoint, along it (as the pybullet body)
-            if d > 0.0:
-                h = 0.5 * length / d
-                ux, uy, uz = h * dx, h * dy, h * dz
-            else:
-                ux, uy, uz = 0.0, 0.0, 0.5 * length
-            mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
             best = bvh_clearance(mesh.tri, mesh.box, mesh.node, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz,
                                  self._radius, best, MESH_TOL)
         return best

@@ -230,3 +230,42 @@ def test_a_pool_closed_without_waiting_stops_its_processes():
     while pids & {p.pid for p in multiprocessing.active_children()} and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not pids & {p.pid for p in multiprocessing.active_children()}
+
+
+def test_forked_workers_start_holding_the_evaluation(serial, monkeypatch, no_ray):
+    """start_method="fork": the workers inherit the suite and the planners built here (EvalWorker.from_parts)
+    and never rebuild them from the specs (that would raise here), with the answers of one process (here=False:
+    the worker solves every target)."""
+    from agents.parallel import EvalWorker
+
+    suite, _, one = serial
+
+    def rebuilt(self, *args, **kwargs):
+        raise AssertionError("a forked worker rebuilt its EvalWorker")
+
+    monkeypatch.setattr(EvalWorker, "__init__", rebuilt)            # inherited by the fork, as the suite is
+    _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=1, here=False, progress=False,
+                                          start_method="fork"))
+
+
+def test_the_start_method(serial, monkeypatch):
+    """fork on Linux while this process runs no other thread and has not loaded Ray, else spawn; a bad
+    method or a worker handed to spawned processes is refused."""
+    import sys
+    import threading
+    import types
+
+    from agents.parallel import LocalWorkers, default_start_method
+
+    monkeypatch.delitem(sys.modules, "ray", raising=False)
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    assert default_start_method() == ("fork" if sys.platform.startswith("linux") else "spawn")
+    monkeypatch.setitem(sys.modules, "ray", types.ModuleType("ray"))       # Ray loaded: its gRPC does not fork
+    assert default_start_method() == "spawn"
+    monkeypatch.delitem(sys.modules, "ray")
+    monkeypatch.setattr(threading, "active_count", lambda: 2)
+    assert default_start_method() == "spawn"
+    with pytest.raises(ValueError, match="start_method: expected"):
+        run_suite_parallel(serial[0], METHODS, workers=2, progress=False, start_method="thread")
+    with pytest.raises(ValueError, match="prebuilt: only forked processes"):
+        LocalWorkers(1, "spawn", prebuilt=("key", None))
