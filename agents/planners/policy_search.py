@@ -40,9 +40,11 @@
    first by clearance, no observation) runs with ``oracle_budget * 2^r`` queries, from the planner's
    ``rng``; its solution, if it finds one, is the answer (``info["oracle_solved"]``). The two searches
    often fail on different targets (where the policy leads the beam astray the oracle's clearance-greedy
-   dive may clear at once), and the doubling budgets bound what the oracle adds (a portfolio). Off by
-   default: on the validation worlds of the 8- and 12-joint arms (3 seeds) it bought 1-3 targets of
-   1,200 and cost the 12-joint arm 12-47% more time (docs/training.md).
+   dive may clear at once), and the doubling budgets bound what the oracle adds (a portfolio). Off for
+   the paper's arm and its policy; 150 queries while a multi-arm model serves (below): with the Sim's
+   queries in numba the oracle's dive is cheap, and on the validation worlds of the 8- and 12-joint arms
+   (6 seeds) it made policy-search 21% / 5% faster and solved 2 / 2 more targets of 1,200
+   (docs/training.md).
 
 A link counts as collision-free when its clearance exceeds gsj_env's ``COLLISION_TOL`` (0.001), the
 verification's own test, everywhere in the search. The defaults (``beam=16``, ``samples=3``,
@@ -52,7 +54,7 @@ never on a test suite (docs/training.md, "Tuning policy-search"), for the paper'
 ``value_weight=0.01`` and ``oracle_budget=0`` (no oracle) likewise.
 While a multi-arm model serves the problem (another arm than the paper's, without ``model=``), ``beam``,
 ``samples``, ``value_weight`` and ``oracle_budget`` not given default to :data:`MULTI_ARM_DEFAULTS`
-(``beam=4``, ``samples=1``, ``value_weight=0``, ``oracle_budget=0``), chosen on the validation worlds
+(``beam=4``, ``samples=1``, ``value_weight=0``, ``oracle_budget=150``), chosen on the validation worlds
 of the 8- and 12-joint arms (docs/training.md, "One policy for arms of 4 to 16 joints"): each beam node
 costs an observation and a forward pass per section, a narrow first round solves most of those targets,
 and the critic's tie-breaker costs an observation of every child and bought nothing there;
@@ -86,8 +88,9 @@ STRATEGY_DEFAULTS = {"beam": {"beam": 16, "samples": 3, "value_weight": 0.01, "o
 #: the same when not given and a multi-arm model (:func:`agents.model.multi_arm`) serves the problem
 #: (chosen on the validation worlds of the 8- and 12-joint arms, docs/training.md): the cost of the beam
 #: grows with the sections, the rounds widen it where a narrow one fails, the critic's tie-breaker (an
-#: observation per child) bought nothing, nor did the oracle between rounds
-MULTI_ARM_DEFAULTS = {"beam": {"beam": 4, "samples": 1, "value_weight": 0.0, "oracle_budget": 0},
+#: observation per child) bought nothing, and a short oracle dive between rounds pays since the queries
+#: are cheap (step 4 of the module doc)
+MULTI_ARM_DEFAULTS = {"beam": {"beam": 4, "samples": 1, "value_weight": 0.0, "oracle_budget": 150},
                       "dfs": STRATEGY_DEFAULTS["dfs"]}
 
 #: candidates of the repair checked per batch (2 queries each): the nearest to the policy's bend come

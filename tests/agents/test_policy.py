@@ -309,7 +309,8 @@ def test_policy_search_defaults_follow_the_model_in_use():
 def test_policy_search_repairs_the_last_section_of_a_failed_round():
     """Step 3's repair: on held-out world 193 of the 8-joint arm (seed 0) the first round's complete arms
     all fail, and one partial arm's last bend re-chosen inside the box clears: solved in that round
-    (verified here apart from the planner), where ``repair=0`` needs a second round."""
+    (verified here apart from the planner), where ``repair=0`` (and no oracle between rounds) needs a second
+    round."""
     from gsj_core import Chain, angles_from_joints
     from gsj_env import Problem, worlds
     from agents.planners import make_planner
@@ -324,7 +325,7 @@ def test_policy_search_repairs_the_last_section_of_a_failed_round():
         assert prob.check(res.joints).collides is False
         beta, gamma = angles_from_joints(snake8, res.joints)
         assert snake8.within_limits(beta, gamma)
-        off = make_planner("policy-search", repair=0).plan(prob, seed=0)
+        off = make_planner("policy-search", repair=0, oracle_budget=0).plan(prob, seed=0)   # the repair alone
         assert off.info["beam_repaired"] is False and off.info["rounds"] == 2
 
 
@@ -343,8 +344,9 @@ def test_unique_rows_is_numpys_unique(k, decimals, seed):
 def test_policy_search_runs_the_oracle_between_rounds():
     """``oracle_budget`` runs the oracle's search after a failed beam round (module doc, step 4): on
     held-out world 104 of the 8-joint arm (seed 0) the first round fails and the oracle's 600 queries find
-    the arm, which is verified here apart from the planner; the default (0) searches as before (a second
-    beam round); the same seed gives the same arm; a bad budget is refused by name."""
+    the arm, which is verified here apart from the planner; with 0 the beam searches alone (a second beam
+    round); the default (150 for a multi-arm model) runs the oracle once, which fails there, before the
+    second round; the same seed gives the same arm; a bad budget is refused by name."""
     from gsj_core import Chain, angles_from_joints
     from gsj_env import Problem, worlds
     from agents.errors import UserError
@@ -363,8 +365,13 @@ def test_policy_search_runs_the_oracle_between_rounds():
         beta, gamma = angles_from_joints(snake8, res.joints)
         assert snake8.within_limits(beta, gamma)
         np.testing.assert_array_equal(auto.plan(prob, seed=0).joints, res.joints)
-        off = make_planner("policy-search").plan(prob, seed=0)
+        off = make_planner("policy-search", oracle_budget=0).plan(prob, seed=0)
         assert off.success and off.info["oracle_runs"] == 0 and off.info["rounds"] == 2
+        default = make_planner("policy-search")
+        res = default.plan(prob, seed=0)
+        assert default.options()["oracle_budget"] == 150
+        assert res.success and res.info["oracle_runs"] == 1 and res.info["oracle_solved"] is False
+        assert res.info["rounds"] == 2
     with pytest.raises(UserError, match="oracle_budget"):
         make_planner("policy-search", oracle_budget=-1)
 
