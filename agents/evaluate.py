@@ -462,7 +462,7 @@ def one_blas_thread():
 
     An evaluation solves on one core per process: the planners' matrix products are a policy's
     layers on one observation, too small for a pool of threads, whose spinning cost a one-process
-    ``gsj evaluate`` ~2 CPU s of the second core for nothing (and, with ``--workers 2``, slowed both
+    ``gsj evaluate`` ~3 CPU s of the second core for nothing (and, with ``--workers 2``, slowed both
     processes: 3.97 s against 3.17 s for a 4-second evaluation; benchmarks/README.md). :func:`run_suite`
     and agents.parallel's evaluations run under it; forked processes inherit the limit.
 

@@ -22,16 +22,16 @@ started. A run comes back without its world (name and difficulty kept); when ``k
 
 How local workers start (:func:`default_start_method`): on Linux, while this process runs no other thread
 and has not loaded Ray, by ``fork`` once the suite and the planners are built here, so that a worker holds
-them from its first instant (no imports, no model to load: on a 2-core machine a 4-second evaluation ran
-1.3x faster than with spawned workers, benchmarks/README.md); elsewhere, with other threads running (a
-fork copies only the calling thread, and a lock another thread held would stay held in the child), or
-once Ray was loaded (its gRPC core is not fork-safe: a forked worker of a process that had run a local
-Ray died in one of three benchmark calls, and the tests saw a Ray call hang after a fork), by ``spawn``: fresh interpreters that import gsj and rebuild
-the suite and the planners from the command line. A script
-that calls :func:`run_suite_parallel` with spawned processes needs the ``if __name__ == "__main__":`` guard
-(``gsj`` and ``benchmarks/`` have it). On a Ray cluster every node needs gsj installed (the same
-version) and the world and model files at the same absolute paths (README, "More cores, a Ray cluster,
-sweeps").
+them from its first instant (no imports, no model to load: a 4-second evaluation on two cores took 2.1 s
+with a forked worker against 2.6 s with a spawned one, benchmarks/README.md); elsewhere, with other
+threads running (a fork copies only the calling thread, and a lock another thread held would stay held in
+the child), or once Ray was loaded (its gRPC core is not fork-safe: a forked worker of a process that had
+run a local Ray died in one of three benchmark calls, and the tests saw a Ray call hang after a fork), by
+``spawn``: fresh interpreters that import gsj and rebuild the suite and the planners from the command
+line. A script that calls :func:`run_suite_parallel` with spawned processes needs the
+``if __name__ == "__main__":`` guard (``gsj`` and ``benchmarks/`` have it). On a Ray cluster every node
+needs gsj installed (the same version) and the world and model files at the same absolute paths (README,
+"More cores, a Ray cluster, sweeps").
 """
 
 from __future__ import annotations
