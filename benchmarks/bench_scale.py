@@ -23,7 +23,8 @@ apart from the waiting (with free cores, N solvers take about CPU / N).
 Usage: .venv/bin/python benchmarks/bench_scale.py [--suite heldout-hard] [--methods oracle,policy-search]
        [--limit N] [--workers 2] [--ray-workers K] [--repeats 3] [--seed 0]
        [--modes one workers ray workers-alone ray-alone] [--start-method fork|spawn|forkserver]
-       (forked workers and the Ray modes in separate calls: a process that ran Ray does not fork safely)
+       (with a Ray mode in the same call the local workers are spawned: a process that ran Ray does not fork
+       safely; run --modes one workers alone to measure forked ones)
 """
 
 from __future__ import annotations
@@ -159,13 +160,21 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--modes", nargs="+", default=["one", "workers", "ray"], choices=MODES)
-    ap.add_argument("--start-method", default=default_start_method(), choices=("fork", "spawn", "forkserver"),
-                    help="how the local workers start (default: gsj evaluate's choice on this machine)")
+    ap.add_argument("--start-method", default=None, choices=("fork", "spawn", "forkserver"),
+                    help="how the local workers start (default: gsj evaluate's choice on this machine; spawn "
+                         "when this call also runs Ray)")
     args = ap.parse_args(argv)
     local = {"workers", "workers-alone"} & set(args.modes)
-    if args.start_method == "fork" and local and {"ray", "ray-alone"} & set(args.modes):
-        ap.error("--modes: forked workers and a Ray in one call: a forked worker of a process that ran Ray "
-                 "can die (gRPC); run the Ray modes in a call of their own, or pass --start-method spawn")
+    with_ray = bool({"ray", "ray-alone"} & set(args.modes))
+    if args.start_method == "fork" and local and with_ray:
+        ap.error("--start-method fork: not with a Ray mode in the same call (a forked worker of a process that "
+                 "ran Ray can die: gRPC); run the Ray modes in a call of their own")
+    if args.start_method is None:
+        args.start_method = default_start_method()
+        if args.start_method == "fork" and local and with_ray:
+            args.start_method = "spawn"
+            print("local workers spawned, not forked: this call also runs Ray, and a process that ran Ray "
+                  "does not fork safely (--modes one workers in a call of its own forks them)", flush=True)
     suite = load_suite(args.suite, limit=args.limit)
     planners = build_planners(args.methods)
     times = {m: [] for m in args.modes}
