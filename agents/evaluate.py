@@ -536,7 +536,7 @@ def solve_target(worlds, index: int, planners, seed: int = 0, chain=None, keep_w
     """
     world = worlds[index]                     # built-in suites build their worlds on demand
     run = Run(index, world, target_seed(seed, index))
-    arm = chain if chain is not None else (world.chain if world.chain is not None else Chain.paper())
+    arm = chain if chain is not None else world.arm
     with Problem(world, arm, sim=target_sim(arm)) as problem:
         run.chain = problem.chain
         for planner in planners:

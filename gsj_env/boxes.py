@@ -17,8 +17,8 @@ of the searches' time; here the same number costs ~5 us (benchmarks/README.md, "
   the segment from the box, the least overlap over the separating axes of a segment and a box (the box's
   three face normals and the segment's direction crossed with each of them: the face normals of their
   Minkowski difference), exact (:func:`segment_box_depth`). pybullet's EPA solver returns the same to
-  ~1e-12 on 99.9% of such configurations and a smaller depth on the others (2 in 3,000 random ones; a
-  brute-force minimum over 2 million directions agrees with this one there). Either way the link collides.
+  1e-9 on 2,998 of 3,000 random such configurations and a smaller depth on the other two (a brute-force
+  minimum over 2 million directions agrees with this one there). Either way the link collides.
 
 Culling: a box whose bounding sphere (radius: its half diagonal) is farther from the axis than the best
 clearance so far plus the radius is skipped; the bound ``cap`` (the query margin) starts the best, so
@@ -33,6 +33,7 @@ import numpy as np
 from numba import njit
 
 from .meshbvh import segment_box_distance
+from .worlds.boxgeom import quat_to_matrix
 
 __all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segment_box_depth"]
 
@@ -67,12 +68,8 @@ def pack_boxes(boxes) -> np.ndarray:
     if np.any(half < BOX_MARGIN):
         raise ValueError(f"boxes: every half extent must be >= {BOX_MARGIN} (pybullet's box margin), "
                          f"got {half.min():.6g}")
-    q = b[:, 6:10] / np.linalg.norm(b[:, 6:10], axis=1)[:, None]
-    x, y, z, w = q.T
     out = np.empty((len(b), _COLUMNS))
-    out[:, 0:9] = np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-                            2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                            2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=1)
+    out[:, 0:9] = quat_to_matrix(b[:, 6:10]).reshape(len(b), 9)
     out[:, 9:12] = b[:, 3:6]
     out[:, 12:15] = -(half - BOX_MARGIN)
     out[:, 15:18] = half - BOX_MARGIN

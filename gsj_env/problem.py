@@ -75,8 +75,7 @@ class Problem:
                  sim: Sim | None = None, constants: ChainConstants | None = None, target=None, gui: bool = False,
                  visual: bool = False):
         if chain is None:
-            chain = constants.chain if constants is not None else (
-                world.chain if world.chain is not None else Chain.paper())
+            chain = constants.chain if constants is not None else world.arm
         if not isinstance(chain, Chain):
             raise ValueError(f"chain: expected a gsj_core.Chain, got {type(chain).__name__}")
         if world.chain is not None and not chain.same_as(world.chain):

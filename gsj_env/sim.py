@@ -72,8 +72,8 @@ __all__ = ["Sim", "Check", "build_boxes", "DEFAULT_MARGIN", "MAX_COMPOUND", "COL
 DEFAULT_MARGIN = 0.25
 #: a link collides iff its clearance <= COLLISION_TOL (covers pybullet's rounding of box edges)
 COLLISION_TOL = 1e-3
-#: the bound of pybullet's query in :meth:`Sim.segment_collides` (a collision test needs no clearance
-#: above COLLISION_TOL; the query's cost grows with its bound: ~19 against ~45 us at 0.25, benchmarks/bench_queries.py)
+#: the bound of the query in :meth:`Sim.segment_collides` (a collision test needs no clearance above
+#: COLLISION_TOL; the cost of a query against boxes or a URDF grows with its bound: benchmarks/bench_queries.py)
 COLLIDES_MARGIN = 0.01
 #: pybullet's limit on the children of one compound collision shape (MAX_COMPOUND_COLLISION_SHAPES)
 MAX_COMPOUND = 16
@@ -360,7 +360,7 @@ class Sim:
                 self._build_mesh_visual(verts, faces, mesh.order, offset)
         if boxes is not None and len(boxes) and world.urdf is None:
             # rays through one tree of the boxes' (and meshes') triangles: exact boxes, ~4x cheaper than
-            # rayTestBatch (module doc); the clearance queries still ask pybullet's boxes
+            # rayTestBatch (module doc)
             ray_tree = build_bvh(*world.triangles())
         if world.urdf is not None:
             try:

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from gsj_core import Chain
+
 from .boxgeom import box_triangles
 
 __all__ = ["World"]
@@ -79,6 +81,12 @@ class World:
     def key(self) -> tuple:
         """(family, split, index) for procedural worlds, else (name,)."""
         return (self.family, self.split, self.index) if self.family else (self.name,)
+
+    @property
+    def arm(self):
+        """gsj_core.Chain: the arm this world is for, ``chain``, or the paper's arm for a world without
+        one (built by hand); what a Problem of it is solved for unless told."""
+        return self.chain if self.chain is not None else Chain.paper()
 
     def with_target(self, target) -> "World":
         """The same walls with another target (no witness).
