@@ -462,8 +462,8 @@ def one_blas_thread():
 
     An evaluation solves on one core per process: the planners' matrix products are a policy's
     layers on one observation, too small for a pool of threads, whose spinning cost a one-process
-    ``gsj evaluate`` ~3 CPU s of the second core for nothing (and, with ``--workers 2``, slowed both
-    processes: 3.97 s against 3.17 s for a 4-second evaluation; benchmarks/README.md). :func:`run_suite`
+    ``gsj evaluate`` ~3 CPU s of the second core for nothing, and with ``--workers 2`` made the
+    processes fight over the cores (benchmarks/README.md). :func:`run_suite`
     and agents.parallel's evaluations run under it; forked processes inherit the limit.
 
     Returns
@@ -488,7 +488,8 @@ _SIMS = _ThreadSims()
 def target_sim(chain: Chain) -> Sim:
     """The Sim the targets of this thread are solved in, for ``chain``: built once, emptied for every
     target (``Sim.clear``: resetSimulation, the capsules rebuilt), since a pybullet client of its own per
-    target cost ~11 ms to connect and disconnect, more than most targets take to solve.
+    target cost 2-13 ms to connect and disconnect (benchmarks/bench_boxes.py), as much as a target takes
+    to solve.
 
     Parameters
     ----------

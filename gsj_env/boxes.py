@@ -17,8 +17,8 @@ of the searches' time; here the same number costs ~5 us (benchmarks/README.md, "
   the segment from the box, the least overlap over the separating axes of a segment and a box (the box's
   three face normals and the segment's direction crossed with each of them: the face normals of their
   Minkowski difference), exact (:func:`segment_box_depth`). pybullet's EPA solver returns the same to
-  1e-9 on 2,998 of 3,000 random such configurations and a smaller depth on the other two (a brute-force
-  minimum over 2 million directions agrees with this one there). Either way the link collides.
+  1e-9 on 5,999 of 6,000 random such configurations and a smaller depth on the other
+  (benchmarks/bench_boxes.py). Either way the link collides.
 
 Culling: a box whose bounding sphere (radius: its half diagonal) is farther from the axis than the best
 clearance so far plus the radius is skipped; the bound ``cap`` (the query margin) starts the best, so

@@ -15,8 +15,8 @@ the nearest wall:
 
 Who computes it: against a world's boxes, gsj_env.boxes (numba): pybullet's own answer for its rounded
 boxes, equal to ``getClosestPoints``' to ~1e-15 wherever the axis stays outside the boxes (deeper, the
-exact penetration depth, which pybullet's EPA solver matches on 99.9% of configurations), in ~5 us a
-query instead of ~47 (benchmarks/bench_queries.py). pybullet builds the boxes only for the pictures
+exact penetration depth, which pybullet's EPA solver matches on 5,999 of 6,000 random configurations:
+benchmarks/bench_boxes.py), in ~5 us a query instead of ~42 (benchmarks/bench_queries.py). pybullet builds the boxes only for the pictures
 (``visual``) and for a URDF world, whose shapes are pybullet's alone and queried by it. User meshes stay
 exact triangle meshes, but their clearance is not pybullet's: a world's meshes are merged into one tree of
 oriented boxes over their triangles (gsj_env.meshbvh, numba: against a concave triangle mesh Bullet tests
