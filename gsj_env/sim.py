@@ -239,6 +239,7 @@ class Sim:
         self._slots: list[_Slot] = []
         self._active: _Slot | None = None
         self._spacing = 4.0 * float(chain.reach) + 20.0
+        self._pybullet_worlds = False      # a world loaded since the last clear put bodies in pybullet
         self._build_arm()
 
     # ------------------------------------------------------------------ lifecycle
@@ -269,12 +270,17 @@ class Sim:
             raise RuntimeError("Sim is closed")
 
     def clear(self) -> None:
-        """Remove every world (resetSimulation frees all collision shapes) and rebuild the arm."""
+        """Remove every world: where a world put bodies in pybullet (a URDF; any world of a visual Sim),
+        resetSimulation frees all collision shapes and the arm is rebuilt; worlds held only here (boxes
+        and meshes of a Sim that is not visual: the queries and rays never ask pybullet) are just dropped,
+        the arm's bodies kept (a resetSimulation and the arm's rebuild cost ~3 ms a target)."""
         self._need_open()
-        pb.resetSimulation(physicsClientId=self.client)
         self._slots = []
         self._active = None
-        self._build_arm()
+        if self._pybullet_worlds:
+            pb.resetSimulation(physicsClientId=self.client)
+            self._pybullet_worlds = False
+            self._build_arm()
 
     # ------------------------------------------------------------------ arm
     def _build_arm(self):
@@ -374,9 +380,11 @@ class Sim:
         slot = _Slot(tuple(bodies), offset, key, packed, mesh, ray_tree,
                      pybullet_rays=world.urdf is not None or ray_tree is None)
         self._slots.append(slot)
-        # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
-        # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
-        pb.performCollisionDetection(physicsClientId=c)
+        if self.visual or world.urdf is not None:     # bodies went into pybullet (else it holds the arm only)
+            self._pybullet_worlds = True
+            # rebalance pybullet's broadphase tree now: after loads it is lopsided and every ray and query
+            # walks it (measured: rays 2x slower with 20 worlds loaded until this is called)
+            pb.performCollisionDetection(physicsClientId=c)
         if self._active is None:
             self._active = slot
         return k

@@ -18,8 +18,9 @@ Recipe (:func:`build_tunnel`):
 5. **Obstacles.** Baffles (plates closing part of the cross-section from one side) and pillars (rods
    across the tunnel), in chambers widened by ``bump``, each pushed as far into the passage as the witness
    allows (bisection on exact point-box distances) keeping ``obstacle_clearance`` to the witness.
-6. **Verification.** Exact capsule-box clearances of the witness (numpy, golden-section search on the
-   convex segment-box distance); the tube must not come near itself. A failed attempt is redrawn from
+6. **Verification.** Exact capsule-box clearances of the witness (:mod:`gsj_env.worlds.witness_clearance`:
+   compiled, with the golden-section search's values where they decide, so that the worlds are those
+   the numpy search built); the tube must not come near itself. A failed attempt is redrawn from
    the next sub-seed, so a world is a deterministic function of (family, split, index, chain).
 """
 
@@ -32,7 +33,8 @@ import numpy as np
 
 from gsj_core import Chain, distances_from_joints, forward
 
-from .boxgeom import capsule_clearance, matrix_to_quat
+from .boxgeom import matrix_to_quat
+from .witness_clearance import clearances_against
 from .world import World
 
 __all__ = ["Family", "FAMILIES", "build_tunnel", "tube_boxes", "world_seed"]
@@ -469,9 +471,10 @@ def _attempt(chain, fam, rng, split, index, extra_configs):
     far = np.abs(sr[:, None] - sr[None]) > (rr[:, None] + rr[None]) * 1.5 + 0.3
     if np.any(far & (dc < rr[:, None] + rr[None] + 0.05)):
         raise _Retry("the tunnel comes near itself")
-    clearances = [capsule_clearance(q, boxes, delta) for q in configs]
+    floor = 0.5 * min(c_min, fam.obstacle_clearance[0])
+    clearances = clearances_against(configs, boxes, delta, floor)     # the golden-section search's decision
     wc = float(min(cl.min() for cl in clearances))
-    if not wc > 0.5 * min(c_min, fam.obstacle_clearance[0]):
+    if not wc > floor:
         raise _Retry(f"witness clearance {wc:.4f} below the design")
     dist, br = distances_from_joints(chain, joints)
     camera, view_normal = _camera(centres)

@@ -300,3 +300,44 @@ def test_sim_cycles_do_not_leak(chain):
         assert _rss_mb() - base < 20.0
     finally:
         sim.close()
+
+
+def test_clear_resets_pybullet_only_when_a_world_went_into_it(chain, tmp_path):
+    """Box worlds of a Sim that is not visual live outside pybullet: clear() drops them without a
+    resetSimulation (pybullet's body count stays the arm's); a URDF world's bodies are freed as before.
+    Either way the answers are those of a fresh Sim."""
+    import pybullet as pb
+    from gsj_env.worlds import generate, load_world
+    from gsj_core import forward
+    worlds = [generate("train", k, "heldout") for k in range(3)]
+    sim = Sim(chain)
+    try:
+        arm_bodies = pb.getNumBodies(physicsClientId=sim.client)
+        for w in worlds:
+            sim.clear()
+            sim.load(w)
+            assert pb.getNumBodies(physicsClientId=sim.client) == arm_bodies
+            fresh = Sim(chain)
+            try:
+                fresh.load(w)
+                assert np.array_equal(sim.check(w.witness).clearance, fresh.check(w.witness).clearance)
+                ray = ([(0.0, 0.0, 0.5)], [(0.3, 0.2, 3.0)])
+                assert sim.rays(*ray) == fresh.rays(*ray)
+            finally:
+                fresh.close()
+        urdf = tmp_path / "walls.urdf"
+        urdf.write_text('<?xml version="1.0"?><robot name="w"><link name="b"><collision><origin xyz="0.6 0 2.5"/>'
+                        '<geometry><box size="0.2 2 6"/></geometry></collision></link></robot>')
+        straight = forward(chain, np.zeros(5), np.zeros(5))
+        uw = load_world(urdf, straight[-1], chain)
+        sim.clear()
+        sim.load(uw)
+        assert pb.getNumBodies(physicsClientId=sim.client) == arm_bodies + 1
+        joints = straight[:, :3, 3]
+        got = sim.check(joints).clearance
+        sim.clear()                                        # the URDF's body freed, the arm rebuilt
+        assert pb.getNumBodies(physicsClientId=sim.client) == arm_bodies
+        sim.load(uw)
+        assert np.array_equal(sim.check(joints).clearance, got)
+    finally:
+        sim.close()
