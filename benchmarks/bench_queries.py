@@ -1,7 +1,9 @@
 """The Sim's per-call costs on procedural worlds: clearance queries at the margin and bounded, the collision
 test (gsj_env.boxes, numba), each against pybullet's ``getClosestPoints`` on the same boxes (the previous
 backend: compounds built by ``gsj_env.sim.build_boxes`` in a client of this script's own), and a fan of 13
-rays through gsj's tree against pybullet's ``rayTestBatch``.
+rays as the Sim casts them (the boxes' slabs, ``gsj_env.boxes.boxes_rays``) against the previous ways: a
+``gsj_env.meshbvh`` tree of the boxes' triangles (``gsj_env.meshrays.bvh_rays``) and pybullet's
+``rayTestBatch``.
 
 Links: the configurations of the ``policy`` planner on the first ``--worlds`` held-out worlds of an arm
 (real links in real tunnels, most near a wall), each query timed ``--repeats`` times; rays: a fan of the
@@ -9,8 +11,9 @@ observation's 13 directions and length (1.2 l) from each inner joint of those co
 link (the observation's own frame differs only in the azimuth of the fan). Prints the median us per call of each
 kind over the worlds, and checks on the way that the bounded query and the collision test agree with
 the full one (equal below the bound; the same verdict), that the clearances equal pybullet's (the largest
-difference where the link's axis stays outside the boxes) and that the tree's rays equal pybullet's but
-at box edges (the largest difference and the share of rays that differ by more than 1e-9).
+difference where the link's axis stays outside the boxes), that the Sim's rays equal the tree's (the
+largest difference) and pybullet's but at box edges (the largest difference and the share of rays that
+differ by more than 1e-9).
 
 Usage: .venv/bin/python benchmarks/bench_queries.py [--arm examples/arms/snake8.json] [--worlds 20]
        [--repeats 20]
@@ -38,6 +41,8 @@ from agents.errors import UserError  # noqa: E402
 from agents.evaluate import load_suite  # noqa: E402
 from gsj_env import Problem  # noqa: E402
 from gsj_env.observation import FAN_A, RAY_A, fan_directions  # noqa: E402
+from gsj_env.meshbvh import build_bvh  # noqa: E402
+from gsj_env.meshrays import bvh_rays  # noqa: E402
 from gsj_env.geometry import link_quaternion  # noqa: E402
 from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL, build_boxes  # noqa: E402
 
@@ -91,9 +96,9 @@ def main(argv=None) -> int:
         ap.error(str(exc))
     dirs = np.array(fan_directions(FAN_A))
     cost = {k: [] for k in ("clearance (margin 0.25)", "clearance (margin 0.25), pybullet", "clearance (bound 0.1)",
-                            "collision test", "collision test (bound 0.01), pybullet", "13 rays, gsj's tree",
-                            "13 rays, pybullet rayTestBatch")}
-    worst, differing, rays_seen, worst_clearance = 0.0, 0, 0, 0.0
+                            "collision test", "collision test (bound 0.01), pybullet", "13 rays (the Sim: boxes_rays)",
+                            "13 rays, a tree of the boxes' triangles (bvh_rays)", "13 rays, pybullet rayTestBatch")}
+    worst, differing, rays_seen, worst_clearance, worst_tree = 0.0, 0, 0, 0.0, 0.0
     for i in range(len(suite.worlds)):
         with Problem(suite.worlds[i], chain=chain) as prob:
             policy.check_problem(prob)
@@ -131,14 +136,20 @@ def main(argv=None) -> int:
                 e3 = np.cross(e1, e2)
                 ends = p1 + RAY_A * chain.lengths[k - 1] * (dirs[:, :1] * e1 + dirs[:, 1:2] * e2 + dirs[:, 2:] * e3)
                 fans.append(([p1.tolist()] * len(ends), ends.tolist()))
+            tree = build_bvh(*suite.worlds[i].triangles())
+            arrays = [(np.array(o), np.array(e)) for o, e in fans]
             for o, e in fans:
-                tree = np.array(sim.rays(o, e))
+                got = np.array(sim.rays(o, e))
                 ref = np.array([h[2] if h[0] >= 0 else 1.0 for h in pb.rayTestBatch(o, e, physicsClientId=bullet.c)])
-                d = np.abs(tree - ref)
+                via_tree = bvh_rays(tree.tri, tree.box, tree.node, np.array(o), np.array(e))
+                worst_tree = max(worst_tree, float(np.abs(got - via_tree).max()))
+                d = np.abs(got - ref)
                 worst = max(worst, float(d.max()))
                 differing += int((d > 1e-9).sum())
                 rays_seen += len(d)
-            cost["13 rays, gsj's tree"].append(_per_call(lambda: [sim.rays(o, e) for o, e in fans], len(fans), args.repeats))
+            cost["13 rays (the Sim: boxes_rays)"].append(_per_call(lambda: [sim.rays(o, e) for o, e in fans], len(fans), args.repeats))
+            cost["13 rays, a tree of the boxes' triangles (bvh_rays)"].append(_per_call(
+                lambda: [bvh_rays(tree.tri, tree.box, tree.node, o, e).tolist() for o, e in arrays], len(fans), args.repeats))
             cost["13 rays, pybullet rayTestBatch"].append(_per_call(
                 lambda: [pb.rayTestBatch(o, e, physicsClientId=bullet.c) for o, e in fans], len(fans), args.repeats))
             bullet.close()
@@ -148,7 +159,8 @@ def main(argv=None) -> int:
     for k, v in cost.items():
         print(f"| {k} | {statistics.median(v):.1f} |")
     print(f"clearances: gsj_env.boxes and pybullet differ by at most {worst_clearance:.2g} (axes outside the boxes)")
-    print(f"rays: the tree and pybullet differ by at most {worst:.2g} (box edges); {differing} of {rays_seen} "
+    print(f"rays: the Sim's and the tree's differ by at most {worst_tree:.2g}; the Sim's and pybullet's by at most "
+          f"{worst:.2g} (box edges); {differing} of {rays_seen} "
           f"differ by more than 1e-9. COLLIDES_MARGIN = {COLLIDES_MARGIN}")
     return 0
 

@@ -35,14 +35,15 @@ from numba import njit
 from .meshbvh import segment_box_distance
 from .worlds.boxgeom import quat_to_matrix
 
-__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segment_box_depth"]
+__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segment_box_depth", "boxes_rays"]
 
 #: pybullet's collision margin of a box: its edges and corners are rounded by it (reproduced here)
 BOX_MARGIN = 0.001
 
 #: columns of a packed box: its rotation (9, row-major: local -> world), centre (3), the shrunk box's lo (3)
-#: and hi (3) in its own frame, the radius of its bounding sphere (1)
-_COLUMNS = 19
+#: and hi (3) in its own frame, the radius of its bounding sphere (1), the box's own half extents (3: the
+#: rays' box, :func:`boxes_rays`)
+_COLUMNS = 22
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -58,8 +59,8 @@ def pack_boxes(boxes) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        (K, 19) float64, C-contiguous: rotation (9), centre (3), lo (3) and hi (3) of the box shrunk by
-        :data:`BOX_MARGIN` in its own frame, bounding-sphere radius (1).
+        (K, 22) float64, C-contiguous: rotation (9), centre (3), lo (3) and hi (3) of the box shrunk by
+        :data:`BOX_MARGIN` in its own frame, bounding-sphere radius (1), half extents (3).
     """
     b = np.asarray(boxes, float)
     if b.ndim != 2 or b.shape[1] != 10:
@@ -74,6 +75,7 @@ def pack_boxes(boxes) -> np.ndarray:
     out[:, 12:15] = -(half - BOX_MARGIN)
     out[:, 15:18] = half - BOX_MARGIN
     out[:, 18] = np.linalg.norm(half, axis=1)
+    out[:, 19:22] = half
     return np.ascontiguousarray(out)
 
 
@@ -133,7 +135,7 @@ def boxes_clearance(boxes, px, py, pz, qx, qy, qz, radius, cap):
     Parameters
     ----------
     boxes : numpy.ndarray
-        (K, 19) from :func:`pack_boxes`.
+        (K, 22) from :func:`pack_boxes`.
     px, py, pz, qx, qy, qz : float
         The capsule's axis, from p to q (world frame).
     radius : float
@@ -173,3 +175,77 @@ def boxes_clearance(boxes, px, py, pz, qx, qy, qz, radius, cap):
         if g < best:
             best = g
     return best
+
+
+@njit(**_JIT)
+def boxes_rays(boxes, origins, ends):
+    """The first hit of each ray origin -> end with the boxes (their own extents, no margin: the faces
+    that :meth:`gsj_env.worlds.World.triangles` gives), as a fraction of its length.
+
+    Each box is tested by its slabs in its own frame (the ray enters at the largest entry fraction of the
+    three slabs and leaves at the smallest exit): a ray that starts outside the box hits it where it enters,
+    one that starts inside where it leaves (as a ray meets the box's triangles). A box whose bounding
+    sphere misses the bounding box of all the rays, or the ray's own bounding sphere, is skipped.
+
+    Parameters
+    ----------
+    boxes : numpy.ndarray
+        (K, 22) from :func:`pack_boxes`.
+    origins, ends : numpy.ndarray
+        (R, 3) each.
+
+    Returns
+    -------
+    numpy.ndarray
+        (R,) hit fractions in [0, 1], 1.0 where a ray meets no box.
+    """
+    R = origins.shape[0]
+    out = np.ones(R)
+    if R == 0:
+        return out
+    lo0, lo1, lo2 = np.inf, np.inf, np.inf
+    hi0, hi1, hi2 = -np.inf, -np.inf, -np.inf
+    for r in range(R):
+        for p in (origins[r], ends[r]):
+            lo0, lo1, lo2 = min(lo0, p[0]), min(lo1, p[1]), min(lo2, p[2])
+            hi0, hi1, hi2 = max(hi0, p[0]), max(hi1, p[1]), max(hi2, p[2])
+    for k in range(boxes.shape[0]):
+        b = boxes[k]
+        cx, cy, cz = b[9], b[10], b[11]
+        gx = max(lo0 - cx, 0.0, cx - hi0)              # the box's centre to the rays' bounding box
+        gy = max(lo1 - cy, 0.0, cy - hi1)
+        gz = max(lo2 - cz, 0.0, cz - hi2)
+        if gx * gx + gy * gy + gz * gz > b[18] * b[18]:
+            continue
+        for r in range(R):
+            ox, oy, oz = origins[r, 0], origins[r, 1], origins[r, 2]
+            dx, dy, dz = ends[r, 0] - ox, ends[r, 1] - oy, ends[r, 2] - oz
+            mx, my, mz = ox + 0.5 * dx - cx, oy + 0.5 * dy - cy, oz + 0.5 * dz - cz
+            half_len = 0.5 * math.sqrt(dx * dx + dy * dy + dz * dz)
+            reach = b[18] + half_len
+            if mx * mx + my * my + mz * mz > reach * reach:
+                continue
+            ax, ay, az = ox - cx, oy - cy, oz - cz
+            t_in, t_out = -np.inf, np.inf
+            miss = False
+            for a in range(3):
+                o = b[a] * ax + b[3 + a] * ay + b[6 + a] * az      # R^T (o - c), R^T d: the box's frame
+                d = b[a] * dx + b[3 + a] * dy + b[6 + a] * dz
+                h = b[19 + a]
+                if d == 0.0:
+                    if o < -h or o > h:
+                        miss = True
+                        break
+                    continue
+                ta = (-h - o) / d
+                tb = (h - o) / d
+                if ta > tb:
+                    ta, tb = tb, ta
+                t_in = max(t_in, ta)
+                t_out = min(t_out, tb)
+            if miss or t_in > t_out:
+                continue
+            t = t_in if t_in >= 0.0 else t_out          # from inside: where the ray leaves the box
+            if 0.0 <= t <= 1.0 and t < out[r]:
+                out[r] = t
+    return out

@@ -27,12 +27,13 @@ box). Against meshes, a negative clearance is the capsule's radius minus its axi
 nearest triangle (down to -radius where the axis crosses one), not a penetration depth. The costs
 measured are in docs/env.md and benchmarks/README.md.
 
-Rays (the environments' sensing) see the world only, never the arm. They are not pybullet's: a world's
-boxes (as their 12 triangles each, ``World.triangles``) and meshes are put into one tree when
-it is loaded (about 1 ms for a procedural world's ~100 boxes), and rays go through it
-(gsj_env.meshrays.bvh_rays: exact ray-triangle hits), about 4x cheaper than ``rayTestBatch`` against the
-boxes, whose hits are those of the exact boxes where pybullet's round the edges by its 0.001 margin (a
-fraction up to ~1e-3 larger there, equal elsewhere to 1e-12). pybullet's own triangle meshes would be
+Rays (the environments' sensing) see the world only, never the arm. They are not pybullet's: against a
+world's boxes they are slab tests of each box near the rays in its own frame (gsj_env.boxes.boxes_rays,
+numba: the hits of the exact boxes, the faces ``World.triangles`` gives, to ~1e-15), and a world's meshes
+are put into one tree when it is loaded, through which the rays go (gsj_env.meshrays.bvh_rays: exact
+ray-triangle hits); both are several times cheaper than ``rayTestBatch`` against the boxes, whose hits
+are those of the exact boxes where pybullet's round the edges by its 0.001 margin (a fraction up to
+~1e-3 larger there, equal elsewhere to 1e-12). pybullet's own triangle meshes would be
 ruled out anyway: pybullet never frees meshes made from vertex lists (even after resetSimulation or
 disconnect) and caches meshes loaded from files by name, which rules them out for endless procedural
 worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's meshes are built in pybullet only
@@ -61,7 +62,7 @@ import pybullet as pb
 
 from gsj_core import Chain
 
-from .boxes import boxes_clearance, pack_boxes
+from .boxes import boxes_clearance, boxes_rays, pack_boxes
 from .geometry import link_quaternion
 from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 from .meshrays import bvh_rays
@@ -186,15 +187,17 @@ def build_boxes(client: int, boxes, groups, offset=(0.0, 0.0, 0.0), colours=None
 
 
 class _Slot:
-    __slots__ = ("bodies", "offset", "key", "boxes", "mesh", "ray_tree", "pybullet_rays")
+    __slots__ = ("bodies", "offset", "key", "boxes", "mesh", "ray_tree", "ray_boxes", "pybullet_rays")
 
-    def __init__(self, bodies, offset, key, boxes=None, mesh=None, ray_tree=None, pybullet_rays=True):
+    def __init__(self, bodies, offset, key, boxes=None, mesh=None, ray_tree=None, pybullet_rays=True,
+                 ray_boxes=None):
         self.bodies = bodies          # the pybullet bodies the clearance queries ask (a URDF's)
         self.boxes = boxes            # None, or the world's boxes for gsj_env.boxes.boxes_clearance
         self.offset = offset
         self.key = key
         self.mesh = mesh              # None, or the world's meshes as one gsj_env.meshbvh.MeshBVH
-        self.ray_tree = ray_tree      # None, or the tree the rays go through (the boxes' and meshes' triangles)
+        self.ray_tree = ray_tree      # None, or the tree of the meshes' triangles the rays go through
+        self.ray_boxes = ray_boxes    # None, or the packed boxes the rays are tested against (boxes_rays)
         self.pybullet_rays = pybullet_rays   # rays also asked of pybullet (a URDF: its shapes are pybullet's only)
 
 
@@ -364,10 +367,8 @@ class Sim:
             mesh = ray_tree = build_bvh(verts, faces)
             if self.visual:                      # pictures only: the queries and rays use the tree
                 self._build_mesh_visual(verts, faces, mesh.order, offset)
-        if boxes is not None and len(boxes) and world.urdf is None:
-            # rays through one tree of the boxes' (and meshes') triangles: exact boxes, ~4x cheaper than
-            # rayTestBatch (module doc)
-            ray_tree = build_bvh(*world.triangles())
+        # rays against the boxes by their slabs (module doc), unless pybullet holds them for a URDF world
+        ray_boxes = packed if world.urdf is None else None
         if world.urdf is not None:
             try:
                 body = pb.loadURDF(world.urdf, basePosition=offset, useFixedBase=True,
@@ -378,7 +379,8 @@ class Sim:
                 pb.setCollisionFilterGroupMask(body, link, _WORLD_GROUP, -1, physicsClientId=c)
             bodies.append(body)
         slot = _Slot(tuple(bodies), offset, key, packed, mesh, ray_tree,
-                     pybullet_rays=world.urdf is not None or ray_tree is None)
+                     pybullet_rays=world.urdf is not None or (ray_tree is None and ray_boxes is None),
+                     ray_boxes=ray_boxes)
         self._slots.append(slot)
         if self.visual or world.urdf is not None:     # bodies went into pybullet (else it holds the arm only)
             self._pybullet_worlds = True
@@ -589,11 +591,18 @@ class Sim:
             Hit fractions along each ray, 1.0 where nothing is hit.
         """
         slot = self._active
-        tree = slot.ray_tree
+        tree, ray_boxes = slot.ray_tree, slot.ray_boxes
         self.ray_count += len(origins)
-        if tree is not None:
-            got = bvh_rays(tree.tri, tree.box, tree.node, np.asarray(origins, float).reshape(-1, 3),
-                           np.asarray(ends, float).reshape(-1, 3)).tolist()
+        got = None
+        if tree is not None or ray_boxes is not None:
+            fr = np.asarray(origins, float).reshape(-1, 3)
+            to = np.asarray(ends, float).reshape(-1, 3)
+            if ray_boxes is not None:
+                got = boxes_rays(ray_boxes, fr, to)
+            if tree is not None:
+                hit = bvh_rays(tree.tri, tree.box, tree.node, fr, to)
+                got = hit if got is None else np.minimum(got, hit)
+            got = got.tolist()
             if not slot.pybullet_rays:
                 return got
         o = slot.offset
@@ -604,7 +613,7 @@ class Sim:
             fr, to = origins, ends
         out = pb.rayTestBatch(fr, to, collisionFilterMask=_WORLD_GROUP, physicsClientId=self.client)
         hits = [h[2] if h[0] >= 0 else 1.0 for h in out]
-        return hits if tree is None else [min(x, y) for x, y in zip(hits, got)]
+        return hits if got is None else [min(x, y) for x, y in zip(hits, got)]
 
     # ------------------------------------------------------------------ rendering
     def pose_arm(self, joints, target=None) -> None:

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gsj_env.boxes import BOX_MARGIN, boxes_clearance, pack_boxes, segment_box_depth
+from gsj_env.boxes import BOX_MARGIN, boxes_clearance, boxes_rays, pack_boxes, segment_box_depth
 from gsj_env.geometry import link_quaternion
 from gsj_env.sim import Sim
 
@@ -178,3 +178,75 @@ def test_pack_boxes_rejects_bad_boxes():
         pack_boxes(np.zeros((3, 9)))
     with pytest.raises(ValueError, match="boxes: every half extent must be >= 0.001"):
         pack_boxes(np.array([[0.5, 0.0005, 0.5, 0, 0, 0, 0, 0, 0, 1.0]]))
+
+
+# ------------------------------------------------------------------------------------------- rays
+def _random_boxes(rng, k):
+    q = rng.normal(size=(k, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return np.concatenate([rng.uniform(0.05, 0.6, (k, 3)), rng.uniform(-1.5, 1.5, (k, 3)), q], axis=1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_boxes_rays_are_the_box_triangles_hits(seed):
+    """The slab test against the tree of the same boxes' 12 triangles each (World.triangles' faces)."""
+    from gsj_env.meshbvh import build_bvh
+    from gsj_env.meshrays import bvh_rays
+    from gsj_env.worlds.boxgeom import box_triangles
+    rng = np.random.default_rng(seed)
+    boxes = _random_boxes(rng, int(rng.integers(1, 15)))
+    origins = rng.uniform(-2.0, 2.0, (30, 3))
+    ends = origins + rng.normal(0.0, 1.5, (30, 3))
+    origins[:3] = boxes[0, 3:6]                    # from a box's centre: the hit is where the ray leaves it
+    ends[3] = origins[3]                           # a ray of length 0 meets nothing
+    tree = build_bvh(*box_triangles(boxes))
+    want = bvh_rays(tree.tri, tree.box, tree.node, origins, ends)
+    got = boxes_rays(pack_boxes(boxes), origins, ends)
+    assert got[3] == 1.0
+    assert np.allclose(got, want, rtol=0.0, atol=1e-12)
+
+
+def test_boxes_rays_analytic():
+    box = np.array([[0.5, 0.25, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]])
+    pk = pack_boxes(box)
+    o = np.array([[-2.0, 0.0, 0.0], [0.0, 0.0, 0.0], [-2.0, 0.3, 0.0], [-2.0, 0.0, 0.0], [0.0, -3.0, 0.5]])
+    e = np.array([[2.0, 0.0, 0.0], [0.0, 0.0, 4.0], [2.0, 0.3, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.5]])
+    got = boxes_rays(pk, o, e)
+    assert got[0] == pytest.approx(1.5 / 4.0, abs=1e-15)       # enters the x face at x = -0.5
+    assert got[1] == pytest.approx(1.0 / 4.0, abs=1e-15)       # from inside: leaves the z face at z = 1
+    assert got[2] == 1.0                                       # parallel to the y slab, outside it
+    assert got[3] == 1.0                                       # stops short of the box
+    assert got[4] == pytest.approx(2.75 / 4.0, abs=1e-15)      # the y face at y = -0.25
+    q = np.array([0.0, 0.0, math.sin(math.pi / 8), math.cos(math.pi / 8)])   # 45 deg about z
+    diamond = np.array([[0.5, 0.5, 0.5, 0.0, 0.0, 0.0, *q]])
+    hit = boxes_rays(pack_boxes(diamond), np.array([[-2.0, 0.0, 0.0]]), np.array([[2.0, 0.0, 0.0]]))
+    assert hit[0] == pytest.approx((2.0 - 0.5 * math.sqrt(2.0)) / 4.0, abs=1e-15)   # the corner at x = -sqrt(2)/2
+
+
+def test_boxes_rays_against_pybullet():
+    """pybullet's rayTestBatch on its own boxes: equal away from the edges its 0.001 margin rounds."""
+    rng = np.random.default_rng(5)
+    boxes = _random_boxes(rng, 8)
+    c = pb.connect(pb.DIRECT)
+    try:
+        for b in boxes:
+            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=b[0:3].tolist(), physicsClientId=c)
+            pb.createMultiBody(0, shape, basePosition=b[3:6].tolist(), baseOrientation=b[6:10].tolist(),
+                               physicsClientId=c)
+        origins = rng.uniform(-2.5, 2.5, (400, 3))
+        aim = boxes[rng.integers(0, len(boxes), 400), 3:6] + rng.normal(0.0, 0.4, (400, 3))   # most hit a box
+        ends = origins + 1.5 * (aim - origins)
+        got = boxes_rays(pack_boxes(boxes), origins, ends)
+        ref = np.array([h[2] if h[0] >= 0 else 1.0
+                        for h in pb.rayTestBatch(origins.tolist(), ends.tolist(), physicsClientId=c)])
+    finally:
+        pb.disconnect(c)
+    # pybullet casts from a box's inside outwards as a miss; compare the rays that start outside every box
+    from gsj_env.worlds.boxgeom import point_box_distance
+    outside = point_box_distance(origins, boxes).min(axis=1) > 1e-3
+    length = np.linalg.norm(ends - origins, axis=1)
+    diff = np.abs(got - ref)[outside] * length[outside]
+    assert outside.sum() > 300 and (got[outside] < 1.0).sum() > 50
+    assert np.all(diff < 2e-3)                            # the rounded edges and corners (0.001 margin)
+    assert np.median(diff) < 1e-9

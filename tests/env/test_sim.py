@@ -190,8 +190,9 @@ def slab_fractions(boxes, origins, ends):
 
 
 def test_rays_against_boxes_are_the_exact_boxes(chain):
-    """A procedural world's rays go through the tree of its boxes' triangles (module doc): the first hits
-    of the exact oriented boxes by an independent slab test, from points of the witness outward."""
+    """A procedural world's rays are the slab tests of its boxes (module doc, gsj_env.boxes.boxes_rays): the
+    first hits of the exact oriented boxes by an independent (numpy) slab test, from points of the witness
+    outward."""
     from gsj_env import worlds
 
     w = worlds.suite("heldout-hard")[3]
