@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from gsj_core.kernels import angles_target
 
@@ -287,8 +288,8 @@ def place(iv: Interval, a0: float, a1: float, a2: float):
     return place_theta_phi(iv, theta, phi), theta, phi, branch
 
 
-def place_batch(iv: Interval, actions: np.ndarray):
-    """:func:`place` for K actions of one section at once (numpy over the actions; the same formulas).
+def place_batch(iv: Interval, actions: np.ndarray, p2=None):
+    """:func:`place` for K actions of one section at once (compiled: the same formulas, action by action).
 
     Parameters
     ----------
@@ -296,34 +297,66 @@ def place_batch(iv: Interval, actions: np.ndarray):
         ``iv.ok`` must be True.
     actions : numpy.ndarray
         (K, 3) float, already clipped to [-1, 1].
+    p2 : sequence of float, optional
+        O_{i+2}: when given, the distances |O_i - O_{i+2}| (l_v) and |O_i| (l_O) are returned too.
 
     Returns
     -------
     tuple of numpy.ndarray
-        (joints (K, 3), theta (K,), branch (K,) bool), as :func:`place` gives them one by one.
+        (joints (K, 3), theta (K,), branch (K,) bool), as :func:`place` gives them one by one; with ``p2``
+        also (l_v (K,), l_O (K,)).
     """
-    a0, a1, a2 = actions[:, 0], actions[:, 1], actions[:, 2]
-    theta = iv.theta_lo + 0.5 * (a0 + 1.0) * (iv.theta_hi - iv.theta_lo)
-    ct, st = np.cos(theta), np.sin(theta)
-    branch = a2 >= 0.0
-    _, _, _, _, cosA, sinA = iv.frame
-    den = st * sinA
-    flat = den <= 1e-12
-    safe = np.where(flat, 1.0, den)
-    lo = np.arccos(np.clip((math.cos(iv.psi_a) - ct * cosA) / safe, -1.0, 1.0))   # |phi| at psi_a
-    if iv.section == 1:
-        mag = np.where(flat, 0.5 * (a1 + 1.0) * math.pi, lo)
-    else:                                   # _phi_range, elementwise
-        hi = np.arccos(np.clip((math.cos(iv.psi_b) - ct * cosA) / safe, -1.0, 1.0))
-        mid = 0.5 * (lo + hi)
-        swap = lo > hi
-        lo, hi = np.where(flat, 0.0, np.where(swap, mid, lo)), np.where(flat, math.pi, np.where(swap, mid, hi))
-        mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
-    phi = np.where(branch, -mag, mag)
-    e1, e2, e3 = (np.asarray(e, float) for e in iv.frame[:3])
-    a, b = st * np.cos(phi), st * np.sin(phi)
-    joints = np.asarray(iv.p1, float) + iv.L * (ct[:, None] * e1 + a[:, None] * e2 + b[:, None] * e3)
-    return joints, theta, branch
+    e1, e2, e3, _, cosA, sinA = iv.frame
+    q2 = (0.0, 0.0, 0.0) if p2 is None else p2
+    joints, theta, branch, lv, lO = _place_kernel(
+        np.ascontiguousarray(actions, dtype=np.float64), iv.theta_lo, iv.theta_hi, cosA, sinA,
+        math.cos(iv.psi_a), math.cos(iv.psi_b), iv.section == 1, e1[0], e1[1], e1[2], e2[0], e2[1], e2[2],
+        e3[0], e3[1], e3[2], iv.p1[0], iv.p1[1], iv.p1[2], iv.L, q2[0], q2[1], q2[2])
+    if p2 is None:
+        return joints, theta, branch
+    return joints, theta, branch, lv, lO
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _place_kernel(actions, theta_lo, theta_hi, cosA, sinA, cos_psi_a, cos_psi_b, first, e1x, e1y, e1z,
+                  e2x, e2y, e2z, e3x, e3y, e3z, px, py, pz, L, qx, qy, qz):
+    """:func:`place`'s arithmetic for each action (:func:`_phi_range`'s for sections above 1), and the
+    distances of each joint to O_{i+2} = q and to O_0."""
+    K = actions.shape[0]
+    joints = np.empty((K, 3))
+    theta = np.empty(K)
+    branch = np.empty(K, np.bool_)
+    lv = np.empty(K)
+    lO = np.empty(K)
+    for k in range(K):
+        a0, a1, a2 = actions[k, 0], actions[k, 1], actions[k, 2]
+        th = theta_lo + 0.5 * (a0 + 1.0) * (theta_hi - theta_lo)
+        ct, st = math.cos(th), math.sin(th)
+        br = a2 >= 0.0
+        den = st * sinA
+        if den <= 1e-12:                                # the circle degenerates: the whole of it
+            mag = 0.5 * (a1 + 1.0) * math.pi
+        else:
+            lo = math.acos(min(max((cos_psi_a - ct * cosA) / den, -1.0), 1.0))
+            if first:
+                mag = lo
+            else:
+                hi = math.acos(min(max((cos_psi_b - ct * cosA) / den, -1.0), 1.0))
+                if lo > hi:                             # rounding at the ends of the theta interval
+                    lo = hi = 0.5 * (lo + hi)
+                mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
+        phi = -mag if br else mag
+        a, b = st * math.cos(phi), st * math.sin(phi)
+        x = px + L * (ct * e1x + a * e2x + b * e3x)
+        y = py + L * (ct * e1y + a * e2y + b * e3y)
+        z = pz + L * (ct * e1z + a * e2z + b * e3z)
+        joints[k, 0], joints[k, 1], joints[k, 2] = x, y, z
+        theta[k] = th
+        branch[k] = br
+        dx, dy, dz = x - qx, y - qy, z - qz
+        lv[k] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        lO[k] = math.sqrt(x * x + y * y + z * z)
+    return joints, theta, branch, lv, lO
 
 
 def place_distances(iv: Interval, l_v: float, l_O: float, branch: bool):

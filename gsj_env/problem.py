@@ -383,10 +383,7 @@ class Problem:
             nan = np.full(K, np.nan)
             return Placements(section, np.zeros(K, bool), np.full((K, 3), np.nan), nan, nan.copy(),
                               acts[:, 2] >= 0, nan.copy(), np.zeros(K, bool), clipped)
-        p2 = self._p2_of(iv)
-        joints, th, br = geo.place_batch(iv, acts)
-        lv = np.linalg.norm(joints - np.asarray(p2), axis=1)
-        lO = np.linalg.norm(joints, axis=1)
+        joints, th, br, lv, lO = geo.place_batch(iv, acts, p2=self._p2_of(iv))
         return Placements(section, np.ones(K, bool), joints, lv, lO, br, th, np.ones(K, bool), clipped)
 
     def place_distances(self, section: int, J, l_v, l_O, branch):

@@ -165,8 +165,9 @@ def test_action_of_inverts_place(a, seed, section):
 @settings(max_examples=100, deadline=None)
 @given(seed=st.integers(0, 2 ** 31), section=st.sampled_from([3, 2, 1]), scale=st.sampled_from([1.0, 0.0]))
 def test_place_batch_is_place(seed, section, scale):
-    """place_batch gives place's joint, bend and branch for every action (the actions' ends and 0 too;
-    scale 0: the straight arm, where the placing circle degenerates)."""
+    """place_batch gives place's joint, bend and branch for every action, to the bit (the same arithmetic,
+    compiled; the actions' ends and 0 too; scale 0: the straight arm, where the placing circle
+    degenerates), and with ``p2`` the distances of each joint to O_{i+2} and O_0."""
     chain, consts = CHAINS[5], CONSTS[5]
     rng = np.random.default_rng(seed)
     J = joint_centres(chain, *random_config(chain, rng, scale))
@@ -176,8 +177,12 @@ def test_place_batch_is_place(seed, section, scale):
     joints, theta, branch = geo.place_batch(iv, acts)
     for k, a in enumerate(acts):
         joint, th, _, br = geo.place(iv, *a)
-        assert np.abs(joints[k] - np.array(joint)).max() < 1e-12
-        assert abs(theta[k] - th) < 1e-15 and branch[k] == br
+        assert tuple(joints[k]) == joint
+        assert theta[k] == th and branch[k] == br
+    again, _, _, lv, lO = geo.place_batch(iv, acts, p2=tuple(J[section + 2]))
+    assert np.array_equal(again, joints)
+    np.testing.assert_allclose(lv, np.linalg.norm(joints - J[section + 2], axis=1), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(lO, np.linalg.norm(joints, axis=1), rtol=0, atol=1e-14)
 
 
 def test_placement_frame_and_branch_side():
