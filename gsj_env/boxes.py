@@ -35,7 +35,7 @@ from numba import njit
 from .meshbvh import segment_box_distance
 from .worlds.boxgeom import quat_to_matrix
 
-__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segment_box_depth", "boxes_rays"]
+__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segments_clearance", "segment_box_depth", "boxes_rays"]
 
 #: pybullet's collision margin of a box: its edges and corners are rounded by it (reproduced here)
 BOX_MARGIN = 0.001
@@ -175,6 +175,52 @@ def boxes_clearance(boxes, px, py, pz, qx, qy, qz, radius, cap):
         if g < best:
             best = g
     return best
+
+
+@njit(**_JIT)
+def segments_clearance(boxes, A, B, windows, lengths, radius, cap):
+    """:func:`boxes_clearance` of K segments A[k] -> B[k], each as the Sim queries one
+    (``gsj_env.sim.Sim.segment_clearance`` without a length): the capsule of the chain's link length whose
+    window holds the segment's own length (else of that length), centred on the segment, along it.
+
+    Parameters
+    ----------
+    boxes : numpy.ndarray
+        (K, 22) from :func:`pack_boxes`.
+    A, B : numpy.ndarray
+        (K, 3) each.
+    windows : numpy.ndarray
+        (L, 2): per chain length, the segment lengths that select it (those that round to it at 12
+        decimals: ``gsj_env.sim``), in the chain's order (the first window that holds a length wins).
+    lengths : numpy.ndarray
+        (L,) the chain's lengths.
+    radius, cap : float
+        As :func:`boxes_clearance`.
+
+    Returns
+    -------
+    numpy.ndarray
+        (K,).
+    """
+    K = A.shape[0]
+    out = np.empty(K)
+    for k in range(K):
+        ax, ay, az = A[k, 0], A[k, 1], A[k, 2]
+        dx, dy, dz = B[k, 0] - ax, B[k, 1] - ay, B[k, 2] - az
+        d = math.sqrt(dx * dx + dy * dy + dz * dz)
+        length = d
+        for j in range(windows.shape[0]):
+            if windows[j, 0] <= d <= windows[j, 1]:
+                length = lengths[j]
+                break
+        if d > 0.0:
+            h = 0.5 * length / d
+            ux, uy, uz = h * dx, h * dy, h * dz
+        else:
+            ux, uy, uz = 0.0, 0.0, 0.5 * length
+        mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+        out[k] = boxes_clearance(boxes, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz, radius, cap)
+    return out
 
 
 @njit(**_JIT)

@@ -42,7 +42,8 @@ from numba import njit
 
 from gsj_core.kernels import angles_target
 
-__all__ = ["Interval", "section_interval", "place", "place_batch", "place_theta_phi", "place_distances", "action_of",
+__all__ = ["Interval", "section_interval", "place", "place_batch", "place_theta_phi", "place_distances",
+           "place_distances_batch", "action_of",
            "angles_and_tool", "angles_of_rows", "bend_angle", "section_distances", "link_quaternion",
            "placement_frame", "TINY"]
 
@@ -380,7 +381,7 @@ def place_distances(iv: Interval, l_v: float, l_O: float, branch: bool):
     """
     L, l2 = iv.L, iv.l2
     e1, e2, e3, Q, cosA, sinA = iv.frame
-    ct = (l_v ** 2 - L * L - l2 * l2) / (2 * L * l2)
+    ct = (l_v * l_v - L * L - l2 * l2) / (2 * L * l2)         # (l_v ** 2 is libm's pow: off by an ulp at times)
     if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
         return None
     ct = max(-1.0, min(1.0, ct))
@@ -404,6 +405,80 @@ def place_distances(iv: Interval, l_v: float, l_O: float, branch: bool):
             cphi = max(-1.0, min(1.0, cphi))
     mag = math.acos(cphi)
     return place_theta_phi(iv, theta, -mag if branch else mag), theta
+
+
+def place_distances_batch(iv: Interval, l_v: np.ndarray, l_O: np.ndarray, branch: np.ndarray):
+    """:func:`place_distances` for K distance pairs of one section (compiled: the same arithmetic, pair by
+    pair; the grid planner's Eq. 14 grids go through it).
+
+    Parameters
+    ----------
+    iv : Interval
+        The section's interval (its frame; used whether or not ``iv.ok``).
+    l_v, l_O : numpy.ndarray
+        (K,) float: l_{v,i+1} and |O_i| (l_1 for section 1).
+    branch : numpy.ndarray
+        (K,) bool: the root of Eq. 9 (True: phi <= 0).
+
+    Returns
+    -------
+    ok : numpy.ndarray
+        (K,) bool, False where the spheres miss (:func:`place_distances` returns None).
+    joints : numpy.ndarray
+        (K, 3), NaN where not ``ok``.
+    theta : numpy.ndarray
+        (K,) the bends, NaN where not ``ok``.
+    """
+    e1, e2, e3, Q, cosA, sinA = iv.frame
+    return _distances_kernel(np.ascontiguousarray(l_v, dtype=np.float64), np.ascontiguousarray(l_O, dtype=np.float64),
+                             np.ascontiguousarray(branch, dtype=np.bool_), iv.L, iv.l2, Q, cosA, sinA,
+                             e1[0], e1[1], e1[2], e2[0], e2[1], e2[2], e3[0], e3[1], e3[2],
+                             iv.p1[0], iv.p1[1], iv.p1[2], TINY)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _distances_kernel(l_v, l_O, branch, L, l2, Q, cosA, sinA, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z,
+                      px, py, pz, tiny):
+    """:func:`place_distances` and :func:`place_theta_phi`'s arithmetic for each pair."""
+    K = l_v.shape[0]
+    ok = np.zeros(K, np.bool_)
+    joints = np.full((K, 3), np.nan)
+    theta = np.full(K, np.nan)
+    for k in range(K):
+        lv, lO = l_v[k], l_O[k]
+        ct = (lv * lv - L * L - l2 * l2) / (2 * L * l2)
+        if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
+            continue
+        ct = max(-1.0, min(1.0, ct))
+        th = math.acos(ct)
+        st = math.sin(th)
+        if Q <= tiny:
+            if abs(lO - L) > 1e-9:
+                continue
+            cphi = 1.0
+        else:
+            cpsi = (Q * Q + L * L - lO * lO) / (2 * L * Q)
+            den = st * sinA
+            if den <= 1e-12:
+                if abs(cpsi - ct * cosA) > 1e-9:
+                    continue
+                cphi = 1.0
+            else:
+                cphi = (cpsi - ct * cosA) / den
+                if not -1.0 - 1e-9 <= cphi <= 1.0 + 1e-9:
+                    continue
+                cphi = max(-1.0, min(1.0, cphi))
+        mag = math.acos(cphi)
+        phi = -mag if branch[k] else mag
+        ct2, st2 = math.cos(th), math.sin(th)               # place_theta_phi's, from theta
+        cp, sp = math.cos(phi), math.sin(phi)
+        a, b = st2 * cp, st2 * sp
+        joints[k, 0] = px + L * (ct2 * e1x + a * e2x + b * e3x)
+        joints[k, 1] = py + L * (ct2 * e1y + a * e2y + b * e3y)
+        joints[k, 2] = pz + L * (ct2 * e1z + a * e2z + b * e3z)
+        theta[k] = th
+        ok[k] = True
+    return ok, joints, theta
 
 
 def action_of(iv: Interval, joint):

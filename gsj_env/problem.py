@@ -431,22 +431,14 @@ class Problem:
         iv = self.interval(section, J)
         c = self.consts
         K = len(lv)
-        joints = np.full((K, 3), np.nan)
-        ok = np.zeros(K, bool)
-        adm = np.zeros(K, bool)
-        th = np.full(K, np.nan)
-        for k in range(K):
-            target_l = c.lengths[0] if section == 1 else float(lo[k])
-            res = geo.place_distances(iv, float(lv[k]), target_l, bool(br[k]))
-            if res is None:
-                continue
-            joints[k], theta = res
-            th[k] = theta
-            ok[k] = True
-            inside = iv.ok and iv.theta_lo - 1e-9 <= theta <= iv.theta_hi + 1e-9
-            if section > 1:
-                inside = inside and c.lO_min[section] - 1e-9 <= target_l <= c.lO_max[section] + 1e-9
-            adm[k] = inside
+        target_l = np.full(K, float(c.lengths[0])) if section == 1 else lo
+        ok, joints, th = geo.place_distances_batch(iv, lv, target_l, br)
+        adm = ok & bool(iv.ok)
+        if iv.ok:
+            with np.errstate(invalid="ignore"):                # NaN bends where the spheres miss
+                adm &= (th >= iv.theta_lo - 1e-9) & (th <= iv.theta_hi + 1e-9)
+        if section > 1:
+            adm &= (target_l >= c.lO_min[section] - 1e-9) & (target_l <= c.lO_max[section] + 1e-9)
         lO_out = np.where(ok, np.linalg.norm(joints, axis=1), np.nan)
         pl = Placements(section, ok, joints, np.where(ok, lv, np.nan), lO_out, br.copy(), th, adm,
                         np.zeros(K, bool))
@@ -493,7 +485,7 @@ class Problem:
             raise ValueError("A, B: expected finite points")
         self.sim.activate(self.slot)
         self.query_count += len(A)
-        return zip(A.tolist(), B.tolist())
+        return A, B
 
     def links_clearance(self, A, B, bound: float | None = None) -> np.ndarray:
         """Clearance of K segments A[k] -> B[k] (K queries, counted).
@@ -512,14 +504,14 @@ class Problem:
         """
         if bound is not None and not (isinstance(bound, (int, float)) and COLLISION_TOL < bound):
             raise ValueError(f"bound: expected a number above COLLISION_TOL ({COLLISION_TOL}), got {bound!r}")
-        seg = self.sim.segment_clearance
-        return np.array([seg(a, b, None, bound) for a, b in self._segments(A, B)])
+        A, B = self._segments(A, B)
+        return self.sim.segments_clearance(A, B, bound)
 
     def links_collide(self, A, B) -> np.ndarray:
         """(K,) bool: ``links_clearance(A, B) <= COLLISION_TOL``, cheaper (gsj_env.sim.Sim.segment_collides;
         K queries, counted; A, B as :meth:`links_clearance`)."""
-        hit = self.sim.segment_collides
-        return np.array([hit(a, b) for a, b in self._segments(A, B)], bool)
+        A, B = self._segments(A, B)
+        return self.sim.segments_collide(A, B)
 
     def check(self, J) -> Check:
         """Per-link clearance of a complete configuration (n queries, counted).

@@ -62,7 +62,7 @@ import pybullet as pb
 
 from gsj_core import Chain
 
-from .boxes import boxes_clearance, boxes_rays, pack_boxes
+from .boxes import boxes_clearance, boxes_rays, pack_boxes, segments_clearance
 from .geometry import link_quaternion
 from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 from .meshrays import bvh_rays
@@ -186,6 +186,25 @@ def build_boxes(client: int, boxes, groups, offset=(0.0, 0.0, 0.0), colours=None
     return bodies
 
 
+def _rounding_window(length: float) -> tuple:
+    """The doubles d with round(d, 12) == round(length, 12): an interval, since rounding is monotone
+    (found by bisection on the doubles; the Sim's rule for a segment as long as a link)."""
+    key = round(length, 12)
+    out = []
+    for far in (length - 1e-11, length + 1e-11):         # 1e-11 away always rounds to another key
+        inside, outside = length, far
+        while True:
+            mid = 0.5 * (inside + outside)
+            if mid == inside or mid == outside:
+                break
+            if round(mid, 12) == key:
+                inside = mid
+            else:
+                outside = mid
+        out.append(inside)
+    return out[0], out[1]
+
+
 class _Slot:
     __slots__ = ("bodies", "offset", "key", "boxes", "mesh", "ray_tree", "ray_boxes", "pybullet_rays")
 
@@ -244,6 +263,11 @@ class Sim:
         self._spacing = 4.0 * float(chain.reach) + 20.0
         self._pybullet_worlds = False      # a world loaded since the last clear put bodies in pybullet
         self._build_arm()
+        # the segment lengths that select each chain length (round(d, 12) == round(l, 12)), for the
+        # compiled queries of many segments (segments_clearance): the rule of _clearance's lookup, exactly
+        firsts = list(self._chain_length.values())
+        self._windows = np.array([_rounding_window(x) for x in firsts], float).reshape(-1, 2)
+        self._window_lengths = np.array(firsts, float)
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -474,6 +498,49 @@ class Sim:
         if self._active.mesh is not None:
             return min(self._clearance(a, b, length, self.margin), bound)
         return self._clearance(a, b, length, bound)
+
+    def segments_clearance(self, A, B, bound: float | None = None) -> np.ndarray:
+        """:meth:`segment_clearance` of K segments A[k] -> B[k] (K queries, counted), each capsule of the
+        chain's link length its own length selects (as without ``length``): one compiled call where the
+        active world's walls are boxes only, else one query after the other (meshes, a URDF).
+
+        Parameters
+        ----------
+        A, B : numpy.ndarray
+            (K, 3) float each (base frame; not validated: the hot path).
+        bound : float, optional
+            As :meth:`segment_clearance`.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) float, the same numbers as :meth:`segment_clearance` one by one.
+        """
+        slot = self._active
+        if slot.bodies or slot.mesh is not None:
+            seg = self.segment_clearance
+            return np.array([seg(a, b, None, bound) for a, b in zip(A.tolist(), B.tolist())], float)
+        cap = self.margin if bound is None or bound >= self.margin else bound
+        self.query_count += len(A)
+        if slot.boxes is None:
+            return np.full(len(A), cap)
+        return segments_clearance(slot.boxes, np.ascontiguousarray(A, dtype=np.float64),
+                                  np.ascontiguousarray(B, dtype=np.float64), self._windows, self._window_lengths,
+                                  self._radius, cap)
+
+    def segments_collide(self, A, B) -> np.ndarray:
+        """:meth:`segment_collides` of K segments (K queries, counted; A, B as :meth:`segments_clearance`).
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) bool.
+        """
+        slot = self._active
+        if slot.bodies or slot.mesh is not None:
+            hit = self.segment_collides
+            return np.array([hit(a, b) for a, b in zip(A.tolist(), B.tolist())], bool)
+        return self.segments_clearance(A, B, COLLIDES_MARGIN) <= COLLISION_TOL
 
     def segment_collides(self, a, b, length: float | None = None) -> bool:
         """Whether that capsule collides (its :meth:`segment_clearance` <= COLLISION_TOL), one query

@@ -238,3 +238,30 @@ def test_section_distances_match_gsj_core():
             br.append(branch)
         np.testing.assert_allclose(dist, want_d[k], rtol=0, atol=1e-12)
         assert br == want_b[k].tolist()
+
+
+@settings(max_examples=100, deadline=None)
+@given(seed=st.integers(0, 2 ** 31), section=st.sampled_from([3, 2, 1]), scale=st.sampled_from([1.0, 0.0]))
+def test_place_distances_batch_is_place_distances(seed, section, scale):
+    """place_distances_batch gives place_distances' joint and bend to the bit for every pair, and misses
+    where it does (distances around the placed joint's own, some far off; scale 0: the straight arm)."""
+    chain, consts = CHAINS[5], CONSTS[5]
+    rng = np.random.default_rng(seed)
+    J = joint_centres(chain, *random_config(chain, rng, scale))
+    iv = consts.interval(section, tuple(J[section + 1]), tuple(J[section + 2]))
+    lv0 = float(np.linalg.norm(J[section] - J[section + 2]))
+    lO0 = float(np.linalg.norm(J[section]))
+    K = 64
+    lv = lv0 + rng.normal(0.0, 0.05, K) * (rng.random(K) < 0.8) + rng.normal(0.0, 1.0, K) * (rng.random(K) < 0.2)
+    lO = lO0 + rng.normal(0.0, 0.05, K) * (rng.random(K) < 0.8) + rng.normal(0.0, 1.0, K) * (rng.random(K) < 0.2)
+    lv[0], lO[0] = lv0, lO0
+    br = rng.random(K) < 0.5
+    ok, joints, theta = geo.place_distances_batch(iv, lv, lO, br)
+    for k in range(K):
+        ref = geo.place_distances(iv, float(lv[k]), float(lO[k]), bool(br[k]))
+        assert ok[k] == (ref is not None)
+        if ref is None:
+            assert np.all(np.isnan(joints[k])) and np.isnan(theta[k])
+        else:
+            assert tuple(joints[k]) == ref[0] and theta[k] == ref[1]
+    assert ok[0]

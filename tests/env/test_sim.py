@@ -342,3 +342,44 @@ def test_clear_resets_pybullet_only_when_a_world_went_into_it(chain, tmp_path):
         assert np.array_equal(sim.check(joints).clearance, got)
     finally:
         sim.close()
+
+
+@pytest.mark.parametrize("as_mesh", [False, True])
+def test_segments_clearance_is_segment_clearance_one_by_one(chain, as_mesh):
+    """The batched queries give the numbers of the one-by-one ones, to the bit: segments of a link's
+    length (to 1e-12, on both sides of the rounding window that selects the link's capsule), longer and
+    shorter ones, bounded or not, the collision test too; K queries counted. Against a mesh world the
+    batch is the one-by-one path itself."""
+    import math
+    from gsj_env.sim import _rounding_window
+    from gsj_env.worlds import generate
+    w = generate("hard", 2, "heldout")
+    if as_mesh:
+        from gsj_env.worlds import World
+        V, F = w.triangles()
+        w = World(name="mesh", target=w.target, meshes=[(V, F)], chain=chain)
+    sim = Sim(chain)
+    try:
+        sim.load(w)
+        rng = np.random.default_rng(1)
+        base = w.witness if not as_mesh else generate("hard", 2, "heldout").witness
+        A = base[rng.integers(0, len(base) - 1, 120)] + rng.normal(0.0, 0.05, (120, 3))
+        u = rng.normal(size=(120, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        L = float(chain.lengths[0])
+        lo, hi = _rounding_window(L)
+        lengths = np.concatenate([np.full(40, L), rng.uniform(0.2, 1.5, 40), np.full(10, 0.0),
+                                  [lo, hi, math.nextafter(lo, 0.0), math.nextafter(hi, 9.0)] * 7 + [L, L]])
+        B = A + lengths[:, None] * u
+        for bound in (None, 0.1, 0.01):
+            q = sim.query_count
+            got = sim.segments_clearance(A, B, bound)
+            assert sim.query_count - q == len(A)
+            want = np.array([sim.segment_clearance(a, b, None, bound) for a, b in zip(A.tolist(), B.tolist())])
+            assert np.array_equal(got, want)
+        assert (got < 0.01).any() and (got == 0.01).any()
+        hits = sim.segments_collide(A, B)
+        assert np.array_equal(hits, [sim.segment_collides(a, b) for a, b in zip(A.tolist(), B.tolist())])
+        assert hits.any() and not hits.all()
+    finally:
+        sim.close()
