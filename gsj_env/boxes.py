@@ -35,7 +35,8 @@ from numba import njit
 from .meshbvh import segment_box_distance
 from .worlds.boxgeom import quat_to_matrix
 
-__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segments_clearance", "segment_box_depth", "boxes_rays"]
+__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segments_clearance", "length_windows", "segment_box_depth",
+           "boxes_rays"]
 
 #: pybullet's collision margin of a box: its edges and corners are rounded by it (reproduced here)
 BOX_MARGIN = 0.001
@@ -175,6 +176,40 @@ def boxes_clearance(boxes, px, py, pz, qx, qy, qz, radius, cap):
         if g < best:
             best = g
     return best
+
+
+def length_windows(lengths) -> np.ndarray:
+    """Per length l, the doubles d with round(d, 12) == round(l, 12): the segment lengths that select l's
+    capsule in :func:`segments_clearance` (gsj_env.sim's rule for a segment as long as a link). Rounding is
+    monotone, so each is an interval, found by bisection on the doubles.
+
+    Parameters
+    ----------
+    lengths : array_like
+        (L,) link lengths.
+
+    Returns
+    -------
+    numpy.ndarray
+        (L, 2) the smallest and largest such d.
+    """
+    out = []
+    for length in np.asarray(lengths, float).reshape(-1).tolist():
+        key = round(length, 12)
+        ends = []
+        for far in (length - 1e-11, length + 1e-11):      # 1e-11 away always rounds to another key
+            inside, outside = length, far
+            while True:
+                mid = 0.5 * (inside + outside)
+                if mid == inside or mid == outside:
+                    break
+                if round(mid, 12) == key:
+                    inside = mid
+                else:
+                    outside = mid
+            ends.append(inside)
+        out.append(ends)
+    return np.array(out, float).reshape(-1, 2)
 
 
 @njit(**_JIT)

@@ -16,37 +16,30 @@ the nearest wall:
 Who computes it: against a world's boxes, gsj_env.boxes (numba): pybullet's own answer for its rounded
 boxes, equal to ``getClosestPoints``' to ~1e-15 wherever the axis stays outside the boxes (deeper, the
 exact penetration depth, which pybullet's EPA solver matches on 5,999 of 6,000 random configurations:
-benchmarks/bench_boxes.py), in ~5 us a query instead of ~42 (benchmarks/bench_queries.py). pybullet builds the boxes only for the pictures
-(``visual``) and for a URDF world, whose shapes are pybullet's alone and queried by it. User meshes stay
+benchmarks/bench_boxes.py), in ~5 us a query instead of ~42 (benchmarks/bench_queries.py). pybullet
+builds the boxes only for the pictures (``visual``) and a URDF world (whose shapes it alone queries). User meshes stay
 exact triangle meshes, but their clearance is not pybullet's: a world's meshes are merged into one tree of
 oriented boxes over their triangles (gsj_env.meshbvh, numba: against a concave triangle mesh Bullet tests
 every triangle whose box overlaps the capsule's, hundreds for an oblique link inside a tube) and a link's
 clearance against them is the signed distance from the capsule's surface to the nearest triangle, found
 by branch and bound to within MESH_TOL below (the cost does not grow with the triangles in the capsule's
-box). Against meshes, a negative clearance is the capsule's radius minus its axis's distance to the
-nearest triangle (down to -radius where the axis crosses one), not a penetration depth. The costs
-measured are in docs/env.md and benchmarks/README.md.
+box); there a negative clearance is the radius minus the axis's distance to the nearest triangle (down to
+-radius), not a penetration depth. Costs measured: docs/env.md, benchmarks/README.md.
 
-Rays (the environments' sensing) see the world only, never the arm. They are not pybullet's: against a
-world's boxes they are slab tests of each box near the rays in its own frame (gsj_env.boxes.boxes_rays,
-numba: the hits of the exact boxes, the faces ``World.triangles`` gives, to ~1e-15), and a world's meshes
-are put into one tree when it is loaded, through which the rays go (gsj_env.meshrays.bvh_rays: exact
-ray-triangle hits); both are several times cheaper than ``rayTestBatch`` against the boxes, whose hits
-are those of the exact boxes where pybullet's round the edges by its 0.001 margin (a fraction up to
-~1e-3 larger there, equal elsewhere to 1e-12). pybullet's own triangle meshes would be
-ruled out anyway: pybullet never frees meshes made from vertex lists (even after resetSimulation or
-disconnect) and caches meshes loaded from files by name, which rules them out for endless procedural
-worlds (tests/env/test_sim.py keeps the Sim leak-free). A user world's meshes are built in pybullet only
+Rays (the environments' sensing) see the world only, never the arm, and are not pybullet's: against
+boxes, slab tests of each box near the rays (gsj_env.boxes.boxes_rays: the exact boxes' hits, where
+``rayTestBatch``'s round the edges by 0.001, up to ~1e-3 apart there), through a world's meshes, one tree
+built at its load (gsj_env.meshrays.bvh_rays). pybullet never frees meshes made from vertex lists and
+caches meshes loaded from files by name: neither suits endless procedural worlds (the Sim stays
+leak-free: tests/env/test_sim.py). A user world's meshes are built in pybullet only
 as visual shapes when the Sim renders (one per load: that memory is pybullet's). A world with a URDF is
 the exception: its shapes are pybullet's only, and its rays are ``rayTestBatch``'s (the arm's capsules in
 collision group 2, rays with the mask of group 1), with the meshes' tree beside them.
 
-A collision test (:meth:`Sim.segment_collides`: does the link's clearance reach ``COLLISION_TOL``?)
-needs no distance beyond it, so the query is bounded by ``COLLIDES_MARGIN`` there: the same answer (the
-distances below a bound do not depend on it; fewer boxes are measured).
-
-pybullet frees collision shapes only on resetSimulation, so worlds are never removed one by one:
-:meth:`Sim.clear` resets the whole simulation and rebuilds the capsules.
+A collision test (:meth:`Sim.segment_collides`) needs no distance beyond ``COLLISION_TOL``, so its query
+is bounded by ``COLLIDES_MARGIN``: the same answer, fewer boxes measured. Many segments at once
+(:meth:`Sim.segments_clearance`) are one compiled call against boxes. pybullet frees collision shapes only
+on resetSimulation: :meth:`Sim.clear` resets it (and rebuilds the capsules) when a world put bodies in it.
 """
 
 from __future__ import annotations
@@ -62,7 +55,7 @@ import pybullet as pb
 
 from gsj_core import Chain
 
-from .boxes import boxes_clearance, boxes_rays, pack_boxes, segments_clearance
+from .boxes import boxes_clearance, boxes_rays, length_windows, pack_boxes, segments_clearance
 from .geometry import link_quaternion
 from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 from .meshrays import bvh_rays
@@ -186,25 +179,6 @@ def build_boxes(client: int, boxes, groups, offset=(0.0, 0.0, 0.0), colours=None
     return bodies
 
 
-def _rounding_window(length: float) -> tuple:
-    """The doubles d with round(d, 12) == round(length, 12): an interval, since rounding is monotone
-    (found by bisection on the doubles; the Sim's rule for a segment as long as a link)."""
-    key = round(length, 12)
-    out = []
-    for far in (length - 1e-11, length + 1e-11):         # 1e-11 away always rounds to another key
-        inside, outside = length, far
-        while True:
-            mid = 0.5 * (inside + outside)
-            if mid == inside or mid == outside:
-                break
-            if round(mid, 12) == key:
-                inside = mid
-            else:
-                outside = mid
-        out.append(inside)
-    return out[0], out[1]
-
-
 class _Slot:
     __slots__ = ("bodies", "offset", "key", "boxes", "mesh", "ray_tree", "ray_boxes", "pybullet_rays")
 
@@ -263,11 +237,9 @@ class Sim:
         self._spacing = 4.0 * float(chain.reach) + 20.0
         self._pybullet_worlds = False      # a world loaded since the last clear put bodies in pybullet
         self._build_arm()
-        # the segment lengths that select each chain length (round(d, 12) == round(l, 12)), for the
-        # compiled queries of many segments (segments_clearance): the rule of _clearance's lookup, exactly
-        firsts = list(self._chain_length.values())
-        self._windows = np.array([_rounding_window(x) for x in firsts], float).reshape(-1, 2)
-        self._window_lengths = np.array(firsts, float)
+        # segments_clearance's windows: _clearance's rule (round(d, 12) selects a chain length), exactly
+        self._window_lengths = np.array(list(self._chain_length.values()), float)
+        self._windows = length_windows(self._window_lengths)
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -524,30 +496,17 @@ class Sim:
         self.query_count += len(A)
         if slot.boxes is None:
             return np.full(len(A), cap)
-        return segments_clearance(slot.boxes, np.ascontiguousarray(A, dtype=np.float64),
-                                  np.ascontiguousarray(B, dtype=np.float64), self._windows, self._window_lengths,
-                                  self._radius, cap)
+        A, B = np.ascontiguousarray(A, dtype=np.float64), np.ascontiguousarray(B, dtype=np.float64)
+        return segments_clearance(slot.boxes, A, B, self._windows, self._window_lengths, self._radius, cap)
 
     def segments_collide(self, A, B) -> np.ndarray:
-        """:meth:`segment_collides` of K segments (K queries, counted; A, B as :meth:`segments_clearance`).
-
-        Returns
-        -------
-        numpy.ndarray
-            (K,) bool.
-        """
-        slot = self._active
-        if slot.bodies or slot.mesh is not None:
-            hit = self.segment_collides
-            return np.array([hit(a, b) for a, b in zip(A.tolist(), B.tolist())], bool)
+        """(K,) bool: :meth:`segment_collides` of K segments (K queries, counted; as :meth:`segments_clearance`)."""
         return self.segments_clearance(A, B, COLLIDES_MARGIN) <= COLLISION_TOL
 
     def segment_collides(self, a, b, length: float | None = None) -> bool:
         """Whether that capsule collides (its :meth:`segment_clearance` <= COLLISION_TOL), one query
-        (counted), cheaper where the walls are boxes (or a URDF's): their query is bounded by
-        :data:`COLLIDES_MARGIN` instead of ``margin`` (the distances below a bound do not depend on it,
-        so the answer is the same; fewer boxes are within reach). Against meshes the query is
-        :meth:`segment_clearance`'s, so that the answer is that of the same computation.
+        (counted), bounded by :data:`COLLIDES_MARGIN` (the same answer: the distances below a bound do not
+        depend on it; against meshes the full query, capped).
 
         Parameters
         ----------

@@ -351,7 +351,7 @@ def test_segments_clearance_is_segment_clearance_one_by_one(chain, as_mesh):
     shorter ones, bounded or not, the collision test too; K queries counted. Against a mesh world the
     batch is the one-by-one path itself."""
     import math
-    from gsj_env.sim import _rounding_window
+    from gsj_env.boxes import length_windows
     from gsj_env.worlds import generate
     w = generate("hard", 2, "heldout")
     if as_mesh:
@@ -367,7 +367,7 @@ def test_segments_clearance_is_segment_clearance_one_by_one(chain, as_mesh):
         u = rng.normal(size=(120, 3))
         u /= np.linalg.norm(u, axis=1, keepdims=True)
         L = float(chain.lengths[0])
-        lo, hi = _rounding_window(L)
+        (lo, hi), = length_windows([L])
         lengths = np.concatenate([np.full(40, L), rng.uniform(0.2, 1.5, 40), np.full(10, 0.0),
                                   [lo, hi, math.nextafter(lo, 0.0), math.nextafter(hi, 9.0)] * 7 + [L, L]])
         B = A + lengths[:, None] * u
