@@ -10,7 +10,8 @@ Links: the configurations of the ``policy`` planner on the first ``--worlds`` he
 observation's 13 directions and length (1.2 l) from each inner joint of those configurations, along its
 link (the observation's own frame differs only in the azimuth of the fan). Prints the median us per call of each
 kind over the worlds, and checks on the way that the bounded query and the collision test agree with
-the full one (equal below the bound; the same verdict), that the clearances equal pybullet's (the largest
+the full one (equal below the bound; the same verdict) and the batched one the one-by-one ones (to the bit),
+that the clearances equal pybullet's (the largest
 difference where the link's axis stays outside the boxes), that the Sim's rays equal the tree's (the
 largest difference) and pybullet's but at box edges (the largest difference and the share of rays that
 differ by more than 1e-9).
@@ -96,7 +97,8 @@ def main(argv=None) -> int:
         ap.error(str(exc))
     dirs = np.array(fan_directions(FAN_A))
     cost = {k: [] for k in ("clearance (margin 0.25)", "clearance (margin 0.25), pybullet", "clearance (bound 0.1)",
-                            "collision test", "collision test (bound 0.01), pybullet", "13 rays (the Sim: boxes_rays)",
+                            "clearance, the links at once (Sim.segments_clearance)", "collision test",
+                            "collision test (bound 0.01), pybullet", "13 rays (the Sim: boxes_rays)",
                             "13 rays, a tree of the boxes' triangles (bvh_rays)", "13 rays, pybullet rayTestBatch")}
     worst, differing, rays_seen, worst_clearance, worst_tree = 0.0, 0, 0, 0.0, 0.0
     for i in range(len(suite.worlds)):
@@ -123,6 +125,11 @@ def main(argv=None) -> int:
             cost["clearance (margin 0.25), pybullet"].append(_per_call(
                 lambda: [bullet.clearance(a, b, L, sim.margin) for a, b, L in segs], n, args.repeats))
             cost["clearance (bound 0.1)"].append(_per_call(lambda: [sim.segment_clearance(a, b, L, 0.1) for a, b, L in segs], n, args.repeats))
+            A = np.array([a for a, _, _ in segs])
+            B = np.array([b for _, b, _ in segs])
+            assert np.array_equal(sim.segments_clearance(A, B), [sim.segment_clearance(a, b) for a, b, _ in segs])
+            cost["clearance, the links at once (Sim.segments_clearance)"].append(
+                _per_call(lambda: sim.segments_clearance(A, B), n, args.repeats))
             cost["collision test"].append(_per_call(lambda: [sim.segment_collides(a, b, L) for a, b, L in segs], n, args.repeats))
             cost["collision test (bound 0.01), pybullet"].append(_per_call(
                 lambda: [bullet.clearance(a, b, L, COLLIDES_MARGIN) <= COLLISION_TOL for a, b, L in segs], n, args.repeats))
