@@ -1,5 +1,6 @@
 """Fixtures shared by the gsj_env tests."""
 
+import numpy as np
 import pytest
 
 from gsj_core import Chain
@@ -19,3 +20,18 @@ def prob():
     p = Problem(W.suite("heldout")[3], margin=0.25)
     yield p
     p.close()
+
+
+def _random_boxes(rng, k):
+    q = rng.normal(size=(k, 4))
+    q /= (q ** 2).sum(axis=1, keepdims=True) ** 0.5
+    half = rng.uniform(0.05, 0.6, (k, 3))
+    centre = rng.uniform(-1.5, 1.5, (k, 3))
+    return np.concatenate([half, centre, q], axis=1)
+
+
+@pytest.fixture(scope="module")
+def random_boxes():
+    """``random_boxes(rng, k)``: k oriented boxes (half extents 0.05-0.6, centres in [-1.5, 1.5]^3, random
+    unit quaternions) as ``World.boxes`` rows."""
+    return _random_boxes

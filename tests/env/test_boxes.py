@@ -181,21 +181,15 @@ def test_pack_boxes_rejects_bad_boxes():
 
 
 # ------------------------------------------------------------------------------------------- rays
-def _random_boxes(rng, k):
-    q = rng.normal(size=(k, 4))
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    return np.concatenate([rng.uniform(0.05, 0.6, (k, 3)), rng.uniform(-1.5, 1.5, (k, 3)), q], axis=1)
-
-
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**31 - 1))
-def test_boxes_rays_are_the_box_triangles_hits(seed):
+@given(seed=st.integers(0, 2**31 - 1))
+def test_boxes_rays_are_the_box_triangles_hits(seed, random_boxes):
     """The slab test against the tree of the same boxes' 12 triangles each (World.triangles' faces)."""
     from gsj_env.meshbvh import build_bvh
     from gsj_env.meshrays import bvh_rays
     from gsj_env.worlds.boxgeom import box_triangles
     rng = np.random.default_rng(seed)
-    boxes = _random_boxes(rng, int(rng.integers(1, 15)))
+    boxes = random_boxes(rng, int(rng.integers(1, 15)))
     origins = rng.uniform(-2.0, 2.0, (30, 3))
     ends = origins + rng.normal(0.0, 1.5, (30, 3))
     origins[:3] = boxes[0, 3:6]                    # from a box's centre: the hit is where the ray leaves it
@@ -224,10 +218,10 @@ def test_boxes_rays_analytic():
     assert hit[0] == pytest.approx((2.0 - 0.5 * math.sqrt(2.0)) / 4.0, abs=1e-15)   # the corner at x = -sqrt(2)/2
 
 
-def test_boxes_rays_against_pybullet():
+def test_boxes_rays_against_pybullet(random_boxes):
     """pybullet's rayTestBatch on its own boxes: equal away from the edges its 0.001 margin rounds."""
     rng = np.random.default_rng(5)
-    boxes = _random_boxes(rng, 8)
+    boxes = random_boxes(rng, 8)
     c = pb.connect(pb.DIRECT)
     try:
         for b in boxes:

@@ -12,17 +12,11 @@ from gsj_env.worlds import boxgeom, generate, tunnel
 from gsj_env.worlds.witness_clearance import BAND, clearances_against, links_clearance
 
 
-def _boxes(rng, k):
-    q = rng.normal(size=(k, 4))
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    return np.concatenate([rng.uniform(0.05, 0.6, (k, 3)), rng.uniform(-1.5, 1.5, (k, 3)), q], axis=1)
-
-
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 2**31 - 1))
-def test_links_clearance_is_the_golden_search_within_its_error(seed):
+@given(seed=st.integers(0, 2**31 - 1))
+def test_links_clearance_is_the_golden_search_within_its_error(seed, random_boxes):
     rng = np.random.default_rng(seed)
-    boxes = _boxes(rng, int(rng.integers(1, 12)))
+    boxes = random_boxes(rng, int(rng.integers(1, 12)))
     joints = np.cumsum(rng.uniform(-0.8, 0.8, (int(rng.integers(2, 7)), 3)), axis=0)
     radius = float(rng.uniform(0.0, 0.2))
     fast = links_clearance(joints, boxes, radius)
@@ -54,9 +48,9 @@ def test_analytic_distance_to_an_axis_aligned_box():
     assert got[1] == pytest.approx(corner - 0.05, abs=1e-15)
 
 
-def test_band_leaves_the_decision_to_the_golden_search():
+def test_band_leaves_the_decision_to_the_golden_search(random_boxes):
     rng = np.random.default_rng(3)
-    boxes = _boxes(rng, 6)
+    boxes = random_boxes(rng, 6)
     configs = [np.cumsum(rng.uniform(-0.8, 0.8, (5, 3)), axis=0) for _ in range(3)]
     exact = clearances_against(configs, boxes, 0.1, threshold=-10.0)
     smallest = min(float(c.min()) for c in exact)
