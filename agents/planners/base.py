@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gsj_core.kernels import angles_batch, chain_params
 from gsj_env import Problem
 from gsj_env.sim import COLLISION_TOL
 
@@ -457,7 +458,9 @@ class Walk:
 
     @staticmethod
     def within_limits_many(problem, full: np.ndarray) -> np.ndarray:
-        """The joint box check of complete configurations (gsj_core's angles, Eq. 3-4; no collision query).
+        """The joint box check of complete configurations (gsj_core's compiled angles, Eq. 17-19 and 6, as
+        ``gsj_core.angles_from_joints`` computes them, without its input checks: the configurations are the
+        Problem's own placements, and every answer is verified by ``Problem.evaluate``; no collision query).
 
         Parameters
         ----------
@@ -470,10 +473,12 @@ class Walk:
         numpy.ndarray
             (K,) bool.
         """
-        from gsj_core import angles_from_joints
-
-        beta, gamma = angles_from_joints(problem.chain, full)
-        return problem.chain.within_limits(beta, gamma)
+        chain = problem.chain
+        flat = np.ascontiguousarray(full, dtype=np.float64).reshape(-1, chain.n + 1, 3)
+        beta = np.empty((flat.shape[0], chain.n))
+        gamma = np.empty((flat.shape[0], chain.n))
+        angles_batch(chain_params(chain), flat, beta, gamma)
+        return chain.within_limits(beta, gamma)
 
 
 def clearance_floor(min_clearance: float) -> float:

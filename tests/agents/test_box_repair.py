@@ -97,3 +97,26 @@ def test_backtracked_arms_are_arms_inside_the_box(world, seed):
         d, br = distances_from_joints(chain, moved)
         sol = solve(chain, prob.target, d, br)
         assert sol.feasible and np.abs(sol.joints - moved).max() < 1e-7
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.sampled_from([5, 8, 12]))
+def test_within_limits_many_is_the_checked_angles(seed, n):
+    """Walk.within_limits_many (the compiled angles without input checks) gives the joint box verdict of
+    gsj_core.angles_from_joints + Chain.within_limits on configurations inside, at and beyond the box."""
+    from gsj_core import Chain, angles_from_joints, forward
+    from gsj_env import Problem, worlds
+    from agents.planners.base import Walk
+
+    chain = Chain.paper() if n == 5 else Chain.from_dict({"n": n, "length": 1.0, "twist_deg": 9, "limit_deg": 25,
+                                                          "link_radius": 0.2})
+    rng = np.random.default_rng(seed)
+    scale = rng.choice([0.5, 1.0, 1.2], size=(16, 1))
+    beta = rng.uniform(chain.beta_lo, chain.beta_hi, (16, n)) * scale
+    gamma = rng.uniform(chain.gamma_lo, chain.gamma_hi, (16, n)) * scale
+    full = forward(chain, beta, gamma)[:, :, :3, 3].copy()
+    full[:, 0] = 0.0
+    with Problem(worlds.generate("train", 0, "heldout", chain=chain)) as prob:
+        got = Walk.within_limits_many(prob, full)
+    b, g = angles_from_joints(chain, full)
+    assert np.array_equal(got, chain.within_limits(b, g))
