@@ -35,8 +35,8 @@ from numba import njit
 from .meshbvh import segment_box_distance
 from .worlds.boxgeom import quat_to_matrix
 
-__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segments_clearance", "length_windows", "segment_box_depth",
-           "boxes_rays"]
+__all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segments_clearance", "length_windows", "link_length",
+           "capsule_axis", "segment_box_depth", "boxes_rays"]
 
 #: pybullet's collision margin of a box: its edges and corners are rounded by it (reproduced here)
 BOX_MARGIN = 0.001
@@ -178,24 +178,29 @@ def boxes_clearance(boxes, px, py, pz, qx, qy, qz, radius, cap):
     return best
 
 
-def length_windows(lengths) -> np.ndarray:
-    """Per length l, the doubles d with round(d, 12) == round(l, 12): the segment lengths that select l's
-    capsule in :func:`segments_clearance` (gsj_env.sim's rule for a segment as long as a link). Rounding is
-    monotone, so each is an interval, found by bisection on the doubles.
+def length_windows(lengths) -> tuple:
+    """The chain's rule for a segment as long as a link (``gsj_env.sim``): a segment whose length d rounds
+    to a link length l at 12 decimals (round(d, 12) == round(l, 12)) gets the capsule of length l. Rounding
+    is monotone, so the doubles d that select l form an interval, found here by bisection on the doubles;
+    lengths that round alike select the first of them.
 
     Parameters
     ----------
     lengths : array_like
-        (L,) link lengths.
+        (n,) link lengths, in the chain's order.
 
     Returns
     -------
-    numpy.ndarray
-        (L, 2) the smallest and largest such d.
+    windows : numpy.ndarray
+        (L, 2) the smallest and largest d that select each distinct length (:func:`link_length`).
+    selected : numpy.ndarray
+        (L,) those lengths.
     """
-    out = []
+    firsts = {}
     for length in np.asarray(lengths, float).reshape(-1).tolist():
-        key = round(length, 12)
+        firsts.setdefault(round(length, 12), length)
+    out = []
+    for key, length in firsts.items():
         ends = []
         for far in (length - 1e-11, length + 1e-11):      # 1e-11 away always rounds to another key
             inside, outside = length, far
@@ -209,14 +214,37 @@ def length_windows(lengths) -> np.ndarray:
                     outside = mid
             ends.append(inside)
         out.append(ends)
-    return np.array(out, float).reshape(-1, 2)
+    return np.array(out, float).reshape(-1, 2), np.array(list(firsts.values()), float)
+
+
+@njit(**_JIT)
+def link_length(d, windows, lengths):
+    """The length of the capsule a segment of length ``d`` is queried with: the link length whose window
+    (:func:`length_windows`) holds ``d``, else ``d`` itself."""
+    for j in range(windows.shape[0]):
+        if windows[j, 0] <= d <= windows[j, 1]:
+            return lengths[j]
+    return d
+
+
+@njit(**_JIT)
+def capsule_axis(ax, ay, az, dx, dy, dz, d, length):
+    """The axis of the capsule queried for the segment a -> a + (dx, dy, dz) of length ``d``: ``length``
+    centred on the segment's midpoint, along it (along z if d = 0). Returns its ends (px, py, pz, qx, qy, qz)."""
+    if d > 0.0:
+        h = 0.5 * length / d
+        ux, uy, uz = h * dx, h * dy, h * dz
+    else:
+        ux, uy, uz = 0.0, 0.0, 0.5 * length
+    mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+    return mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz
 
 
 @njit(**_JIT)
 def segments_clearance(boxes, A, B, windows, lengths, radius, cap):
     """:func:`boxes_clearance` of K segments A[k] -> B[k], each as the Sim queries one
-    (``gsj_env.sim.Sim.segment_clearance`` without a length): the capsule of the chain's link length whose
-    window holds the segment's own length (else of that length), centred on the segment, along it.
+    (``gsj_env.sim.Sim.segment_clearance`` without a length): the capsule of :func:`link_length`, along
+    :func:`capsule_axis`.
 
     Parameters
     ----------
@@ -224,11 +252,8 @@ def segments_clearance(boxes, A, B, windows, lengths, radius, cap):
         (K, 22) from :func:`pack_boxes`.
     A, B : numpy.ndarray
         (K, 3) each.
-    windows : numpy.ndarray
-        (L, 2): per chain length, the segment lengths that select it (those that round to it at 12
-        decimals: ``gsj_env.sim``), in the chain's order (the first window that holds a length wins).
-    lengths : numpy.ndarray
-        (L,) the chain's lengths.
+    windows, lengths : numpy.ndarray
+        From :func:`length_windows` of the chain's lengths.
     radius, cap : float
         As :func:`boxes_clearance`.
 
@@ -243,18 +268,8 @@ def segments_clearance(boxes, A, B, windows, lengths, radius, cap):
         ax, ay, az = A[k, 0], A[k, 1], A[k, 2]
         dx, dy, dz = B[k, 0] - ax, B[k, 1] - ay, B[k, 2] - az
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
-        length = d
-        for j in range(windows.shape[0]):
-            if windows[j, 0] <= d <= windows[j, 1]:
-                length = lengths[j]
-                break
-        if d > 0.0:
-            h = 0.5 * length / d
-            ux, uy, uz = h * dx, h * dy, h * dz
-        else:
-            ux, uy, uz = 0.0, 0.0, 0.5 * length
-        mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
-        out[k] = boxes_clearance(boxes, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz, radius, cap)
+        px, py, pz, qx, qy, qz = capsule_axis(ax, ay, az, dx, dy, dz, d, link_length(d, windows, lengths))
+        out[k] = boxes_clearance(boxes, px, py, pz, qx, qy, qz, radius, cap)
     return out
 
 

@@ -55,7 +55,7 @@ import pybullet as pb
 
 from gsj_core import Chain
 
-from .boxes import boxes_clearance, boxes_rays, length_windows, pack_boxes, segments_clearance
+from .boxes import boxes_clearance, boxes_rays, capsule_axis, length_windows, link_length, pack_boxes, segments_clearance
 from .geometry import link_quaternion
 from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 from .meshrays import bvh_rays
@@ -237,9 +237,8 @@ class Sim:
         self._spacing = 4.0 * float(chain.reach) + 20.0
         self._pybullet_worlds = False      # a world loaded since the last clear put bodies in pybullet
         self._build_arm()
-        # segments_clearance's windows: _clearance's rule (round(d, 12) selects a chain length), exactly
-        self._window_lengths = np.array(list(self._chain_length.values()), float)
-        self._windows = length_windows(self._window_lengths)
+        # a segment as long as a link (to 1e-12) is queried with that link's capsule (gsj_env.boxes.link_length)
+        self._windows, self._window_lengths = length_windows(chain.lengths)
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -287,7 +286,6 @@ class Sim:
         r = float(self.chain.link_radius)
         self._caps = {}
         self._caps_exact = {}        # the chain's capsules by exact float length (segment_clearance: no rounding per query)
-        self._chain_length = {}      # round(length, 12) -> the chain's length (a segment's own length, rounded, selects it)
         self.link_body = []
         colour = [0.95, 0.55, 0.1, 1.0]
         for length in self.chain.lengths:
@@ -295,7 +293,6 @@ class Sim:
             if key not in self._caps:
                 self._caps[key] = self._make_capsule(float(length), r, colour)
             self._caps_exact[float(length)] = self._caps[key]
-            self._chain_length.setdefault(key, float(length))
             # one body per link (links of equal length still get their own, for rendering)
             self.link_body.append(self._make_capsule(float(length), r, colour) if self.visual else self._caps[key])
         self._marker = None
@@ -528,19 +525,13 @@ class Sim:
         if length is None:
             # a segment as long as a link (to 1e-12) is that link's capsule: the same number as the
             # link's own query (Problem.check), whatever the rounding of the segment's endpoints
-            length = self._chain_length.get(round(d, 12), d)
+            length = link_length(d, self._windows, self._window_lengths)
         slot = self._active
         self.query_count += 1
         best = margin
-        # the capsule's axis: ``length`` centred on the segment's midpoint, along it (along z if a = b)
-        if d > 0.0:
-            h = 0.5 * length / d
-            ux, uy, uz = h * dx, h * dy, h * dz
-        else:
-            ux, uy, uz = 0.0, 0.0, 0.5 * length
-        mx, my, mz = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+        axis = capsule_axis(ax, ay, az, dx, dy, dz, d, length)
         if slot.boxes is not None:
-            best = boxes_clearance(slot.boxes, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz, self._radius, best)
+            best = boxes_clearance(slot.boxes, *axis, self._radius, best)
         if slot.bodies:
             body = self._caps_exact.get(length)
             if body is None:
@@ -551,15 +542,15 @@ class Sim:
                 q = (0.0, 0.0, 0.0, 1.0)
             o = slot.offset
             c = self.client
-            pb.resetBasePositionAndOrientation(body, (mx + o[0], my + o[1], mz + o[2]), q, physicsClientId=c)
+            pb.resetBasePositionAndOrientation(body, (ax + 0.5 * dx + o[0], ay + 0.5 * dy + o[1], az + 0.5 * dz + o[2]),
+                                               q, physicsClientId=c)
             for wb in slot.bodies:
                 for pt in pb.getClosestPoints(body, wb, margin, physicsClientId=c):
                     if pt[8] < best:
                         best = pt[8]
         mesh = slot.mesh
         if mesh is not None:
-            best = bvh_clearance(mesh.tri, mesh.box, mesh.node, mx - ux, my - uy, mz - uz, mx + ux, my + uy, mz + uz,
-                                 self._radius, best, MESH_TOL)
+            best = bvh_clearance(mesh.tri, mesh.box, mesh.node, *axis, self._radius, best, MESH_TOL)
         return best
 
     def link_clearance(self, link: int, a, b) -> float:

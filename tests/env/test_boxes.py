@@ -244,3 +244,23 @@ def test_boxes_rays_against_pybullet(random_boxes):
     assert outside.sum() > 300 and (got[outside] < 1.0).sum() > 50
     assert np.all(diff < 2e-3)                            # the rounded edges and corners (0.001 margin)
     assert np.median(diff) < 1e-9
+
+
+@settings(max_examples=200, deadline=None)
+@given(length=st.floats(0.05, 5.0), steps=st.integers(-3000, 3000), scale=st.sampled_from([1e-16, 1e-15, 1e-13]))
+def test_link_length_is_the_rounding_rule(length, steps, scale):
+    """link_length over length_windows picks a link's length exactly where the segment's own length rounds
+    to it at 12 decimals (gsj_env.sim's rule), the first of lengths that round alike, else keeps d."""
+    import math
+
+    from gsj_env.boxes import length_windows, link_length
+    lengths = [length, 1.0, length + 1e-14]              # the third rounds like the first: the first wins
+    windows, selected = length_windows(lengths)
+    d = length + steps * scale * length
+    want = {}
+    for x in lengths:
+        want.setdefault(round(x, 12), x)
+    assert link_length(d, windows, selected) == want.get(round(d, 12), d)
+    lo, hi = (float(x) for x in windows[0])            # Python's round (numpy's float64 rounds otherwise)
+    assert round(lo, 12) == round(hi, 12) == round(length, 12)
+    assert round(math.nextafter(lo, 0.0), 12) != round(length, 12) != round(math.nextafter(hi, 9.0), 12)

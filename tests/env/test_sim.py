@@ -367,7 +367,7 @@ def test_segments_clearance_is_segment_clearance_one_by_one(chain, as_mesh):
         u = rng.normal(size=(120, 3))
         u /= np.linalg.norm(u, axis=1, keepdims=True)
         L = float(chain.lengths[0])
-        (lo, hi), = length_windows([L])
+        (lo, hi), = length_windows([L])[0]
         lengths = np.concatenate([np.full(40, L), rng.uniform(0.2, 1.5, 40), np.full(10, 0.0),
                                   [lo, hi, math.nextafter(lo, 0.0), math.nextafter(hi, 9.0)] * 7 + [L, L]])
         B = A + lengths[:, None] * u
