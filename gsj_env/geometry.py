@@ -42,8 +42,8 @@ from numba import njit
 
 from gsj_core.kernels import angles_target
 
-__all__ = ["Interval", "section_interval", "place", "place_batch", "place_theta_phi", "place_distances",
-           "place_distances_batch", "action_of",
+__all__ = ["Interval", "section_interval", "place", "place_batch", "place_theta_phi", "place_distances_batch",
+           "action_of",
            "angles_and_tool", "angles_of_rows", "bend_angle", "section_distances", "link_quaternion",
            "placement_frame", "TINY"]
 
@@ -360,56 +360,10 @@ def _place_kernel(actions, theta_lo, theta_hi, cosA, sinA, cos_psi_a, cos_psi_b,
     return joints, theta, branch, lv, lO
 
 
-def place_distances(iv: Interval, l_v: float, l_O: float, branch: bool):
-    """O_i from explicit distances in the frame of ``iv`` (the paper's Eq. 7-9, the spheres' circle).
-
-    Parameters
-    ----------
-    iv : Interval
-        The section's interval (its frame; used whether or not ``iv.ok``).
-    l_v : float
-        l_{v,i+1} = |O_i - O_{i+2}|: fixes the bend theta at O_{i+1}.
-    l_O : float
-        |O_i| (l_1 for section 1).
-    branch : bool
-        The root of Eq. 9: True takes phi <= 0.
-
-    Returns
-    -------
-    tuple or None
-        (joint, theta): O_i as a 3-tuple and its bend (rad); None where the spheres miss.
-    """
-    L, l2 = iv.L, iv.l2
-    e1, e2, e3, Q, cosA, sinA = iv.frame
-    ct = (l_v * l_v - L * L - l2 * l2) / (2 * L * l2)         # (l_v ** 2 is libm's pow: off by an ulp at times)
-    if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
-        return None
-    ct = max(-1.0, min(1.0, ct))
-    theta = math.acos(ct)
-    st = math.sin(theta)
-    if Q <= TINY:
-        if abs(l_O - L) > 1e-9:
-            return None
-        cphi = 1.0
-    else:
-        cpsi = (Q * Q + L * L - l_O * l_O) / (2 * L * Q)
-        den = st * sinA
-        if den <= 1e-12:
-            if abs(cpsi - ct * cosA) > 1e-9:
-                return None
-            cphi = 1.0
-        else:
-            cphi = (cpsi - ct * cosA) / den
-            if not -1.0 - 1e-9 <= cphi <= 1.0 + 1e-9:
-                return None
-            cphi = max(-1.0, min(1.0, cphi))
-    mag = math.acos(cphi)
-    return place_theta_phi(iv, theta, -mag if branch else mag), theta
-
-
 def place_distances_batch(iv: Interval, l_v: np.ndarray, l_O: np.ndarray, branch: np.ndarray):
-    """:func:`place_distances` for K distance pairs of one section (compiled: the same arithmetic, pair by
-    pair; the grid planner's Eq. 14 grids go through it).
+    """O_i from explicit distances in the frame of ``iv``, for K distance pairs of one section (the paper's
+    Eq. 7-9, the spheres' circle; compiled, pair by pair: ``Problem.place_distances`` and the grid
+    planner's Eq. 14 grids go through it).
 
     Parameters
     ----------
@@ -423,7 +377,7 @@ def place_distances_batch(iv: Interval, l_v: np.ndarray, l_O: np.ndarray, branch
     Returns
     -------
     ok : numpy.ndarray
-        (K,) bool, False where the spheres miss (:func:`place_distances` returns None).
+        (K,) bool, False where the spheres miss.
     joints : numpy.ndarray
         (K, 3), NaN where not ``ok``.
     theta : numpy.ndarray
@@ -439,7 +393,10 @@ def place_distances_batch(iv: Interval, l_v: np.ndarray, l_O: np.ndarray, branch
 @njit(cache=True, nogil=True, error_model="numpy")
 def _distances_kernel(l_v, l_O, branch, L, l2, Q, cosA, sinA, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z,
                       px, py, pz, tiny):
-    """:func:`place_distances` and :func:`place_theta_phi`'s arithmetic for each pair."""
+    """Per pair: the bend theta from l_v (law of cosines at O_{i+1}), the circle angle phi from l_O (both
+    clipped to their range within 1e-12 / 1e-9, else a miss; phi = 0 where the circle degenerates), then
+    :func:`place_theta_phi`'s arithmetic. l_v squared as l_v * l_v (``** 2`` is libm's pow, an ulp off at
+    times)."""
     K = l_v.shape[0]
     ok = np.zeros(K, np.bool_)
     joints = np.full((K, 3), np.nan)

@@ -241,27 +241,31 @@ def test_section_distances_match_gsj_core():
 
 
 @settings(max_examples=100, deadline=None)
-@given(seed=st.integers(0, 2 ** 31), section=st.sampled_from([3, 2, 1]), scale=st.sampled_from([1.0, 0.0]))
-def test_place_distances_batch_is_place_distances(seed, section, scale):
-    """place_distances_batch gives place_distances' joint and bend to the bit for every pair, and misses
-    where it does (distances around the placed joint's own, some far off; scale 0: the straight arm)."""
+@given(seed=st.integers(0, 2 ** 31), section=st.sampled_from([3, 2, 1]))
+def test_place_distances_batch_recovers_points_from_their_distances(seed, section):
+    """Eq. 7-9 independently: points O_i built on the sphere of radius l_{i+1} around O_{i+1} (random
+    directions, numpy), their distances l_v = |O_i - O_{i+2}| and l_O = |O_i| and their side of the frame
+    (branch True: e3 <= 0) give them back; distances whose spheres cannot meet (l_v beyond l_{i+1} + l_{i+2},
+    or l_O beyond |O_{i+1}| + l_{i+1}) miss, with NaN joints and bends."""
     chain, consts = CHAINS[5], CONSTS[5]
     rng = np.random.default_rng(seed)
-    J = joint_centres(chain, *random_config(chain, rng, scale))
+    J = joint_centres(chain, *random_config(chain, rng))
     iv = consts.interval(section, tuple(J[section + 1]), tuple(J[section + 2]))
-    lv0 = float(np.linalg.norm(J[section] - J[section + 2]))
-    lO0 = float(np.linalg.norm(J[section]))
-    K = 64
-    lv = lv0 + rng.normal(0.0, 0.05, K) * (rng.random(K) < 0.8) + rng.normal(0.0, 1.0, K) * (rng.random(K) < 0.2)
-    lO = lO0 + rng.normal(0.0, 0.05, K) * (rng.random(K) < 0.8) + rng.normal(0.0, 1.0, K) * (rng.random(K) < 0.2)
-    lv[0], lO[0] = lv0, lO0
-    br = rng.random(K) < 0.5
+    p1, p2 = J[section + 1], J[section + 2]
+    e3 = np.asarray(iv.frame[2])
+    u = rng.normal(size=(64, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    q = p1 + iv.L * u
+    side = (q - p1) @ e3
+    keep = np.abs(side) > 1e-6                                 # off the frame's plane: one root per side
+    q = q[keep]
+    lv, lO, br = np.linalg.norm(q - p2, axis=1), np.linalg.norm(q, axis=1), side[keep] <= 0
     ok, joints, theta = geo.place_distances_batch(iv, lv, lO, br)
-    for k in range(K):
-        ref = geo.place_distances(iv, float(lv[k]), float(lO[k]), bool(br[k]))
-        assert ok[k] == (ref is not None)
-        if ref is None:
-            assert np.all(np.isnan(joints[k])) and np.isnan(theta[k])
-        else:
-            assert tuple(joints[k]) == ref[0] and theta[k] == ref[1]
-    assert ok[0]
+    assert ok.all()
+    np.testing.assert_allclose(joints, q, rtol=0, atol=1e-9)
+    bend = np.arccos(np.clip(((q - p1) @ (p1 - p2)) / (iv.L * np.linalg.norm(p1 - p2)), -1, 1))
+    np.testing.assert_allclose(theta, bend, rtol=0, atol=1e-7)
+    miss_ok, miss_joints, miss_theta = geo.place_distances_batch(
+        iv, np.array([iv.L + iv.l2 + 0.05, lv[0]]), np.array([lO[0], np.linalg.norm(p1) + iv.L + 0.05]),
+        np.array([True, False]))
+    assert not miss_ok.any() and np.isnan(miss_joints).all() and np.isnan(miss_theta).all()
