@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["quat_to_matrix", "matrix_to_quat", "point_box_distance", "segment_box_distance",
-           "capsule_clearance", "box_corners", "box_triangles"]
+           "capsule_clearance", "near_boxes", "NEAR", "box_corners", "box_triangles"]
 
 _GOLD = (np.sqrt(5.0) - 1.0) / 2.0
 
@@ -167,11 +167,38 @@ def segment_box_distance(a, b, boxes, iters: int = 36) -> np.ndarray:
     return np.minimum(np.minimum(f(np.zeros((S, K))), f(np.ones((S, K)))), np.minimum(f1, f2))
 
 
+#: boxes whose bounding sphere is this far from a link's bounding sphere or farther are not measured
+NEAR = 0.5
+
+
+def near_boxes(joints, boxes) -> np.ndarray:
+    """The boxes :func:`capsule_clearance` measures for each link: those whose bounding sphere comes within
+    :data:`NEAR` of the link's.
+
+    Parameters
+    ----------
+    joints : numpy.ndarray
+        (n+1, 3) float.
+    boxes : numpy.ndarray
+        (K, 10) float.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n, K) bool.
+    """
+    mid = 0.5 * (joints[1:] + joints[:-1])
+    seg_r = 0.5 * np.linalg.norm(joints[1:] - joints[:-1], axis=1)
+    box_r = np.linalg.norm(boxes[:, 0:3], axis=1)
+    return np.stack([np.linalg.norm(boxes[:, 3:6] - mid[k], axis=1) - box_r - seg_r[k] < NEAR
+                     for k in range(len(mid))]).reshape(len(mid), len(boxes))
+
+
 def capsule_clearance(joints, boxes, radius: float, chunk: int = 512) -> np.ndarray:
     """Clearance of the links of a configuration against boxes (numpy, exact: no margin).
 
     The min over boxes of the segment-box distance, minus the capsule radius. Boxes whose bounding sphere
-    is farther than 0.5 from the segment's are skipped (inf when none is nearer).
+    is :data:`NEAR` or farther from the segment's are skipped (:func:`near_boxes`; inf when none is nearer).
 
     Parameters
     ----------
@@ -192,13 +219,9 @@ def capsule_clearance(joints, boxes, radius: float, chunk: int = 512) -> np.ndar
     j = np.asarray(joints, float)
     boxes = np.asarray(boxes, float)
     out = np.full(len(j) - 1, np.inf)
-    # prefilter: boxes whose bounding sphere is within reach of each segment's bounding sphere
-    mid = 0.5 * (j[1:] + j[:-1])
-    seg_r = 0.5 * np.linalg.norm(j[1:] - j[:-1], axis=1)
-    box_r = np.linalg.norm(boxes[:, 0:3], axis=1)
+    mask = near_boxes(j, boxes)
     for k in range(len(j) - 1):
-        dc = np.linalg.norm(boxes[:, 3:6] - mid[k], axis=1) - box_r - seg_r[k]
-        near = np.flatnonzero(dc < 0.5)
+        near = np.flatnonzero(mask[k])
         if near.size == 0:
             continue
         best = np.inf

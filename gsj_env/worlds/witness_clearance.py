@@ -7,7 +7,7 @@ Eq. (12)-(16) distance with the walls as boxes. :func:`gsj_env.worlds.boxgeom.ca
 each segment-box distance by a golden-section search in numpy (36 steps of a convex function: within
 about 1e-7 of the exact distance, never below it), and that search was a third of an evaluation's time.
 Here the same distance is exact (:func:`gsj_env.meshbvh.segment_box_distance`, the Sim's own kernel),
-over the same boxes (those whose bounding sphere comes within 0.5 of the link's, inf when none does).
+over the same boxes (``boxgeom.near_boxes``: inf when none is near).
 
 **The same worlds.** A world generator compares the smallest clearance with a threshold. Where the exact
 value lies within :data:`BAND` of it, :func:`clearances_against` returns the golden-section values
@@ -23,16 +23,13 @@ import numpy as np
 from numba import njit
 
 from ..meshbvh import segment_box_distance as _exact_segment_box
-from .boxgeom import capsule_clearance, quat_to_matrix
+from .boxgeom import capsule_clearance, near_boxes, quat_to_matrix
 
 __all__ = ["BAND", "links_clearance", "clearances_against"]
 
 #: how near a threshold the exact smallest clearance may lie before the golden-section values decide
 #: (their error is below 1e-7: 0.618^36 of a link's length, tests/env/test_witness_clearance.py)
 BAND = 1e-6
-
-#: boxes whose bounding sphere is this far from a link's or farther are not measured (as capsule_clearance)
-_NEAR = 0.5
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -103,12 +100,7 @@ def links_clearance(joints, boxes, radius: float, rotations=None) -> np.ndarray:
     if len(b) == 0:
         return np.full(len(j) - 1, np.inf)
     rot = np.ascontiguousarray(quat_to_matrix(b[:, 6:10]) if rotations is None else rotations)
-    # the prefilter of capsule_clearance, in its own arithmetic (the same boxes measured)
-    mid = 0.5 * (j[1:] + j[:-1])
-    seg_r = 0.5 * np.linalg.norm(j[1:] - j[:-1], axis=1)
-    box_r = np.linalg.norm(b[:, 0:3], axis=1)
-    near = np.stack([np.linalg.norm(b[:, 3:6] - mid[k], axis=1) - box_r - seg_r[k] < _NEAR for k in range(len(mid))])
-    out = _links_distance(j, rot, np.ascontiguousarray(b[:, 3:6]), np.ascontiguousarray(b[:, 0:3]), near)
+    out = _links_distance(j, rot, np.ascontiguousarray(b[:, 3:6]), np.ascontiguousarray(b[:, 0:3]), near_boxes(j, b))
     deep = np.flatnonzero(np.isnan(out))
     out = out - radius
     for k in deep:                                    # the axis enters a box: the golden-section depth
