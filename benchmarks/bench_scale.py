@@ -9,6 +9,9 @@ process pool's start, and Ray's start and stop, are inside the timed span):
   decided before this script's CPU-sampling thread runs);
 - ``ray``: ``run_suite_parallel(ray="local", workers=RAY_WORKERS)``, this process beside the actors;
 - ``workers-alone`` / ``ray-alone``: the same with ``here=False`` (only the started workers / actors solve);
+- ``ray-bare``: Ray alone, no target: ``agents.parallel.ray_connect("local")`` as ``--ray local`` starts it,
+  one empty task per CPU, ``ray.shutdown()``. The floor under ``ray``: with one process taking T seconds and
+  Ray's bare cost B, ``--ray local`` on two cores can be at most T / (T / 2 + B) times faster (printed);
 - ``cli-one`` / ``cli-workers`` / ``cli-ray``: the whole command, ``python -m agents.cli evaluate ... --json``
   (``--workers N`` / ``--ray --workers K``) in a subprocess, what a user waits for (start-up, imports and
   exit included); their answers are checked against each other's JSON (decision times aside).
@@ -22,7 +25,7 @@ apart from the waiting (with free cores, N solvers take about CPU / N).
 
 Usage: .venv/bin/python benchmarks/bench_scale.py [--suite heldout-hard] [--methods oracle,policy-search]
        [--limit N] [--workers 2] [--ray-workers K] [--repeats 3] [--seed 0]
-       [--modes one workers ray workers-alone ray-alone] [--start-method fork|spawn|forkserver]
+       [--modes one workers ray workers-alone ray-alone ray-bare] [--start-method fork|spawn|forkserver]
        (with a Ray mode in the same call the local workers are spawned: a process that ran Ray does not fork
        safely; run --modes one workers alone to measure forked ones)
 """
@@ -61,7 +64,26 @@ def answers(runs) -> list:
     return out
 
 
-MODES = ("one", "workers", "ray", "workers-alone", "ray-alone", "cli-one", "cli-workers", "cli-ray")
+MODES = ("one", "workers", "ray", "workers-alone", "ray-alone", "ray-bare", "cli-one", "cli-workers", "cli-ray")
+
+
+def _ray_bare(workers) -> None:
+    """Mode ray-bare: start a local Ray as ``--ray local`` does, run one empty task per CPU, stop it."""
+    import ray
+
+    from agents.parallel import ray_connect
+
+    if not ray_connect("local", workers):
+        raise RuntimeError("ray-bare: this process was connected to Ray already")
+    try:
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        ray.get([ray.remote(num_cpus=1)(_empty).remote() for _ in range(cpus)])
+    finally:
+        ray.shutdown()
+
+
+def _empty() -> int:
+    return 0
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 _TIMES = ("solve_ms", "solve_ms_median", "solve_ms_max")
 
@@ -165,7 +187,7 @@ def main(argv=None) -> int:
                          "when this call also runs Ray)")
     args = ap.parse_args(argv)
     local = {"workers", "workers-alone"} & set(args.modes)
-    with_ray = bool({"ray", "ray-alone"} & set(args.modes))
+    with_ray = bool({"ray", "ray-alone", "ray-bare"} & set(args.modes))
     if args.start_method == "fork" and local and with_ray:
         ap.error("--start-method fork: not with a Ray mode in the same call (a forked worker of a process that "
                  "ran Ray can die: gRPC); run the Ray modes in a call of their own")
@@ -194,6 +216,9 @@ def main(argv=None) -> int:
                     runs = run_suite(fresh.worlds, planners, seed=args.seed, progress=False, keep_worlds=False)
                 elif mode.startswith("cli-"):
                     runs = _cli(mode, args, os.path.join(tmp, f"{mode}.json"))
+                elif mode == "ray-bare":
+                    _ray_bare(args.ray_workers)
+                    runs = None
                 else:
                     ray = mode.startswith("ray")
                     runs = run_suite_parallel(fresh, args.methods, seed=args.seed,
@@ -204,6 +229,11 @@ def main(argv=None) -> int:
             cpus[mode].append(_own_cpu() - c0 + kids.total)
             kid_cpus[mode].append(kids.total)
             loads[mode].append((load0, os.getloadavg()[0]))
+            if mode == "ray-bare":
+                print(f"repeat {rep} {mode:8s} {times[mode][-1]:7.1f} s  cpu {cpus[mode][-1]:6.1f} s "
+                      f"(started processes {kid_cpus[mode][-1]:5.1f})  load {load0:.2f} -> "
+                      f"{os.getloadavg()[0]:.2f}  (no target)", flush=True)
+                continue
             if mode.startswith("cli-"):
                 cli_ref = runs if cli_ref is None else cli_ref
                 same = runs == cli_ref
@@ -237,10 +267,14 @@ def main(argv=None) -> int:
         label = {"workers": f"--workers {args.workers}", "ray": "--ray local",
                  "workers-alone": f"--workers {args.workers} (workers alone)", "ray-alone": "--ray local (actors alone)",
                  "cli-one": "gsj evaluate", "cli-workers": f"gsj evaluate --workers {args.workers}",
-                 "cli-ray": "gsj evaluate --ray"}
+                 "cli-ray": "gsj evaluate --ray", "ray-bare": "Ray alone (start, empty tasks, stop)"}
         print(f"| {label.get(mode, mode)} | {med:.1f} | "
-              f"{', '.join(f'{t:.1f}' for t in times[mode])} | {base / med:.2f}x | "
+              f"{', '.join(f'{t:.1f}' for t in times[mode])} | {'-' if mode == 'ray-bare' else f'{base / med:.2f}x'} | "
               f"{statistics.median(cpus[mode]):.1f} | {statistics.median(kid_cpus[mode]):.1f} | {lo} |")
+    if "ray-bare" in times and "one" in times:
+        t, b = bases["one"], statistics.median(times["ray-bare"])
+        print(f"--ray local on 2 cores: a speed-up of {t / (t / 2 + b):.2f}x at most here (one process {t:.1f} s, "
+              f"Ray alone {b:.1f} s): >= 1.5x needs one process >= {6 * b:.0f} s")
     if ref is not None:
         print("success rates: " + ", ".join(
             f"{k} {np.mean([x[4] for x in ref if x[3] == k]):.3f}" for k in [p.name for p in planners]))

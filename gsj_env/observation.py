@@ -40,6 +40,7 @@ import math
 
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 __all__ = ["ReachObservation", "ArmObservation", "fan_directions", "OBS_VERSION", "LAYOUTS", "layout"]
 
@@ -113,6 +114,10 @@ class ReachObservation:
                   ("frame_base", 6, -1.0, 1.0), ("rays", self.n_rays, 0.0, 1.0)]
         self.blocks, self.size, self.low, self.high = _bounds(blocks)
         self.space = spaces.Box(self.low, self.high, dtype=np.float32)
+        self._dirs_a = np.array(self.dirs_a, dtype=np.float64).reshape(-1, 3)
+        self._dirs_b = np.array(self.dirs_b, dtype=np.float64).reshape(-1, 3)
+        self._rays = self.blocks["rays"]
+        self._inv_r = 1.0 / consts.reach
 
     def ended(self, obs: np.ndarray) -> np.ndarray:
         """A copy of ``obs`` as an ended episode shows it: the section and interval blocks 0, the rays 1.
@@ -150,72 +155,114 @@ class ReachObservation:
             (size,) float32, clipped to the bounds of ``space``.
         """
         c = self.consts
-        n = self.n
-        inv_r = 1.0 / c.reach
-        if done:
-            sec = max(section, 1)
-        else:
-            sec = section
-        p1, p2 = rows[sec + 1], rows[sec + 2]
+        sec = max(section, 1) if done else section
+        p1 = rows[sec + 1]
         if iv is None:
-            iv = c.interval(sec, p1, p2)
-        e1, e2, e3, Q, cosA, sinA = iv.frame
-        out = [0.0] * self.S
-        if not done:
-            out[n - 2 - section] = 1.0
-        x0, y0, z0 = p1
-        a1, a2, a3 = e1[0] * inv_r, e1[1] * inv_r, e1[2] * inv_r
-        b1, b2, b3 = e2[0] * inv_r, e2[1] * inv_r, e2[2] * inv_r
-        c1, c2, c3 = e3[0] * inv_r, e3[1] * inv_r, e3[2] * inv_r
-        out += (-(x0 * a1 + y0 * a2 + z0 * a3), -(x0 * b1 + y0 * b2 + z0 * b3), -(x0 * c1 + y0 * c2 + z0 * c3))
+            iv = c.interval(sec, p1, rows[sec + 2])
+        (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), Q, cosA, sinA = iv.frame
         tip = problem.tip
-        an = tip.a_n
-        out += (an[0] * e1[0] + an[1] * e1[1] + an[2] * e1[2], an[0] * e2[0] + an[1] * e2[1] + an[2] * e2[2],
-                an[0] * e3[0] + an[1] * e3[1] + an[2] * e3[2])
-        placed = []
-        for k in range(1, n + 1):
-            r = rows[k]
-            if r[0] == r[0]:          # not NaN
-                dx, dy, dz = r[0] - x0, r[1] - y0, r[2] - z0
-                out += (dx * a1 + dy * a2 + dz * a3, dx * b1 + dy * b2 + dz * b3, dx * c1 + dy * c2 + dz * c3)
-                placed.append(1.0)
-            else:
-                out += (0.0, 0.0, 0.0)
-                placed.append(0.0)
-        out += placed
-        tmax = c.max_bend[sec + 1]
-        if iv.ok and not done:
-            out += (iv.theta_lo / tmax, iv.theta_hi / tmax)
-        else:
-            out += (0.0, 0.0)
-        out += (Q / c.prefix_reach[sec + 1], math.atan2(sinA, cosA) / math.pi)
-        pn = tip.p_n
-        out += (pn[0] * inv_r, pn[1] * inv_r, pn[2] * inv_r, an[0], an[1], an[2])
-        out += (e1[0], e1[1], e1[2], e2[0], e2[1], e2[2])
-        if done:
-            out += [1.0] * self.n_rays
-        else:
-            L = c.lengths[sec]
-            la, lb = RAY_A * L, RAY_B * L
-            # (frame components in locals: the same arithmetic, in the same order, as written out below)
-            e1x, e1y, e1z = e1
-            e2x, e2y, e2z = e2
-            e3x, e3y, e3z = e3
-            origins = [p1] * len(self.dirs_a)
-            ends = [(x0 + la * (d1 * e1x + d2 * e2x + d3 * e3x),
-                     y0 + la * (d1 * e1y + d2 * e2y + d3 * e3y),
-                     z0 + la * (d1 * e1z + d2 * e2z + d3 * e3z)) for d1, d2, d3 in self.dirs_a]
-            qb = (x0 + L * e1[0], y0 + L * e1[1], z0 + L * e1[2])
-            for d1, d2, d3 in self.dirs_b:
-                origins.append(qb)
-                ends.append((qb[0] + lb * (d1 * e1[0] + d2 * e2[0] + d3 * e3[0]),
-                             qb[1] + lb * (d1 * e1[1] + d2 * e2[1] + d3 * e3[1]),
-                             qb[2] + lb * (d1 * e1[2] + d2 * e2[2] + d3 * e3[2])))
-            out += problem.rays(origins, ends)
-        obs = np.array(out, dtype=np.float32)
-        np.maximum(obs, self.low, out=obs)
-        np.minimum(obs, self.high, out=obs)
+        pn, an = tip.p_n, tip.a_n
+        obs, origins, ends = _reach_kernel(
+            np.array(rows, dtype=np.float64), section, sec, done, self.n, iv.ok, iv.theta_lo, iv.theta_hi, e1x,
+            e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA, sinA, pn[0], pn[1], pn[2], an[0], an[1], an[2],
+            self._inv_r, c.lengths[sec], c.max_bend[sec + 1], c.prefix_reach[sec + 1], self._dirs_a, self._dirs_b,
+            self.low, self.high)
+        if not done:
+            rays = self._rays
+            hits = np.array(problem.rays(origins, ends), dtype=np.float32)
+            obs[rays] = np.minimum(np.maximum(hits, self.low[rays]), self.high[rays])
         return obs
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _reach_kernel(R, section, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y,
+                  e3z, Q, cosA, sinA, pnx, pny, pnz, anx, any_, anz, inv_r, L, tmax, prefix, dirs_a, dirs_b, low,
+                  high):
+    """:meth:`ReachObservation.build`'s arithmetic, value by value in the order of the module doc's table
+    (the same float64s, so the same float32 observation): every block but the rays' hit fractions, clipped
+    to [low, high], and the rays' origins and ends (fan A from P1, fan B from the straight-ahead point; 1
+    in the rays block when ``done``, else 0 until the caller writes the hits)."""
+    out = np.empty(low.shape[0], np.float32)
+    S = n - 2
+    for j in range(S):
+        out[j] = 0.0
+    if not done:
+        out[n - 2 - section] = 1.0
+    x0, y0, z0 = R[sec + 1, 0], R[sec + 1, 1], R[sec + 1, 2]
+    a1, a2, a3 = e1x * inv_r, e1y * inv_r, e1z * inv_r
+    b1, b2, b3 = e2x * inv_r, e2y * inv_r, e2z * inv_r
+    c1, c2, c3 = e3x * inv_r, e3y * inv_r, e3z * inv_r
+    k = S
+    out[k] = -(x0 * a1 + y0 * a2 + z0 * a3)
+    out[k + 1] = -(x0 * b1 + y0 * b2 + z0 * b3)
+    out[k + 2] = -(x0 * c1 + y0 * c2 + z0 * c3)
+    out[k + 3] = anx * e1x + any_ * e1y + anz * e1z
+    out[k + 4] = anx * e2x + any_ * e2y + anz * e2z
+    out[k + 5] = anx * e3x + any_ * e3y + anz * e3z
+    k += 6
+    m = k + 3 * n                      # the placed block
+    for j in range(n):
+        r = j + 1
+        if R[r, 0] == R[r, 0]:         # not NaN
+            dx, dy, dz = R[r, 0] - x0, R[r, 1] - y0, R[r, 2] - z0
+            out[k] = dx * a1 + dy * a2 + dz * a3
+            out[k + 1] = dx * b1 + dy * b2 + dz * b3
+            out[k + 2] = dx * c1 + dy * c2 + dz * c3
+            out[m + j] = 1.0
+        else:
+            out[k] = 0.0
+            out[k + 1] = 0.0
+            out[k + 2] = 0.0
+            out[m + j] = 0.0
+        k += 3
+    k = m + n
+    if iv_ok and not done:
+        out[k] = theta_lo / tmax
+        out[k + 1] = theta_hi / tmax
+    else:
+        out[k] = 0.0
+        out[k + 1] = 0.0
+    out[k + 2] = Q / prefix
+    out[k + 3] = math.atan2(sinA, cosA) / math.pi
+    out[k + 4] = pnx * inv_r
+    out[k + 5] = pny * inv_r
+    out[k + 6] = pnz * inv_r
+    out[k + 7] = anx
+    out[k + 8] = any_
+    out[k + 9] = anz
+    out[k + 10] = e1x
+    out[k + 11] = e1y
+    out[k + 12] = e1z
+    out[k + 13] = e2x
+    out[k + 14] = e2y
+    out[k + 15] = e2z
+    k += 16
+    FA, FB = dirs_a.shape[0], dirs_b.shape[0]
+    origins = np.empty((FA + FB, 3))
+    ends = np.empty((FA + FB, 3))
+    la, lb = RAY_A * L, RAY_B * L
+    for j in range(FA):
+        d1, d2, d3 = dirs_a[j, 0], dirs_a[j, 1], dirs_a[j, 2]
+        origins[j, 0], origins[j, 1], origins[j, 2] = x0, y0, z0
+        ends[j, 0] = x0 + la * (d1 * e1x + d2 * e2x + d3 * e3x)
+        ends[j, 1] = y0 + la * (d1 * e1y + d2 * e2y + d3 * e3y)
+        ends[j, 2] = z0 + la * (d1 * e1z + d2 * e2z + d3 * e3z)
+    qx, qy, qz = x0 + L * e1x, y0 + L * e1y, z0 + L * e1z
+    for j in range(FB):
+        d1, d2, d3 = dirs_b[j, 0], dirs_b[j, 1], dirs_b[j, 2]
+        origins[FA + j, 0], origins[FA + j, 1], origins[FA + j, 2] = qx, qy, qz
+        ends[FA + j, 0] = qx + lb * (d1 * e1x + d2 * e2x + d3 * e3x)
+        ends[FA + j, 1] = qy + lb * (d1 * e1y + d2 * e2y + d3 * e3y)
+        ends[FA + j, 2] = qz + lb * (d1 * e1z + d2 * e2z + d3 * e3z)
+    for j in range(FA + FB):
+        out[k + j] = 1.0 if done else 0.0
+    for j in range(k):
+        v = out[j]
+        if v < low[j]:
+            out[j] = low[j]
+        elif v > high[j]:
+            out[j] = high[j]
+    return out, origins, ends
 
 
 def _ended(obs, blocks, first):
@@ -300,6 +347,23 @@ class ArmObservation:
              ("reach", 3, 0.0, 2.0), ("target_base", 6, -2.0, 2.0), ("frame_base", 6, -1.0, 1.0),
              ("arm", 10, 0.0, 4.0), ("rays", self.n_rays, 0.0, 1.0)])
         self.space = spaces.Box(self.low, self.high, dtype=np.float32)
+        self._dirs = np.array(self.dirs_a, dtype=np.float64)
+        self._rays = self.blocks["rays"]
+        self._inv_r = 1.0 / consts.reach
+        self._sections = {sec: self._section_numbers(sec) for sec in range(1, self.n - 1)}
+
+    def _section_numbers(self, sec):
+        """(L, R_i, the bend cone of UJ i+2, the ``arm`` block) of section ``sec`` (class doc)."""
+        c = self.consts
+        L = c.lengths[sec]
+        inv_l = 1.0 / L
+        r_left = c.prefix_reach[sec + 1]
+        tmax = c.max_bend[sec + 1]
+        cs = c.twists_cs[sec]
+        arm = (c.lengths[sec + 1] * inv_l, c.lengths[sec - 1] * inv_l, (r_left - L) * inv_l / sec,
+               c.chain.link_radius * inv_l, tmax, c.max_bend[sec], c.inscribed[sec + 1], c.inscribed[sec],
+               c.inscribed[0], abs(math.atan2(cs[1], cs[0])))
+        return L, r_left, tmax, np.array(arm, dtype=np.float64)
 
     def ended(self, obs: np.ndarray) -> np.ndarray:
         """A copy of ``obs`` as an ended episode shows it: the progress and interval blocks 0, the rays 1.
@@ -336,69 +400,111 @@ class ArmObservation:
         numpy.ndarray
             (size,) float32, clipped to the bounds of ``space``.
         """
-        c = self.consts
-        n = self.n
         sec = max(section, 1) if done else section
-        p1, p2 = rows[sec + 1], rows[sec + 2]
+        p1 = rows[sec + 1]
         if iv is None:
-            iv = c.interval(sec, p1, p2)
-        e1, e2, e3, Q, cosA, sinA = iv.frame
-        L = c.lengths[sec]
-        inv_l = 1.0 / L
-        r_left = c.prefix_reach[sec + 1]
-        if done:
-            out = [0.0, 0.0, 0.0, 0.0]
-        else:
-            out = [min(sec, MAX_SECTIONS) / MAX_SECTIONS, float(sec == 1), float(sec == 2), float(sec == 3)]
-        x0, y0, z0 = p1
-        e1x, e1y, e1z = e1
-        e2x, e2y, e2z = e2
-        e3x, e3y, e3z = e3
-        s = 1.0 / r_left
-        out += (-(x0 * e1x + y0 * e1y + z0 * e1z) * s, -(x0 * e2x + y0 * e2y + z0 * e2z) * s,
-                -(x0 * e3x + y0 * e3y + z0 * e3z) * s)
+            iv = self.consts.interval(sec, p1, rows[sec + 2])
+        (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), Q, cosA, sinA = iv.frame
+        L, r_left, tmax, arm = self._sections[sec]
         tip = problem.tip
-        an = tip.a_n
-        out += (an[0] * e1x + an[1] * e1y + an[2] * e1z, an[0] * e2x + an[1] * e2y + an[2] * e2z,
-                an[0] * e3x + an[1] * e3y + an[2] * e3z)
-        mask = []
-        for k in range(sec + 3, sec + 3 + WINDOW):
-            if k <= n:
-                r = rows[k]
-                dx, dy, dz = (r[0] - x0) * inv_l, (r[1] - y0) * inv_l, (r[2] - z0) * inv_l
-                out += (dx * e1x + dy * e1y + dz * e1z, dx * e2x + dy * e2y + dz * e2z,
-                        dx * e3x + dy * e3y + dz * e3z)
-                mask.append(1.0)
-            else:
-                out += (0.0, 0.0, 0.0)
-                mask.append(0.0)
-        out += mask
-        tmax = c.max_bend[sec + 1]
-        if iv.ok and not done:
-            out += (iv.theta_lo / tmax, iv.theta_hi / tmax)
-        else:
-            out += (0.0, 0.0)
-        out += (Q / r_left, math.atan2(sinA, cosA) / math.pi, Q * inv_l / MAX_SECTIONS)
-        inv_r = 1.0 / c.reach
-        pn = tip.p_n
-        out += (pn[0] * inv_r, pn[1] * inv_r, pn[2] * inv_r, an[0], an[1], an[2])
-        out += (e1x, e1y, e1z, e2x, e2y, e2z)
-        cs = c.twists_cs[sec]
-        out += (c.lengths[sec + 1] * inv_l, c.lengths[sec - 1] * inv_l, (r_left - L) * inv_l / sec,
-                c.chain.link_radius * inv_l, tmax, c.max_bend[sec], c.inscribed[sec + 1], c.inscribed[sec],
-                c.inscribed[0], abs(math.atan2(cs[1], cs[0])))
-        if done:
-            out += [1.0] * self.n_rays
-        else:
-            la = RAY_A * L
-            ends = [(x0 + la * (d1 * e1x + d2 * e2x + d3 * e3x),
-                     y0 + la * (d1 * e1y + d2 * e2y + d3 * e3y),
-                     z0 + la * (d1 * e1z + d2 * e2z + d3 * e3z)) for d1, d2, d3 in self.dirs_a]
-            out += problem.rays([p1] * len(ends), ends)
-        obs = np.array(out, dtype=np.float32)
-        np.maximum(obs, self.low, out=obs)
-        np.minimum(obs, self.high, out=obs)
+        pn, an = tip.p_n, tip.a_n
+        obs, origins, ends = _arm_kernel(
+            np.array(rows, dtype=np.float64), sec, done, self.n, iv.ok, iv.theta_lo, iv.theta_hi, e1x, e1y, e1z,
+            e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA, sinA, pn[0], pn[1], pn[2], an[0], an[1], an[2], self._inv_r, L,
+            r_left, tmax, arm, self._dirs, self.low, self.high)
+        if not done:
+            rays = self._rays
+            hits = np.array(problem.rays(origins, ends), dtype=np.float32)
+            obs[rays] = np.minimum(np.maximum(hits, self.low[rays]), self.high[rays])
         return obs
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _arm_kernel(R, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA,
+                sinA, pnx, pny, pnz, anx, any_, anz, inv_r, L, r_left, tmax, arm, dirs, low, high):
+    """:meth:`ArmObservation.build`'s arithmetic, value by value in the same order (the same float64s, so the
+    same float32 observation): every block but the rays' hit fractions, clipped to [low, high], and the
+    rays' origins and ends ((F, 3) each; the rays' values 1 when ``done``, else 0 until the caller writes
+    the hits)."""
+    out = np.empty(low.shape[0], np.float32)
+    if done:
+        for j in range(4):
+            out[j] = 0.0
+    else:
+        out[0] = (sec if sec < MAX_SECTIONS else MAX_SECTIONS) / MAX_SECTIONS
+        out[1] = 1.0 if sec == 1 else 0.0
+        out[2] = 1.0 if sec == 2 else 0.0
+        out[3] = 1.0 if sec == 3 else 0.0
+    x0, y0, z0 = R[sec + 1, 0], R[sec + 1, 1], R[sec + 1, 2]
+    inv_l = 1.0 / L
+    s = 1.0 / r_left
+    out[4] = -(x0 * e1x + y0 * e1y + z0 * e1z) * s
+    out[5] = -(x0 * e2x + y0 * e2y + z0 * e2z) * s
+    out[6] = -(x0 * e3x + y0 * e3y + z0 * e3z) * s
+    out[7] = anx * e1x + any_ * e1y + anz * e1z
+    out[8] = anx * e2x + any_ * e2y + anz * e2z
+    out[9] = anx * e3x + any_ * e3y + anz * e3z
+    k = 10
+    m = k + 3 * WINDOW
+    for j in range(WINDOW):
+        r = sec + 3 + j
+        if r <= n:
+            dx, dy, dz = (R[r, 0] - x0) * inv_l, (R[r, 1] - y0) * inv_l, (R[r, 2] - z0) * inv_l
+            out[k] = dx * e1x + dy * e1y + dz * e1z
+            out[k + 1] = dx * e2x + dy * e2y + dz * e2z
+            out[k + 2] = dx * e3x + dy * e3y + dz * e3z
+            out[m + j] = 1.0
+        else:
+            out[k] = 0.0
+            out[k + 1] = 0.0
+            out[k + 2] = 0.0
+            out[m + j] = 0.0
+        k += 3
+    k = m + WINDOW
+    if iv_ok and not done:
+        out[k] = theta_lo / tmax
+        out[k + 1] = theta_hi / tmax
+    else:
+        out[k] = 0.0
+        out[k + 1] = 0.0
+    out[k + 2] = Q / r_left
+    out[k + 3] = math.atan2(sinA, cosA) / math.pi
+    out[k + 4] = Q * inv_l / MAX_SECTIONS
+    k += 5
+    out[k] = pnx * inv_r
+    out[k + 1] = pny * inv_r
+    out[k + 2] = pnz * inv_r
+    out[k + 3] = anx
+    out[k + 4] = any_
+    out[k + 5] = anz
+    out[k + 6] = e1x
+    out[k + 7] = e1y
+    out[k + 8] = e1z
+    out[k + 9] = e2x
+    out[k + 10] = e2y
+    out[k + 11] = e2z
+    k += 12
+    for j in range(arm.shape[0]):
+        out[k + j] = arm[j]
+    k += arm.shape[0]
+    F = dirs.shape[0]
+    origins = np.empty((F, 3))
+    ends = np.empty((F, 3))
+    la = RAY_A * L
+    for j in range(F):
+        d1, d2, d3 = dirs[j, 0], dirs[j, 1], dirs[j, 2]
+        origins[j, 0], origins[j, 1], origins[j, 2] = x0, y0, z0
+        ends[j, 0] = x0 + la * (d1 * e1x + d2 * e2x + d3 * e3x)
+        ends[j, 1] = y0 + la * (d1 * e1y + d2 * e2y + d3 * e3y)
+        ends[j, 2] = z0 + la * (d1 * e1z + d2 * e2z + d3 * e3z)
+        out[k + j] = 1.0 if done else 0.0
+    for j in range(k):
+        v = out[j]
+        if v < low[j]:
+            out[j] = low[j]
+        elif v > high[j]:
+            out[j] = high[j]
+    return out, origins, ends
 
 
 #: observation version -> layout class

@@ -383,3 +383,33 @@ def test_segments_clearance_is_segment_clearance_one_by_one(chain, as_mesh):
         assert hits.any() and not hits.all()
     finally:
         sim.close()
+
+
+@pytest.mark.parametrize("kind", ["boxes", "mesh", "urdf", "visual"])
+def test_rays_take_arrays_as_lists(chain, kind, tmp_path):
+    """Sim.rays gives the same hits for (K, 3) arrays as for lists of 3-tuples (the observations pass
+    arrays) in every kind of world: boxes alone, a mesh, a URDF (pybullet's rays) and a visual Sim (boxes
+    in pybullet too); and some rays hit."""
+    from gsj_core import forward
+    from gsj_env.worlds import generate, load_world
+
+    if kind == "mesh":
+        world = pipe_world((0, 0, 1), as_mesh=True)[0]
+    elif kind == "urdf":
+        urdf = tmp_path / "walls.urdf"
+        urdf.write_text('<?xml version="1.0"?><robot name="w"><link name="b"><collision><origin xyz="0.6 0 2.5"/>'
+                        '<geometry><box size="0.2 2 6"/></geometry></collision></link></robot>')
+        world = load_world(urdf, forward(chain, np.zeros(5), np.zeros(5))[-1], chain)
+    else:
+        world = generate("train", 0, "heldout")
+    sim = Sim(chain, visual=kind == "visual")
+    try:
+        sim.load(world)
+        rng = np.random.default_rng(1)
+        o = np.tile([0.0, 0.0, 1.0], (40, 1)) + 0.05 * rng.normal(size=(40, 3))
+        e = o + 1.5 * rng.normal(size=(40, 3))
+        want = sim.rays([tuple(p) for p in o.tolist()], [tuple(p) for p in e.tolist()])
+        got = sim.rays(o, e)
+        assert got == want and any(h < 1.0 for h in want)
+    finally:
+        sim.close()
