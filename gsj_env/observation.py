@@ -174,7 +174,70 @@ class ReachObservation:
         return obs
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+
+@njit(**_JIT)
+def _in_frame(vx, vy, vz, ax, ay, az, bx, by, bz, cx, cy, cz):
+    """(v . a, v . b, v . c): a vector's components along three axes, each sum left to right."""
+    return vx * ax + vy * ay + vz * az, vx * bx + vy * by + vz * bz, vx * cx + vy * cy + vz * cz
+
+
+@njit(**_JIT)
+def _interval_block(out, k, iv_ok, done, theta_lo, theta_hi, tmax):
+    """The ``interval`` block at out[k:k+2] (0 for a dead end or an ended episode)."""
+    if iv_ok and not done:
+        out[k] = theta_lo / tmax
+        out[k + 1] = theta_hi / tmax
+    else:
+        out[k] = 0.0
+        out[k + 1] = 0.0
+
+
+@njit(**_JIT)
+def _base_blocks(out, k, pnx, pny, pnz, anx, any_, anz, inv_r, e1x, e1y, e1z, e2x, e2y, e2z):
+    """The ``target_base`` and ``frame_base`` blocks at out[k:k+12]."""
+    out[k] = pnx * inv_r
+    out[k + 1] = pny * inv_r
+    out[k + 2] = pnz * inv_r
+    out[k + 3] = anx
+    out[k + 4] = any_
+    out[k + 5] = anz
+    out[k + 6] = e1x
+    out[k + 7] = e1y
+    out[k + 8] = e1z
+    out[k + 9] = e2x
+    out[k + 10] = e2y
+    out[k + 11] = e2z
+
+
+@njit(**_JIT)
+def _fan(origins, ends, j0, dirs, ox, oy, oz, length, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z):
+    """Rays j0.. of a fan: from (ox, oy, oz), ``length`` along each of ``dirs`` (placement-frame components)."""
+    for j in range(dirs.shape[0]):
+        d1, d2, d3 = dirs[j, 0], dirs[j, 1], dirs[j, 2]
+        r = j0 + j
+        origins[r, 0], origins[r, 1], origins[r, 2] = ox, oy, oz
+        ends[r, 0] = ox + length * (d1 * e1x + d2 * e2x + d3 * e3x)
+        ends[r, 1] = oy + length * (d1 * e1y + d2 * e2y + d3 * e3y)
+        ends[r, 2] = oz + length * (d1 * e1z + d2 * e2z + d3 * e3z)
+
+
+@njit(**_JIT)
+def _rays_and_clip(out, k, done, low, high):
+    """The rays block from out[k] on (1 when ``done``, else 0 until the hits are written), and out[:k]
+    clipped to [low, high] as np.maximum / np.minimum do (NaN stays NaN)."""
+    for j in range(k, out.shape[0]):
+        out[j] = 1.0 if done else 0.0
+    for j in range(k):
+        v = out[j]
+        if v < low[j]:
+            out[j] = low[j]
+        elif v > high[j]:
+            out[j] = high[j]
+
+
+@njit(**_JIT)
 def _reach_kernel(R, section, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y,
                   e3z, Q, cosA, sinA, pnx, pny, pnz, anx, any_, anz, inv_r, L, tmax, prefix, dirs_a, dirs_b, low,
                   high):
@@ -193,75 +256,34 @@ def _reach_kernel(R, section, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y,
     b1, b2, b3 = e2x * inv_r, e2y * inv_r, e2z * inv_r
     c1, c2, c3 = e3x * inv_r, e3y * inv_r, e3z * inv_r
     k = S
-    out[k] = -(x0 * a1 + y0 * a2 + z0 * a3)
-    out[k + 1] = -(x0 * b1 + y0 * b2 + z0 * b3)
-    out[k + 2] = -(x0 * c1 + y0 * c2 + z0 * c3)
-    out[k + 3] = anx * e1x + any_ * e1y + anz * e1z
-    out[k + 4] = anx * e2x + any_ * e2y + anz * e2z
-    out[k + 5] = anx * e3x + any_ * e3y + anz * e3z
+    u1, u2, u3 = _in_frame(x0, y0, z0, a1, a2, a3, b1, b2, b3, c1, c2, c3)
+    out[k], out[k + 1], out[k + 2] = -u1, -u2, -u3
+    out[k + 3], out[k + 4], out[k + 5] = _in_frame(anx, any_, anz, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z)
     k += 6
     m = k + 3 * n                      # the placed block
     for j in range(n):
         r = j + 1
         if R[r, 0] == R[r, 0]:         # not NaN
-            dx, dy, dz = R[r, 0] - x0, R[r, 1] - y0, R[r, 2] - z0
-            out[k] = dx * a1 + dy * a2 + dz * a3
-            out[k + 1] = dx * b1 + dy * b2 + dz * b3
-            out[k + 2] = dx * c1 + dy * c2 + dz * c3
+            out[k], out[k + 1], out[k + 2] = _in_frame(R[r, 0] - x0, R[r, 1] - y0, R[r, 2] - z0,
+                                                       a1, a2, a3, b1, b2, b3, c1, c2, c3)
             out[m + j] = 1.0
         else:
-            out[k] = 0.0
-            out[k + 1] = 0.0
-            out[k + 2] = 0.0
+            out[k], out[k + 1], out[k + 2] = 0.0, 0.0, 0.0
             out[m + j] = 0.0
         k += 3
     k = m + n
-    if iv_ok and not done:
-        out[k] = theta_lo / tmax
-        out[k + 1] = theta_hi / tmax
-    else:
-        out[k] = 0.0
-        out[k + 1] = 0.0
+    _interval_block(out, k, iv_ok, done, theta_lo, theta_hi, tmax)
     out[k + 2] = Q / prefix
     out[k + 3] = math.atan2(sinA, cosA) / math.pi
-    out[k + 4] = pnx * inv_r
-    out[k + 5] = pny * inv_r
-    out[k + 6] = pnz * inv_r
-    out[k + 7] = anx
-    out[k + 8] = any_
-    out[k + 9] = anz
-    out[k + 10] = e1x
-    out[k + 11] = e1y
-    out[k + 12] = e1z
-    out[k + 13] = e2x
-    out[k + 14] = e2y
-    out[k + 15] = e2z
+    _base_blocks(out, k + 4, pnx, pny, pnz, anx, any_, anz, inv_r, e1x, e1y, e1z, e2x, e2y, e2z)
     k += 16
-    FA, FB = dirs_a.shape[0], dirs_b.shape[0]
-    origins = np.empty((FA + FB, 3))
-    ends = np.empty((FA + FB, 3))
-    la, lb = RAY_A * L, RAY_B * L
-    for j in range(FA):
-        d1, d2, d3 = dirs_a[j, 0], dirs_a[j, 1], dirs_a[j, 2]
-        origins[j, 0], origins[j, 1], origins[j, 2] = x0, y0, z0
-        ends[j, 0] = x0 + la * (d1 * e1x + d2 * e2x + d3 * e3x)
-        ends[j, 1] = y0 + la * (d1 * e1y + d2 * e2y + d3 * e3y)
-        ends[j, 2] = z0 + la * (d1 * e1z + d2 * e2z + d3 * e3z)
-    qx, qy, qz = x0 + L * e1x, y0 + L * e1y, z0 + L * e1z
-    for j in range(FB):
-        d1, d2, d3 = dirs_b[j, 0], dirs_b[j, 1], dirs_b[j, 2]
-        origins[FA + j, 0], origins[FA + j, 1], origins[FA + j, 2] = qx, qy, qz
-        ends[FA + j, 0] = qx + lb * (d1 * e1x + d2 * e2x + d3 * e3x)
-        ends[FA + j, 1] = qy + lb * (d1 * e1y + d2 * e2y + d3 * e3y)
-        ends[FA + j, 2] = qz + lb * (d1 * e1z + d2 * e2z + d3 * e3z)
-    for j in range(FA + FB):
-        out[k + j] = 1.0 if done else 0.0
-    for j in range(k):
-        v = out[j]
-        if v < low[j]:
-            out[j] = low[j]
-        elif v > high[j]:
-            out[j] = high[j]
+    FA = dirs_a.shape[0]
+    origins = np.empty((FA + dirs_b.shape[0], 3))
+    ends = np.empty_like(origins)
+    _fan(origins, ends, 0, dirs_a, x0, y0, z0, RAY_A * L, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z)
+    _fan(origins, ends, FA, dirs_b, x0 + L * e1x, y0 + L * e1y, z0 + L * e1z, RAY_B * L, e1x, e1y, e1z, e2x, e2y,
+         e2z, e3x, e3y, e3z)
+    _rays_and_clip(out, k, done, low, high)
     return out, origins, ends
 
 
@@ -419,7 +441,7 @@ class ArmObservation:
         return obs
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(**_JIT)
 def _arm_kernel(R, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA,
                 sinA, pnx, pny, pnz, anx, any_, anz, inv_r, L, r_left, tmax, arm, dirs, low, high):
     """:meth:`ArmObservation.build`'s arithmetic, value by value in the same order (the same float64s, so the
@@ -438,72 +460,36 @@ def _arm_kernel(R, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, 
     x0, y0, z0 = R[sec + 1, 0], R[sec + 1, 1], R[sec + 1, 2]
     inv_l = 1.0 / L
     s = 1.0 / r_left
-    out[4] = -(x0 * e1x + y0 * e1y + z0 * e1z) * s
-    out[5] = -(x0 * e2x + y0 * e2y + z0 * e2z) * s
-    out[6] = -(x0 * e3x + y0 * e3y + z0 * e3z) * s
-    out[7] = anx * e1x + any_ * e1y + anz * e1z
-    out[8] = anx * e2x + any_ * e2y + anz * e2z
-    out[9] = anx * e3x + any_ * e3y + anz * e3z
+    u1, u2, u3 = _in_frame(x0, y0, z0, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z)
+    out[4], out[5], out[6] = -u1 * s, -u2 * s, -u3 * s
+    out[7], out[8], out[9] = _in_frame(anx, any_, anz, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z)
     k = 10
     m = k + 3 * WINDOW
     for j in range(WINDOW):
         r = sec + 3 + j
         if r <= n:
-            dx, dy, dz = (R[r, 0] - x0) * inv_l, (R[r, 1] - y0) * inv_l, (R[r, 2] - z0) * inv_l
-            out[k] = dx * e1x + dy * e1y + dz * e1z
-            out[k + 1] = dx * e2x + dy * e2y + dz * e2z
-            out[k + 2] = dx * e3x + dy * e3y + dz * e3z
+            out[k], out[k + 1], out[k + 2] = _in_frame((R[r, 0] - x0) * inv_l, (R[r, 1] - y0) * inv_l,
+                                                       (R[r, 2] - z0) * inv_l, e1x, e1y, e1z, e2x, e2y, e2z,
+                                                       e3x, e3y, e3z)
             out[m + j] = 1.0
         else:
-            out[k] = 0.0
-            out[k + 1] = 0.0
-            out[k + 2] = 0.0
+            out[k], out[k + 1], out[k + 2] = 0.0, 0.0, 0.0
             out[m + j] = 0.0
         k += 3
     k = m + WINDOW
-    if iv_ok and not done:
-        out[k] = theta_lo / tmax
-        out[k + 1] = theta_hi / tmax
-    else:
-        out[k] = 0.0
-        out[k + 1] = 0.0
+    _interval_block(out, k, iv_ok, done, theta_lo, theta_hi, tmax)
     out[k + 2] = Q / r_left
     out[k + 3] = math.atan2(sinA, cosA) / math.pi
     out[k + 4] = Q * inv_l / MAX_SECTIONS
-    k += 5
-    out[k] = pnx * inv_r
-    out[k + 1] = pny * inv_r
-    out[k + 2] = pnz * inv_r
-    out[k + 3] = anx
-    out[k + 4] = any_
-    out[k + 5] = anz
-    out[k + 6] = e1x
-    out[k + 7] = e1y
-    out[k + 8] = e1z
-    out[k + 9] = e2x
-    out[k + 10] = e2y
-    out[k + 11] = e2z
-    k += 12
+    _base_blocks(out, k + 5, pnx, pny, pnz, anx, any_, anz, inv_r, e1x, e1y, e1z, e2x, e2y, e2z)
+    k += 17
     for j in range(arm.shape[0]):
         out[k + j] = arm[j]
     k += arm.shape[0]
-    F = dirs.shape[0]
-    origins = np.empty((F, 3))
-    ends = np.empty((F, 3))
-    la = RAY_A * L
-    for j in range(F):
-        d1, d2, d3 = dirs[j, 0], dirs[j, 1], dirs[j, 2]
-        origins[j, 0], origins[j, 1], origins[j, 2] = x0, y0, z0
-        ends[j, 0] = x0 + la * (d1 * e1x + d2 * e2x + d3 * e3x)
-        ends[j, 1] = y0 + la * (d1 * e1y + d2 * e2y + d3 * e3y)
-        ends[j, 2] = z0 + la * (d1 * e1z + d2 * e2z + d3 * e3z)
-        out[k + j] = 1.0 if done else 0.0
-    for j in range(k):
-        v = out[j]
-        if v < low[j]:
-            out[j] = low[j]
-        elif v > high[j]:
-            out[j] = high[j]
+    origins = np.empty((dirs.shape[0], 3))
+    ends = np.empty_like(origins)
+    _fan(origins, ends, 0, dirs, x0, y0, z0, RAY_A * L, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z)
+    _rays_and_clip(out, k, done, low, high)
     return out, origins, ends
 
 

@@ -35,3 +35,21 @@ def random_boxes():
     """``random_boxes(rng, k)``: k oriented boxes (half extents 0.05-0.6, centres in [-1.5, 1.5]^3, random
     unit quaternions) as ``World.boxes`` rows."""
     return _random_boxes
+
+
+def _frame_np(J, i):
+    """The placement frame of section i from the joints alone, in numpy (gsj_env.observation's module doc):
+    (P1, e1, e2, e3, q = O_0 - P1)."""
+    O = np.asarray(J, float)
+    p1, p2 = O[i + 1], O[i + 2]
+    e1 = (p1 - p2) / np.linalg.norm(p1 - p2)
+    q = -p1
+    e2 = q - (q @ e1) * e1
+    e2 /= np.linalg.norm(e2)
+    return p1, e1, e2, np.cross(e1, e2), q
+
+
+@pytest.fixture(scope="module")
+def frame_np():
+    """``frame_np(J, i)``: the placement frame of section i in numpy, (P1, e1, e2, e3, O_0 - P1)."""
+    return _frame_np

@@ -146,16 +146,11 @@ def test_same_observation_size_for_every_n(n):
     assert ReachObservation(ChainConstants(Chain.uniform(n))).size == (n - 2) + 4 * n + 22 + 13   # layout 1 grows
 
 
-def _independent(prob, chain, section, J):
+def _independent(prob, chain, section, J, frame_np):
     """ArmObservation from its definition (docstring), in numpy: the frame from J alone."""
     n, i = chain.n, section
     O = np.asarray(J, float)
-    p1, p2 = O[i + 1], O[i + 2]
-    e1 = (p1 - p2) / np.linalg.norm(p1 - p2)
-    q = -p1
-    e2 = q - (q @ e1) * e1
-    e2 /= np.linalg.norm(e2)
-    e3 = np.cross(e1, e2)
+    p1, e1, e2, e3, q = frame_np(J, i)
     F = np.stack([e1, e2, e3])
     L = chain.lengths[i]
     r_left = chain.lengths[: i + 1].sum()
@@ -195,7 +190,7 @@ def _independent(prob, chain, section, J):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_arm_observation_against_numpy(seed):
+def test_arm_observation_against_numpy(seed, frame_np):
     """Every value of the layout from its definition, along the witness of a drawn arm's world."""
     chain = ArmSampler().sample(np.random.default_rng(seed))
     world = W.generate("train", seed, "validation", chain)
@@ -204,7 +199,7 @@ def test_arm_observation_against_numpy(seed):
         J = prob.start()
         for i in prob.sections:
             got = prob.observe(i, J, spec=spec)
-            want = _independent(prob, chain, i, J)
+            want = _independent(prob, chain, i, J, frame_np)
             assert got.shape == want.shape == (spec.size,)
             np.testing.assert_allclose(got, want, atol=2e-6, err_msg=f"section {i}, n {chain.n}")
             J = prob.with_joint(J, i, world.witness[i])

@@ -24,16 +24,11 @@ def _fan(fan, e1, e2, e3):
     return out
 
 
-def _independent_v1(prob, chain, section, J, fan_b):
+def _independent_v1(prob, chain, section, J, fan_b, frame_np):
     """ReachObservation from the module doc's table, in numpy: the frame from J alone."""
     n, i = chain.n, section
     O = np.asarray(J, float)
-    p1, p2 = O[i + 1], O[i + 2]
-    e1 = (p1 - p2) / np.linalg.norm(p1 - p2)
-    q = -p1
-    e2 = q - (q @ e1) * e1
-    e2 /= np.linalg.norm(e2)
-    e3 = np.cross(e1, e2)
+    p1, e1, e2, e3, q = frame_np(J, i)
     F = np.stack([e1, e2, e3])
     R = chain.lengths.sum()
     tip = prob.tip
@@ -65,7 +60,7 @@ def _independent_v1(prob, chain, section, J, fan_b):
 
 
 @pytest.mark.parametrize("n, fan_b", [(5, ()), (8, ()), (5, ((0.0, 1), (30.0, 4)))])
-def test_reach_observation_against_numpy(n, fan_b, monkeypatch):
+def test_reach_observation_against_numpy(n, fan_b, monkeypatch, frame_np):
     """Every value of layout 1 from its definition along the witness of a world (also with rays from the
     straight-ahead point, ``FAN_B``, which the shipped layout leaves empty)."""
     monkeypatch.setattr(obsmod, "FAN_B", fan_b)
@@ -77,7 +72,7 @@ def test_reach_observation_against_numpy(n, fan_b, monkeypatch):
         J = prob.start()
         for i in prob.sections:
             got = spec.build(prob, i, J.tolist())
-            want = _independent_v1(prob, chain, i, J, fan_b)
+            want = _independent_v1(prob, chain, i, J, fan_b, frame_np)
             assert got.dtype == np.float32 and got.shape == want.shape == (spec.size,)
             np.testing.assert_allclose(got, want, atol=2e-6, err_msg=f"section {i}")
             J = prob.with_joint(J, i, world.witness[i])
