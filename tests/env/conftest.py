@@ -53,3 +53,20 @@ def _frame_np(J, i):
 def frame_np():
     """``frame_np(J, i)``: the placement frame of section i in numpy, (P1, e1, e2, e3, O_0 - P1)."""
     return _frame_np
+
+
+def _fan_np(fan, e1, e2, e3):
+    """Unit directions of a ray fan ((polar deg, azimuths), ...) about e1, azimuth 0 along e2, in numpy."""
+    out = []
+    for polar, count in fan:
+        a = np.radians(polar)
+        for k in range(count):
+            w = 2 * np.pi * k / count
+            out.append(np.cos(a) * e1 + np.sin(a) * (np.cos(w) * e2 + np.sin(w) * e3))
+    return out
+
+
+@pytest.fixture(scope="module")
+def fan_np():
+    """``fan_np(fan, e1, e2, e3)``: the directions of a ray fan in numpy (gsj_env.observation's module doc)."""
+    return _fan_np

@@ -146,7 +146,7 @@ def test_same_observation_size_for_every_n(n):
     assert ReachObservation(ChainConstants(Chain.uniform(n))).size == (n - 2) + 4 * n + 22 + 13   # layout 1 grows
 
 
-def _independent(prob, chain, section, J, frame_np):
+def _independent(prob, chain, section, J, frame_np, fan_np):
     """ArmObservation from its definition (docstring), in numpy: the frame from J alone."""
     n, i = chain.n, section
     O = np.asarray(J, float)
@@ -178,19 +178,13 @@ def _independent(prob, chain, section, J, frame_np):
     out += [chain.lengths[i + 1] / L, chain.lengths[i - 1] / L, chain.lengths[:i].mean() / L,
             chain.link_radius / L, chain.max_bend[i + 1], chain.max_bend[i], lims[i + 1], lims[i], lims[0],
             abs(chain.twists[i])]
-    dirs = []
-    for polar, count in FAN_A:
-        a = math.radians(polar)
-        for k in range(count):
-            w = 2 * math.pi * k / count
-            dirs.append(math.cos(a) * e1 + math.sin(a) * (math.cos(w) * e2 + math.sin(w) * e3))
-    ends = [tuple(p1 + RAY_A * L * d) for d in dirs]
+    ends = [tuple(p1 + RAY_A * L * d) for d in fan_np(FAN_A, e1, e2, e3)]
     out += prob.rays([tuple(p1)] * len(ends), ends)
     return np.clip(np.asarray(out, float), ArmObservation(prob.consts).low, ArmObservation(prob.consts).high)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_arm_observation_against_numpy(seed, frame_np):
+def test_arm_observation_against_numpy(seed, frame_np, fan_np):
     """Every value of the layout from its definition, along the witness of a drawn arm's world."""
     chain = ArmSampler().sample(np.random.default_rng(seed))
     world = W.generate("train", seed, "validation", chain)
@@ -199,7 +193,7 @@ def test_arm_observation_against_numpy(seed, frame_np):
         J = prob.start()
         for i in prob.sections:
             got = prob.observe(i, J, spec=spec)
-            want = _independent(prob, chain, i, J, frame_np)
+            want = _independent(prob, chain, i, J, frame_np, fan_np)
             assert got.shape == want.shape == (spec.size,)
             np.testing.assert_allclose(got, want, atol=2e-6, err_msg=f"section {i}, n {chain.n}")
             J = prob.with_joint(J, i, world.witness[i])

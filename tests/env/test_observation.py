@@ -14,17 +14,7 @@ from gsj_env import worlds as W
 from gsj_env.observation import FAN_A, RAY_A, RAY_B, layout
 
 
-def _fan(fan, e1, e2, e3):
-    out = []
-    for polar, count in fan:
-        a = math.radians(polar)
-        for k in range(count):
-            w = 2 * math.pi * k / count
-            out.append(math.cos(a) * e1 + math.sin(a) * (math.cos(w) * e2 + math.sin(w) * e3))
-    return out
-
-
-def _independent_v1(prob, chain, section, J, fan_b, frame_np):
+def _independent_v1(prob, chain, section, J, fan_b, frame_np, fan_np):
     """ReachObservation from the module doc's table, in numpy: the frame from J alone."""
     n, i = chain.n, section
     O = np.asarray(J, float)
@@ -48,10 +38,10 @@ def _independent_v1(prob, chain, section, J, fan_b, frame_np):
     out += [Q / chain.lengths[: i + 1].sum(), A / math.pi]
     out += list(pn / R) + list(an) + list(e1) + list(e2)
     L = chain.lengths[i]
-    ends = [tuple(p1 + RAY_A * L * d) for d in _fan(FAN_A, e1, e2, e3)]
+    ends = [tuple(p1 + RAY_A * L * d) for d in fan_np(FAN_A, e1, e2, e3)]
     origins = [tuple(p1)] * len(ends)
     qb = p1 + L * e1
-    for d in _fan(fan_b, e1, e2, e3):
+    for d in fan_np(fan_b, e1, e2, e3):
         origins.append(tuple(qb))
         ends.append(tuple(qb + RAY_B * L * d))
     out += prob.rays(origins, ends)
@@ -60,7 +50,7 @@ def _independent_v1(prob, chain, section, J, fan_b, frame_np):
 
 
 @pytest.mark.parametrize("n, fan_b", [(5, ()), (8, ()), (5, ((0.0, 1), (30.0, 4)))])
-def test_reach_observation_against_numpy(n, fan_b, monkeypatch, frame_np):
+def test_reach_observation_against_numpy(n, fan_b, monkeypatch, frame_np, fan_np):
     """Every value of layout 1 from its definition along the witness of a world (also with rays from the
     straight-ahead point, ``FAN_B``, which the shipped layout leaves empty)."""
     monkeypatch.setattr(obsmod, "FAN_B", fan_b)
@@ -72,7 +62,7 @@ def test_reach_observation_against_numpy(n, fan_b, monkeypatch, frame_np):
         J = prob.start()
         for i in prob.sections:
             got = spec.build(prob, i, J.tolist())
-            want = _independent_v1(prob, chain, i, J, fan_b, frame_np)
+            want = _independent_v1(prob, chain, i, J, fan_b, frame_np, fan_np)
             assert got.dtype == np.float32 and got.shape == want.shape == (spec.size,)
             np.testing.assert_allclose(got, want, atol=2e-6, err_msg=f"section {i}")
             J = prob.with_joint(J, i, world.witness[i])
