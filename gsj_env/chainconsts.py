@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from gsj_core import Chain, distance_bounds
 
 from . import geometry as geo
@@ -123,6 +125,26 @@ class ChainConstants:
                                   self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
         self._last_interval = (key, iv)
         return iv
+
+    def sections_ok(self, section: int, P1, P2) -> np.ndarray:
+        """Whether ``section`` has an admissible placement in each of K states: :meth:`interval`'s ``ok``
+        row by row (gsj_env.geometry.sections_ok, compiled; the same verdicts).
+
+        Parameters
+        ----------
+        section : int
+            1..n-2 (not validated).
+        P1, P2 : numpy.ndarray
+            (K, 3) float: O_{section+1} and O_{section+2} of each state.
+
+        Returns
+        -------
+        numpy.ndarray
+            (K,) bool.
+        """
+        i = section
+        return geo.sections_ok(i, P1, P2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
+                               self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
 
     def bend_excess(self, joint_index: int, theta: float) -> float:
         """Fraction of the way from the inscribed cone to the bend cone of UJ joint_index+1.

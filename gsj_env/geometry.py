@@ -42,7 +42,7 @@ from numba import njit
 
 from gsj_core.kernels import angles_target
 
-__all__ = ["Interval", "section_interval", "place", "place_batch", "place_theta_phi", "place_distances_batch",
+__all__ = ["Interval", "section_interval", "sections_ok", "place", "place_batch", "place_theta_phi", "place_distances_batch",
            "action_of",
            "angles_and_tool", "angles_of_rows", "bend_angle", "section_distances", "link_quaternion",
            "placement_frame", "TINY"]
@@ -211,6 +211,83 @@ def section_interval(section: int, p1, p2, L: float, l2: float, theta_max: float
                             "no admissible l_v (bend cone and l_O interval do not meet)")
         hi = lo
     return Interval(True, lo, hi, _lv(L, l2, hi), _lv(L, l2, lo), frame, p1, L, l2, psi_a, psi_b, section)
+
+
+def sections_ok(section: int, P1: np.ndarray, P2: np.ndarray, L: float, l2: float, theta_max: float,
+                lO_min: float, lO_max: float, l1: float = 0.0) -> np.ndarray:
+    """:func:`section_interval`'s ``ok`` for K states of one section at once (compiled: its arithmetic, row by
+    row in the same order, so the same verdicts; the beam of ``policy-search`` asks it of every child).
+
+    Parameters
+    ----------
+    section : int
+        i, 1..n-2.
+    P1, P2 : numpy.ndarray
+        (K, 3) float: O_{i+1} and O_{i+2} of each state.
+    L, l2, theta_max, lO_min, lO_max, l1 : float
+        As :func:`section_interval`.
+
+    Returns
+    -------
+    numpy.ndarray
+        (K,) bool: whether the section has an admissible placement in each state.
+    """
+    return _ok_kernel(section, np.ascontiguousarray(P1, dtype=np.float64), np.ascontiguousarray(P2, dtype=np.float64),
+                      L, l2, theta_max, lO_min, lO_max, l1, TINY)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _ok_kernel(section, P1, P2, L, l2, theta_max, lO_min, lO_max, l1, tiny):
+    """:func:`placement_frame` (its Q and A) and :func:`section_interval`'s tests, row by row."""
+    K = P1.shape[0]
+    out = np.empty(K, np.bool_)
+    two_pi = 2.0 * math.pi
+    for k in range(K):
+        x1, y1, z1 = P1[k, 0], P1[k, 1], P1[k, 2]
+        dx, dy, dz = x1 - P2[k, 0], y1 - P2[k, 1], z1 - P2[k, 2]
+        dn = math.sqrt(dx * dx + dy * dy + dz * dz)
+        dx, dy, dz = dx / dn, dy / dn, dz / dn
+        qx, qy, qz = -x1, -y1, -z1
+        Q = math.sqrt(qx * qx + qy * qy + qz * qz)
+        qa = qx * dx + qy * dy + qz * dz
+        px, py, pz = qx - qa * dx, qy - qa * dy, qz - qa * dz
+        pn = math.sqrt(px * px + py * py + pz * pz)
+        if pn <= tiny * max(Q, 1.0):
+            sinA = 0.0
+            cosA = 1.0 if qa >= 0 else -1.0
+            if Q <= tiny:
+                cosA = 1.0
+        else:
+            sinA = pn / Q
+            cosA = qa / Q
+        A = math.atan2(sinA, cosA)
+        if section == 1:
+            if Q <= tiny:
+                out[k] = False
+                continue
+            c = (Q * Q + L * L - l1 * l1) / (2.0 * L * Q)
+            if c > 1.0 + 1e-12 or c < -1.0 - 1e-12:
+                out[k] = False
+                continue
+            psi_a = psi_b = math.acos(-1.0 if c < -1.0 else (1.0 if c > 1.0 else c))
+        elif Q <= tiny:
+            if not (lO_min - 1e-12 <= L <= lO_max + 1e-12):
+                out[k] = False
+                continue
+            psi_a, psi_b = 0.0, math.pi
+        else:
+            inv = 1.0 / (2.0 * L * Q)
+            ca = (Q * Q + L * L - lO_min * lO_min) * inv
+            cb = (Q * Q + L * L - lO_max * lO_max) * inv
+            if ca < -1.0 - 1e-12 or cb > 1.0 + 1e-12:
+                out[k] = False
+                continue
+            psi_a = math.acos(-1.0 if ca < -1.0 else (1.0 if ca > 1.0 else ca))
+            psi_b = math.acos(-1.0 if cb < -1.0 else (1.0 if cb > 1.0 else cb))
+        lo = max(0.0, A - psi_b, psi_a - A)
+        hi = min(theta_max, A + psi_b, two_pi - psi_a - A)
+        out[k] = not (lo > hi and lo - hi > 1e-12)
+    return out
 
 
 def _phi_range(iv: Interval, ct: float, st: float):

@@ -355,7 +355,8 @@ class Walk:
         joints_batch : numpy.ndarray
             (K, 3) candidate positions of O_section.
         J : numpy.ndarray
-            (n+1, 3) joints placed so far.
+            (n+1, 3) joints placed so far, or (K, n+1, 3): each candidate's own (candidates of several
+            partial arms in one batch).
 
         Returns
         -------
@@ -363,7 +364,7 @@ class Walk:
             Segments (A (K, 3), B (K, 3)).
         """
         K = joints_batch.shape[0]
-        nxt = np.repeat(J[section + 1][None], K, axis=0)
+        nxt = np.repeat(J[section + 1][None], K, axis=0) if J.ndim == 2 else J[:, section + 1]
         segs = [(joints_batch, nxt)]
         if section == 1:
             segs.append((np.zeros((K, 3)), joints_batch))
@@ -383,7 +384,7 @@ class Walk:
         joints_batch : numpy.ndarray
             (K, 3) candidate positions of O_section.
         J : numpy.ndarray
-            (n+1, 3) joints placed so far.
+            (n+1, 3) joints placed so far, or (K, n+1, 3) per candidate (:meth:`fixed_links`).
         bound : float, optional
             Clearances above it reported as it (cheaper queries: gsj_env.Problem.links_clearance).
 
@@ -442,7 +443,7 @@ class Walk:
         ----------
         problem : gsj_env.Problem
         J : numpy.ndarray
-            (n+1, 3) joints, O_1 not yet placed.
+            (n+1, 3) joints, O_1 not yet placed, or (K, n+1, 3): each candidate's own (:meth:`fixed_links`).
         joints_batch : numpy.ndarray
             (K, 3) candidates of O_1.
 
@@ -452,7 +453,7 @@ class Walk:
             (K, n+1, 3).
         """
         K = joints_batch.shape[0]
-        full = np.repeat(J[None], K, axis=0)
+        full = np.repeat(J[None], K, axis=0) if J.ndim == 2 else np.array(J, dtype=float)
         full[:, 1] = joints_batch
         return full
 

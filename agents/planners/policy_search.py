@@ -329,8 +329,8 @@ class PolicySearchPlanner(Planner):
             Js = np.stack([b[0] for b in beam])
             obs = self._observe_many(problem, section, Js)
             acts = self._proposals(obs, rng, samples, spread, uniform)
-            children = []                             # (score, J, clearance, excess)
-            for k, (J, clr, exc, _) in enumerate(beam):
+            cands, owner = [], []                     # the candidates of every partial arm, and whose
+            for k, (J, _clr, _exc, _) in enumerate(beam):
                 pls = problem.place_many(section, J, acts[k])
                 ok = np.asarray(pls.ok, bool)
                 if not ok.any():
@@ -346,23 +346,30 @@ class PolicySearchPlanner(Planner):
                         cand = cand[within]
                         if not len(cand):
                             continue
+                cands.append(cand)
+                owner.append(np.full(len(cand), k))
+            children = []                             # (min clearance so far, bend excess, J, clearance)
+            if cands:                                 # every partial arm's candidates in one batch
+                cand, own = np.concatenate(cands), np.concatenate(owner)
                 info["candidates"] += len(cand)
-                c = Walk.candidate_clearance(problem, section, cand, J, bound=max(self.cap, COLLIDES_MARGIN))
+                Jc = Js[own]                           # (T, n+1, 3), a copy: each candidate's partial arm
+                c = Walk.candidate_clearance(problem, section, cand, Jc, bound=max(self.cap, COLLIDES_MARGIN))
                 # bend at O_{i+1} (UJ i+2) between link i+2 and link i+1
-                bend = self._bend(J[section + 2][None], J[section + 1][None], cand)
-                ex = exc + np.maximum(bend - inscribed[section + 1], 0.0) / span[section + 1]
-                for m in range(len(cand)):
-                    Jm = problem.with_joint(J, section, cand[m])
-                    if c[m] <= COLLISION_TOL:
-                        if best_fail is None and section == 1:
-                            best_fail = Jm
-                        continue
-                    if nxt is not None and not problem.interval(nxt, Jm).ok:
-                        continue              # dead end ahead (pure geometry, no query)
-                    children.append((min(clr, float(c[m])), float(ex[m]), Jm, float(c[m])))
+                bend = self._bend(Jc[:, section + 2], Jc[:, section + 1], cand)
+                clr0 = np.array([b[1] for b in beam])[own]
+                ex = np.array([b[2] for b in beam])[own] + np.maximum(bend - inscribed[section + 1], 0.0) / span[section + 1]
+                Jc[:, section] = cand
+                free = c > COLLISION_TOL
+                if best_fail is None and section == 1 and not free.all():
+                    best_fail = Jc[int(np.argmin(free))].copy()          # the first colliding complete arm
+                if nxt is not None:                    # dead end ahead (pure geometry, no query)
+                    free &= problem.consts.sections_ok(nxt, cand, Jc[:, section + 1])
+                for m in np.flatnonzero(free).tolist():
+                    cm = float(c[m])
+                    children.append((min(float(clr0[m]), cm), float(ex[m]), Jc[m], cm))
             if section == 1:                           # every child is a collision-free arm inside the box
                 if children:
-                    return max(children, key=lambda ch: ch[0])[2], None
+                    return max(children, key=lambda ch: ch[0])[2].copy(), None
                 for k, (J, *_rest) in enumerate(beam if self.repair else ()):   # the last section's repair
                     found = self._repair_last(problem, J, acts[k, 0], info)
                     if found is not None:

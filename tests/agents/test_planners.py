@@ -453,3 +453,30 @@ def test_box_first_gives_the_same_answer_for_fewer_queries(small_suite, monkeypa
         saved += ref.queries - mine.queries
         assert (mine.queries < ref.queries) == (mine.info["out_of_box"] > 0)
     assert saved > 0
+
+
+@pytest.mark.parametrize("section", [3, 1])
+def test_candidates_of_several_partial_arms_in_one_batch(section):
+    """Walk.candidate_clearance / candidate_collides / complete_many with one partial arm per candidate
+    ((K, n+1, 3)) give, row by row, what they give for each partial arm's candidates alone, with as many
+    queries (the beam of policy-search batches its partial arms so)."""
+    world = worlds.suite("heldout-hard")[2]
+    rng = np.random.default_rng(section)
+    with Problem(world) as prob:
+        arms, cands = [], []
+        for k in range(3):
+            J = world.witness.copy()
+            J[1:section + 1] = np.nan
+            J[section + 1:-2] += 0.02 * k                  # three partial arms, shifted (not valid arms: a test)
+            arms.append(J)
+            cands.append(world.witness[section] + 0.05 * rng.normal(size=(4, 3)))
+        want = np.concatenate([Walk.candidate_clearance(prob, section, c, J, bound=0.1) for c, J in zip(cands, arms)])
+        q = prob.query_count
+        Jc = np.repeat(np.stack(arms), 4, axis=0)
+        C = np.concatenate(cands)
+        got = Walk.candidate_clearance(prob, section, C, Jc, bound=0.1)
+        assert np.array_equal(got, want) and prob.query_count - q == len(C) * (2 if section == 1 else 1)
+        assert np.array_equal(Walk.candidate_collides(prob, section, C, Jc), want <= 0.001)
+        full = Walk.complete_many(prob, Jc, C)
+        assert np.array_equal(full[:, 1], C) and np.array_equal(full[:, 2:], Jc[:, 2:], equal_nan=True) and full is not Jc
+        assert len(np.unique(want)) > 4                      # not all capped: the numbers are compared

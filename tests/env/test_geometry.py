@@ -269,3 +269,25 @@ def test_place_distances_batch_recovers_points_from_their_distances(seed, sectio
         iv, np.array([iv.L + iv.l2 + 0.05, lv[0]]), np.array([lO[0], np.linalg.norm(p1) + iv.L + 0.05]),
         np.array([True, False]))
     assert not miss_ok.any() and np.isnan(miss_joints).all() and np.isnan(miss_theta).all()
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2 ** 31), n=st.sampled_from(sorted(CHAINS)))
+def test_sections_ok_is_the_intervals_ok(seed, n):
+    """sections_ok gives section_interval's ``ok`` row by row, for every section, on states that are
+    admissible (in-limit arms), random (many dead ends: spheres that miss, empty l_O intervals), at the
+    base (O_{i+1} = 0) and straight (O_0 on the line of the last link, where the frame falls back)."""
+    chain, consts = CHAINS[n], CONSTS[n]
+    rng = np.random.default_rng(seed)
+    arms = [joint_centres(chain, *random_config(chain, rng)) for _ in range(8)]
+    P2 = np.concatenate([rng.normal(scale=2.0, size=(40, 3)), rng.normal(size=(4, 3))])
+    for section in consts.sections:
+        p1 = np.array([J[section + 1] for J in arms])
+        p2 = np.array([J[section + 2] for J in arms])
+        P1 = np.concatenate([p1, rng.normal(scale=2.0, size=(40, 3)), np.zeros((2, 3)),
+                             np.array([[0.0, 0.0, 1.5], [0.0, 0.0, -0.7]])])
+        Q2 = np.concatenate([p2, P2[:40], rng.normal(size=(2, 3)), np.array([[0.0, 0.0, 2.5], [0.0, 0.0, -1.9]])])
+        want = [consts.interval(section, tuple(a), tuple(b)).ok for a, b in zip(P1.tolist(), Q2.tolist())]
+        got = consts.sections_ok(section, P1, Q2)
+        assert got.dtype == bool and got.tolist() == want
+        assert all(want[:8]) and not all(want)
