@@ -3,8 +3,9 @@ it fits a problem, and the observation it is fed.
 
 A leaf of ``agents``: training (:mod:`agents.train`) and the learned planners
 (:mod:`agents.planners.policy`, :mod:`agents.planners.policy_search`) both import it, and it imports
-neither (only gsj_env, :mod:`agents.errors` and :mod:`agents.metadata`; stable-baselines3 and torch
-only inside :func:`export_numpy` and :func:`load_policy`, for a zip without its ``.npz``).
+neither (only gsj_env, :mod:`agents.errors`, :mod:`agents.metadata` and :mod:`agents.observer`;
+stable-baselines3 and torch only inside :func:`export_numpy` and :func:`load_policy`, for a zip without its
+``.npz``).
 
 The network runs in numpy (:class:`NumpyPolicy`): one forward pass of the small MLPs shipped here is
 several times cheaper than torch's per-call overhead for one observation (``benchmarks/bench_policy.py``,
@@ -31,11 +32,12 @@ import gsj_env
 from gsj_core import Chain
 from gsj_core.atomic import atomic_path
 from gsj_env import Problem
-from gsj_env.observation import LAYOUTS, layout
+from gsj_env.observation import LAYOUTS
 
 from .errors import ModelMismatch, UserError
 from .metadata import read_metadata
 from .model_checks import check_model_chain, check_model_probe
+from .observer import Observer, warm_up
 
 __all__ = ["NumpyPolicy", "ACTIVATIONS", "DEFAULT_MODEL", "default_model_path", "npz_path", "export_numpy",
            "load_policy", "check_model", "Observer", "warm_up", "observation_probe", "chain_dict",
@@ -553,81 +555,6 @@ def check_model(policy: NumpyPolicy, problem: Problem) -> None:
 
 
 # ------------------------------------------------------------------------------------- observation
-class Observer:
-    """The observation the environment returns in a state (section, J), for any Problem.
-
-    ``Problem.observe(section, J, spec)`` with the observation spec of the layout ``version``
-    (``gsj_env.observation.layout``) built once per chain constants and kept.
-    ``tests/agents/test_policy.py`` checks the equality with the env's own observations along env episodes.
-
-    Parameters
-    ----------
-    version : int or str
-        The layout (a key of ``gsj_env.observation.LAYOUTS``; default ``gsj_env.OBS_VERSION``): a
-        model's :func:`model_obs_version`.
-    """
-
-    def __init__(self, version=gsj_env.OBS_VERSION):
-        self.version = int(version)
-        if self.version not in LAYOUTS:
-            raise ValueError(f"version: expected one of {sorted(LAYOUTS)}, got {version!r}")
-        self._specs = {}
-
-    def spec(self, problem: Problem):
-        """The observation spec of ``problem``'s chain (built on first use, then kept).
-
-        Parameters
-        ----------
-        problem : gsj_env.Problem
-
-        Returns
-        -------
-        gsj_env.observation.ReachObservation or gsj_env.observation.ArmObservation
-        """
-        key = id(problem.consts)
-        spec = self._specs.get(key)
-        if spec is None or spec[0] is not problem.consts:
-            spec = (problem.consts, layout(self.version, problem.consts))
-            self._specs = {key: spec}
-        return spec[1]
-
-    def __call__(self, problem: Problem, section: int, J) -> np.ndarray:
-        """The observation before placing ``section``.
-
-        Parameters
-        ----------
-        problem : gsj_env.Problem
-        section : int
-            The section about to be placed (n-2 .. 1).
-        J : array_like
-            (n+1, 3) joints, the unplaced ones NaN.
-
-        Returns
-        -------
-        numpy.ndarray
-            The observation (float64), casting rays (counted in ``problem.ray_count``), no collision query.
-        """
-        return np.asarray(problem.observe(section, J, spec=self.spec(problem)), float)
-
-
-def warm_up(problem: Problem, observer: Observer) -> None:
-    """One-time per-world set-up outside a decision's clock and counters.
-
-    gsj_env builds its ray-casting mesh lazily at the first ray; :meth:`agents.planners.base.Planner.plan`
-    calls ``check_problem`` (which calls this) before it starts the clock. The Problem's ``query_count``
-    and ``ray_count`` are restored, so the decision's counts are its own.
-
-    Parameters
-    ----------
-    problem : gsj_env.Problem
-    observer : Observer
-    """
-    q, r = problem.query_count, problem.ray_count
-    observer(problem, problem.sections[0], problem.start())
-    problem.query_count = q
-    problem.ray_count = r
-
-
 class ModelSet:
     """The model(s) a learned planner may use: one given file, or the shipped ones
     (:func:`shipped_model_paths`), of which each problem gets the first that fits it.

@@ -10,6 +10,7 @@ import numpy as np
 from gsj_core import Chain, distance_bounds
 
 from . import geometry as geo
+from .geometry_batch import intervals_batch
 
 __all__ = ["ChainConstants", "chain_key", "SHARED_CHAINS"]
 
@@ -126,9 +127,9 @@ class ChainConstants:
         self._last_interval = (key, iv)
         return iv
 
-    def sections_ok(self, section: int, P1, P2) -> np.ndarray:
-        """Whether ``section`` has an admissible placement in each of K states: :meth:`interval`'s ``ok``
-        row by row (gsj_env.geometry.sections_ok, compiled; the same verdicts).
+    def intervals_many(self, section: int, P1, P2) -> tuple:
+        """:meth:`interval` of K states of one section at once (gsj_env.geometry_batch.intervals_batch,
+        compiled; the same numbers).
 
         Parameters
         ----------
@@ -139,12 +140,25 @@ class ChainConstants:
 
         Returns
         -------
+        ok : numpy.ndarray
+            (K,) bool, each state's ``Interval.ok``.
+        table : numpy.ndarray
+            (K, 19) the intervals' numbers (gsj_env.geometry_batch.BATCH_COLUMNS).
+        """
+        i = section
+        return intervals_batch(i, P1, P2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
+                               self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
+
+    def sections_ok(self, section: int, P1, P2) -> np.ndarray:
+        """Whether ``section`` has an admissible placement in each of K states: :meth:`interval`'s ``ok``
+        row by row (:meth:`intervals_many`'s first output; the same arguments).
+
+        Returns
+        -------
         numpy.ndarray
             (K,) bool.
         """
-        i = section
-        return geo.sections_ok(i, P1, P2, self.lengths[i], self.lengths[i + 1], self.max_bend[i + 1],
-                               self.lO_min.get(i, 0.0), self.lO_max.get(i, 0.0), self.lengths[0])
+        return self.intervals_many(section, P1, P2)[0]
 
     def bend_excess(self, joint_index: int, theta: float) -> float:
         """Fraction of the way from the inscribed cone to the bend cone of UJ joint_index+1.

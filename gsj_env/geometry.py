@@ -1,7 +1,8 @@
 """Per-configuration kinematics in plain Python floats (the environment's hot path).
 
 Everything here handles ONE configuration with ``math`` on floats: single-element numpy calls would
-dominate an environment step (docs/env.md). The batched, independent reference is gsj_core
+dominate an environment step (docs/env.md). The batched, compiled forms (many actions, distance pairs or
+states at once) are in :mod:`gsj_env.geometry_batch`. The batched, independent reference is gsj_core
 (``solve``, ``lO_interval``, ``lv2_interval``, ``angles_from_joints``); tests/env/test_geometry.py checks
 every function here against it.
 
@@ -38,11 +39,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from gsj_core.kernels import angles_target
 
-__all__ = ["Interval", "section_interval", "sections_ok", "place", "place_batch", "place_theta_phi", "place_distances_batch",
+__all__ = ["Interval", "section_interval", "place", "place_theta_phi",
            "action_of",
            "angles_and_tool", "angles_of_rows", "bend_angle", "section_distances", "link_quaternion",
            "placement_frame", "TINY"]
@@ -213,83 +213,6 @@ def section_interval(section: int, p1, p2, L: float, l2: float, theta_max: float
     return Interval(True, lo, hi, _lv(L, l2, hi), _lv(L, l2, lo), frame, p1, L, l2, psi_a, psi_b, section)
 
 
-def sections_ok(section: int, P1: np.ndarray, P2: np.ndarray, L: float, l2: float, theta_max: float,
-                lO_min: float, lO_max: float, l1: float = 0.0) -> np.ndarray:
-    """:func:`section_interval`'s ``ok`` for K states of one section at once (compiled: its arithmetic, row by
-    row in the same order, so the same verdicts; the beam of ``policy-search`` asks it of every child).
-
-    Parameters
-    ----------
-    section : int
-        i, 1..n-2.
-    P1, P2 : numpy.ndarray
-        (K, 3) float: O_{i+1} and O_{i+2} of each state.
-    L, l2, theta_max, lO_min, lO_max, l1 : float
-        As :func:`section_interval`.
-
-    Returns
-    -------
-    numpy.ndarray
-        (K,) bool: whether the section has an admissible placement in each state.
-    """
-    return _ok_kernel(section, np.ascontiguousarray(P1, dtype=np.float64), np.ascontiguousarray(P2, dtype=np.float64),
-                      L, l2, theta_max, lO_min, lO_max, l1, TINY)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _ok_kernel(section, P1, P2, L, l2, theta_max, lO_min, lO_max, l1, tiny):
-    """:func:`placement_frame` (its Q and A) and :func:`section_interval`'s tests, row by row."""
-    K = P1.shape[0]
-    out = np.empty(K, np.bool_)
-    two_pi = 2.0 * math.pi
-    for k in range(K):
-        x1, y1, z1 = P1[k, 0], P1[k, 1], P1[k, 2]
-        dx, dy, dz = x1 - P2[k, 0], y1 - P2[k, 1], z1 - P2[k, 2]
-        dn = math.sqrt(dx * dx + dy * dy + dz * dz)
-        dx, dy, dz = dx / dn, dy / dn, dz / dn
-        qx, qy, qz = -x1, -y1, -z1
-        Q = math.sqrt(qx * qx + qy * qy + qz * qz)
-        qa = qx * dx + qy * dy + qz * dz
-        px, py, pz = qx - qa * dx, qy - qa * dy, qz - qa * dz
-        pn = math.sqrt(px * px + py * py + pz * pz)
-        if pn <= tiny * max(Q, 1.0):
-            sinA = 0.0
-            cosA = 1.0 if qa >= 0 else -1.0
-            if Q <= tiny:
-                cosA = 1.0
-        else:
-            sinA = pn / Q
-            cosA = qa / Q
-        A = math.atan2(sinA, cosA)
-        if section == 1:
-            if Q <= tiny:
-                out[k] = False
-                continue
-            c = (Q * Q + L * L - l1 * l1) / (2.0 * L * Q)
-            if c > 1.0 + 1e-12 or c < -1.0 - 1e-12:
-                out[k] = False
-                continue
-            psi_a = psi_b = math.acos(-1.0 if c < -1.0 else (1.0 if c > 1.0 else c))
-        elif Q <= tiny:
-            if not (lO_min - 1e-12 <= L <= lO_max + 1e-12):
-                out[k] = False
-                continue
-            psi_a, psi_b = 0.0, math.pi
-        else:
-            inv = 1.0 / (2.0 * L * Q)
-            ca = (Q * Q + L * L - lO_min * lO_min) * inv
-            cb = (Q * Q + L * L - lO_max * lO_max) * inv
-            if ca < -1.0 - 1e-12 or cb > 1.0 + 1e-12:
-                out[k] = False
-                continue
-            psi_a = math.acos(-1.0 if ca < -1.0 else (1.0 if ca > 1.0 else ca))
-            psi_b = math.acos(-1.0 if cb < -1.0 else (1.0 if cb > 1.0 else cb))
-        lo = max(0.0, A - psi_b, psi_a - A)
-        hi = min(theta_max, A + psi_b, two_pi - psi_a - A)
-        out[k] = not (lo > hi and lo - hi > 1e-12)
-    return out
-
-
 def _phi_range(iv: Interval, ct: float, st: float):
     _, _, _, _, cosA, sinA = iv.frame
     den = st * sinA
@@ -364,155 +287,6 @@ def place(iv: Interval, a0: float, a1: float, a2: float):
         mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
     phi = -mag if branch else mag
     return place_theta_phi(iv, theta, phi), theta, phi, branch
-
-
-def place_batch(iv: Interval, actions: np.ndarray, p2=None):
-    """:func:`place` for K actions of one section at once (compiled: the same formulas, action by action).
-
-    Parameters
-    ----------
-    iv : Interval
-        ``iv.ok`` must be True.
-    actions : numpy.ndarray
-        (K, 3) float, already clipped to [-1, 1].
-    p2 : sequence of float, optional
-        O_{i+2}: when given, the distances |O_i - O_{i+2}| (l_v) and |O_i| (l_O) are returned too.
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        (joints (K, 3), theta (K,), branch (K,) bool), as :func:`place` gives them one by one; with ``p2``
-        also (l_v (K,), l_O (K,)).
-    """
-    e1, e2, e3, _, cosA, sinA = iv.frame
-    q2 = (0.0, 0.0, 0.0) if p2 is None else p2
-    joints, theta, branch, lv, lO = _place_kernel(
-        np.ascontiguousarray(actions, dtype=np.float64), iv.theta_lo, iv.theta_hi, cosA, sinA,
-        math.cos(iv.psi_a), math.cos(iv.psi_b), iv.section == 1, e1[0], e1[1], e1[2], e2[0], e2[1], e2[2],
-        e3[0], e3[1], e3[2], iv.p1[0], iv.p1[1], iv.p1[2], iv.L, q2[0], q2[1], q2[2])
-    if p2 is None:
-        return joints, theta, branch
-    return joints, theta, branch, lv, lO
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _place_kernel(actions, theta_lo, theta_hi, cosA, sinA, cos_psi_a, cos_psi_b, first, e1x, e1y, e1z,
-                  e2x, e2y, e2z, e3x, e3y, e3z, px, py, pz, L, qx, qy, qz):
-    """:func:`place`'s arithmetic for each action (:func:`_phi_range`'s for sections above 1), and the
-    distances of each joint to O_{i+2} = q and to O_0."""
-    K = actions.shape[0]
-    joints = np.empty((K, 3))
-    theta = np.empty(K)
-    branch = np.empty(K, np.bool_)
-    lv = np.empty(K)
-    lO = np.empty(K)
-    for k in range(K):
-        a0, a1, a2 = actions[k, 0], actions[k, 1], actions[k, 2]
-        th = theta_lo + 0.5 * (a0 + 1.0) * (theta_hi - theta_lo)
-        ct, st = math.cos(th), math.sin(th)
-        br = a2 >= 0.0
-        den = st * sinA
-        if den <= 1e-12:                                # the circle degenerates: the whole of it
-            mag = 0.5 * (a1 + 1.0) * math.pi
-        else:
-            lo = math.acos(min(max((cos_psi_a - ct * cosA) / den, -1.0), 1.0))
-            if first:
-                mag = lo
-            else:
-                hi = math.acos(min(max((cos_psi_b - ct * cosA) / den, -1.0), 1.0))
-                if lo > hi:                             # rounding at the ends of the theta interval
-                    lo = hi = 0.5 * (lo + hi)
-                mag = lo + 0.5 * (a1 + 1.0) * (hi - lo)
-        phi = -mag if br else mag
-        a, b = st * math.cos(phi), st * math.sin(phi)
-        x = px + L * (ct * e1x + a * e2x + b * e3x)
-        y = py + L * (ct * e1y + a * e2y + b * e3y)
-        z = pz + L * (ct * e1z + a * e2z + b * e3z)
-        joints[k, 0], joints[k, 1], joints[k, 2] = x, y, z
-        theta[k] = th
-        branch[k] = br
-        dx, dy, dz = x - qx, y - qy, z - qz
-        lv[k] = math.sqrt(dx * dx + dy * dy + dz * dz)
-        lO[k] = math.sqrt(x * x + y * y + z * z)
-    return joints, theta, branch, lv, lO
-
-
-def place_distances_batch(iv: Interval, l_v: np.ndarray, l_O: np.ndarray, branch: np.ndarray):
-    """O_i from explicit distances in the frame of ``iv``, for K distance pairs of one section (the paper's
-    Eq. 7-9, the spheres' circle; compiled, pair by pair: ``Problem.place_distances`` and the grid
-    planner's Eq. 14 grids go through it).
-
-    Parameters
-    ----------
-    iv : Interval
-        The section's interval (its frame; used whether or not ``iv.ok``).
-    l_v, l_O : numpy.ndarray
-        (K,) float: l_{v,i+1} and |O_i| (l_1 for section 1).
-    branch : numpy.ndarray
-        (K,) bool: the root of Eq. 9 (True: phi <= 0).
-
-    Returns
-    -------
-    ok : numpy.ndarray
-        (K,) bool, False where the spheres miss.
-    joints : numpy.ndarray
-        (K, 3), NaN where not ``ok``.
-    theta : numpy.ndarray
-        (K,) the bends, NaN where not ``ok``.
-    """
-    e1, e2, e3, Q, cosA, sinA = iv.frame
-    return _distances_kernel(np.ascontiguousarray(l_v, dtype=np.float64), np.ascontiguousarray(l_O, dtype=np.float64),
-                             np.ascontiguousarray(branch, dtype=np.bool_), iv.L, iv.l2, Q, cosA, sinA,
-                             e1[0], e1[1], e1[2], e2[0], e2[1], e2[2], e3[0], e3[1], e3[2],
-                             iv.p1[0], iv.p1[1], iv.p1[2], TINY)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _distances_kernel(l_v, l_O, branch, L, l2, Q, cosA, sinA, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z,
-                      px, py, pz, tiny):
-    """Per pair: the bend theta from l_v (law of cosines at O_{i+1}), the circle angle phi from l_O (both
-    clipped to their range within 1e-12 / 1e-9, else a miss; phi = 0 where the circle degenerates), then
-    :func:`place_theta_phi`'s arithmetic. l_v squared as l_v * l_v (``** 2`` is libm's pow, an ulp off at
-    times)."""
-    K = l_v.shape[0]
-    ok = np.zeros(K, np.bool_)
-    joints = np.full((K, 3), np.nan)
-    theta = np.full(K, np.nan)
-    for k in range(K):
-        lv, lO = l_v[k], l_O[k]
-        ct = (lv * lv - L * L - l2 * l2) / (2 * L * l2)
-        if not -1.0 - 1e-12 <= ct <= 1.0 + 1e-12:
-            continue
-        ct = max(-1.0, min(1.0, ct))
-        th = math.acos(ct)
-        st = math.sin(th)
-        if Q <= tiny:
-            if abs(lO - L) > 1e-9:
-                continue
-            cphi = 1.0
-        else:
-            cpsi = (Q * Q + L * L - lO * lO) / (2 * L * Q)
-            den = st * sinA
-            if den <= 1e-12:
-                if abs(cpsi - ct * cosA) > 1e-9:
-                    continue
-                cphi = 1.0
-            else:
-                cphi = (cpsi - ct * cosA) / den
-                if not -1.0 - 1e-9 <= cphi <= 1.0 + 1e-9:
-                    continue
-                cphi = max(-1.0, min(1.0, cphi))
-        mag = math.acos(cphi)
-        phi = -mag if branch[k] else mag
-        ct2, st2 = math.cos(th), math.sin(th)               # place_theta_phi's, from theta
-        cp, sp = math.cos(phi), math.sin(phi)
-        a, b = st2 * cp, st2 * sp
-        joints[k, 0] = px + L * (ct2 * e1x + a * e2x + b * e3x)
-        joints[k, 1] = py + L * (ct2 * e1y + a * e2y + b * e3y)
-        joints[k, 2] = pz + L * (ct2 * e1z + a * e2z + b * e3z)
-        theta[k] = th
-        ok[k] = True
-    return ok, joints, theta
 
 
 def action_of(iv: Interval, joint):

@@ -173,6 +173,41 @@ class ReachObservation:
             obs[rays] = np.minimum(np.maximum(hits, self.low[rays]), self.high[rays])
         return obs
 
+    def build_many(self, problem, section: int, R, ok, table) -> np.ndarray:
+        """:meth:`build` of B states of one section at once (none ended): the same observations, their rays
+        cast in one ``problem.rays`` call.
+
+        Parameters
+        ----------
+        problem : gsj_env.problem.Problem
+        section : int
+            The section to place next, n-2..1.
+        R : numpy.ndarray
+            (B, n+1, 3) joint centres, NaN where not placed.
+        ok, table : numpy.ndarray
+            The section's intervals in those states (``ChainConstants.intervals_many``).
+
+        Returns
+        -------
+        numpy.ndarray
+            (B, size) float32.
+        """
+        c = self.consts
+        tip = problem.tip
+        pn, an = tip.p_n, tip.a_n
+        obs, origins, ends = _reach_many(
+            np.ascontiguousarray(R, dtype=np.float64), section, self.n, ok, table, pn[0], pn[1], pn[2], an[0],
+            an[1], an[2], self._inv_r, c.lengths[section], c.max_bend[section + 1], c.prefix_reach[section + 1],
+            self._dirs_a, self._dirs_b, self.low, self.high)
+        return _with_hits(obs, problem.rays(origins, ends), self._rays, self.low, self.high)
+
+
+def _with_hits(obs, hits, rays, low, high):
+    """``obs`` (B, size) with the rays block set to ``hits`` (B * F, as cast), clipped to the bounds."""
+    h = np.array(hits, dtype=np.float32).reshape(len(obs), -1)
+    obs[:, rays] = np.minimum(np.maximum(h, low[rays]), high[rays])
+    return obs
+
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -440,6 +475,23 @@ class ArmObservation:
             obs[rays] = np.minimum(np.maximum(hits, self.low[rays]), self.high[rays])
         return obs
 
+    def build_many(self, problem, section: int, R, ok, table) -> np.ndarray:
+        """:meth:`build` of B states of one section at once (none ended): the same observations, their rays
+        cast in one ``problem.rays`` call (the arguments of :meth:`ReachObservation.build_many`).
+
+        Returns
+        -------
+        numpy.ndarray
+            (B, size) float32.
+        """
+        L, r_left, tmax, arm = self._sections[section]
+        tip = problem.tip
+        pn, an = tip.p_n, tip.a_n
+        obs, origins, ends = _arm_many(
+            np.ascontiguousarray(R, dtype=np.float64), section, self.n, ok, table, pn[0], pn[1], pn[2], an[0],
+            an[1], an[2], self._inv_r, L, r_left, tmax, arm, self._dirs, self.low, self.high)
+        return _with_hits(obs, problem.rays(origins, ends), self._rays, self.low, self.high)
+
 
 @njit(**_JIT)
 def _arm_kernel(R, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA,
@@ -491,6 +543,43 @@ def _arm_kernel(R, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, 
     _fan(origins, ends, 0, dirs, x0, y0, z0, RAY_A * L, e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z)
     _rays_and_clip(out, k, done, low, high)
     return out, origins, ends
+
+
+@njit(**_JIT)
+def _reach_many(R, sec, n, ok, table, pnx, pny, pnz, anx, any_, anz, inv_r, L, tmax, prefix, dirs_a, dirs_b, low,
+                high):
+    """:func:`_reach_kernel` for each of B states (rows of ``table``: gsj_env.geometry_batch.BATCH_COLUMNS)."""
+    B, F = R.shape[0], dirs_a.shape[0] + dirs_b.shape[0]
+    obs = np.empty((B, low.shape[0]), np.float32)
+    origins = np.empty((B * F, 3))
+    ends = np.empty((B * F, 3))
+    for b in range(B):
+        t = table[b]
+        o, org, end = _reach_kernel(R[b], sec, sec, False, n, ok[b], t[0], t[1], t[4], t[5], t[6], t[7], t[8], t[9],
+                                    t[10], t[11], t[12], t[13], t[14], t[15], pnx, pny, pnz, anx, any_, anz, inv_r,
+                                    L, tmax, prefix, dirs_a, dirs_b, low, high)
+        obs[b] = o
+        origins[b * F:(b + 1) * F] = org
+        ends[b * F:(b + 1) * F] = end
+    return obs, origins, ends
+
+
+@njit(**_JIT)
+def _arm_many(R, sec, n, ok, table, pnx, pny, pnz, anx, any_, anz, inv_r, L, r_left, tmax, arm, dirs, low, high):
+    """:func:`_arm_kernel` for each of B states (rows of ``table``: gsj_env.geometry_batch.BATCH_COLUMNS)."""
+    B, F = R.shape[0], dirs.shape[0]
+    obs = np.empty((B, low.shape[0]), np.float32)
+    origins = np.empty((B * F, 3))
+    ends = np.empty((B * F, 3))
+    for b in range(B):
+        t = table[b]
+        o, org, end = _arm_kernel(R[b], sec, False, n, ok[b], t[0], t[1], t[4], t[5], t[6], t[7], t[8], t[9], t[10],
+                                  t[11], t[12], t[13], t[14], t[15], pnx, pny, pnz, anx, any_, anz, inv_r, L,
+                                  r_left, tmax, arm, dirs, low, high)
+        obs[b] = o
+        origins[b * F:(b + 1) * F] = org
+        ends[b * F:(b + 1) * F] = end
+    return obs, origins, ends
 
 
 #: observation version -> layout class

@@ -19,6 +19,7 @@ from gsj_core.kernels import chain_params
 
 from . import geometry as geo
 from .chainconsts import ChainConstants, chain_key
+from .geometry_batch import place_batch, place_distances_batch
 from .records import APPROACH_TOL, LIMIT_TOL, POSITION_TOL, Evaluation, Placement, Placements, Tip
 from .sim import COLLISION_TOL, DEFAULT_MARGIN, Check, Sim
 from .worlds.world import World
@@ -383,7 +384,7 @@ class Problem:
             nan = np.full(K, np.nan)
             return Placements(section, np.zeros(K, bool), np.full((K, 3), np.nan), nan, nan.copy(),
                               acts[:, 2] >= 0, nan.copy(), np.zeros(K, bool), clipped)
-        joints, th, br, lv, lO = geo.place_batch(iv, acts, p2=self._p2_of(iv))
+        joints, th, br, lv, lO = place_batch(iv, acts, p2=self._p2_of(iv))
         return Placements(section, np.ones(K, bool), joints, lv, lO, br, th, np.ones(K, bool), clipped)
 
     def place_distances(self, section: int, J, l_v, l_O, branch):
@@ -432,7 +433,7 @@ class Problem:
         c = self.consts
         K = len(lv)
         target_l = np.full(K, float(c.lengths[0])) if section == 1 else lo
-        ok, joints, th = geo.place_distances_batch(iv, lv, target_l, br)
+        ok, joints, th = place_distances_batch(iv, lv, target_l, br)
         adm = ok & bool(iv.ok)
         if iv.ok:
             with np.errstate(invalid="ignore"):                # NaN bends where the spheres miss

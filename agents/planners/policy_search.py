@@ -16,8 +16,10 @@
 2. **Beam.** Otherwise, sections i = n-2 .. 1 are placed breadth-first. Every partial arm of the beam
    (``beam`` of them, starting from the empty one) is observed (rays only, no collision query), and the
    policy proposes ``samples + 1`` actions: its mean and draws from its own Gaussian (standard deviation
-   ``exp(log_std) * spread``, at least ``min_std``), plus the mean with the branch flipped. The
-   candidates are placed in one ``place_many`` per partial arm and the link(s) each fixes are checked
+   ``exp(log_std) * spread``, at least ``min_std``), plus the mean with the branch flipped. Every partial
+   arm's intervals, observations and candidates are computed in one compiled call each
+   (``ChainConstants.intervals_many``, ``Observer.many``, ``gsj_env.geometry_batch.place_rows``: the
+   numbers of the one-by-one calls) and the link(s) each candidate fixes are checked in one batch
    (1 query, 2 for section 1). Colliding candidates are dropped; the rest are ranked by
        score = min(clearance so far, cap)  -  limit_weight * bend excess  +  value_weight * V(s)
    where the *bend excess* is the look-ahead on the joint limits: the part of every bend placed so far
@@ -68,6 +70,7 @@ import math
 
 import numpy as np
 
+from gsj_env.geometry_batch import place_rows
 from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL
 
 from ..model import ModelSet, multi_arm, warm_up
@@ -98,24 +101,33 @@ MULTI_ARM_DEFAULTS = {"beam": {"beam": 4, "samples": 1, "value_weight": 0.0, "or
 REPAIR_BATCH = 4
 
 
-def unique_rows(a: np.ndarray) -> np.ndarray:
+def unique_rows(a: np.ndarray, groups: np.ndarray | None = None):
     """The distinct rows of ``a`` in lexicographic order: ``np.unique(a, axis=0)`` for finite (K, 3) floats,
-    without its structured-array view (most of its cost on the few rows of a beam node).
+    without its structured-array view (most of its cost on the few rows of a beam node); with ``groups``,
+    the distinct rows within each group, the groups in increasing order (each group's rows as without).
 
     Parameters
     ----------
     a : numpy.ndarray
         (K, 3) finite.
+    groups : numpy.ndarray, optional
+        (K,) int, the group of each row.
 
     Returns
     -------
-    numpy.ndarray
-        (k, 3), k <= K.
+    numpy.ndarray or tuple of numpy.ndarray
+        (k, 3), k <= K; with ``groups`` also the (k,) groups of the rows kept.
     """
-    s = a[np.lexsort((a[:, 2], a[:, 1], a[:, 0]))]
+    if groups is None:
+        s = a[np.lexsort((a[:, 2], a[:, 1], a[:, 0]))]
+        keep = np.ones(len(s), bool)
+        keep[1:] = (s[1:] != s[:-1]).any(axis=1)
+        return s[keep]
+    order = np.lexsort((a[:, 2], a[:, 1], a[:, 0], groups))
+    s, g = a[order], groups[order]
     keep = np.ones(len(s), bool)
-    keep[1:] = (s[1:] != s[:-1]).any(axis=1)
-    return s[keep]
+    keep[1:] = (g[1:] != g[:-1]) | (s[1:] != s[:-1]).any(axis=1)
+    return s[keep], g[keep]
 
 
 class PolicySearchPlanner(Planner):
@@ -208,7 +220,12 @@ class PolicySearchPlanner(Planner):
         """
         self.model_path, self.policy, self.observer = self.models.pick(problem)
         self._defaults_for(multi_arm(self.policy))
-        warm_up(problem, self.observer)
+        warm_up(problem, self.observer, many=self.strategy == "beam")
+        if self.strategy == "beam":                  # the beam's placing kernel's first call, off the clock
+            s = problem.sections[0]
+            J = problem.start()[None]
+            ok, table = problem.consts.intervals_many(s, J[:, s + 1], J[:, s + 2])
+            place_rows(s, table[ok], np.zeros((int(ok.sum()), 1, 3)), 1.0, 1.0)
 
     def _defaults_for(self, multi: bool) -> None:
         """``beam``, ``samples``, ``value_weight`` and ``oracle_budget`` as given, else the defaults of the
@@ -218,9 +235,6 @@ class PolicySearchPlanner(Planner):
             defaults[k] if self._given[k] is None else self._given[k] for k in ("beam", "samples", "value_weight", "oracle_budget"))
 
     # ------------------------------------------------------------------ helpers
-    def _observe_many(self, problem, section, Js):
-        return np.stack([self.observer(problem, section, J) for J in Js])
-
     @staticmethod
     def _inscribed(chain) -> np.ndarray:
         """Per joint, the half-angle of the largest cone about z inside the joint box (rad)."""
@@ -318,6 +332,7 @@ class PolicySearchPlanner(Planner):
 
     def _beam(self, problem, rng, samples, info, width, spread, uniform=0):
         chain = problem.chain
+        consts = problem.consts
         inscribed = self._inscribed(chain)
         span = np.maximum(chain.max_bend - inscribed, 1e-9)
         J0 = problem.start()
@@ -327,38 +342,31 @@ class PolicySearchPlanner(Planner):
         for si, section in enumerate(sections):
             nxt = sections[si + 1] if si + 1 < len(sections) else None
             Js = np.stack([b[0] for b in beam])
-            obs = self._observe_many(problem, section, Js)
+            intervals = consts.intervals_many(section, Js[:, section + 1], Js[:, section + 2])
+            obs = self.observer.many(problem, section, Js, intervals)
             acts = self._proposals(obs, rng, samples, spread, uniform)
-            cands, owner = [], []                     # the candidates of every partial arm, and whose
-            for k, (J, _clr, _exc, _) in enumerate(beam):
-                pls = problem.place_many(section, J, acts[k])
-                ok = np.asarray(pls.ok, bool)
-                if not ok.any():
-                    continue
-                cand = pls.joints[ok]
-                # de-duplicate identical placements (clipped actions, flipped branch at phi = 0)
-                cand = unique_rows(np.round(cand, 12))
-                if nxt is None:                        # the last section: the joint box first, no query outside it
-                    full = Walk.complete_many(problem, J, cand)
-                    within = Walk.within_limits_many(problem, full)
-                    if not within.all():
-                        outside = full[int(np.argmin(within))] if outside is None else outside
-                        cand = cand[within]
-                        if not len(cand):
-                            continue
-                cands.append(cand)
-                owner.append(np.full(len(cand), k))
-            children = []                             # (min clearance so far, bend excess, J, clearance)
-            if cands:                                 # every partial arm's candidates in one batch
-                cand, own = np.concatenate(cands), np.concatenate(owner)
-                info["candidates"] += len(cand)
+            live = np.flatnonzero(intervals[0])          # partial arms whose section can be placed
+            cand = np.zeros((0, 3))
+            if live.size:                              # every partial arm's candidates in one batch
+                pts = place_rows(section, intervals[1][live], acts[live], consts.lengths[section],
+                                 consts.lengths[section + 1])
+                # de-duplicate identical placements per partial arm (clipped actions, flipped branch at phi = 0)
+                cand, own = unique_rows(np.round(pts.reshape(-1, 3), 12), np.repeat(live, pts.shape[1]))
                 Jc = Js[own]                           # (T, n+1, 3), a copy: each candidate's partial arm
+                Jc[:, section] = cand
+                if nxt is None:                        # the last section: the joint box first, no query outside it
+                    within = Walk.within_limits_many(problem, Jc)
+                    if not within.all():
+                        outside = Jc[int(np.argmin(within))].copy() if outside is None else outside
+                        cand, own, Jc = cand[within], own[within], Jc[within]
+            children = []                             # (min clearance so far, bend excess, J, clearance)
+            if len(cand):
+                info["candidates"] += len(cand)
                 c = Walk.candidate_clearance(problem, section, cand, Jc, bound=max(self.cap, COLLIDES_MARGIN))
                 # bend at O_{i+1} (UJ i+2) between link i+2 and link i+1
                 bend = self._bend(Jc[:, section + 2], Jc[:, section + 1], cand)
                 clr0 = np.array([b[1] for b in beam])[own]
                 ex = np.array([b[2] for b in beam])[own] + np.maximum(bend - inscribed[section + 1], 0.0) / span[section + 1]
-                Jc[:, section] = cand
                 free = c > COLLISION_TOL
                 if best_fail is None and section == 1 and not free.all():
                     best_fail = Jc[int(np.argmin(free))].copy()          # the first colliding complete arm
@@ -380,7 +388,7 @@ class PolicySearchPlanner(Planner):
                 return None, best_fail
             scores = np.array([min(ch[0], self.cap) - self.limit_weight * ch[1] for ch in children])
             if self.value_weight > 0 and len(children) > width:
-                v = self.policy.value(self._observe_many(problem, nxt, [ch[2] for ch in children]))
+                v = self.policy.value(self.observer.many(problem, nxt, np.stack([ch[2] for ch in children])))
                 scores = scores + self.value_weight * v
             order = np.argsort(-scores, kind="stable")[:width]
             beam = [(children[j][2], children[j][0], children[j][1], children[j][3]) for j in order]

@@ -401,6 +401,30 @@ def test_observer_reproduces_the_env_observation(kwargs, version):
     assert checked >= 8
 
 
+@pytest.mark.parametrize("version", [1, 2])
+def test_observer_many_is_the_observer_row_by_row(version):
+    """Observer.many of B states: the rows Observer gives one by one, to the bit (float64), with the same
+    rays counted, with and without the intervals given."""
+    from gsj_env import Problem, worlds
+    from agents.model import Observer
+
+    world = worlds.suite("heldout-hard")[4]
+    obs_fn = Observer(version)
+    with Problem(world) as prob:
+        J = prob.start()
+        for i in prob.sections:
+            Js = np.stack([J, J, J])
+            Js[1, i + 1] += 0.1
+            r0 = prob.ray_count
+            got = obs_fn.many(prob, i, Js)
+            r1 = prob.ray_count
+            want = np.stack([obs_fn(prob, i, S) for S in Js])
+            assert got.dtype == np.float64 and np.array_equal(got, want) and r1 - r0 == prob.ray_count - r1
+            given = prob.consts.intervals_many(i, Js[:, i + 1], Js[:, i + 2])
+            assert np.array_equal(obs_fn.many(prob, i, Js, given), want)
+            J = prob.with_joint(J, i, world.witness[i])
+
+
 def test_model_set_gives_each_problem_the_first_model_that_fits(tmp_path, monkeypatch):
     """The shipped models in order: the n = 5 model (layout 1) for the paper's arm, the multi-arm model
     (layout 2) for any other arm; with one given file, that file or its mismatch."""

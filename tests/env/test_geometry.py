@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from gsj_core import (Chain, angles_from_joints, distances_from_joints, forward, joint_centres, lO_interval,
                       lv2_interval, solve)
 from gsj_env import geometry as geo
+from gsj_env import geometry_batch as gb
 from gsj_env.problem import ChainConstants
 
 CHAINS = {5: Chain.paper(), 4: Chain.uniform(4, length=0.8, limit=np.deg2rad(30)),
@@ -174,12 +175,12 @@ def test_place_batch_is_place(seed, section, scale):
     iv = consts.interval(section, tuple(J[section + 1]), tuple(J[section + 2]))
     assert iv.ok
     acts = np.concatenate([rng.uniform(-1, 1, (32, 3)), [[-1, -1, -1], [1, 1, 1], [0, 0, 0], [-1, 1, 0]]])
-    joints, theta, branch = geo.place_batch(iv, acts)
+    joints, theta, branch = gb.place_batch(iv, acts)
     for k, a in enumerate(acts):
         joint, th, _, br = geo.place(iv, *a)
         assert tuple(joints[k]) == joint
         assert theta[k] == th and branch[k] == br
-    again, _, _, lv, lO = geo.place_batch(iv, acts, p2=tuple(J[section + 2]))
+    again, _, _, lv, lO = gb.place_batch(iv, acts, p2=tuple(J[section + 2]))
     assert np.array_equal(again, joints)
     np.testing.assert_allclose(lv, np.linalg.norm(joints - J[section + 2], axis=1), rtol=0, atol=1e-14)
     np.testing.assert_allclose(lO, np.linalg.norm(joints, axis=1), rtol=0, atol=1e-14)
@@ -260,34 +261,60 @@ def test_place_distances_batch_recovers_points_from_their_distances(seed, sectio
     keep = np.abs(side) > 1e-6                                 # off the frame's plane: one root per side
     q = q[keep]
     lv, lO, br = np.linalg.norm(q - p2, axis=1), np.linalg.norm(q, axis=1), side[keep] <= 0
-    ok, joints, theta = geo.place_distances_batch(iv, lv, lO, br)
+    ok, joints, theta = gb.place_distances_batch(iv, lv, lO, br)
     assert ok.all()
     np.testing.assert_allclose(joints, q, rtol=0, atol=1e-9)
     bend = np.arccos(np.clip(((q - p1) @ (p1 - p2)) / (iv.L * np.linalg.norm(p1 - p2)), -1, 1))
     np.testing.assert_allclose(theta, bend, rtol=0, atol=1e-7)
-    miss_ok, miss_joints, miss_theta = geo.place_distances_batch(
+    miss_ok, miss_joints, miss_theta = gb.place_distances_batch(
         iv, np.array([iv.L + iv.l2 + 0.05, lv[0]]), np.array([lO[0], np.linalg.norm(p1) + iv.L + 0.05]),
         np.array([True, False]))
     assert not miss_ok.any() and np.isnan(miss_joints).all() and np.isnan(miss_theta).all()
 
 
+def _states(chain, consts, rng, section):
+    """(P1, P2) of section: in-limit arms first (8), then random points (many dead ends), O_{i+1} at the
+    base (2), and O_0 on the line of the last link (2: the frame's fallback perpendicular)."""
+    arms = [joint_centres(chain, *random_config(chain, rng)) for _ in range(8)]
+    P1 = np.concatenate([[J[section + 1] for J in arms], rng.normal(scale=2.0, size=(40, 3)), np.zeros((2, 3)),
+                         [[0.0, 0.0, 1.5], [0.0, 0.0, -0.7]]])
+    P2 = np.concatenate([[J[section + 2] for J in arms], rng.normal(scale=2.0, size=(40, 3)),
+                         rng.normal(size=(2, 3)), [[0.0, 0.0, 2.5], [0.0, 0.0, -1.9]]])
+    return P1, P2
+
+
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2 ** 31), n=st.sampled_from(sorted(CHAINS)))
-def test_sections_ok_is_the_intervals_ok(seed, n):
-    """sections_ok gives section_interval's ``ok`` row by row, for every section, on states that are
-    admissible (in-limit arms), random (many dead ends: spheres that miss, empty l_O intervals), at the
-    base (O_{i+1} = 0) and straight (O_0 on the line of the last link, where the frame falls back)."""
+def test_intervals_batch_is_section_interval(seed, n):
+    """intervals_batch gives section_interval's ok row by row and, where ok, every number of the Interval
+    (bends, psi bounds, frame, Q, cos A, sin A, P1) to the bit, for every section; sections_ok its ok."""
     chain, consts = CHAINS[n], CONSTS[n]
     rng = np.random.default_rng(seed)
-    arms = [joint_centres(chain, *random_config(chain, rng)) for _ in range(8)]
-    P2 = np.concatenate([rng.normal(scale=2.0, size=(40, 3)), rng.normal(size=(4, 3))])
     for section in consts.sections:
-        p1 = np.array([J[section + 1] for J in arms])
-        p2 = np.array([J[section + 2] for J in arms])
-        P1 = np.concatenate([p1, rng.normal(scale=2.0, size=(40, 3)), np.zeros((2, 3)),
-                             np.array([[0.0, 0.0, 1.5], [0.0, 0.0, -0.7]])])
-        Q2 = np.concatenate([p2, P2[:40], rng.normal(size=(2, 3)), np.array([[0.0, 0.0, 2.5], [0.0, 0.0, -1.9]])])
-        want = [consts.interval(section, tuple(a), tuple(b)).ok for a, b in zip(P1.tolist(), Q2.tolist())]
-        got = consts.sections_ok(section, P1, Q2)
-        assert got.dtype == bool and got.tolist() == want
-        assert all(want[:8]) and not all(want)
+        P1, P2 = _states(chain, consts, rng, section)
+        ok, table = consts.intervals_many(section, P1, P2)
+        assert ok.dtype == bool and table.shape == (len(P1), len(gb.BATCH_COLUMNS))
+        for k, (a, b) in enumerate(zip(P1.tolist(), P2.tolist())):
+            iv = consts.interval(section, tuple(a), tuple(b))
+            assert ok[k] == iv.ok
+            if iv.ok:
+                (e1, e2, e3, Q, cosA, sinA) = iv.frame
+                want = (iv.theta_lo, iv.theta_hi, iv.psi_a, iv.psi_b, *e1, *e2, *e3, Q, cosA, sinA, *iv.p1)
+                assert tuple(table[k].tolist()) == want
+        assert ok[:8].all() and not ok.all()
+        assert np.array_equal(consts.sections_ok(section, P1, P2), ok)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2 ** 31), section=st.sampled_from([3, 2, 1]))
+def test_place_rows_is_place_batch(seed, section):
+    """place_rows places row b's actions in interval b: place_batch's joints in each, to the bit."""
+    chain, consts = CHAINS[5], CONSTS[5]
+    rng = np.random.default_rng(seed)
+    P1, P2 = _states(chain, consts, rng, section)
+    ok, table = consts.intervals_many(section, P1, P2)
+    acts = np.clip(rng.normal(size=(int(ok.sum()), 5, 3)), -1, 1)
+    got = gb.place_rows(section, table[ok], acts, consts.lengths[section], consts.lengths[section + 1])
+    for b, k in enumerate(np.flatnonzero(ok)):
+        iv = consts.interval(section, tuple(P1[k]), tuple(P2[k]))
+        assert np.array_equal(got[b], gb.place_batch(iv, acts[b])[0])

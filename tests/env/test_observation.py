@@ -84,3 +84,29 @@ def test_ended_observation_is_ended_of_the_live_one(version):
             assert prob.ray_count == rays
             assert np.array_equal(done, spec.ended(live)) and not np.array_equal(done, live)
             J = prob.with_joint(J, i, world.witness[i])
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_build_many_is_build_row_by_row(version):
+    """``build_many`` of B states equals ``build`` of each, to the bit, with as many rays counted: partial
+    arms along a witness and the same shifted off it (some dead ends: the interval block 0)."""
+    chain = Chain.uniform(8)
+    world = W.generate("train", 2, "heldout", chain)
+    rng = np.random.default_rng(version)
+    with Problem(world, chain) as prob:
+        spec = layout(version, prob.consts)
+        J = prob.start()
+        dead = 0
+        for i in prob.sections:
+            Js = np.repeat(J[None], 6, axis=0)
+            Js[1:, i + 1] += rng.normal(scale=0.6, size=(5, 3))
+            ok, table = prob.consts.intervals_many(i, Js[:, i + 1], Js[:, i + 2])
+            dead += int((~ok).sum())
+            r0 = prob.ray_count
+            got = spec.build_many(prob, i, Js, ok, table)
+            r1 = prob.ray_count
+            want = np.stack([spec.build(prob, i, S.tolist()) for S in Js])
+            assert got.dtype == np.float32 and np.array_equal(got, want)
+            assert r1 - r0 == prob.ray_count - r1 == 6 * spec.n_rays
+            J = prob.with_joint(J, i, world.witness[i])
+        assert dead > 0

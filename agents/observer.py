@@ -1,0 +1,119 @@
+"""What a learned policy sees: :class:`Observer`, the observation the environment returns in a state,
+for any Problem (one state, or many at once), and :func:`warm_up`, a world's one-time set-up outside a
+decision's clock. :mod:`agents.model` (the models) and the planners use them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import gsj_env
+from gsj_env import Problem
+from gsj_env.observation import LAYOUTS, layout
+
+__all__ = ["Observer", "warm_up"]
+
+
+class Observer:
+    """The observation the environment returns in a state (section, J), for any Problem.
+
+    ``Problem.observe(section, J, spec)`` with the observation spec of the layout ``version``
+    (``gsj_env.observation.layout``) built once per chain constants and kept.
+    ``tests/agents/test_policy.py`` checks the equality with the env's own observations along env episodes.
+
+    Parameters
+    ----------
+    version : int or str
+        The layout (a key of ``gsj_env.observation.LAYOUTS``; default ``gsj_env.OBS_VERSION``): a
+        model's :func:`model_obs_version`.
+    """
+
+    def __init__(self, version=gsj_env.OBS_VERSION):
+        self.version = int(version)
+        if self.version not in LAYOUTS:
+            raise ValueError(f"version: expected one of {sorted(LAYOUTS)}, got {version!r}")
+        self._specs = {}
+
+    def spec(self, problem: Problem):
+        """The observation spec of ``problem``'s chain (built on first use, then kept).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Returns
+        -------
+        gsj_env.observation.ReachObservation or gsj_env.observation.ArmObservation
+        """
+        key = id(problem.consts)
+        spec = self._specs.get(key)
+        if spec is None or spec[0] is not problem.consts:
+            spec = (problem.consts, layout(self.version, problem.consts))
+            self._specs = {key: spec}
+        return spec[1]
+
+    def __call__(self, problem: Problem, section: int, J) -> np.ndarray:
+        """The observation before placing ``section``.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        section : int
+            The section about to be placed (n-2 .. 1).
+        J : array_like
+            (n+1, 3) joints, the unplaced ones NaN.
+
+        Returns
+        -------
+        numpy.ndarray
+            The observation (float64), casting rays (counted in ``problem.ray_count``), no collision query.
+        """
+        return np.asarray(problem.observe(section, J, spec=self.spec(problem)), float)
+
+    def many(self, problem: Problem, section: int, Js, intervals: tuple | None = None) -> np.ndarray:
+        """The observations of B states before placing ``section``: the rows :meth:`__call__` gives one by
+        one, to the bit (one compiled call, the rays cast in one batch and counted alike).
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+        section : int
+            The section about to be placed (n-2 .. 1; not validated).
+        Js : array_like
+            (B, n+1, 3) joints, the unplaced ones NaN; O_{section+1} and O_{section+2} placed in each.
+        intervals : tuple of numpy.ndarray, optional
+            ``problem.consts.intervals_many(section, ...)`` of these states when already computed.
+
+        Returns
+        -------
+        numpy.ndarray
+            (B, obs_dim) float64.
+        """
+        Js = np.asarray(Js, float)
+        if intervals is None:
+            intervals = problem.consts.intervals_many(section, Js[:, section + 1], Js[:, section + 2])
+        return np.asarray(self.spec(problem).build_many(problem, section, Js, *intervals), float)
+
+
+def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:
+    """One-time per-world set-up outside a decision's clock and counters.
+
+    gsj_env builds its ray-casting mesh lazily at the first ray, and numba loads a compiled kernel at its
+    first call in a process; :meth:`agents.planners.base.Planner.plan` calls ``check_problem`` (which calls
+    this) before it starts the clock. One observation of the start state, and the same through
+    :meth:`Observer.many` when ``many``. The Problem's ``query_count`` and ``ray_count`` are restored, so
+    the decision's counts are its own.
+
+    Parameters
+    ----------
+    problem : gsj_env.Problem
+    observer : Observer
+    many : bool, default False
+        Also :meth:`Observer.many` (the planners that observe many states at once).
+    """
+    q, r = problem.query_count, problem.ray_count
+    J = problem.start()
+    observer(problem, problem.sections[0], J)
+    if many:
+        observer.many(problem, problem.sections[0], J[None])
+    problem.query_count = q
+    problem.ray_count = r
