@@ -8,6 +8,7 @@ import numpy as np
 
 import gsj_env
 from gsj_env import Problem
+from gsj_env.geometry_batch import place_rows
 from gsj_env.observation import LAYOUTS, layout
 
 __all__ = ["Observer", "warm_up"]
@@ -108,12 +109,16 @@ def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:
     problem : gsj_env.Problem
     observer : Observer
     many : bool, default False
-        Also :meth:`Observer.many` (the planners that observe many states at once).
+        Also the batched calls (:meth:`Observer.many`, ``ChainConstants.intervals_many``,
+        ``gsj_env.geometry_batch.place_rows``) of the planners that use them.
     """
     q, r = problem.query_count, problem.ray_count
     J = problem.start()
-    observer(problem, problem.sections[0], J)
+    s = problem.sections[0]
+    observer(problem, s, J)
     if many:
-        observer.many(problem, problem.sections[0], J[None])
+        ok, table = problem.consts.intervals_many(s, J[None, s + 1], J[None, s + 2])
+        observer.many(problem, s, J[None], (ok, table))
+        place_rows(s, table[ok], np.zeros((int(ok.sum()), 1, 3)), 1.0, 1.0)
     problem.query_count = q
     problem.ray_count = r

@@ -220,12 +220,7 @@ class PolicySearchPlanner(Planner):
         """
         self.model_path, self.policy, self.observer = self.models.pick(problem)
         self._defaults_for(multi_arm(self.policy))
-        warm_up(problem, self.observer, many=self.strategy == "beam")
-        if self.strategy == "beam":                  # the beam's placing kernel's first call, off the clock
-            s = problem.sections[0]
-            J = problem.start()[None]
-            ok, table = problem.consts.intervals_many(s, J[:, s + 1], J[:, s + 2])
-            place_rows(s, table[ok], np.zeros((int(ok.sum()), 1, 3)), 1.0, 1.0)
+        warm_up(problem, self.observer, many=True)
 
     def _defaults_for(self, multi: bool) -> None:
         """``beam``, ``samples``, ``value_weight`` and ``oracle_budget`` as given, else the defaults of the
@@ -257,16 +252,21 @@ class PolicySearchPlanner(Planner):
         Returns (J or None, ok, last): ``last`` = (the arm without O_1, the policy's action at section 1)
         when every link placed before the last section is collision-free and the last section is not a dead
         end (where a repair can start), else None."""
+        consts = problem.consts
         J = problem.start()
         for section in problem.sections:
-            action = self.policy.act(self.observer(problem, section, J))
-            pl = problem.place(section, J, action)
-            if not pl.ok:
+            # the beam's compiled calls for one state: Problem.observe's and Problem.place's numbers
+            ok, table = consts.intervals_many(section, J[None, section + 1], J[None, section + 2])
+            action = self.policy.act(self.observer.many(problem, section, J[None], (ok, table))[0])
+            if not ok[0]:
                 return None, False, None
-            before, J = J, problem.with_joint(J, section, pl.joint)
+            joint = place_rows(section, table, np.clip(action, -1.0, 1.0)[None, None], consts.lengths[section],
+                               consts.lengths[section + 1])[0]         # Problem.place clips so too
+            before, J = J, J.copy()
+            J[section] = joint[0]
             if section == 1 and not Walk.within_limits_many(problem, J[None])[0]:
                 return None, False, (before, action)          # the joint box first: no query for this arm
-            if Walk.candidate_collides(problem, section, np.asarray(pl.joint, float)[None], J)[0]:
+            if Walk.candidate_collides(problem, section, joint, J)[0]:
                 return None, False, ((before, action) if section == 1 else None)
         return J, True, None
 
