@@ -37,10 +37,10 @@ from gsj_env.observation import LAYOUTS
 from .errors import ModelMismatch, UserError
 from .metadata import read_metadata
 from .model_checks import check_model_chain, check_model_probe
-from .observer import Observer, warm_up
+from .observer import Observer
 
 __all__ = ["NumpyPolicy", "ACTIVATIONS", "DEFAULT_MODEL", "default_model_path", "npz_path", "export_numpy",
-           "load_policy", "check_model", "Observer", "warm_up", "observation_probe", "chain_dict",
+           "load_policy", "check_model", "observation_probe", "chain_dict",
            "model_obs_version", "multi_arm", "ARMS_MODEL", "shipped_model_paths", "ModelSet"]
 
 #: the shipped model (agents/models/), trained by the command in docs/training.md

@@ -60,7 +60,8 @@ def main(argv=None) -> int:
     from gsj_env import Problem, Sim, worlds
     from gsj_env.sim import COLLISION_TOL
 
-    from agents.model import Observer, load_policy
+    from agents.model import load_policy
+    from agents.observer import Observer
 
     policy, observe = load_policy(args.model), Observer()
     if args.suite is not None:

@@ -25,7 +25,8 @@ import numpy as np
 from gsj_env import Problem
 from gsj_env.geometry_batch import place_rows
 
-from ..model import ModelSet, warm_up
+from ..model import ModelSet
+from ..observer import warm_up
 from .base import Planner, Proposal, Walk, int_option
 from .box_repair import backtrack_into_box, last_bends_in_box
 from .options import Option
@@ -83,7 +84,7 @@ class PolicyPlanner(Planner):
         """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
 
         :meth:`agents.model.ModelSet.pick` (:func:`agents.model.check_model` and the observation size: the
-        model used from now on), then :func:`agents.model.warm_up`.
+        model used from now on), then :func:`agents.observer.warm_up`.
 
         Parameters
         ----------

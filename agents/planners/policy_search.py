@@ -73,7 +73,8 @@ import numpy as np
 from gsj_env.geometry_batch import place_rows
 from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL
 
-from ..model import ModelSet, multi_arm, warm_up
+from ..model import ModelSet, multi_arm
+from ..observer import warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
 from .box_repair import last_bends_in_box
 from .oracle import OraclePlanner

@@ -131,8 +131,9 @@ def test_shipped_model_names_its_layout():
     _shipped_or_skip()
     pol = P.load_policy()
     assert P.model_obs_version(pol) == 1 and not P.multi_arm(pol)
+    from agents.observer import Observer
     with pytest.raises(ValueError, match="version"):
-        P.Observer(3)
+        Observer(3)
 
 
 def _shipped_or_skip():
@@ -381,7 +382,7 @@ def test_policy_search_runs_the_oracle_between_rounds():
 def test_observer_reproduces_the_env_observation(kwargs, version):
     gym_env = pytest.importorskip("gsj_env")
     import gymnasium as gym
-    from agents.model import Observer
+    from agents.observer import Observer
 
     env = gym.make("gsj/TunnelReach-v0", **kwargs)
     u = env.unwrapped
@@ -406,7 +407,7 @@ def test_observer_many_is_the_observer_row_by_row(version):
     """Observer.many of B states: the rows Observer gives one by one, to the bit (float64), with the same
     rays counted, with and without the intervals given."""
     from gsj_env import Problem, worlds
-    from agents.model import Observer
+    from agents.observer import Observer
 
     world = worlds.suite("heldout-hard")[4]
     obs_fn = Observer(version)
