@@ -1,6 +1,7 @@
 """What a learned policy sees: :class:`Observer`, the observation the environment returns in a state,
-for any Problem (one state, or many at once), and :func:`warm_up`, a world's one-time set-up outside a
-decision's clock. :mod:`agents.model` (the models) and the planners use them."""
+for any Problem (one state, or many at once), :func:`policy_joint`, the joint the deterministic policy
+places from a state, and :func:`warm_up`, a world's one-time set-up outside a decision's clock.
+:mod:`agents.model` (the models) and the planners use them."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from gsj_env import Problem
 from gsj_env.geometry_batch import place_rows
 from gsj_env.observation import LAYOUTS, layout
 
-__all__ = ["Observer", "warm_up"]
+__all__ = ["Observer", "policy_joint", "warm_up"]
 
 
 class Observer:
@@ -93,6 +94,39 @@ class Observer:
         if intervals is None:
             intervals = problem.consts.intervals_many(section, Js[:, section + 1], Js[:, section + 2])
         return np.asarray(self.spec(problem).build_many(problem, section, Js, *intervals), float)
+
+
+def policy_joint(problem: Problem, observer: Observer, policy, section: int, J: np.ndarray) -> tuple:
+    """The deterministic policy's action before placing ``section`` and the joint it places: the
+    observation ``Problem.observe`` gives and the joint ``Problem.place`` places (the same numbers, through
+    the compiled calls for one state: ``ChainConstants.intervals_many``, :meth:`Observer.many`,
+    ``gsj_env.geometry_batch.place_rows``; the action clipped to [-1, 1] as ``Problem.place`` clips it).
+
+    Parameters
+    ----------
+    problem : gsj_env.Problem
+    observer : Observer
+    policy : agents.model.NumpyPolicy
+    section : int
+        The section about to be placed (n-2 .. 1; not validated).
+    J : numpy.ndarray
+        (n+1, 3) joints, O_{section+1} and O_{section+2} placed.
+
+    Returns
+    -------
+    action : numpy.ndarray
+        (3,) the policy's action (``policy.act``).
+    joint : numpy.ndarray or None
+        (3,) O_section, None where the section has no admissible placement (a dead end).
+    """
+    consts = problem.consts
+    ok, table = consts.intervals_many(section, J[None, section + 1], J[None, section + 2])
+    action = policy.act(observer.many(problem, section, J[None], (ok, table))[0])
+    if not ok[0]:
+        return action, None
+    joint = place_rows(section, table, np.clip(action, -1.0, 1.0)[None, None], consts.lengths[section],
+                       consts.lengths[section + 1])
+    return action, joint[0, 0]
 
 
 def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:

@@ -168,9 +168,7 @@ class ReachObservation:
             self._inv_r, c.lengths[sec], c.max_bend[sec + 1], c.prefix_reach[sec + 1], self._dirs_a, self._dirs_b,
             self.low, self.high)
         if not done:
-            rays = self._rays
-            hits = np.array(problem.rays(origins, ends), dtype=np.float32)
-            obs[rays] = np.minimum(np.maximum(hits, self.low[rays]), self.high[rays])
+            _with_hits(obs[None], problem.rays(origins, ends), self._rays, self.low, self.high)
         return obs
 
     def build_many(self, problem, section: int, R, ok, table) -> np.ndarray:
@@ -203,7 +201,8 @@ class ReachObservation:
 
 
 def _with_hits(obs, hits, rays, low, high):
-    """``obs`` (B, size) with the rays block set to ``hits`` (B * F, as cast), clipped to the bounds."""
+    """``obs`` (B, size; a view writes through) with the rays block set to ``hits`` (B * F, as cast), clipped
+    to the bounds."""
     h = np.array(hits, dtype=np.float32).reshape(len(obs), -1)
     obs[:, rays] = np.minimum(np.maximum(h, low[rays]), high[rays])
     return obs
@@ -470,9 +469,7 @@ class ArmObservation:
             e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA, sinA, pn[0], pn[1], pn[2], an[0], an[1], an[2], self._inv_r, L,
             r_left, tmax, arm, self._dirs, self.low, self.high)
         if not done:
-            rays = self._rays
-            hits = np.array(problem.rays(origins, ends), dtype=np.float32)
-            obs[rays] = np.minimum(np.maximum(hits, self.low[rays]), self.high[rays])
+            _with_hits(obs[None], problem.rays(origins, ends), self._rays, self.low, self.high)
         return obs
 
     def build_many(self, problem, section: int, R, ok, table) -> np.ndarray:

@@ -1,9 +1,9 @@
 """``policy``: the learned PPO policy, deterministic, one forward pass per section.
 
 Section i = n-2 .. 1: the observation the environment would give in that state (``problem.observe``'s
-numbers, through the compiled ``Observer.many`` for one state), goes through the policy network's mean
-head (no sampling), the action is clipped to [-1, 1]^3 and placed as ``problem.place`` places it
-(``gsj_env.geometry_batch.place_rows``, the same joint). The joint box can be checked only once the arm
+numbers), goes through the policy network's mean head (no sampling), the action is clipped to [-1, 1]^3
+and placed as ``problem.place`` places it (both through the compiled calls for one state:
+:func:`agents.observer.policy_joint`). The joint box can be checked only once the arm
 is complete (the last section fixes the first joints' angles): where that arm is outside it, it is moved
 into the box by kinematics alone (:mod:`agents.planners.box_repair`): the last bend replaced by the nearest
 of ``repair`` bends per branch whose arm is inside (the policy's branch first; the same candidates as
@@ -23,10 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 from gsj_env import Problem
-from gsj_env.geometry_batch import place_rows
 
 from ..model import ModelSet
-from ..observer import warm_up
+from ..observer import policy_joint, warm_up
 from .base import Planner, Proposal, Walk, int_option
 from .box_repair import backtrack_into_box, last_bends_in_box
 from .options import Option
@@ -101,21 +100,14 @@ class PolicyPlanner(Planner):
         """The policy's arm, moved into the joint box when ``repair`` (module doc; ``rng`` is not used: the
         rollout is deterministic)."""
         J = problem.start()
-        pol = self.policy
-        consts = problem.consts
         info = {"box_repaired": False, "backtracked": None}
         steps = []                                     # (J before the section, action) per section
         for section in problem.sections:
-            # compiled calls for one state: Problem.observe's and Problem.place's numbers
-            ok, table = consts.intervals_many(section, J[None, section + 1], J[None, section + 2])
-            a = pol.act(self.observer.many(problem, section, J[None], (ok, table))[0])
-            if not ok[0]:
+            a, joint = policy_joint(problem, self.observer, self.policy, section, J)
+            if joint is None:
                 return Proposal(None, reason=f"dead end at section {section}", dead_end=True, info=info)
             steps.append((J, a))
-            joint = place_rows(section, table, np.clip(a, -1.0, 1.0)[None, None], consts.lengths[section],
-                               consts.lengths[section + 1])          # Problem.place clips so too
-            J = J.copy()
-            J[section] = joint[0, 0]
+            J = problem.with_joint(J, section, joint)
         if self.repair and not Walk.within_limits_many(problem, J[None])[0]:
             before = steps[-1][0]
             cand = last_bends_in_box(problem, before, a, self.repair)

@@ -74,7 +74,7 @@ from gsj_env.geometry_batch import place_rows
 from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL
 
 from ..model import ModelSet, multi_arm
-from ..observer import warm_up
+from ..observer import policy_joint, warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
 from .box_repair import last_bends_in_box
 from .oracle import OraclePlanner
@@ -253,21 +253,15 @@ class PolicySearchPlanner(Planner):
         Returns (J or None, ok, last): ``last`` = (the arm without O_1, the policy's action at section 1)
         when every link placed before the last section is collision-free and the last section is not a dead
         end (where a repair can start), else None."""
-        consts = problem.consts
         J = problem.start()
         for section in problem.sections:
-            # the beam's compiled calls for one state: Problem.observe's and Problem.place's numbers
-            ok, table = consts.intervals_many(section, J[None, section + 1], J[None, section + 2])
-            action = self.policy.act(self.observer.many(problem, section, J[None], (ok, table))[0])
-            if not ok[0]:
+            action, joint = policy_joint(problem, self.observer, self.policy, section, J)
+            if joint is None:
                 return None, False, None
-            joint = place_rows(section, table, np.clip(action, -1.0, 1.0)[None, None], consts.lengths[section],
-                               consts.lengths[section + 1])[0]         # Problem.place clips so too
-            before, J = J, J.copy()
-            J[section] = joint[0]
+            before, J = J, problem.with_joint(J, section, joint)
             if section == 1 and not Walk.within_limits_many(problem, J[None])[0]:
                 return None, False, (before, action)          # the joint box first: no query for this arm
-            if Walk.candidate_collides(problem, section, joint, J)[0]:
+            if Walk.candidate_collides(problem, section, joint[None], J)[0]:
                 return None, False, ((before, action) if section == 1 else None)
         return J, True, None
 
@@ -372,7 +366,7 @@ class PolicySearchPlanner(Planner):
                 if best_fail is None and section == 1 and not free.all():
                     best_fail = Jc[int(np.argmin(free))].copy()          # the first colliding complete arm
                 if nxt is not None:                    # dead end ahead (pure geometry, no query)
-                    free &= problem.consts.sections_ok(nxt, cand, Jc[:, section + 1])
+                    free &= consts.sections_ok(nxt, cand, Jc[:, section + 1])
                 for m in np.flatnonzero(free).tolist():
                     cm = float(c[m])
                     children.append((min(float(clr0[m]), cm), float(ex[m]), Jc[m], cm))
