@@ -1,7 +1,8 @@
 """Per-configuration kinematics in plain Python floats (the environment's hot path).
 
 Everything here handles ONE configuration with ``math`` on floats: single-element numpy calls would
-dominate an environment step (docs/env.md). The batched, compiled forms (many actions, distance pairs or
+dominate an environment step (docs/env.md); the frame and the interval's bounds are small compiled
+functions (:func:`frame_numbers`, :func:`interval_numbers`) that the batched forms share. The batched, compiled forms (many actions, distance pairs or
 states at once) are in :mod:`gsj_env.geometry_batch`. The batched, independent reference is gsj_core
 (``solve``, ``lO_interval``, ``lv2_interval``, ``angles_from_joints``); tests/env/test_geometry.py checks
 every function here against it.
@@ -39,13 +40,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from gsj_core.kernels import angles_target
 
 __all__ = ["Interval", "section_interval", "place", "place_theta_phi",
            "action_of",
            "angles_and_tool", "angles_of_rows", "bend_angle", "section_distances", "link_quaternion",
-           "placement_frame", "TINY"]
+           "placement_frame", "frame_numbers", "interval_numbers", "DEAD_ENDS", "TINY"]
 
 #: below this (relative) a direction or a sine counts as zero (collinear / straight configurations)
 TINY = 1e-12
@@ -73,8 +75,15 @@ def placement_frame(p1, p2) -> tuple:
         (e1, e2, e3, Q, cosA, sinA): the axes as 3-tuples, Q = |O_{i+1}|, A the angle between e1 and
         O_0 - O_{i+1}.
     """
-    x1, y1, z1 = p1
-    dx, dy, dz = x1 - p2[0], y1 - p2[1], z1 - p2[2]
+    r = frame_numbers(float(p1[0]), float(p1[1]), float(p1[2]), float(p2[0]), float(p2[1]), float(p2[2]))
+    return (r[0], r[1], r[2]), (r[3], r[4], r[5]), (r[6], r[7], r[8]), r[9], r[10], r[11]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def frame_numbers(x1, y1, z1, x2, y2, z2):
+    """:func:`placement_frame`'s numbers, compiled (it and gsj_env.geometry_batch use them): (e1x, e1y, e1z,
+    e2x, e2y, e2z, e3x, e3y, e3z, Q, cos A, sin A) for P1 = (x1, y1, z1), P2 = (x2, y2, z2)."""
+    dx, dy, dz = x1 - x2, y1 - y2, z1 - z2
     dn = math.sqrt(dx * dx + dy * dy + dz * dz)
     dx, dy, dz = dx / dn, dy / dn, dz / dn
     qx, qy, qz = -x1, -y1, -z1
@@ -97,8 +106,8 @@ def placement_frame(p1, p2) -> tuple:
         sinA = pn / Q
         cosA = qa / Q
     ex2, ey2, ez2 = px / pn, py / pn, pz / pn
-    e3 = (dy * ez2 - dz * ey2, dz * ex2 - dx * ez2, dx * ey2 - dy * ex2)
-    return (dx, dy, dz), (ex2, ey2, ez2), e3, Q, cosA, sinA
+    return (dx, dy, dz, ex2, ey2, ez2, dy * ez2 - dz * ey2, dz * ex2 - dx * ez2, dx * ey2 - dy * ex2, Q, cosA,
+            sinA)
 
 
 class Interval:
@@ -178,39 +187,51 @@ def section_interval(section: int, p1, p2, L: float, l2: float, theta_max: float
     """
     frame = placement_frame(p1, p2)
     _, _, _, Q, cosA, sinA = frame
+    code, lo, hi, psi_a, psi_b = interval_numbers(section, Q, cosA, sinA, L, theta_max, lO_min, lO_max, l1)
+    if code:
+        return Interval(False, lo, hi, 0.0, 0.0, frame, p1, L, l2, psi_a, psi_b, section, DEAD_ENDS[code])
+    return Interval(True, lo, hi, _lv(L, l2, hi), _lv(L, l2, lo), frame, p1, L, l2, psi_a, psi_b, section)
+
+
+#: why a section has no admissible placement, by :func:`interval_numbers`' code (0: it has one)
+DEAD_ENDS = ("", "O_2 at the base", "spheres (O_0, l_1) and (O_2, l_2) miss", "no admissible l_O",
+             "no admissible l_O on the sphere around O_{i+1}",
+             "no admissible l_v (bend cone and l_O interval do not meet)")
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def interval_numbers(section, Q, cosA, sinA, L, theta_max, lO_min, lO_max, l1):
+    """:func:`section_interval`'s tests and bounds from the frame's Q and A, compiled (it and
+    gsj_env.geometry_batch use them): (code, theta_lo, theta_hi, psi_a, psi_b), code 0 where the section has
+    an admissible placement, else the index of its reason in :data:`DEAD_ENDS` (the bounds then as
+    section_interval reports them)."""
     A = math.atan2(sinA, cosA)
     if section == 1:
         if Q <= TINY:
-            return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, 0.0, 0.0, section, "O_2 at the base")
+            return 1, 0.0, 0.0, 0.0, 0.0
         c = (Q * Q + L * L - l1 * l1) / (2.0 * L * Q)
         if c > 1.0 + 1e-12 or c < -1.0 - 1e-12:
-            return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, 0.0, 0.0, section,
-                            "spheres (O_0, l_1) and (O_2, l_2) miss")
-        psi_a = psi_b = math.acos(_clip1(c))
+            return 2, 0.0, 0.0, 0.0, 0.0
+        psi_a = psi_b = math.acos(-1.0 if c < -1.0 else (1.0 if c > 1.0 else c))
+    elif Q <= TINY:                 # O_{i+1} at the base: |O_i| = L for every direction
+        if not (lO_min - 1e-12 <= L <= lO_max + 1e-12):
+            return 3, 0.0, 0.0, 0.0, math.pi
+        psi_a, psi_b = 0.0, math.pi
     else:
-        if Q <= TINY:       # O_{i+1} at the base: |O_i| = L for every direction
-            ok = lO_min - 1e-12 <= L <= lO_max + 1e-12
-            psi_a, psi_b = 0.0, math.pi
-            if not ok:
-                return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, psi_a, psi_b, section,
-                                "no admissible l_O")
-        else:
-            inv = 1.0 / (2.0 * L * Q)
-            ca = (Q * Q + L * L - lO_min * lO_min) * inv
-            cb = (Q * Q + L * L - lO_max * lO_max) * inv
-            if ca < -1.0 - 1e-12 or cb > 1.0 + 1e-12:
-                return Interval(False, 0.0, 0.0, 0.0, 0.0, frame, p1, L, l2, 0.0, 0.0, section,
-                                "no admissible l_O on the sphere around O_{i+1}")
-            psi_a = math.acos(_clip1(ca))
-            psi_b = math.acos(_clip1(cb))
+        inv = 1.0 / (2.0 * L * Q)
+        ca = (Q * Q + L * L - lO_min * lO_min) * inv
+        cb = (Q * Q + L * L - lO_max * lO_max) * inv
+        if ca < -1.0 - 1e-12 or cb > 1.0 + 1e-12:
+            return 4, 0.0, 0.0, 0.0, 0.0
+        psi_a = math.acos(-1.0 if ca < -1.0 else (1.0 if ca > 1.0 else ca))
+        psi_b = math.acos(-1.0 if cb < -1.0 else (1.0 if cb > 1.0 else cb))
     lo = max(0.0, A - psi_b, psi_a - A)
     hi = min(theta_max, A + psi_b, _TWO_PI - psi_a - A)
     if lo > hi:
         if lo - hi > 1e-12:
-            return Interval(False, lo, hi, 0.0, 0.0, frame, p1, L, l2, psi_a, psi_b, section,
-                            "no admissible l_v (bend cone and l_O interval do not meet)")
+            return 5, lo, hi, psi_a, psi_b
         hi = lo
-    return Interval(True, lo, hi, _lv(L, l2, hi), _lv(L, l2, lo), frame, p1, L, l2, psi_a, psi_b, section)
+    return 0, lo, hi, psi_a, psi_b
 
 
 def _phi_range(iv: Interval, ct: float, st: float):

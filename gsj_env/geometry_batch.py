@@ -4,8 +4,8 @@ checks them against the scalar functions to the bit).
 
 * :func:`place_batch`, :func:`place_distances_batch`: K actions, or K distance pairs, in one interval
   (``Problem.place_many``, ``Problem.place_distances``; the oracle's and the grid's searches);
-* :func:`intervals_batch`: :func:`gsj_env.geometry.section_interval` for K states of one section
-  (``ChainConstants.intervals_many`` and ``sections_ok``; policy-search's beam);
+* :func:`intervals_batch`: :func:`gsj_env.geometry.section_interval` for K states of one section, through
+  the same compiled pieces (``ChainConstants.intervals_many`` and ``sections_ok``; policy-search's beam);
 * :func:`place_rows`: M actions in each of B intervals given as rows of :func:`intervals_batch`'s table.
 """
 
@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .geometry import TINY, Interval
+from .geometry import TINY, Interval, frame_numbers, interval_numbers
 
 __all__ = ["place_batch", "place_distances_batch", "intervals_batch", "place_rows", "BATCH_COLUMNS"]
 
@@ -177,9 +177,9 @@ BATCH_COLUMNS = ("theta_lo", "theta_hi", "psi_a", "psi_b", "e1x", "e1y", "e1z", 
 
 def intervals_batch(section: int, P1: np.ndarray, P2: np.ndarray, L: float, l2: float, theta_max: float,
                     lO_min: float, lO_max: float, l1: float = 0.0) -> tuple:
-    """:func:`section_interval` for K states of one section at once (compiled: :func:`placement_frame`'s and
-    its arithmetic row by row in the same order, so the same numbers; the beam of ``policy-search`` asks it
-    of every partial arm and child).
+    """:func:`section_interval` for K states of one section at once (row by row through the compiled
+    ``gsj_env.geometry.frame_numbers`` and ``interval_numbers`` that it uses itself, so the same numbers; the
+    beam of ``policy-search`` asks it of every partial arm and child).
 
     Parameters
     ----------
@@ -199,74 +199,27 @@ def intervals_batch(section: int, P1: np.ndarray, P2: np.ndarray, L: float, l2: 
         axes, Q, cos A, sin A, and P1); equal to the Interval's fields where ``ok``, unspecified elsewhere.
     """
     return _intervals_kernel(section, np.ascontiguousarray(P1, dtype=np.float64),
-                             np.ascontiguousarray(P2, dtype=np.float64), L, l2, theta_max, lO_min, lO_max, l1, TINY)
+                             np.ascontiguousarray(P2, dtype=np.float64), L, theta_max, lO_min, lO_max, l1)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _intervals_kernel(section, P1, P2, L, l2, theta_max, lO_min, lO_max, l1, tiny):
-    """:func:`placement_frame` and :func:`section_interval`, row by row (the table of :func:`intervals_batch`)."""
+def _intervals_kernel(section, P1, P2, L, theta_max, lO_min, lO_max, l1):
+    """:func:`placement_frame` and :func:`section_interval`'s numbers (gsj_env.geometry.frame_numbers,
+    interval_numbers), row by row (the table of :func:`intervals_batch`)."""
     K = P1.shape[0]
     ok = np.zeros(K, np.bool_)
     out = np.zeros((K, 19))
-    two_pi = 2.0 * math.pi
     for k in range(K):
         x1, y1, z1 = P1[k, 0], P1[k, 1], P1[k, 2]
-        dx, dy, dz = x1 - P2[k, 0], y1 - P2[k, 1], z1 - P2[k, 2]
-        dn = math.sqrt(dx * dx + dy * dy + dz * dz)
-        dx, dy, dz = dx / dn, dy / dn, dz / dn
-        qx, qy, qz = -x1, -y1, -z1
-        Q = math.sqrt(qx * qx + qy * qy + qz * qz)
-        qa = qx * dx + qy * dy + qz * dz
-        px, py, pz = qx - qa * dx, qy - qa * dy, qz - qa * dz
-        pn = math.sqrt(px * px + py * py + pz * pz)
-        if pn <= tiny * max(Q, 1.0):
-            if abs(dx) < 0.9:
-                px, py, pz = 0.0, dz, -dy          # d x (1, 0, 0)
-            else:
-                px, py, pz = -dz, 0.0, dx          # d x (0, 1, 0)
-            pn = math.sqrt(px * px + py * py + pz * pz)
-            sinA = 0.0
-            cosA = 1.0 if qa >= 0 else -1.0
-            if Q <= tiny:
-                cosA = 1.0
-        else:
-            sinA = pn / Q
-            cosA = qa / Q
-        ex2, ey2, ez2 = px / pn, py / pn, pz / pn
+        f = frame_numbers(x1, y1, z1, P2[k, 0], P2[k, 1], P2[k, 2])
         row = out[k]
-        row[4], row[5], row[6] = dx, dy, dz
-        row[7], row[8], row[9] = ex2, ey2, ez2
-        row[10], row[11], row[12] = dy * ez2 - dz * ey2, dz * ex2 - dx * ez2, dx * ey2 - dy * ex2
-        row[13], row[14], row[15] = Q, cosA, sinA
+        for j in range(12):
+            row[4 + j] = f[j]
         row[16], row[17], row[18] = x1, y1, z1
-        A = math.atan2(sinA, cosA)
-        if section == 1:
-            if Q <= tiny:
-                continue
-            c = (Q * Q + L * L - l1 * l1) / (2.0 * L * Q)
-            if c > 1.0 + 1e-12 or c < -1.0 - 1e-12:
-                continue
-            psi_a = psi_b = math.acos(-1.0 if c < -1.0 else (1.0 if c > 1.0 else c))
-        elif Q <= tiny:
-            if not (lO_min - 1e-12 <= L <= lO_max + 1e-12):
-                continue
-            psi_a, psi_b = 0.0, math.pi
-        else:
-            inv = 1.0 / (2.0 * L * Q)
-            ca = (Q * Q + L * L - lO_min * lO_min) * inv
-            cb = (Q * Q + L * L - lO_max * lO_max) * inv
-            if ca < -1.0 - 1e-12 or cb > 1.0 + 1e-12:
-                continue
-            psi_a = math.acos(-1.0 if ca < -1.0 else (1.0 if ca > 1.0 else ca))
-            psi_b = math.acos(-1.0 if cb < -1.0 else (1.0 if cb > 1.0 else cb))
-        lo = max(0.0, A - psi_b, psi_a - A)
-        hi = min(theta_max, A + psi_b, two_pi - psi_a - A)
-        if lo > hi:
-            if lo - hi > 1e-12:
-                continue
-            hi = lo
-        ok[k] = True
-        row[0], row[1], row[2], row[3] = lo, hi, psi_a, psi_b
+        code, lo, hi, psi_a, psi_b = interval_numbers(section, f[9], f[10], f[11], L, theta_max, lO_min, lO_max, l1)
+        if code == 0:
+            ok[k] = True
+            row[0], row[1], row[2], row[3] = lo, hi, psi_a, psi_b
     return ok, out
 
 
