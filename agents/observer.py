@@ -9,6 +9,7 @@ import numpy as np
 
 import gsj_env
 from gsj_env import Problem
+from gsj_env.box_walk import BoxWalk
 from gsj_env.geometry_batch import place_rows
 from gsj_env.observation import LAYOUTS, layout
 
@@ -34,6 +35,23 @@ class Observer:
         if self.version not in LAYOUTS:
             raise ValueError(f"version: expected one of {sorted(LAYOUTS)}, got {version!r}")
         self._specs = {}
+        self._walk = None
+
+    def walk(self, problem: Problem) -> BoxWalk | None:
+        """The compiled walk of ``problem`` for this layout (``gsj_env.box_walk.BoxWalk``: the observations
+        of :meth:`__call__`, to the bit), None where its walls are not boxes only; kept for the last Problem.
+
+        Parameters
+        ----------
+        problem : gsj_env.Problem
+
+        Returns
+        -------
+        gsj_env.box_walk.BoxWalk or None
+        """
+        if self._walk is None or self._walk[0] is not problem:
+            self._walk = (problem, BoxWalk.of(problem, self.spec(problem)))
+        return self._walk[1]
 
     def spec(self, problem: Problem):
         """The observation spec of ``problem``'s chain (built on first use, then kept).
@@ -133,7 +151,7 @@ def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:
     """One-time per-world set-up outside a decision's clock and counters.
 
     gsj_env builds its ray-casting mesh lazily at the first ray, and numba loads a compiled kernel at its
-    first call in a process; :meth:`agents.planners.base.Planner.plan` calls ``check_problem`` (which calls
+    first call in a process (the compiled walk's too, :meth:`Observer.walk`); :meth:`agents.planners.base.Planner.plan` calls ``check_problem`` (which calls
     this) before it starts the clock. One observation of the start state, and the same through
     :meth:`Observer.many` when ``many``. The Problem's ``query_count`` and ``ray_count`` are restored, so
     the decision's counts are its own.
@@ -154,5 +172,10 @@ def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:
         ok, table = problem.consts.intervals_many(s, J[None, s + 1], J[None, s + 2])
         observer.many(problem, s, J[None], (ok, table))
         place_rows(s, table[ok], np.zeros((int(ok.sum()), 1, 3)), 1.0, 1.0)
+    walk = observer.walk(problem)
+    if walk is not None:                       # its kernels (each branch of a step is compiled with it)
+        _, ok, row = walk.observe(s, J)
+        if ok:
+            walk.step(s, J, row, np.zeros(3), collide=True, box=True)
     problem.query_count = q
     problem.ray_count = r

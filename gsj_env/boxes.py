@@ -28,6 +28,7 @@ the cost falls with the margin, as pybullet's did. Every kernel is compiled with
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -36,7 +37,19 @@ from .meshbvh import segment_box_distance
 from .worlds.boxgeom import quat_to_matrix
 
 __all__ = ["BOX_MARGIN", "pack_boxes", "boxes_clearance", "segments_clearance", "length_windows", "link_length",
-           "capsule_axis", "segment_box_depth", "boxes_rays"]
+           "capsule_axis", "segment_box_depth", "boxes_rays", "BoxWalls"]
+
+
+class BoxWalls(NamedTuple):
+    """A world whose walls are boxes only, as compiled code queries it (``gsj_env.sim.Sim.box_walls``): the
+    arguments of :func:`segments_clearance` (but the segments and the cap) and of :func:`boxes_rays`."""
+
+    boxes: np.ndarray            #: (K, 22) the walls for the capsule queries (:func:`pack_boxes`)
+    windows: np.ndarray          #: the chain's :func:`length_windows`
+    lengths: np.ndarray
+    radius: float                #: the link capsules' radius delta
+    margin: float                #: the Sim's query margin (the cap of a query without a bound)
+    ray_boxes: np.ndarray        #: the boxes the rays are tested against
 
 #: pybullet's collision margin of a box: its edges and corners are rounded by it (reproduced here)
 BOX_MARGIN = 0.001

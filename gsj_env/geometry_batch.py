@@ -18,7 +18,8 @@ from numba import njit
 
 from .geometry import TINY, Interval, frame_numbers, interval_numbers
 
-__all__ = ["place_batch", "place_distances_batch", "intervals_batch", "place_rows", "BATCH_COLUMNS"]
+__all__ = ["place_batch", "place_distances_batch", "intervals_batch", "place_rows", "BATCH_COLUMNS", "intervals_kernel",
+           "place_rows_kernel"]
 
 
 def place_batch(iv: Interval, actions: np.ndarray, p2=None):
@@ -198,14 +199,15 @@ def intervals_batch(section: int, P1: np.ndarray, P2: np.ndarray, L: float, l2: 
         (K, 19) float: per state the :data:`BATCH_COLUMNS` (the interval's bends and psi bounds, its frame's
         axes, Q, cos A, sin A, and P1); equal to the Interval's fields where ``ok``, unspecified elsewhere.
     """
-    return _intervals_kernel(section, np.ascontiguousarray(P1, dtype=np.float64),
+    return intervals_kernel(section, np.ascontiguousarray(P1, dtype=np.float64),
                              np.ascontiguousarray(P2, dtype=np.float64), L, theta_max, lO_min, lO_max, l1)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _intervals_kernel(section, P1, P2, L, theta_max, lO_min, lO_max, l1):
+def intervals_kernel(section, P1, P2, L, theta_max, lO_min, lO_max, l1):
     """:func:`placement_frame` and :func:`section_interval`'s numbers (gsj_env.geometry.frame_numbers,
-    interval_numbers), row by row (the table of :func:`intervals_batch`)."""
+    interval_numbers), row by row: :func:`intervals_batch` without its conversions (contiguous float64
+    (K, 3) arrays), callable from other compiled code."""
     K = P1.shape[0]
     ok = np.zeros(K, np.bool_)
     out = np.zeros((K, 19))
@@ -243,12 +245,14 @@ def place_rows(section: int, table: np.ndarray, actions: np.ndarray, L: float, l
     numpy.ndarray
         (B, M, 3) joints O_i.
     """
-    return _rows_kernel(section == 1, np.ascontiguousarray(table, dtype=np.float64),
+    return place_rows_kernel(section == 1, np.ascontiguousarray(table, dtype=np.float64),
                         np.ascontiguousarray(actions, dtype=np.float64), L, l2)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _rows_kernel(first, table, actions, L, l2):
+def place_rows_kernel(first, table, actions, L, l2):
+    """:func:`place_rows` without its conversions (``first``: section == 1; contiguous float64 arrays),
+    callable from other compiled code."""
     B, M = actions.shape[0], actions.shape[1]
     out = np.empty((B, M, 3))
     for b in range(B):

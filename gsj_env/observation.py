@@ -39,10 +39,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from typing import NamedTuple
+
 from gymnasium import spaces
 from numba import njit
 
-__all__ = ["ReachObservation", "ArmObservation", "fan_directions", "OBS_VERSION", "LAYOUTS", "layout"]
+__all__ = ["ReachObservation", "ArmObservation", "fan_directions", "OBS_VERSION", "LAYOUTS", "layout", "Packed",
+           "observe_packed", "hits_into"]
 
 #: version of the observation layout the environments build by default (and of the action mapping it goes
 #: with): a model trained on one version is not valid for another. 1: :class:`ReachObservation` (58 values
@@ -132,6 +135,15 @@ class ReachObservation:
         numpy.ndarray
         """
         return _ended(obs, self.blocks, "section")
+
+    def packed(self) -> "Packed":
+        """This layout's numbers for compiled code (:func:`observe_packed`): per section L = l_{i+1}, the bend
+        cone of UJ i+2 and l_1 + ... + l_{i+1}, as :meth:`build` passes them."""
+        c = self.consts
+        P = np.zeros((self.n - 1, 13))
+        for sec in range(1, self.n - 1):
+            P[sec, :3] = c.lengths[sec], c.max_bend[sec + 1], c.prefix_reach[sec + 1]
+        return Packed(1, self._inv_r, P, self._dirs_a, self._dirs_b, self.low, self.high, self._rays.start)
 
     def build(self, problem, section: int, rows, iv=None, done: bool = False) -> np.ndarray:
         """The observation before placing ``section``.
@@ -421,6 +433,15 @@ class ArmObservation:
                c.inscribed[0], abs(math.atan2(cs[1], cs[0])))
         return L, r_left, tmax, np.array(arm, dtype=np.float64)
 
+    def packed(self) -> "Packed":
+        """This layout's numbers for compiled code (:func:`observe_packed`): per section L, R_i, the bend cone
+        of UJ i+2 and the ``arm`` block (class doc), as :meth:`build` passes them."""
+        P = np.zeros((self.n - 1, 13))
+        for sec, (L, r_left, tmax, arm) in self._sections.items():
+            P[sec, :3] = L, r_left, tmax
+            P[sec, 3:] = arm
+        return Packed(2, self._inv_r, P, self._dirs, np.zeros((0, 3)), self.low, self.high, self._rays.start)
+
     def ended(self, obs: np.ndarray) -> np.ndarray:
         """A copy of ``obs`` as an ended episode shows it: the progress and interval blocks 0, the rays 1.
 
@@ -577,6 +598,49 @@ def _arm_many(R, sec, n, ok, table, pnx, pny, pnz, anx, any_, anz, inv_r, L, r_l
         origins[b * F:(b + 1) * F] = org
         ends[b * F:(b + 1) * F] = end
     return obs, origins, ends
+
+
+class Packed(NamedTuple):
+    """A layout's numbers for compiled code (``ReachObservation.packed``, ``ArmObservation.packed``): the
+    arguments of :func:`observe_packed` and :func:`hits_into` that depend on the chain only."""
+
+    kind: int                #: the layout's version (1 or 2)
+    inv_r: float             #: 1 / the chain's reach
+    P: np.ndarray            #: (n-1, 13) per section (row i) the numbers its build passes, row 0 unused
+    dirs_a: np.ndarray       #: (F_A, 3) fan A's directions
+    dirs_b: np.ndarray       #: (F_B, 3) fan B's (layout 1; empty for 2)
+    low: np.ndarray          #: (size,) float32 bounds
+    high: np.ndarray
+    rays: int                #: where the rays block starts
+
+
+@njit(**_JIT)
+def observe_packed(kind, R, sec, n, ok, t, pn, an, inv_r, P, dirs_a, dirs_b, low, high):
+    """The observation before placing ``sec`` (not ended) from a layout's :class:`Packed` numbers: the
+    layout's own kernel (the numbers of its ``build``), every block but the rays' hits, and the rays'
+    origins and ends; ``t`` is the section's row of ``gsj_env.geometry_batch.intervals_batch``'s table,
+    ``ok`` its flag, ``pn``, ``an`` the target's p_n and a_n. Write the hits with :func:`hits_into`."""
+    p = P[sec]
+    if kind == 1:
+        return _reach_kernel(R, sec, sec, False, n, ok, t[0], t[1], t[4], t[5], t[6], t[7], t[8], t[9], t[10], t[11],
+                             t[12], t[13], t[14], t[15], pn[0], pn[1], pn[2], an[0], an[1], an[2], inv_r, p[0], p[1],
+                             p[2], dirs_a, dirs_b, low, high)
+    return _arm_kernel(R, sec, False, n, ok, t[0], t[1], t[4], t[5], t[6], t[7], t[8], t[9], t[10], t[11], t[12],
+                       t[13], t[14], t[15], pn[0], pn[1], pn[2], an[0], an[1], an[2], inv_r, p[0], p[1], p[2],
+                       p[3:], dirs_a, low, high)
+
+
+@njit(**_JIT)
+def hits_into(obs, k, hits, low, high):
+    """The rays block from obs[k] on: the hit fractions as float32, clipped to [low, high] as the builds'
+    ``np.minimum(np.maximum(h, low), high)`` (the same float32s)."""
+    for j in range(hits.shape[0]):
+        h = np.float32(hits[j])
+        if h < low[k + j]:
+            h = low[k + j]
+        if h > high[k + j]:
+            h = high[k + j]
+        obs[k + j] = h
 
 
 #: observation version -> layout class

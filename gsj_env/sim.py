@@ -55,7 +55,7 @@ import pybullet as pb
 
 from gsj_core import Chain
 
-from .boxes import boxes_clearance, boxes_rays, capsule_axis, length_windows, link_length, pack_boxes, segments_clearance
+from .boxes import BoxWalls, boxes_clearance, boxes_rays, capsule_axis, length_windows, link_length, pack_boxes, segments_clearance
 from .geometry import link_quaternion
 from .meshbvh import MESH_TOL, build_bvh, bvh_clearance, merge_meshes
 from .meshrays import bvh_rays
@@ -402,6 +402,16 @@ class Sim:
             raise ValueError(f"slot: expected a loaded world's slot in [0, {len(slots) - 1}], got {slot!r}"
                              if slots else f"slot: no world is loaded (got {slot!r})")
         self._active = slots[slot]
+
+    def box_walls(self, slot: int) -> BoxWalls | None:
+        """World ``slot``'s walls for compiled code when they are boxes only (the compiled path of
+        :meth:`segments_clearance` and :meth:`rays`: the same numbers), else None (meshes, a URDF, no walls).
+        Queries and rays made on them are counted by the caller in ``query_count`` and ``ray_count``."""
+        self.activate(slot)
+        s = self._active
+        if s.bodies or s.mesh is not None or s.boxes is None or s.ray_tree is not None or s.pybullet_rays:
+            return None
+        return BoxWalls(s.boxes, self._windows, self._window_lengths, self._radius, self.margin, s.ray_boxes)
 
     @property
     def active_slot(self) -> int | None:

@@ -2,8 +2,8 @@
 
 Section i = n-2 .. 1: the observation the environment would give in that state (``problem.observe``'s
 numbers), goes through the policy network's mean head (no sampling), the action is clipped to [-1, 1]^3
-and placed as ``problem.place`` places it (both through the compiled calls for one state:
-:func:`agents.observer.policy_joint`). The joint box can be checked only once the arm
+and placed as ``problem.place`` places it (:func:`agents.planners.rollout.policy_rollout`: one compiled
+call per section besides the network where the walls are boxes only). The joint box can be checked only once the arm
 is complete (the last section fixes the first joints' angles): where that arm is outside it, it is moved
 into the box by kinematics alone (:mod:`agents.planners.box_repair`): the last bend replaced by the nearest
 of ``repair`` bends per branch whose arm is inside (the policy's branch first; the same candidates as
@@ -25,9 +25,10 @@ import numpy as np
 from gsj_env import Problem
 
 from ..model import ModelSet
-from ..observer import policy_joint, warm_up
+from ..observer import warm_up
 from .base import Planner, Proposal, Walk, int_option
 from .box_repair import backtrack_into_box, last_bends_in_box
+from .rollout import policy_rollout
 from .options import Option
 
 __all__ = ["PolicyPlanner", "make", "OPTIONS", "REPAIR", "BACKTRACK"]
@@ -99,15 +100,12 @@ class PolicyPlanner(Planner):
     def propose(self, problem: Problem, rng: np.random.Generator) -> Proposal:
         """The policy's arm, moved into the joint box when ``repair`` (module doc; ``rng`` is not used: the
         rollout is deterministic)."""
-        J = problem.start()
         info = {"box_repaired": False, "backtracked": None}
-        steps = []                                     # (J before the section, action) per section
-        for section in problem.sections:
-            a, joint = policy_joint(problem, self.observer, self.policy, section, J)
-            if joint is None:
-                return Proposal(None, reason=f"dead end at section {section}", dead_end=True, info=info)
-            steps.append((J, a))
-            J = problem.with_joint(J, section, joint)
+        run = policy_rollout(problem, self.observer, self.policy)
+        if run.end == "dead_end":
+            return Proposal(None, reason=f"dead end at section {run.section}", dead_end=True, info=info)
+        J, steps = run.joints, run.steps               # (J before the section, action) per section
+        a = steps[-1][1]
         if self.repair and not Walk.within_limits_many(problem, J[None])[0]:
             before = steps[-1][0]
             cand = last_bends_in_box(problem, before, a, self.repair)

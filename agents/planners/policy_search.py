@@ -74,10 +74,11 @@ from gsj_env.geometry_batch import place_rows
 from gsj_env.sim import COLLIDES_MARGIN, COLLISION_TOL
 
 from ..model import ModelSet, multi_arm
-from ..observer import policy_joint, warm_up
+from ..observer import warm_up
 from .base import Planner, Proposal, Walk, float_option, int_option
 from .box_repair import last_bends_in_box
 from .oracle import OraclePlanner
+from .rollout import policy_rollout
 from .options import Option, bool_option
 
 __all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS", "unique_rows"]
@@ -253,17 +254,13 @@ class PolicySearchPlanner(Planner):
         Returns (J or None, ok, last): ``last`` = (the arm without O_1, the policy's action at section 1)
         when every link placed before the last section is collision-free and the last section is not a dead
         end (where a repair can start), else None."""
-        J = problem.start()
-        for section in problem.sections:
-            action, joint = policy_joint(problem, self.observer, self.policy, section, J)
-            if joint is None:
-                return None, False, None
-            before, J = J, problem.with_joint(J, section, joint)
-            if section == 1 and not Walk.within_limits_many(problem, J[None])[0]:
-                return None, False, (before, action)          # the joint box first: no query for this arm
-            if Walk.candidate_collides(problem, section, joint[None], J)[0]:
-                return None, False, ((before, action) if section == 1 else None)
-        return J, True, None
+        run = policy_rollout(problem, self.observer, self.policy, check=True)
+        if run.end == "complete":
+            return run.joints, True, None
+        if run.end == "dead_end":
+            return None, False, None
+        last = run.steps[-1]                   # (the arm without O_section, the policy's action there)
+        return None, False, (last if run.end == "outside_box" or run.section == 1 else None)
 
     def _repair_last(self, problem, J, action, info):
         """The repair of step 1 (module doc): a complete arm or None."""

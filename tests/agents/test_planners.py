@@ -353,6 +353,10 @@ def test_searches_never_settle_on_a_graze(small_suite, monkeypatch, spec):
         pytest.importorskip("stable_baselines3")
     planner = make_planner(spec, **({"budget": 300} if spec != "policy-search" else {}))
     with Problem(small_suite[0]) as prob:
+        # the policy's compiled walk (gsj_env.box_walk) queries the boxes' kernels itself, not the Problem
+        # methods patched below: without it the planner asks them (tests/env/test_box_walk.py checks the
+        # walk's collision test against the clearances)
+        monkeypatch.setattr(prob.sim, "box_walls", lambda slot: None)
         assert planner.plan(prob, seed=0).success           # the world is solvable as it is
         asked = []
 
