@@ -9,9 +9,11 @@ import numpy as np
 
 import gsj_env
 from gsj_env import Problem
+from gsj_core.kernels import angles_batch, chain_params
 from gsj_env.box_walk import BoxWalk
 from gsj_env.geometry_batch import place_rows
 from gsj_env.observation import LAYOUTS, layout
+from gsj_env.sim import COLLIDES_MARGIN
 
 __all__ = ["Observer", "policy_joint", "warm_up"]
 
@@ -151,10 +153,11 @@ def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:
     """One-time per-world set-up outside a decision's clock and counters.
 
     gsj_env builds its ray-casting mesh lazily at the first ray, and numba loads a compiled kernel at its
-    first call in a process (the compiled walk's too, :meth:`Observer.walk`); :meth:`agents.planners.base.Planner.plan` calls ``check_problem`` (which calls
-    this) before it starts the clock. One observation of the start state, and the same through
-    :meth:`Observer.many` when ``many``. The Problem's ``query_count`` and ``ray_count`` are restored, so
-    the decision's counts are its own.
+    first call in a process; :meth:`agents.planners.base.Planner.plan` calls ``check_problem`` (which calls
+    this) before it starts the clock. One observation of the start state; with ``many`` the same through
+    :meth:`Observer.many`, and one call of each the searches make (the links' queries, a placement, the
+    joint box's angles); the compiled walk's kernels (:meth:`Observer.walk`). The Problem's ``query_count``
+    and ``ray_count`` are restored, so the decision's counts are its own.
 
     Parameters
     ----------
@@ -162,7 +165,7 @@ def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:
     observer : Observer
     many : bool, default False
         Also the batched calls (:meth:`Observer.many`, ``ChainConstants.intervals_many``,
-        ``gsj_env.geometry_batch.place_rows``) of the planners that use them.
+        ``gsj_env.geometry_batch.place_rows``) and the queries of the planners that search.
     """
     q, r = problem.query_count, problem.ray_count
     J = problem.start()
@@ -172,6 +175,14 @@ def warm_up(problem: Problem, observer: Observer, many: bool = False) -> None:
         ok, table = problem.consts.intervals_many(s, J[None, s + 1], J[None, s + 2])
         observer.many(problem, s, J[None], (ok, table))
         place_rows(s, table[ok], np.zeros((int(ok.sum()), 1, 3)), 1.0, 1.0)
+        # the searches' own calls: the links' queries (bounded, unbounded, one), a placement, the joint box
+        a, b = np.zeros((1, 3)), J[None, s + 1]
+        problem.links_clearance(a, b, bound=COLLIDES_MARGIN)
+        problem.links_clearance(a, b)
+        problem.link_clearance(a[0], b[0])
+        problem.place_many(s, J, np.zeros((1, 3)))
+        full = np.where(np.isnan(J), 0.0, J)[None]
+        angles_batch(chain_params(problem.chain), full, np.empty((1, problem.chain.n)), np.empty((1, problem.chain.n)))
     walk = observer.walk(problem)
     if walk is not None:                       # its kernels (each branch of a step is compiled with it)
         _, ok, row = walk.observe(s, J)
