@@ -13,6 +13,14 @@
    :data:`REPAIR_BATCH` at a time (2 queries each), the first collision-free one (clearance above gsj_env's
    ``COLLISION_TOL``, as the verification demands) being the answer. ``repair=0``
    turns this off.
+   **Detours.** If that arm collided at an earlier section (i > 1), the joint of that section is chosen
+   again near the policy's action: its flipped branch and ``detour_draws`` draws from the policy's
+   Gaussian about it (as the beam draws, below) are placed and their links checked in one batch, the
+   clearest collision-free one whose next section can be placed is kept, and the policy's arm goes on
+   from there (checked as before; a detour ending at the last section gets the repair), up to ``detours``
+   times. The detours draw from a generator spawned from the planner's ``rng`` (``Generator.spawn``), so
+   the beam after a failed detour draws the same numbers as without detours: a detour can only add
+   solved targets (it moves a target's answer only where it found one). ``detours=0`` turns it off.
 2. **Beam.** Otherwise, sections i = n-2 .. 1 are placed breadth-first. Every partial arm of the beam
    (``beam`` of them, starting from the empty one) is observed (rays only, no collision query), and the
    policy proposes ``samples + 1`` actions: its mean and draws from its own Gaussian (standard deviation
@@ -53,7 +61,9 @@ verification's own test, everywhere in the search. The defaults (``beam=16``, ``
 ``rounds=4``, ``repair=32``; for ``strategy=dfs`` ``beam=4``, ``samples=16``, ``budget=5000``: see
 :data:`STRATEGY_DEFAULTS`) were chosen on the first 300 worlds of the hard family's validation split,
 never on a test suite (docs/training.md, "Tuning policy-search"), for the paper's arm and its policy.
-``value_weight=0.01`` and ``oracle_budget=0`` (no oracle) likewise.
+``value_weight=0.01`` and ``oracle_budget=0`` (no oracle) likewise. ``detours=3`` and
+``detour_draws=24`` (every model) on the validation worlds of the 8- and 12-joint arms and the hard
+validation worlds of the paper's arm (docs/training.md, "Detours of the policy's arm").
 While a multi-arm model serves the problem (another arm than the paper's, without ``model=``), ``beam``,
 ``samples``, ``value_weight`` and ``oracle_budget`` not given default to :data:`MULTI_ARM_DEFAULTS`
 (``beam=4``, ``samples=1``, ``value_weight=0``, ``oracle_budget=150``), chosen on the validation worlds
@@ -81,7 +91,8 @@ from .oracle import OraclePlanner
 from .rollout import policy_rollout
 from .options import Option, bool_option
 
-__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS", "unique_rows"]
+__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS", "unique_rows", "DETOURS",
+           "DETOUR_DRAWS"]
 
 #: ``beam``, ``samples``, ``value_weight`` and ``oracle_budget`` when not given, per strategy (chosen on
 #: hard validation worlds, docs/training.md): the beam search wants many partial arms and few draws each;
@@ -97,6 +108,12 @@ STRATEGY_DEFAULTS = {"beam": {"beam": 16, "samples": 3, "value_weight": 0.01, "o
 #: are cheap (step 4 of the module doc)
 MULTI_ARM_DEFAULTS = {"beam": {"beam": 4, "samples": 1, "value_weight": 0.0, "oracle_budget": 150},
                       "dfs": STRATEGY_DEFAULTS["dfs"]}
+
+#: ``detours`` and ``detour_draws`` (module doc, step 1), chosen on validation worlds (docs/training.md,
+#: "Detours of the policy's arm"): on the 8- and 12-joint arms' about 30% / 12% less time, on the paper's
+#: arm's hard ones 6%, the same success
+DETOURS = 3
+DETOUR_DRAWS = 24
 
 #: candidates of the repair checked per batch (2 queries each): the nearest to the policy's bend come
 #: first and usually clear, so small batches waste few queries
@@ -166,6 +183,10 @@ class PolicySearchPlanner(Planner):
     oracle_budget : int, optional
         Queries of the oracle's search after the first failed round, doubled after each (0: none; module
         doc, step 4); default 0, or as ``beam``.
+    detours : int, default :data:`DETOURS`
+        Detours of the policy's arm at most (module doc, step 1; 0: none).
+    detour_draws : int, default :data:`DETOUR_DRAWS`
+        Draws from the policy's Gaussian per detour (besides the flipped branch).
 
     Raises
     ------
@@ -181,7 +202,8 @@ class PolicySearchPlanner(Planner):
     def __init__(self, model: str | None = None, beam: int | None = None, samples: int | None = None,
                  spread: float = 1.0, min_std: float = 0.15, rounds: int = 4, cap: float = 0.1,
                  limit_weight: float = 0.5, value_weight: float | None = None, policy_first: bool = True,
-                 strategy: str = "beam", budget: int = 5000, repair: int = 32, oracle_budget: int | None = None):
+                 strategy: str = "beam", budget: int = 5000, repair: int = 32, oracle_budget: int | None = None,
+                 detours: int = DETOURS, detour_draws: int = DETOUR_DRAWS):
         if strategy not in STRATEGY_DEFAULTS:
             raise ValueError(f"strategy: expected 'beam' or 'dfs', got {strategy!r}")
         self.strategy = strategy
@@ -200,6 +222,8 @@ class PolicySearchPlanner(Planner):
         self.policy_first = bool_option("policy_first", policy_first)
         self.budget = int_option("budget", budget)
         self.repair = int_option("repair", repair, minimum=0)
+        self.detours = int_option("detours", detours, minimum=0)
+        self.detour_draws = int_option("detour_draws", detour_draws)
 
     def options(self) -> dict:
         """The planner's settings (every constructor option, the model's path)."""
@@ -207,7 +231,8 @@ class PolicySearchPlanner(Planner):
                 "min_std": self.min_std, "rounds": self.rounds, "cap": self.cap,
                 "limit_weight": self.limit_weight, "value_weight": self.value_weight,
                 "policy_first": self.policy_first, "strategy": self.strategy, "budget": self.budget,
-                "repair": self.repair, "oracle_budget": self.oracle_budget}
+                "repair": self.repair, "oracle_budget": self.oracle_budget, "detours": self.detours,
+                "detour_draws": self.detour_draws}
 
     def check_problem(self, problem) -> None:
         """Refuse a problem the model was not trained for, then warm the problem up outside the clock.
@@ -248,13 +273,47 @@ class PolicySearchPlanner(Planner):
         x, y, z = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
         return np.arctan2(np.sqrt(x * x + y * y + z * z), (u * v).sum(axis=-1))
 
-    def _policy_arm(self, problem):
+    def _detour(self, problem, rng, section, J, action, info):
+        """A collision-free joint for ``section`` near the policy's ``action`` (which collided): ``detour_draws``
+        draws from the policy's Gaussian about it and its flipped branch, the clearest that leaves the
+        next section placeable; None if none is."""
+        consts = problem.consts
+        ok, table = consts.intervals_many(section, J[None, section + 1], J[None, section + 2])
+        if not ok[0]:
+            return None
+        std = np.maximum(self.policy.std * self.spread, self.min_std)
+        flip = action.copy()
+        flip[2] = -np.sign(action[2]) * max(abs(action[2]), 0.5)
+        acts = np.clip(np.concatenate([flip[None], action + std * rng.standard_normal((self.detour_draws, 3))]), -1.0, 1.0)
+        cand = place_rows(section, table, acts[None], consts.lengths[section], consts.lengths[section + 1])[0]
+        info["candidates"] += len(cand)
+        c = Walk.candidate_clearance(problem, section, cand, J, bound=max(self.cap, COLLIDES_MARGIN))
+        free = c > COLLISION_TOL
+        if section > 1:
+            free &= consts.sections_ok(section - 1, cand, np.repeat(J[None, section + 1], len(cand), axis=0))
+        if not free.any():
+            return None
+        return cand[int(np.argmax(np.where(free, c, -np.inf)))]
+
+    def _policy_arm(self, problem, rng, info):
         """The deterministic policy's arm, each new link checked as it is placed (one query per link; the
         complete arm's joint box before the last section's queries, which an arm outside it does not get).
         Returns (J or None, ok, last): ``last`` = (the arm without O_1, the policy's action at section 1)
         when every link placed before the last section is collision-free and the last section is not a dead
         end (where a repair can start), else None."""
         run = policy_rollout(problem, self.observer, self.policy, check=True)
+        own = None
+        for _ in range(self.detours):
+            if run.end != "collides" or run.section == 1:
+                break
+            before, action = run.steps[-1]
+            own = rng.spawn(1)[0] if own is None else own
+            joint = self._detour(problem, own, run.section, before, action, info)
+            if joint is None:
+                break
+            info["detours"] += 1
+            run = policy_rollout(problem, self.observer, self.policy, check=True,
+                                 start=(problem.with_joint(before, run.section, joint), run.section - 1))
         if run.end == "complete":
             return run.joints, True, None
         if run.end == "dead_end":
@@ -277,9 +336,9 @@ class PolicySearchPlanner(Planner):
     def propose(self, problem, rng: np.random.Generator) -> Proposal:
         """Policy first, repair, then the beam or depth-first search (module doc; see :meth:`Planner.propose`)."""
         info = {"policy_arm": False, "repaired": False, "rounds": 0, "candidates": 0, "oracle_runs": 0,
-                "oracle_solved": False, "beam_repaired": False}
+                "oracle_solved": False, "beam_repaired": False, "detours": 0}
         if self.policy_first:
-            J, ok, last = self._policy_arm(problem)
+            J, ok, last = self._policy_arm(problem, rng, info)
             if ok:
                 info["policy_arm"] = True
                 return Proposal(J, attempts=1, info=info)
@@ -451,7 +510,8 @@ class PolicySearchPlanner(Planner):
 def make(model: str | None = None, beam: int | None = None, samples: int | None = None, spread: float = 1.0,
          min_std: float = 0.15, rounds: int = 4, cap: float = 0.1, limit_weight: float = 0.5,
          value_weight: float | None = None, policy_first: bool = True, strategy: str = "beam", budget: int = 5000,
-         repair: int = 32, oracle_budget: int | None = None) -> PolicySearchPlanner:
+         repair: int = 32, oracle_budget: int | None = None, detours: int = DETOURS,
+         detour_draws: int = DETOUR_DRAWS) -> PolicySearchPlanner:
     """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``).
 
     Parameters
@@ -485,6 +545,10 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
     oracle_budget : int, optional
         Queries of the oracle's search after the first failed round, doubled after each (0: none; module
         doc, step 4); default 0, or as ``beam``.
+    detours : int, default :data:`DETOURS`
+        Detours of the policy's arm at most (module doc, step 1; 0: none).
+    detour_draws : int, default :data:`DETOUR_DRAWS`
+        Draws from the policy's Gaussian per detour (besides the flipped branch).
 
     Returns
     -------
@@ -493,7 +557,7 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
     return PolicySearchPlanner(model=model, beam=beam, samples=samples, spread=spread, min_std=min_std,
                                rounds=rounds, cap=cap, limit_weight=limit_weight, value_weight=value_weight,
                                policy_first=policy_first, strategy=strategy, budget=budget, repair=repair,
-                               oracle_budget=oracle_budget)
+                               oracle_budget=oracle_budget, detours=detours, detour_draws=detour_draws)
 
 
 #: the options of :func:`make`, checked by :func:`agents.planners.make_planner` (:mod:`agents.planners.options`)
@@ -503,4 +567,5 @@ OPTIONS = {
     "min_std": Option("float", low=0.0), "rounds": Option("int", low=1), "cap": Option("float", low=0.0, strict=True),
     "limit_weight": Option("float", low=0.0), "value_weight": Option("float", low=0.0, none_ok=True),
     "policy_first": Option("bool"), "strategy": Option("choice", choices=("beam", "dfs")),
-    "budget": Option("int", low=1), "repair": Option("int", low=0), "oracle_budget": Option("int", low=0, none_ok=True)}
+    "budget": Option("int", low=1), "repair": Option("int", low=0), "oracle_budget": Option("int", low=0, none_ok=True),
+    "detours": Option("int", low=0), "detour_draws": Option("int", low=1)}

@@ -43,7 +43,8 @@ class Rollout(NamedTuple):
     section: int
 
 
-def policy_rollout(problem, observer, policy, check: bool = False, compiled: bool = True) -> Rollout:
+def policy_rollout(problem, observer, policy, check: bool = False, compiled: bool = True,
+                   start: tuple | None = None) -> Rollout:
     """The deterministic policy's arm (module doc).
 
     Parameters
@@ -57,16 +58,23 @@ def policy_rollout(problem, observer, policy, check: bool = False, compiled: boo
     compiled : bool, default True
         Use the compiled walk where the world has one (False: the Problem's calls everywhere; the same
         answers, slower).
+    start : tuple, optional
+        (J, section): continue from the joints J, whose sections above ``section`` are placed (default
+        the Problem's start, from its first section).
 
     Returns
     -------
     Rollout
     """
+    sections = problem.sections
+    if start is None:
+        J = problem.start()
+    else:
+        J, first = start
+        sections = sections[sections.index(first):]
     walk = observer.walk(problem) if compiled else None
     if walk is None:
-        return _rollout_calls(problem, observer, policy, check)
-    sections = problem.sections
-    J = problem.start()
+        return _rollout_calls(problem, observer, policy, check, J, sections)
     obs, ok, row = walk.observe(sections[0], J)
     steps = []
     for section in sections:
@@ -80,11 +88,10 @@ def policy_rollout(problem, observer, policy, check: bool = False, compiled: boo
     return Rollout(J, steps, "complete", 1)
 
 
-def _rollout_calls(problem, observer, policy, check):
+def _rollout_calls(problem, observer, policy, check, J, sections):
     """:func:`policy_rollout` through the Problem's calls (any world)."""
-    J = problem.start()
     steps = []
-    for section in problem.sections:
+    for section in sections:
         action, joint = policy_joint(problem, observer, policy, section, J)
         steps.append((J, action))
         if joint is None:

@@ -453,3 +453,30 @@ def test_model_set_gives_each_problem_the_first_model_that_fits(tmp_path, monkey
         with pytest.raises(ModelMismatch, match="n = 5 joints"):
             P.ModelSet(paths[0]).pick(p8)
         assert P.ModelSet(paths[1]).pick(p5)[0] == paths[1]
+
+
+def test_policy_search_detours_only_add_solved_targets():
+    """Step 1's detours on the 200 validation worlds of the 8-joint arm: some targets are solved by a detour of the
+    policy's arm (verified by the plan like every answer), none is lost, and where the beam gave the answer
+    with and without detours it is the same answer (the detours draw from their own generator)."""
+    from gsj_core import Chain
+    from gsj_env import Problem, worlds
+    from agents.planners import make_planner
+
+    if len(P.shipped_model_paths()) < 2:
+        pytest.skip("no shipped multi-arm model")
+    snake8 = Chain.from_file(os.path.join(os.path.dirname(__file__), "..", "..", "examples", "arms", "snake8.json"))
+    on, off = make_planner("policy-search"), make_planner("policy-search", detours=0)
+    assert on.detours > 0
+    detoured = same_beam = 0
+    for world in worlds.suite("validation", chain=snake8):
+        with Problem(world, snake8) as prob:
+            a, b = on.plan(prob, seed=3), off.plan(prob, seed=3)
+        assert a.success >= b.success and b.info["detours"] == 0
+        if a.info["detours"] and a.success and not a.info["rounds"]:
+            detoured += 1
+        if a.info["rounds"] and b.info["rounds"]:
+            same_beam += 1
+            np.testing.assert_array_equal(a.joints, b.joints)
+            assert a.info["rounds"] == b.info["rounds"]
+    assert detoured >= 5 and same_beam >= 5, (detoured, same_beam)

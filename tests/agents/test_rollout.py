@@ -62,3 +62,25 @@ def test_mesh_world_takes_the_calls(tmp_path, pipe_kit):
         assert observer.walk(problem) is None
         run = policy_rollout(problem, observer, policy, check=True)
         assert run.end in ENDS and len(run.steps) >= 1
+
+
+def test_rollout_continues_from_a_partial_arm():
+    """``start=(J, section)`` continues a rollout: from any state of a complete rollout the same remaining
+    steps and the same arm, compiled and through the calls."""
+    chain = Chain.from_dict(SNAKE8)
+    models = ModelSet(None)
+    checked = 0
+    for index in range(12):
+        with Problem(generate("train", index, "heldout", chain), chain) as problem:
+            _, policy, observer = models.pick(problem)
+            run = policy_rollout(problem, observer, policy)
+            if run.end != "complete":
+                continue
+            for k in (1, 3, len(run.steps) - 1):
+                J, _ = run.steps[k]
+                for compiled in (True, False):
+                    tail = policy_rollout(problem, observer, policy, compiled=compiled,
+                                          start=(J, problem.sections[k]))
+                    _same(tail, run._replace(steps=run.steps[k:]))
+                    checked += 1
+    assert checked >= 12
