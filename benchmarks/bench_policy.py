@@ -1,8 +1,10 @@
-"""Decision time of the learned policy (not a test): numpy MLP vs torch for one observation, and the
-``policy`` planner's time per target (observation rays + last-link query + MLP + placement) on held-out
-targets.
+"""Decision time of the learned policy (not a test): numpy MLP vs torch for one observation, one section of
+the policy's compiled arm taken apart (the network, its hidden layers in float64 and, for comparison, in
+float32, the 256 x 256 product alone, the compiled step with its checks, the compiled observation), and
+the ``policy`` planner's time per target on held-out targets.
 
     .venv/bin/python benchmarks/bench_policy.py [--model agents/models/tunnelreach_ppo.zip] [--targets 50]
+    .venv/bin/python benchmarks/bench_policy.py --model agents/models/tunnelreach_ppo_arms.zip --arm examples/arms/snake8.json
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ def main(argv=None) -> int:
     ap.add_argument("--model", default=None)
     ap.add_argument("--targets", type=int, default=50)
     ap.add_argument("--calls", type=int, default=2000)
+    ap.add_argument("--arm", default=None, help="an arm file (default the paper's arm)")
     args = ap.parse_args(argv)
 
     import torch
@@ -48,14 +51,21 @@ def main(argv=None) -> int:
     print(f"  torch (no_grad){t_th:8.1f} us/call")
     print(f"  SB3 predict    {t_sb3:8.1f} us/call")
 
+    from gsj_core import Chain
     from gsj_env import Problem, worlds
 
+    from agents.evaluate import one_blas_thread
     from agents.planners import make_planner
+
+    chain = Chain.from_file(args.arm) if args.arm else None
+    suite = worlds.suite("heldout", chain=chain)
+    with one_blas_thread(), Problem(suite[0], chain) as prob:
+        section_parts(make_planner("policy", model=path), prob, args.calls)
 
     planner = make_planner("policy", model=path)
     ms, ok = [], 0
-    for w in worlds.suite("heldout")[: args.targets]:
-        with Problem(w) as prob:
+    for w in suite[: args.targets]:
+        with Problem(w, chain) as prob:
             planner.plan(prob, seed=0)            # warm (tip clearance, probe)
             r = planner.plan(prob, seed=0)
             ms.append(r.solve_ms)
@@ -64,6 +74,48 @@ def main(argv=None) -> int:
     print(f"policy planner on {len(ms)} heldout targets: success {ok / len(ms):.0%}, decision "
           f"mean {ms.mean():.3f} ms, median {np.median(ms):.3f} ms, max {ms.max():.3f} ms per target")
     return 0
+
+
+def _per_call(fn, calls: int) -> float:
+    """Mean microseconds of ``fn()`` over ``calls`` calls (after one)."""
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        fn()
+    return (time.perf_counter() - t0) / calls * 1e6
+
+
+def section_parts(planner, prob, calls: int) -> None:
+    """Print one section of the policy's compiled arm taken apart, on the first section of ``prob``."""
+    planner.check_problem(prob)
+    pol, walk = planner.policy, planner.observer.walk(prob)
+    if walk is None:
+        print("(this world has no compiled walk: its walls are not boxes only)")
+        return
+    J, s = prob.start(), prob.sections[0]
+    obs, ok, row = walk.observe(s, J)
+    x = obs.astype(np.float64)
+    a = pol.act(x)
+    hidden = [(W.T.copy(), b) for W, b in pol.pi]
+    hidden32 = [(W.astype(np.float32), b.astype(np.float32)) for W, b in hidden]
+    x32 = x.astype(np.float32)
+
+    def layers(params, v):
+        for W, b in params:
+            v = np.tanh(v @ W + b)
+        return v
+
+    h = layers(hidden[:1], x)
+    big = [W for W, _ in hidden if W.shape[0] == W.shape[1]]
+    parts = {"network (policy.act)": lambda: pol.act(x), "  its hidden layers, float64": lambda: layers(hidden, x),
+             "  the same in float32": lambda: layers(hidden32, x32)}
+    if big:
+        parts[f"  one {big[0].shape[0]} x {big[0].shape[1]} product"] = lambda: h @ big[0]
+    parts["compiled step (placement, checks, next observation)"] = lambda: walk.step(s, J, row, a, collide=True, box=True)
+    parts["  compiled observation alone"] = lambda: walk.observe(s, J)
+    print(f"one section of the policy's compiled arm (n = {prob.chain.n}, section {s}):")
+    for name, fn in parts.items():
+        print(f"  {name:54s} {_per_call(fn, calls):7.1f} us/call")
 
 
 if __name__ == "__main__":

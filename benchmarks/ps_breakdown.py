@@ -1,6 +1,7 @@
-"""Where policy-search's time goes, by how each target was solved (not a test): the policy's own arm, its
-repair, the beam (by rounds; ``o`` when the oracle between rounds solved it, ``r`` when the beam's repair
-did), against the oracle on the same targets in the same run.
+"""Where policy-search's time goes, by how each target was solved (not a test): the policy's own arm (", detoured"
+when a detour of step 1 re-chose one of its sections), its repair, the beam (by rounds; ``o`` when the
+oracle between rounds solved it, ``r`` when the beam's repair did), against the oracle on the same targets
+in the same run.
 
     .venv/bin/python benchmarks/ps_breakdown.py --arm examples/arms/snake8.json [--suite heldout] [--limit 200]
 
@@ -23,10 +24,11 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 def kind(info: dict) -> str:
     """How policy-search solved a target, from its ``info``."""
+    detoured = ", detoured" if info.get("detours") else ""
     if info.get("policy_arm"):
-        return "policy arm"
+        return f"policy arm{detoured}"
     if info.get("repaired"):
-        return "repair"
+        return f"repair{detoured}"
     tag = "o" if info.get("oracle_solved") else ("r" if info.get("beam_repaired") else "")
     return f"beam round {info.get('rounds', 0)}{tag}"
 
