@@ -78,35 +78,19 @@ def test_walk_matches_the_problem(arm, version):
 
 
 def test_only_box_worlds_have_a_walk(tmp_path):
-    """BoxWalk.of is None for a mesh world and a URDF world (their queries are not the boxes' kernels),
-    and a walk for a procedural world."""
+    """BoxWalk.of is None for a mesh world (the same walls as triangles) and a URDF world (their queries
+    are not the boxes' kernels), and a walk for the procedural world itself."""
     from gsj_core import forward
-    from gsj_env.worlds import load_world
+    from gsj_env.worlds import World, load_world
 
     chain = Chain.paper()
     urdf = tmp_path / "walls.urdf"
     urdf.write_text('<?xml version="1.0"?><robot name="w"><link name="b"><collision><origin xyz="0.6 0 2.5"/>'
                     '<geometry><box size="0.2 2 6"/></geometry></collision></link></robot>')
-    tip = forward(chain, np.zeros(5), np.zeros(5))[-1]
-    worlds = {"urdf": load_world(urdf, tip, chain), "boxes": generate("train", 0, "heldout")}
-    obj = tmp_path / "pipe.obj"
-    obj.write_text(_pipe_obj())
-    worlds["mesh"] = load_world(obj, tip, chain)
+    boxes = generate("train", 0, "heldout")
+    worlds = {"urdf": load_world(urdf, forward(chain, np.zeros(5), np.zeros(5))[-1], chain), "boxes": boxes,
+              "mesh": World("mesh", boxes.target, meshes=(boxes.triangles(),))}
     for kind, world in worlds.items():
         with Problem(world, chain) as problem:
             walk = BoxWalk.of(problem, layout(1, problem.consts))
             assert (walk is not None) == (kind == "boxes"), kind
-
-
-def _pipe_obj(radius=0.8, sides=12, length=6.0):
-    """A closed square-ish pipe along z as OBJ text (an open tube, its ends left open)."""
-    lines = []
-    for z in (-1.0, length):
-        for k in range(sides):
-            a = 2 * np.pi * k / sides
-            lines.append(f"v {radius * np.cos(a):.6f} {radius * np.sin(a):.6f} {z:.6f}")
-    for k in range(sides):
-        a, b = k + 1, (k + 1) % sides + 1
-        lines.append(f"f {a} {b} {b + sides}")
-        lines.append(f"f {a} {b + sides} {a + sides}")
-    return "\n".join(lines) + "\n"
