@@ -49,7 +49,7 @@ from .errors import ModelMismatch, UserError
 
 __all__ = ["BUILTIN_SUITES", "WORLD_SUFFIXES", "Suite", "Run", "target_pose", "parse_target", "load_suite",
            "load_user_world", "target_seed", "target_sim", "one_blas_thread", "solve_target", "progress_postfix",
-           "run_suite", "difficulty_of"]
+           "run_suite", "difficulty_of", "thread_sims", "use_sims"]
 
 #: the suite names gsj_env defines (``gsj_env.worlds.SUITES``)
 BUILTIN_SUITES = tuple(gsj_worlds.SUITES)
@@ -483,6 +483,30 @@ class _ThreadSims(threading.local):
 
 
 _SIMS = _ThreadSims()
+
+
+def thread_sims() -> dict:
+    """This thread's Sims (:func:`target_sim`), one per arm, to hand to a thread that solves in its place
+    (:func:`use_sims`).
+
+    Returns
+    -------
+    dict
+    """
+    return _SIMS.by_arm
+
+
+def use_sims(sims: dict) -> None:
+    """Solve this thread's targets in another thread's Sims (its :func:`thread_sims`; that thread must not
+    solve meanwhile): the thread that solves beside parallel workers, while the one that started it only
+    hands out targets, uses its Sims instead of opening a pybullet client of its own (~20 ms and its memory).
+
+    Parameters
+    ----------
+    sims : dict
+        From :func:`thread_sims`.
+    """
+    _SIMS.by_arm = sims
 
 
 def target_sim(chain: Chain) -> Sim:

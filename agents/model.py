@@ -32,6 +32,7 @@ import gsj_env
 from gsj_core import Chain
 from gsj_core.atomic import atomic_path
 from gsj_env import Problem
+from gsj_env.chainconsts import chain_key
 from gsj_env.observation import LAYOUTS
 
 from .errors import ModelMismatch, UserError
@@ -470,11 +471,26 @@ def observation_probe(chain: Chain | None = None, version=gsj_env.OBS_VERSION) -
     ------
     ValueError
         For a chain the paper's world is not defined for (n != 5), or an unknown version.
+
+    Notes
+    -----
+    Computed once per process for each chain and version (:data:`_PROBES`): the probe is a property of
+    this gsj_env's code, so every model loaded later, and every worker forked after it, reuses it instead
+    of building the paper's world and a pybullet client again (~50 ms).
     """
-    world = gsj_env.worlds.paper_world(chain)
-    with Problem(world, chain) as prob:
-        obs = Observer(version)(prob, prob.sections[0], prob.start())
-    return [round(float(x), 4) for x in obs]
+    observer = Observer(version)                 # an unknown version fails here, before the memo
+    key = (chain_key(chain if chain is not None else Chain.paper()), observer.version)
+    probe = _PROBES.get(key)
+    if probe is None:
+        world = gsj_env.worlds.paper_world(chain)
+        with Problem(world, chain) as prob:
+            obs = observer(prob, prob.sections[0], prob.start())
+        probe = _PROBES[key] = [round(float(x), 4) for x in obs]
+    return list(probe)
+
+
+#: :func:`observation_probe`'s results in this process, per (chain, observation version)
+_PROBES: dict = {}
 
 
 def model_obs_version(policy: NumpyPolicy) -> int:

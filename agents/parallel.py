@@ -17,7 +17,10 @@ path, once. The targets are handed out one at a time to whoever is free first: t
 from the start, while the workers or the Ray start: ``here=True``, the default) and each worker once a
 probe says it is built (a worker holds two, one solving and one queued; the targets' costs differ, so a
 fixed split would leave a core idle at the end). ``--workers N`` counts this process: N - 1 processes are
-started. A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set
+started. This process solves in a thread of its own, in the Sims of the thread that called (which only
+hands out targets meanwhile: :func:`agents.evaluate.use_sims`), and a model's observation probe is
+computed once per process (:func:`agents.model.observation_probe`), so that neither this process nor a
+worker forked from it pays a pybullet client or the probe at its first target once this process had them. A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set
 (pictures) each run gets its world from this process' suite.
 
 How local workers start (:func:`default_start_method`): on Linux, while this process runs no other thread
@@ -388,6 +391,8 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
                   start_method, here, pool) -> list:
     from tqdm.auto import tqdm
 
+    from .evaluate import thread_sims
+
     own = None
     spawned = min((workers or 1) - 1 if here else (workers or 1), n)
     if ray is None and pool is None and spawned > 0:                  # started before any thread of ours
@@ -400,7 +405,7 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
         helper = None
         if here:
             helper = threading.Thread(target=sched.solve_here, name="gsj-solve-here", daemon=True,
-                                      args=(suite.worlds, planners, int(seed), chain))
+                                      args=(suite.worlds, planners, int(seed), chain, thread_sims()))
             helper.start()
         try:
             if ray is None and pool is not None:
@@ -484,9 +489,11 @@ class _Scheduler:
         """No more targets handed out (an error, Ctrl-C); the helper ends after its current target."""
         self._halt.set()
 
-    def solve_here(self, worlds, planners, seed: int, chain) -> None:
-        from .evaluate import solve_target
+    def solve_here(self, worlds, planners, seed: int, chain, sims: dict | None = None) -> None:
+        from .evaluate import solve_target, use_sims
 
+        if sims is not None:                 # the starting thread's Sims: it only hands out targets meanwhile
+            use_sims(sims)
         try:
             while True:
                 index = self.take()

@@ -132,6 +132,20 @@ def test_one_worker_is_this_process(serial):
     _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=1, progress=False))
 
 
+def test_the_solving_thread_uses_this_threads_sims(serial):
+    """The thread that solves beside the workers solves in the Sims of the thread that started it (which only
+    hands out targets meanwhile): no pybullet client of its own."""
+    from agents.evaluate import target_sim, thread_sims
+
+    suite, _, one = serial
+    sim = target_sim(suite.worlds[0].arm or one[0].chain)
+    before = dict(thread_sims())
+    q = sim.query_count
+    _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=1, progress=False))
+    assert thread_sims() == before and thread_sims()[next(iter(before))] is sim
+    assert sim.query_count > q                  # the targets were solved in it
+
+
 _SHARED = {}
 
 

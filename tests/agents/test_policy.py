@@ -480,3 +480,17 @@ def test_policy_search_detours_only_add_solved_targets():
             np.testing.assert_array_equal(a.joints, b.joints)
             assert a.info["rounds"] == b.info["rounds"]
     assert detoured >= 5 and same_beam >= 5, (detoured, same_beam)
+
+
+def test_observation_probe_is_computed_once_per_process(monkeypatch):
+    """The probe is a property of this gsj_env's code: the second call (a model loaded later, a forked
+    worker) returns the same numbers without building the paper's world again; each layout its own."""
+    import gsj_env.worlds
+
+    first, other = P.observation_probe(None, 2), P.observation_probe(None, 1)
+    monkeypatch.setattr(gsj_env.worlds, "paper_world", lambda chain=None: pytest.fail("built the world again"))
+    again = P.observation_probe(None, 2)
+    assert again == first and again is not P.observation_probe(None, 2)    # a copy each time
+    assert (len(first), len(other)) == (62, 58) and P.observation_probe(None, 1) == other
+    with pytest.raises(ValueError, match="version"):
+        P.observation_probe(None, 99)
