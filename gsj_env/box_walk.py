@@ -206,10 +206,12 @@ def _step(J, section, row, action, collide, box, n, iv, params, limits, boxes, w
                 return OUTSIDE_BOX, J2, empty_obs, False, row, queries
     if collide:
         A = J2[section:section + 1]
-        hit = segments_clearance(boxes, A, J2[section + 1:section + 2], windows, lengths, radius, cap)[0] <= COLLISION_TOL
+        c = segments_clearance(boxes, A, J2[section + 1:section + 2], windows, lengths, radius, cap)[0]
+        hit = c <= COLLISION_TOL
         queries += 1
         if section == 1:
-            hit2 = segments_clearance(boxes, np.zeros((1, 3)), A, windows, lengths, radius, cap)[0] <= COLLISION_TOL
+            c1 = segments_clearance(boxes, np.zeros((1, 3)), A, windows, lengths, radius, cap)[0]
+            hit2 = c1 <= COLLISION_TOL
             queries += 1
             hit = hit or hit2
         if hit:

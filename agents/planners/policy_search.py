@@ -91,8 +91,8 @@ from .oracle import OraclePlanner
 from .rollout import policy_rollout
 from .options import Option, bool_option
 
-__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS", "unique_rows", "DETOURS",
-           "DETOUR_DRAWS"]
+__all__ = ["PolicySearchPlanner", "make", "OPTIONS", "STRATEGY_DEFAULTS", "MULTI_ARM_DEFAULTS", "unique_rows",
+           "DETOURS", "DETOUR_DRAWS"]
 
 #: ``beam``, ``samples``, ``value_weight`` and ``oracle_budget`` when not given, per strategy (chosen on
 #: hard validation worlds, docs/training.md): the beam search wants many partial arms and few draws each;
@@ -284,7 +284,8 @@ class PolicySearchPlanner(Planner):
         std = np.maximum(self.policy.std * self.spread, self.min_std)
         flip = action.copy()
         flip[2] = -np.sign(action[2]) * max(abs(action[2]), 0.5)
-        acts = np.clip(np.concatenate([flip[None], action + std * rng.standard_normal((self.detour_draws, 3))]), -1.0, 1.0)
+        draws = action + std * rng.standard_normal((self.detour_draws, 3))
+        acts = np.clip(np.concatenate([flip[None], draws]), -1.0, 1.0)
         cand = place_rows(section, table, acts[None], consts.lengths[section], consts.lengths[section + 1])[0]
         info["candidates"] += len(cand)
         c = Walk.candidate_clearance(problem, section, cand, J, bound=max(self.cap, COLLIDES_MARGIN))
@@ -298,9 +299,11 @@ class PolicySearchPlanner(Planner):
     def _policy_arm(self, problem, rng, info):
         """The deterministic policy's arm, each new link checked as it is placed (one query per link; the
         complete arm's joint box before the last section's queries, which an arm outside it does not get).
-        Returns (J or None, ok, last): ``last`` = (the arm without O_1, the policy's action at section 1)
-        when every link placed before the last section is collision-free and the last section is not a dead
-        end (where a repair can start), else None."""
+        Where it collides above the last section it is detoured (module doc, step 1; ``info["detours"]``
+        counts the detours made), drawing from a generator spawned from ``rng``. Returns (J or None, ok,
+        last): ``last`` = (the arm without O_1, the policy's action at section 1) when every link placed
+        before the last section is collision-free and the last section is not a dead end (where a repair
+        can start), else None."""
         run = policy_rollout(problem, self.observer, self.policy, check=True)
         own = None
         for _ in range(self.detours):

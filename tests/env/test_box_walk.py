@@ -11,7 +11,8 @@ from gsj_env.observation import layout
 from gsj_env.sim import COLLISION_TOL
 from gsj_env.worlds import generate
 
-ARMS = {"paper": None, "n8": Chain.from_dict({"n": 8, "length": 1.0, "twist_deg": 9, "limit_deg": 25, "link_radius": 0.2}),
+ARMS = {"paper": None,
+        "n8": Chain.from_dict({"n": 8, "length": 1.0, "twist_deg": 9, "limit_deg": 25, "link_radius": 0.2}),
         "tapered": Chain.from_dict({"n": 7, "lengths": [1.0, 0.95, 0.9, 0.8, 0.75, 0.7, 0.6], "twist_deg": 12,
                                     "limit_deg": 30, "link_radius": 0.15})}
 
