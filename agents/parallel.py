@@ -20,8 +20,9 @@ fixed split would leave a core idle at the end). ``--workers N`` counts this pro
 started. This process solves in a thread of its own, in the Sims of the thread that called (which only
 hands out targets meanwhile: :func:`agents.evaluate.use_sims`), and a model's observation probe is
 computed once per process (:func:`agents.model.observation_probe`), so that neither this process nor a
-worker forked from it pays a pybullet client or the probe at its first target once this process had them. A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set
-(pictures) each run gets its world from this process' suite.
+worker forked from it pays a pybullet client or the probe at its first target once this process had them.
+A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set (pictures) a
+worker sends the world it built with the run (pickled, far cheaper than building it again here).
 
 How local workers start (:func:`default_start_method`): on Linux, while this process runs no other thread
 and has not loaded Ray, by ``fork`` once the suite and the planners are built here, so that a worker holds
@@ -71,9 +72,12 @@ class EvalWorker:
         The evaluation's seed.
     chain : gsj_core.Chain, optional
         The arm given to :func:`agents.evaluate.solve_target`.
+    keep_worlds : bool, default False
+        Send each run with its world (the evaluation's pictures need them).
     """
 
-    def __init__(self, source: dict, methods: str, model: str | None = None, seed: int = 0, chain=None):
+    def __init__(self, source: dict, methods: str, model: str | None = None, seed: int = 0, chain=None,
+                 keep_worlds: bool = False):
         for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):   # one core per worker
             os.environ.setdefault(var, "1")
         from .cli_args import build_planners
@@ -85,9 +89,10 @@ class EvalWorker:
         self.planners = build_planners(methods, model)
         self.seed = int(seed)
         self.chain = chain
+        self.keep_worlds = bool(keep_worlds)
 
     @classmethod
-    def from_parts(cls, suite, planners, seed: int = 0, chain=None) -> "EvalWorker":
+    def from_parts(cls, suite, planners, seed: int = 0, chain=None, keep_worlds: bool = False) -> "EvalWorker":
         """A worker holding a suite and planners built already (a forked process inherits them).
 
         Parameters
@@ -96,6 +101,8 @@ class EvalWorker:
         planners : list of agents.planners.Planner
         seed : int, default 0
         chain : gsj_core.Chain, optional
+        keep_worlds : bool, default False
+            As the constructor's.
 
         Returns
         -------
@@ -103,10 +110,11 @@ class EvalWorker:
         """
         worker = cls.__new__(cls)
         worker.suite, worker.planners, worker.seed, worker.chain = suite, list(planners), int(seed), chain
+        worker.keep_worlds = bool(keep_worlds)
         return worker
 
     def solve(self, index: int):
-        """Target ``index`` solved by every planner, without its world.
+        """Target ``index`` solved by every planner, with its world only when ``keep_worlds``.
 
         Parameters
         ----------
@@ -118,7 +126,8 @@ class EvalWorker:
         """
         from .evaluate import solve_target
 
-        return solve_target(self.suite.worlds, int(index), self.planners, self.seed, self.chain, keep_world=False)
+        return solve_target(self.suite.worlds, int(index), self.planners, self.seed, self.chain,
+                            keep_world=self.keep_worlds)
 
     def ready(self) -> bool:
         """True: the probe that this worker is built (targets are handed to it only then).
@@ -339,7 +348,8 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         One tqdm bar over the targets of all workers (stderr).
     desc : str, default "targets"
     keep_worlds : bool, default True
-        Give each run its world (this process' suite; pictures need them).
+        Give each run its world (pictures need them): a worker sends the world it built with the run, this
+        process' runs take theirs from its suite.
     start_method : {"spawn", "forkserver", "fork"}, optional
         How local worker processes start (default :func:`default_start_method`, decided at the call).
         ``fork``: after the suite and the planners are built here, before any thread of this call
@@ -376,7 +386,7 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     model = os.path.abspath(model) if model else model
     planners = build_planners(methods, model)                         # fails here, not in a worker
     n = len(suite.worlds)
-    args = (suite.source, methods, model, int(seed), chain)
+    args = (suite.source, methods, model, int(seed), chain, bool(keep_worlds))
     if ray is not None and ray not in (LOCAL_RAY, "auto"):
         check_ray_address(ray)                                         # at once, before anything starts
     from .evaluate import one_blas_thread
@@ -396,7 +406,8 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
     own = None
     spawned = min((workers or 1) - 1 if here else (workers or 1), n)
     if ray is None and pool is None and spawned > 0:                  # started before any thread of ours
-        prebuilt = (key, EvalWorker.from_parts(suite, planners, seed, chain)) if start_method == "fork" else None
+        prebuilt = ((key, EvalWorker.from_parts(suite, planners, seed, chain, keep_worlds))
+                    if start_method == "fork" else None)
         own = LocalWorkers(spawned, start_method, prebuilt=prebuilt)
     try:
         bar = tqdm(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
@@ -427,9 +438,10 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
         if own is not None:                  # every run is back: the answer does not wait for their exit
             own.close(wait=False)
     runs = sorted(tally.runs, key=lambda r: r.index)
-    if keep_worlds:
+    if keep_worlds:                          # a worker's runs came with their worlds, this process' need its own
         for run in runs:
-            run.world = suite.worlds[run.index]
+            if run.world is None:
+                run.world = suite.worlds[run.index]
     return runs
 
 

@@ -135,14 +135,17 @@ def test_one_worker_is_this_process(serial):
 def test_the_solving_thread_uses_this_threads_sims(serial):
     """The thread that solves beside the workers solves in the Sims of the thread that started it (which only
     hands out targets meanwhile): no pybullet client of its own."""
+    from gsj_env.chainconsts import chain_key
+
     from agents.evaluate import target_sim, thread_sims
 
     suite, _, one = serial
-    sim = target_sim(suite.worlds[0].arm or one[0].chain)
+    arm = one[0].chain
+    sim = target_sim(arm)
     before = dict(thread_sims())
     q = sim.query_count
     _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=1, progress=False))
-    assert thread_sims() == before and thread_sims()[next(iter(before))] is sim
+    assert thread_sims() == before and thread_sims()[chain_key(arm)] is sim
     assert sim.query_count > q                  # the targets were solved in it
 
 
@@ -182,6 +185,12 @@ def test_this_process_and_a_worker_share_the_targets(serial, monkeypatch, no_ray
         who.setdefault(pid, []).append(index)
     assert len(who) == 2 and os.getpid() in who, who
     assert sorted(sum(who.values(), [])) == list(range(len(one)))        # each target solved once
+    # the worker's runs came with the worlds it built (copies), this process' runs with its own
+    for run in two:
+        mine = run.index in who[os.getpid()]
+        assert (run.world is suite.worlds[run.index]) == mine
+        assert run.world.name == suite.worlds[run.index].name
+        assert np.array_equal(run.world.boxes, suite.worlds[run.index].boxes)
 
 
 def test_an_error_here_stops_the_workers(serial, monkeypatch):
