@@ -7,7 +7,7 @@ import pytest
 from gsj_core import Chain, angles_from_joints
 from gsj_env import Problem
 from gsj_env.box_walk import COLLIDES, OUTSIDE_BOX, PLACED, BoxWalk
-from gsj_env.observation import layout
+from gsj_env.observation import LAYOUTS, layout
 from gsj_env.sim import COLLISION_TOL
 from gsj_env.worlds import generate
 
@@ -35,7 +35,7 @@ def _expected(problem, spec, section, J, action, collide):
 
 
 @pytest.mark.parametrize("arm", sorted(ARMS))
-@pytest.mark.parametrize("version", [1, 2])
+@pytest.mark.parametrize("version", sorted(LAYOUTS))
 def test_walk_matches_the_problem(arm, version):
     """Along random walks (random actions, explicit seed) on held-out worlds of three arms, in both layouts,
     with and without the link checks: each observation equals Problem.observe's to the bit, each joint
