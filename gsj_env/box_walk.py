@@ -176,7 +176,7 @@ def _observe(J, sec, n, iv, tip, kind, inv_r, P, dirs_a, dirs_b, low, high, rays
     row = table[0]
     obs, origins, ends = observe_packed(kind, J, sec, n, ok[0], row, tip[:3], tip[3:], inv_r, P, dirs_a, dirs_b,
                                         low, high)
-    hits_into(obs, rays_k, boxes_rays(ray_boxes, origins, ends), low, high)
+    hits_into(obs.reshape((1, obs.shape[0])), rays_k, boxes_rays(ray_boxes, origins, ends), low, high)
     return obs, ok[0], row
 
 

@@ -119,8 +119,12 @@ class ReachObservation:
         self.space = spaces.Box(self.low, self.high, dtype=np.float32)
         self._dirs_a = np.array(self.dirs_a, dtype=np.float64).reshape(-1, 3)
         self._dirs_b = np.array(self.dirs_b, dtype=np.float64).reshape(-1, 3)
-        self._rays = self.blocks["rays"]
         self._inv_r = 1.0 / consts.reach
+        P = np.zeros((n - 1, 13))
+        for sec in range(1, n - 1):
+            P[sec, :3] = consts.lengths[sec], consts.max_bend[sec + 1], consts.prefix_reach[sec + 1]
+        self._packed = Packed(1, self._inv_r, P, self._dirs_a, self._dirs_b, self.low, self.high,
+                              self.blocks["rays"].start)
 
     def ended(self, obs: np.ndarray) -> np.ndarray:
         """A copy of ``obs`` as an ended episode shows it: the section and interval blocks 0, the rays 1.
@@ -137,13 +141,9 @@ class ReachObservation:
         return _ended(obs, self.blocks, "section")
 
     def packed(self) -> "Packed":
-        """This layout's numbers for compiled code (:func:`observe_packed`): per section L = l_{i+1}, the bend
-        cone of UJ i+2 and l_1 + ... + l_{i+1}, as :meth:`build` passes them."""
-        c = self.consts
-        P = np.zeros((self.n - 1, 13))
-        for sec in range(1, self.n - 1):
-            P[sec, :3] = c.lengths[sec], c.max_bend[sec + 1], c.prefix_reach[sec + 1]
-        return Packed(1, self._inv_r, P, self._dirs_a, self._dirs_b, self.low, self.high, self._rays.start)
+        """This layout's numbers for compiled code (:func:`observe_packed`; built with the layout): per
+        section L = l_{i+1}, the bend cone of UJ i+2 and l_1 + ... + l_{i+1}, the numbers every build uses."""
+        return self._packed
 
     def build(self, problem, section: int, rows, iv=None, done: bool = False) -> np.ndarray:
         """The observation before placing ``section``.
@@ -166,21 +166,19 @@ class ReachObservation:
         numpy.ndarray
             (size,) float32, clipped to the bounds of ``space``.
         """
-        c = self.consts
         sec = max(section, 1) if done else section
         p1 = rows[sec + 1]
         if iv is None:
-            iv = c.interval(sec, p1, rows[sec + 2])
+            iv = self.consts.interval(sec, p1, rows[sec + 2])
         (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), Q, cosA, sinA = iv.frame
         tip = problem.tip
         pn, an = tip.p_n, tip.a_n
         obs, origins, ends = _reach_kernel(
             np.array(rows, dtype=np.float64), section, sec, done, self.n, iv.ok, iv.theta_lo, iv.theta_hi, e1x,
             e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA, sinA, pn[0], pn[1], pn[2], an[0], an[1], an[2],
-            self._inv_r, c.lengths[sec], c.max_bend[sec + 1], c.prefix_reach[sec + 1], self._dirs_a, self._dirs_b,
-            self.low, self.high)
+            self._inv_r, *self._packed.P[sec, :3], self._dirs_a, self._dirs_b, self.low, self.high)
         if not done:
-            _with_hits(obs[None], problem.rays(origins, ends), self._rays, self.low, self.high)
+            _with_hits(obs[None], problem.rays(origins, ends), self._packed)
         return obs
 
     def build_many(self, problem, section: int, R, ok, table) -> np.ndarray:
@@ -202,21 +200,23 @@ class ReachObservation:
         numpy.ndarray
             (B, size) float32.
         """
-        c = self.consts
-        tip = problem.tip
-        pn, an = tip.p_n, tip.a_n
-        obs, origins, ends = _reach_many(
-            np.ascontiguousarray(R, dtype=np.float64), section, self.n, ok, table, pn[0], pn[1], pn[2], an[0],
-            an[1], an[2], self._inv_r, c.lengths[section], c.max_bend[section + 1], c.prefix_reach[section + 1],
-            self._dirs_a, self._dirs_b, self.low, self.high)
-        return _with_hits(obs, problem.rays(origins, ends), self._rays, self.low, self.high)
+        return _build_many(self._packed, self.n, problem, section, R, ok, table)
 
 
-def _with_hits(obs, hits, rays, low, high):
-    """``obs`` (B, size; a view writes through) with the rays block set to ``hits`` (B * F, as cast), clipped
-    to the bounds."""
-    h = np.array(hits, dtype=np.float32).reshape(len(obs), -1)
-    obs[:, rays] = np.minimum(np.maximum(h, low[rays]), high[rays])
+def _build_many(pk, n, problem, section, R, ok, table):
+    """Either layout's ``build_many`` from its :class:`Packed` numbers: every row by :func:`observe_packed`
+    in one compiled call, the rays cast in one ``problem.rays`` call."""
+    tip = problem.tip
+    obs, origins, ends = _packed_many(pk.kind, np.ascontiguousarray(R, dtype=np.float64), section, n, ok, table,
+                                      np.array([*tip.p_n, *tip.a_n], dtype=np.float64), pk.inv_r, pk.P,
+                                      pk.dirs_a, pk.dirs_b, pk.low, pk.high)
+    return _with_hits(obs, problem.rays(origins, ends), pk)
+
+
+def _with_hits(obs, hits, pk):
+    """``obs`` (B, size; a view writes through) with the rays block set to ``hits`` (B * F, as cast):
+    :func:`hits_into`."""
+    hits_into(obs, pk.rays, np.asarray(hits, dtype=np.float64).reshape(-1), pk.low, pk.high)
     return obs
 
 
@@ -416,9 +416,14 @@ class ArmObservation:
              ("arm", 10, 0.0, 4.0), ("rays", self.n_rays, 0.0, 1.0)])
         self.space = spaces.Box(self.low, self.high, dtype=np.float32)
         self._dirs = np.array(self.dirs_a, dtype=np.float64)
-        self._rays = self.blocks["rays"]
         self._inv_r = 1.0 / consts.reach
-        self._sections = {sec: self._section_numbers(sec) for sec in range(1, self.n - 1)}
+        P = np.zeros((self.n - 1, 13))
+        for sec in range(1, self.n - 1):
+            L, r_left, tmax, arm = self._section_numbers(sec)
+            P[sec, :3] = L, r_left, tmax
+            P[sec, 3:] = arm
+        self._packed = Packed(2, self._inv_r, P, self._dirs, np.zeros((0, 3)), self.low, self.high,
+                              self.blocks["rays"].start)
 
     def _section_numbers(self, sec):
         """(L, R_i, the bend cone of UJ i+2, the ``arm`` block) of section ``sec`` (class doc)."""
@@ -434,13 +439,10 @@ class ArmObservation:
         return L, r_left, tmax, np.array(arm, dtype=np.float64)
 
     def packed(self) -> "Packed":
-        """This layout's numbers for compiled code (:func:`observe_packed`): per section L, R_i, the bend cone
-        of UJ i+2 and the ``arm`` block (class doc), as :meth:`build` passes them."""
-        P = np.zeros((self.n - 1, 13))
-        for sec, (L, r_left, tmax, arm) in self._sections.items():
-            P[sec, :3] = L, r_left, tmax
-            P[sec, 3:] = arm
-        return Packed(2, self._inv_r, P, self._dirs, np.zeros((0, 3)), self.low, self.high, self._rays.start)
+        """This layout's numbers for compiled code (:func:`observe_packed`; built with the layout): per
+        section L, R_i, the bend cone of UJ i+2 and the ``arm`` block (class doc), the numbers every build
+        uses."""
+        return self._packed
 
     def ended(self, obs: np.ndarray) -> np.ndarray:
         """A copy of ``obs`` as an ended episode shows it: the progress and interval blocks 0, the rays 1.
@@ -482,7 +484,8 @@ class ArmObservation:
         if iv is None:
             iv = self.consts.interval(sec, p1, rows[sec + 2])
         (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), Q, cosA, sinA = iv.frame
-        L, r_left, tmax, arm = self._sections[sec]
+        p = self._packed.P[sec]
+        L, r_left, tmax, arm = p[0], p[1], p[2], p[3:]
         tip = problem.tip
         pn, an = tip.p_n, tip.a_n
         obs, origins, ends = _arm_kernel(
@@ -490,7 +493,7 @@ class ArmObservation:
             e2x, e2y, e2z, e3x, e3y, e3z, Q, cosA, sinA, pn[0], pn[1], pn[2], an[0], an[1], an[2], self._inv_r, L,
             r_left, tmax, arm, self._dirs, self.low, self.high)
         if not done:
-            _with_hits(obs[None], problem.rays(origins, ends), self._rays, self.low, self.high)
+            _with_hits(obs[None], problem.rays(origins, ends), self._packed)
         return obs
 
     def build_many(self, problem, section: int, R, ok, table) -> np.ndarray:
@@ -502,13 +505,7 @@ class ArmObservation:
         numpy.ndarray
             (B, size) float32.
         """
-        L, r_left, tmax, arm = self._sections[section]
-        tip = problem.tip
-        pn, an = tip.p_n, tip.a_n
-        obs, origins, ends = _arm_many(
-            np.ascontiguousarray(R, dtype=np.float64), section, self.n, ok, table, pn[0], pn[1], pn[2], an[0],
-            an[1], an[2], self._inv_r, L, r_left, tmax, arm, self._dirs, self.low, self.high)
-        return _with_hits(obs, problem.rays(origins, ends), self._rays, self.low, self.high)
+        return _build_many(self._packed, self.n, problem, section, R, ok, table)
 
 
 @njit(**_JIT)
@@ -563,43 +560,6 @@ def _arm_kernel(R, sec, done, n, iv_ok, theta_lo, theta_hi, e1x, e1y, e1z, e2x, 
     return out, origins, ends
 
 
-@njit(**_JIT)
-def _reach_many(R, sec, n, ok, table, pnx, pny, pnz, anx, any_, anz, inv_r, L, tmax, prefix, dirs_a, dirs_b, low,
-                high):
-    """:func:`_reach_kernel` for each of B states (rows of ``table``: gsj_env.geometry_batch.BATCH_COLUMNS)."""
-    B, F = R.shape[0], dirs_a.shape[0] + dirs_b.shape[0]
-    obs = np.empty((B, low.shape[0]), np.float32)
-    origins = np.empty((B * F, 3))
-    ends = np.empty((B * F, 3))
-    for b in range(B):
-        t = table[b]
-        o, org, end = _reach_kernel(R[b], sec, sec, False, n, ok[b], t[0], t[1], t[4], t[5], t[6], t[7], t[8], t[9],
-                                    t[10], t[11], t[12], t[13], t[14], t[15], pnx, pny, pnz, anx, any_, anz, inv_r,
-                                    L, tmax, prefix, dirs_a, dirs_b, low, high)
-        obs[b] = o
-        origins[b * F:(b + 1) * F] = org
-        ends[b * F:(b + 1) * F] = end
-    return obs, origins, ends
-
-
-@njit(**_JIT)
-def _arm_many(R, sec, n, ok, table, pnx, pny, pnz, anx, any_, anz, inv_r, L, r_left, tmax, arm, dirs, low, high):
-    """:func:`_arm_kernel` for each of B states (rows of ``table``: gsj_env.geometry_batch.BATCH_COLUMNS)."""
-    B, F = R.shape[0], dirs.shape[0]
-    obs = np.empty((B, low.shape[0]), np.float32)
-    origins = np.empty((B * F, 3))
-    ends = np.empty((B * F, 3))
-    for b in range(B):
-        t = table[b]
-        o, org, end = _arm_kernel(R[b], sec, False, n, ok[b], t[0], t[1], t[4], t[5], t[6], t[7], t[8], t[9], t[10],
-                                  t[11], t[12], t[13], t[14], t[15], pnx, pny, pnz, anx, any_, anz, inv_r, L,
-                                  r_left, tmax, arm, dirs, low, high)
-        obs[b] = o
-        origins[b * F:(b + 1) * F] = org
-        ends[b * F:(b + 1) * F] = end
-    return obs, origins, ends
-
-
 class Packed(NamedTuple):
     """A layout's numbers for compiled code (``ReachObservation.packed``, ``ArmObservation.packed``): the
     arguments of :func:`observe_packed` and :func:`hits_into` that depend on the chain only."""
@@ -631,16 +591,36 @@ def observe_packed(kind, R, sec, n, ok, t, pn, an, inv_r, P, dirs_a, dirs_b, low
 
 
 @njit(**_JIT)
+def _packed_many(kind, R, sec, n, ok, table, tip, inv_r, P, dirs_a, dirs_b, low, high):
+    """:func:`observe_packed` for each of B states (rows of ``table``: gsj_env.geometry_batch.BATCH_COLUMNS;
+    ``tip`` p_n then a_n): (B, size) observations, the (B * F, 3) rays' origins and ends."""
+    B, F = R.shape[0], dirs_a.shape[0] + dirs_b.shape[0]
+    obs = np.empty((B, low.shape[0]), np.float32)
+    origins = np.empty((B * F, 3))
+    ends = np.empty((B * F, 3))
+    for b in range(B):
+        o, org, end = observe_packed(kind, R[b], sec, n, ok[b], table[b], tip[:3], tip[3:], inv_r, P, dirs_a,
+                                     dirs_b, low, high)
+        obs[b] = o
+        origins[b * F:(b + 1) * F] = org
+        ends[b * F:(b + 1) * F] = end
+    return obs, origins, ends
+
+
+@njit(**_JIT)
 def hits_into(obs, k, hits, low, high):
-    """The rays block from obs[k] on: the hit fractions as float32, clipped to [low, high] as the builds'
-    ``np.minimum(np.maximum(h, low), high)`` (the same float32s)."""
-    for j in range(hits.shape[0]):
-        h = np.float32(hits[j])
-        if h < low[k + j]:
-            h = low[k + j]
-        if h > high[k + j]:
-            h = high[k + j]
-        obs[k + j] = h
+    """The rays block from column k on of B observations ((B, size)) from their B * F hit fractions (in
+    cast order): as float32, clipped to [low, high] as ``np.minimum(np.maximum(h, low), high)`` clips."""
+    B = obs.shape[0]
+    F = hits.shape[0] // B
+    for b in range(B):
+        for j in range(F):
+            h = np.float32(hits[b * F + j])
+            if h < low[k + j]:
+                h = low[k + j]
+            if h > high[k + j]:
+                h = high[k + j]
+            obs[b, k + j] = h
 
 
 #: observation version -> layout class
