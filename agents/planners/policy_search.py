@@ -281,11 +281,7 @@ class PolicySearchPlanner(Planner):
         ok, table = consts.intervals_many(section, J[None, section + 1], J[None, section + 2])
         if not ok[0]:
             return None
-        std = np.maximum(self.policy.std * self.spread, self.min_std)
-        flip = action.copy()
-        flip[2] = -np.sign(action[2]) * max(abs(action[2]), 0.5)
-        draws = action + std * rng.standard_normal((self.detour_draws, 3))
-        acts = np.clip(np.concatenate([flip[None], draws]), -1.0, 1.0)
+        acts = np.clip(self._around(action[None], rng, self.detour_draws, self.spread)[0, 1:], -1.0, 1.0)
         cand = place_rows(section, table, acts[None], consts.lengths[section], consts.lengths[section + 1])[0]
         info["candidates"] += len(cand)
         c = Walk.candidate_clearance(problem, section, cand, J, bound=max(self.cap, COLLIDES_MARGIN))
@@ -373,16 +369,21 @@ class PolicySearchPlanner(Planner):
     def _proposals(self, obs, rng, samples, spread, uniform=0):
         """(B, M, 3) actions: mean, mean with the branch flipped, ``samples`` Gaussian draws (std
         ``exp(log_std) * spread``, at least ``min_std``) and ``uniform`` uniform draws in [-1, 1]^3."""
-        pol = self.policy
-        mean = pol.mean(obs)                       # (B, 3)
-        std = np.maximum(pol.std * spread, self.min_std)
+        mean = self.policy.mean(obs)               # (B, 3)
+        parts = [self._around(mean, rng, samples, spread)]
+        if uniform:
+            parts.append(rng.uniform(-1.0, 1.0, size=(mean.shape[0], uniform, mean.shape[1])))
+        return np.clip(np.concatenate(parts, axis=1), -1.0, 1.0)
+
+    def _around(self, mean, rng, samples, spread):
+        """(B, 2 + samples, 3), unclipped: each of the B actions ``mean``, it with the branch flipped, and
+        ``samples`` draws from the policy's Gaussian about it (std ``exp(log_std) * spread``, at least
+        ``min_std``)."""
+        std = np.maximum(self.policy.std * spread, self.min_std)
         flip = mean.copy()
         flip[:, 2] = -np.sign(mean[:, 2]) * np.maximum(np.abs(mean[:, 2]), 0.5)
-        B, d = mean.shape
-        parts = [mean[:, None], flip[:, None], mean[:, None, :] + std * rng.standard_normal((B, samples, d))]
-        if uniform:
-            parts.append(rng.uniform(-1.0, 1.0, size=(B, uniform, d)))
-        return np.clip(np.concatenate(parts, axis=1), -1.0, 1.0)
+        draws = mean[:, None, :] + std * rng.standard_normal((mean.shape[0], samples, mean.shape[1]))
+        return np.concatenate([mean[:, None], flip[:, None], draws], axis=1)
 
     def _beam(self, problem, rng, samples, info, width, spread, uniform=0):
         chain = problem.chain
