@@ -499,7 +499,7 @@ def thread_sims() -> dict:
 def use_sims(sims: dict) -> None:
     """Solve this thread's targets in another thread's Sims (its :func:`thread_sims`; that thread must not
     solve meanwhile): the thread that solves beside parallel workers, while the one that started it only
-    hands out targets, uses its Sims instead of opening a pybullet client of its own (~20 ms and its memory).
+    hands out targets, uses its Sims instead of opening a pybullet client of its own.
 
     Parameters
     ----------

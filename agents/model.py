@@ -476,7 +476,7 @@ def observation_probe(chain: Chain | None = None, version=gsj_env.OBS_VERSION) -
     -----
     Computed once per process for each chain and version (:data:`_PROBES`): the probe is a property of
     this gsj_env's code, so every model loaded later, and every worker forked after it, reuses it instead
-    of building the paper's world and a pybullet client again (~50 ms).
+    of building the paper's world and a pybullet client again.
     """
     observer = Observer(version)                 # an unknown version fails here, before the memo
     key = (chain_key(chain if chain is not None else Chain.paper()), observer.version)
