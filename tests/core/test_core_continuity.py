@@ -5,7 +5,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from gsj_core import Chain, angles_from_joints, distances_from_joints, forward, solve
@@ -26,16 +26,40 @@ def _config(chain, seed):
 
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2 ** 31 - 1), n=st.sampled_from([3, 4, 5, 7]))
+@example(seed=905, n=7)                                        # a tangent section (below)
 def test_reference_itself_is_found(seed, n, roundtrip_tol):
-    """With the configuration itself as reference, its own distances give it back, branches included."""
+    """With the configuration itself as reference, its own distances give it back, branches included.
+
+    A branch may differ only where the two roots of Eq. (9) coincide to rounding (a section nearly tangent,
+    O_i within ~1e-6 of the plane of O_0, O_{i+1}, O_{i+2}: MATH.md): there the configuration's own branch
+    gives the same joints as the reported one."""
     chain = Chain.uniform(n)
     T, J, beta, gamma = _config(chain, seed)
     d, br = distances_from_joints(chain, J)
     sol = solve_continuous(chain, T, d, J)
     assert bool(sol.feasible)
-    tol = 1e3 * roundtrip_tol(J)
-    np.testing.assert_allclose(sol.joints, J, atol=max(tol, 1e-8))
-    np.testing.assert_array_equal(sol.branches, br)
+    tol = max(1e3 * roundtrip_tol(J), 1e-8)
+    np.testing.assert_allclose(sol.joints, J, atol=tol)
+    if not np.array_equal(sol.branches, br):
+        own = solve(chain, T, d, br)
+        assert bool(own.feasible)
+        np.testing.assert_allclose(own.joints, sol.joints, atol=tol)
+
+
+def test_tangent_section_branch_is_either():
+    """The case hypothesis found (seed 905, n = 7): section 5 is tangent to 8e-7, the reported branch differs
+    from the configuration's and both give the same joints; a well-conditioned section's mirror does not."""
+    chain = Chain.uniform(7)
+    T, J, _, _ = _config(chain, 905)
+    d, br = distances_from_joints(chain, J)
+    sol = solve_continuous(chain, T, d, J)
+    assert bool(sol.feasible)
+    flipped = br.copy()
+    flipped[0] = ~flipped[0]                                   # section n - 2 = 5, the tangent one
+    np.testing.assert_allclose(solve(chain, T, d, flipped).joints, J, atol=1e-5)
+    flipped = br.copy()
+    flipped[-1] = ~flipped[-1]                                 # section 1, conditioned 3e-4
+    assert np.abs(solve(chain, T, d, flipped).joints - J).max() > 1e-3
 
 
 @settings(max_examples=40, deadline=None)
