@@ -7,7 +7,13 @@ and 2 at pipes read by a thread, which drops exactly those lines and forwards ev
 Python's ``sys.stdout`` / ``sys.stderr`` the original descriptors: gsj's output is not filtered at all.
 
 Used only by the console entry point (:func:`agents.cli.console`); an in-process ``agents.cli.main``
-(tests, notebooks) leaves the descriptors alone.
+(tests, notebooks) leaves the descriptors alone. Its pump threads hold no lock and only read and write file
+descriptors, so a process may fork while they run (:func:`fork_safe_threads`, read by
+:func:`agents.parallel.default_start_method`).
+
+:func:`progress_bar` is the bar of gsj's long loops: ``tqdm.auto`` without tqdm's monitor thread, which
+every tqdm bar (even a disabled one) starts otherwise and which would make a later parallel evaluation
+spawn its workers instead of forking them.
 """
 
 from __future__ import annotations
@@ -19,7 +25,55 @@ import select
 import sys
 import threading
 
-__all__ = ["PybulletFilter", "is_pybullet_line"]
+__all__ = ["PybulletFilter", "is_pybullet_line", "fork_safe_threads", "progress_bar"]
+
+#: the pump threads of the active PybulletFilter(s)
+_PUMPS: set = set()
+
+
+def fork_safe_threads() -> frozenset:
+    """The threads of this module now running that a fork may leave behind: the pumps of an active
+    :class:`PybulletFilter` (no lock held, only ``select``, ``os.read`` and ``os.write`` on their own
+    descriptors; a forked child writes to the same pipes, which they keep filtering).
+
+    Returns
+    -------
+    frozenset of threading.Thread
+    """
+    return frozenset(t for t in _PUMPS if t.is_alive())
+
+
+def progress_bar(**kwargs):
+    """A ``tqdm.auto`` progress bar that starts no monitor thread (module doc).
+
+    tqdm's monitor only lowers ``miniters`` of a bar that has not refreshed for ``maxinterval`` (10 s);
+    gsj's bars update at every item.
+
+    Parameters
+    ----------
+    **kwargs
+        tqdm's arguments (``total``, ``desc``, ``unit``, ``disable``, ...).
+
+    Returns
+    -------
+    tqdm.auto.tqdm
+    """
+    return _bar_class()(**kwargs)
+
+
+def _bar_class():
+    global _BAR
+    if _BAR is None:
+        from tqdm.auto import tqdm
+
+        class _Bar(tqdm):
+            monitor_interval = 0          # no TMonitor thread (tqdm's documented switch)
+
+        _BAR = _Bar
+    return _BAR
+
+
+_BAR = None
 
 #: a line pybullet prints on its own (dropped), and the headers whose next line is their message
 _BANNER = re.compile(rb"^(pybullet build time:|argv\[0\]=|startThreads|Warning: .*TinyRenderer)")
@@ -128,6 +182,7 @@ class PybulletFilter:
             pump = _Pump(r, keep)
             pump.start()
             self._pumps.append(pump)
+            _PUMPS.add(pump)
             new.append(io.TextIOWrapper(io.FileIO(os.dup(keep), "w"), encoding=sys.stdout.encoding or "utf-8",
                                         errors="backslashreplace", line_buffering=True, write_through=True))
         sys.stdout, sys.stderr = new
@@ -149,6 +204,7 @@ class PybulletFilter:
             pump.join(timeout=5.0)
             if not pump.is_alive():
                 pump.close()
+                _PUMPS.discard(pump)
         for fd, keep in self._saved.items():
             os.close(keep)
         for s in (out, err):

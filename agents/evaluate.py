@@ -624,10 +624,10 @@ def run_suite(worlds, planners, seed: int = 0, chain=None, progress: bool = True
     UserError
         When a learned planner's model does not match the environment.
     """
-    from tqdm.auto import tqdm
+    from .console import progress_bar
 
     runs = []
-    bar = tqdm(total=len(worlds), desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
+    bar = progress_bar(total=len(worlds), desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
     with one_blas_thread():
         for index in range(len(worlds)):
             runs.append(solve_target(worlds, index, planners, seed, chain, keep_worlds))

@@ -224,10 +224,10 @@ def run_path_suite(worlds, planners, seed: int = 0, progress: bool = True, desc:
     -------
     list of PathRun
     """
-    from tqdm.auto import tqdm
+    from .console import progress_bar
 
     runs = []
-    bar = tqdm(total=len(worlds), desc=desc, unit="path", disable=not progress, leave=False, dynamic_ncols=True)
+    bar = progress_bar(total=len(worlds), desc=desc, unit="path", disable=not progress, leave=False, dynamic_ncols=True)
     for index in range(len(worlds)):
         runs.append(follow_path(worlds, index, planners, seed, keep_worlds))
         bar.update(1)
@@ -286,7 +286,7 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     UserError
         For ``workers`` < 1 and what the workers raise.
     """
-    from tqdm.auto import tqdm
+    from .console import progress_bar
 
     from .paths import build_path_planners
 
@@ -296,7 +296,7 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     names = [p.name for p in build_path_planners(methods, model)]          # fails here, not in a worker
     n = len(suite.worlds)
     runs = []
-    bar = tqdm(total=n, desc=desc, unit="path", disable=not progress, leave=False, dynamic_ncols=True)
+    bar = progress_bar(total=n, desc=desc, unit="path", disable=not progress, leave=False, dynamic_ncols=True)
     ctx = multiprocessing.get_context(start_method)
     try:
         with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, initializer=_init_worker,

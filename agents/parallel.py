@@ -25,7 +25,8 @@ A run comes back without its world (name and difficulty kept); when ``keep_world
 worker sends the world it built with the run (pickled, far cheaper than building it again here).
 
 How local workers start (:func:`default_start_method`): on Linux, while this process runs no other thread
-and has not loaded Ray, by ``fork`` once the suite and the planners are built here, so that a worker holds
+(the console's pumps aside: :func:`agents.console.fork_safe_threads`) and has not loaded Ray, by
+``fork`` once the suite and the planners are built here, so that a worker holds
 them from its first instant (no imports, no model to load: a 4-second evaluation on two cores took 2.1 s
 with a forked worker against 2.6 s with a spawned one, benchmarks/README.md); elsewhere, with other
 threads running (a fork copies only the calling thread, and a lock another thread held would stay held in
@@ -308,11 +309,18 @@ def default_start_method() -> str:
     """How :func:`run_suite_parallel` starts local workers unless told: ``"fork"`` on Linux while this
     process runs no other thread and has not imported Ray (module doc), else ``"spawn"``.
 
+    The console's pumps (``gsj``'s filter of pybullet's lines) do not count:
+    :func:`agents.console.fork_safe_threads`.
+
     Returns
     -------
     str
     """
-    alone = threading.active_count() == 1 and "ray" not in sys.modules
+    from .console import fork_safe_threads
+
+    safe = fork_safe_threads()
+    others = [t for t in threading.enumerate() if t is not threading.main_thread() and t not in safe]
+    alone = threading.current_thread() is threading.main_thread() and not others and "ray" not in sys.modules
     return "fork" if sys.platform.startswith("linux") and alone else "spawn"
 
 
@@ -399,8 +407,7 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
 
 def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
                   start_method, here, pool) -> list:
-    from tqdm.auto import tqdm
-
+    from .console import progress_bar
     from .evaluate import thread_sims
 
     own = None
@@ -410,7 +417,7 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
                     if start_method == "fork" else None)
         own = LocalWorkers(spawned, start_method, prebuilt=prebuilt)
     try:
-        bar = tqdm(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
+        bar = progress_bar(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
         tally = _Tally([p.name for p in planners], bar if progress else None)
         sched = _Scheduler(n, here)
         helper = None

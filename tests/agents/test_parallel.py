@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
+
 import pytest
 
 from agents.cli import main
@@ -281,14 +283,57 @@ def test_the_start_method(serial, monkeypatch):
     from agents.parallel import LocalWorkers, default_start_method
 
     monkeypatch.delitem(sys.modules, "ray", raising=False)
-    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    main = threading.main_thread()
+    monkeypatch.setattr(threading, "enumerate", lambda: [main])          # whatever pytest's plugins run
     assert default_start_method() == ("fork" if sys.platform.startswith("linux") else "spawn")
     monkeypatch.setitem(sys.modules, "ray", types.ModuleType("ray"))       # Ray loaded: its gRPC does not fork
     assert default_start_method() == "spawn"
     monkeypatch.delitem(sys.modules, "ray")
-    monkeypatch.setattr(threading, "active_count", lambda: 2)
+    other = threading.Thread(target=lambda: None)
+    monkeypatch.setattr(threading, "enumerate", lambda: [main, other])
     assert default_start_method() == "spawn"
     with pytest.raises(ValueError, match="start_method: expected"):
         run_suite_parallel(serial[0], METHODS, workers=2, progress=False, start_method="thread")
     with pytest.raises(ValueError, match="prebuilt: only forked processes"):
         LocalWorkers(1, "spawn", prebuilt=("key", None))
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork is Linux's default here")
+def test_the_console_and_bars_do_not_stop_a_fork(monkeypatch):
+    """``gsj``'s console filter (two pump threads) and gsj's progress bars leave fork the default; another
+    thread, or a plain tqdm bar's monitor, does not."""
+    import threading
+
+    from tqdm import tqdm
+
+    from agents.console import PybulletFilter, fork_safe_threads, progress_bar
+    from agents.parallel import default_start_method
+
+    monkeypatch.delitem(sys.modules, "ray", raising=False)
+    main = threading.main_thread()
+    before = set(threading.enumerate()) - {main}
+    with PybulletFilter():
+        pumps = fork_safe_threads()
+        assert len(pumps) == 2 and all(t.is_alive() for t in pumps)
+        assert pumps <= set(threading.enumerate())
+        live = list(pumps)
+        monkeypatch.setattr(threading, "enumerate", lambda: [main, *live])
+        assert default_start_method() == "fork"
+        monkeypatch.setattr(threading, "enumerate", lambda: [main, *live, threading.Thread(target=print)])
+        assert default_start_method() == "spawn"
+        monkeypatch.undo()
+        monkeypatch.delitem(sys.modules, "ray", raising=False)
+    assert not fork_safe_threads()
+
+    if tqdm.monitor is not None:                      # another test's bar started one: stop it
+        tqdm.monitor.exit()
+        tqdm.monitor = None
+    progress_bar(total=3, disable=True).close()
+    assert set(threading.enumerate()) - {main} <= before
+    plain = tqdm(total=3, disable=True)               # what gsj's bars avoid: tqdm's monitor thread
+    try:
+        assert tqdm.monitor is not None and tqdm.monitor.is_alive()
+    finally:
+        plain.close()
+        tqdm.monitor.exit()
+        tqdm.monitor = None
