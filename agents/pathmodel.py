@@ -19,6 +19,7 @@ from importlib import resources
 import gsj_env
 from gsj_core import Chain
 from gsj_env import Problem
+from gsj_env.chainconsts import chain_key
 from gsj_env.envs.tunnel_path import PATH_OBS_VERSION, TunnelPathEnv
 from gsj_env.pathobs import PathObservation
 
@@ -64,13 +65,27 @@ def path_observation_probe(chain: Chain | None = None) -> list:
     ------
     ValueError
         For a chain the paper's paths are not defined for (n != 5).
+
+    Notes
+    -----
+    Computed once per process for each chain (:data:`_PATH_PROBES`), as
+    :func:`agents.model.observation_probe` is: every path model loaded later, and every worker forked
+    after it, reuses it instead of building the env (its world and a pybullet client) again.
     """
-    env = TunnelPathEnv(chain=chain, suite="paper", suite_order="cycle")
-    try:
-        obs, _ = env.reset(seed=0, options={"index": 0})
-    finally:
-        env.close()
-    return [round(float(x), 4) for x in obs]
+    key = chain_key(chain if chain is not None else Chain.paper())
+    probe = _PATH_PROBES.get(key)
+    if probe is None:
+        env = TunnelPathEnv(chain=chain, suite="paper", suite_order="cycle")
+        try:
+            obs, _ = env.reset(seed=0, options={"index": 0})
+        finally:
+            env.close()
+        probe = _PATH_PROBES[key] = [round(float(x), 4) for x in obs]
+    return list(probe)
+
+
+#: :func:`path_observation_probe`'s results in this process, per chain
+_PATH_PROBES: dict = {}
 
 
 def load_path_policy(model_path: str | os.PathLike | None = None) -> NumpyPolicy:

@@ -516,43 +516,27 @@ def make(model: str | None = None, beam: int | None = None, samples: int | None 
          value_weight: float | None = None, policy_first: bool = True, strategy: str = "beam", budget: int = 5000,
          repair: int = 32, oracle_budget: int | None = None, detours: int = DETOURS,
          detour_draws: int = DETOUR_DRAWS) -> PolicySearchPlanner:
-    """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``).
+    """Registry factory of ``policy-search`` (``policy-search:beam=8:samples=16``); each option's meaning
+    is in :class:`PolicySearchPlanner`.
 
     Parameters
     ----------
     model : str, optional
-        The SB3 zip of the policy (default the shipped model).
     beam : int, optional
-        Partial arms kept per section (candidates per batch for ``strategy="dfs"``); default
-        :data:`STRATEGY_DEFAULTS`, or :data:`MULTI_ARM_DEFAULTS` while a multi-arm model serves the problem.
     samples : int, optional
-        Draws from the policy's Gaussian per partial arm; default as ``beam``.
     spread : float, default 1.0
-        Factor on the Gaussian's standard deviation.
     min_std : float, default 0.15
-        Smallest standard deviation of the draws.
     rounds : int, default 4
-        Widening restarts of the beam at most.
     cap : float, default 0.1
-        Clearance above which the score no longer rewards clearance.
     limit_weight : float, default 0.5
-        Weight of the bend excess (look-ahead on the joint box) in the score.
     value_weight : float, optional
-        Weight of the critic's V(s) in the score (0: no critic); default 0.01, or as ``beam``.
     policy_first : bool, default True
-        Try the deterministic policy's arm (and its repair) first.
     strategy : {"beam", "dfs"}, default "beam"
     budget : int, default 5000
-        Collision queries at most (``strategy="dfs"``).
     repair : int, default 32
-        Bends of the last section tried by the repair (0: no repair).
     oracle_budget : int, optional
-        Queries of the oracle's search after the first failed round, doubled after each (0: none; module
-        doc, step 4); default 0, or as ``beam``.
     detours : int, default :data:`DETOURS`
-        Detours of the policy's arm at most (module doc, step 1; 0: none).
     detour_draws : int, default :data:`DETOUR_DRAWS`
-        Draws from the policy's Gaussian per detour (besides the flipped branch).
 
     Returns
     -------

@@ -89,3 +89,20 @@ def test_a_zip_without_its_json_and_npz_still_loads(path_model, tmp_path):
     with Problem(path_suite("validation")[0]) as prob:
         check_path_model(pol, prob)
         assert pol.act(np.zeros(pol.obs_dim)).shape == (9,)
+
+
+def test_path_probe_is_computed_once_per_process(monkeypatch):
+    """The second call returns the same numbers (a copy) without building the env again; another chain is
+    not served from the memo."""
+    import agents.pathmodel as PM
+
+    first = path_observation_probe()
+
+    def built(*a, **k):
+        raise RuntimeError("built the env")
+
+    monkeypatch.setattr(PM, "TunnelPathEnv", built)
+    again = path_observation_probe()
+    assert again == first and again is not path_observation_probe()
+    with pytest.raises(RuntimeError, match="built the env"):
+        path_observation_probe(Chain.uniform(6))
