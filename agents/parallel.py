@@ -24,6 +24,11 @@ worker forked from it pays a pybullet client or the probe at its first target on
 A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set (pictures) a
 worker sends the world it built with the run (pickled, far cheaper than building it again here).
 
+An interrupt (Ctrl-C) or an error answers at once: no more targets are handed out, the thread solving here
+is not waited for (it ends after its current target, in the Sims it was handed, while the calling thread
+gets Sims of its own), and the workers' queued targets are cancelled (a Ctrl-C at the terminal reaches
+the workers too; a worker sent nothing finishes its current target before the interpreter exits).
+
 How local workers start (:func:`default_start_method`): on Linux, while this process runs no other thread
 (the console's pumps aside: :func:`agents.console.fork_safe_threads`) and has not loaded Ray, by
 ``fork`` once the suite and the planners are built here, so that a worker holds
@@ -408,7 +413,7 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
 def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
                   start_method, here, pool) -> list:
     from .console import progress_bar
-    from .evaluate import thread_sims
+    from .evaluate import thread_sims, use_sims
 
     own = None
     spawned = min((workers or 1) - 1 if here else (workers or 1), n)
@@ -424,8 +429,9 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
         if here:
             helper = threading.Thread(target=sched.solve_here, name="gsj-solve-here", daemon=True,
                                       args=(suite.worlds, planners, int(seed), chain, thread_sims()))
-            helper.start()
         try:
+            if helper is not None:
+                helper.start()
             if ray is None and pool is not None:
                 _local(args, pool, sched, tally, key)
             elif own is not None:
@@ -436,6 +442,13 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
                 _ray(args, ray, workers, n, sched, tally)
         except BaseException:
             sched.stop()
+            if helper is not None:
+                # an interrupt or an error answers now, not after the helper's current target (seconds for a
+                # slow method): it ends after that target (a daemon thread; at once if an interrupt came while
+                # it was starting) in the Sims it was handed, and this thread solves its next targets in Sims
+                # of its own (never two threads in one client)
+                use_sims({})
+                helper = None
             raise
         finally:
             if helper is not None:

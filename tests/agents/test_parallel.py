@@ -337,3 +337,39 @@ def test_the_console_and_bars_do_not_stop_a_fork(monkeypatch):
         plain.close()
         tqdm.monitor.exit()
         tqdm.monitor = None
+
+
+def test_an_interrupt_does_not_wait_for_the_target_being_solved(serial, monkeypatch):
+    """Ctrl-C (a SIGINT to this process) while the thread solving beside the workers is in a long target:
+    the evaluation raises KeyboardInterrupt at once, the helper finishes that target in the Sims it holds,
+    and this thread has Sims of its own from then on (never two threads in one pybullet client)."""
+    import os
+    import signal
+    import threading
+    import time
+
+    import agents.evaluate as E
+
+    real, started = E.solve_target, threading.Event()
+
+    def slow(*a, **k):
+        started.set()
+        time.sleep(2.0)
+        return real(*a, **k)
+
+    def interrupt():
+        started.wait(10.0)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(E, "solve_target", slow)
+    mine = E.thread_sims()
+    threading.Thread(target=interrupt, daemon=True).start()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        run_suite_parallel(serial[0], METHODS, seed=4, workers=1, progress=False)
+    assert time.perf_counter() - t0 < 1.5                    # not after the 2-second target
+    helpers = [t for t in threading.enumerate() if t.name == "gsj-solve-here"]
+    assert len(helpers) == 1 and helpers[0].is_alive()
+    assert E.thread_sims() is not mine
+    helpers[0].join(30.0)
+    assert not helpers[0].is_alive()
