@@ -287,7 +287,6 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
         For ``workers`` < 1 and what the workers raise.
     """
     from .console import progress_bar
-
     from .paths import build_path_planners
 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
