@@ -1,7 +1,7 @@
 """Decision time of the learned policy (not a test): numpy MLP vs torch for one observation, one section of
 the policy's compiled arm taken apart (the network, its hidden layers in float64 and, for comparison, in
-float32, the 256 x 256 product alone, the compiled step with its checks, the compiled observation), and
-the ``policy`` planner's time per target on held-out targets.
+float32 and compiled by numba, the 256 x 256 product alone, the compiled step with its checks, the compiled
+observation), and the ``policy`` planner's time per target on held-out targets.
 
     .venv/bin/python benchmarks/bench_policy.py [--model agents/models/tunnelreach_ppo.zip] [--targets 50]
     .venv/bin/python benchmarks/bench_policy.py --model agents/models/tunnelreach_ppo_arms.zip --arm examples/arms/snake8.json
@@ -111,11 +111,44 @@ def section_parts(planner, prob, calls: int) -> None:
              "  the same in float32": lambda: layers(hidden32, x32)}
     if big:
         parts[f"  one {big[0].shape[0]} x {big[0].shape[1]} product"] = lambda: h @ big[0]
+    nb_layers = _numba_layers()
+    W0, b0 = hidden[0]
+    W1, b1 = hidden[1] if len(hidden) > 1 else hidden[0]
+    if len(hidden) == 2:
+        parts["  the same compiled (numba: np.dot, np.tanh)"] = lambda: nb_layers(x, W0, b0, W1, b1)
     parts["compiled step (placement, checks, next observation)"] = lambda: walk.step(s, J, row, a, collide=True, box=True)
     parts["  compiled observation alone"] = lambda: walk.observe(s, J)
     print(f"one section of the policy's compiled arm (n = {prob.chain.n}, section {s}):")
     for name, fn in parts.items():
         print(f"  {name:54s} {_per_call(fn, calls):7.1f} us/call")
+    if len(hidden) == 2:
+        X = np.random.default_rng(1).uniform(-1, 1, (200, x.shape[0]))
+        same = sum(bool(np.array_equal(nb_layers(v, W0, b0, W1, b1), layers(hidden, v))) for v in X)
+        z = np.random.default_rng(2).normal(0, 2, 100000)
+        print(f"  numba's hidden layers equal numpy's to the bit on {same} of 200 random observations "
+              f"(np.dot's sums; np.tanh equal on {np.mean(_numba_tanh()(z) == np.tanh(z)):.0%} of 100,000 values)")
+
+
+def _numba_layers():
+    """Two tanh layers compiled by numba (np.dot and np.tanh inside the kernel), for comparison."""
+    from numba import njit
+
+    @njit(cache=False)
+    def f(v, W0, b0, W1, b1):
+        h = np.tanh(np.dot(v, W0) + b0)
+        return np.tanh(np.dot(h, W1) + b1)
+
+    return f
+
+
+def _numba_tanh():
+    from numba import njit
+
+    @njit(cache=False)
+    def f(z):
+        return np.tanh(z)
+
+    return f
 
 
 if __name__ == "__main__":
