@@ -24,10 +24,11 @@ worker forked from it pays a pybullet client or the probe at its first target on
 A run comes back without its world (name and difficulty kept); when ``keep_worlds`` is set (pictures) a
 worker sends the world it built with the run (pickled, far cheaper than building it again here).
 
-An interrupt (Ctrl-C) or an error answers at once: no more targets are handed out, the thread solving here
-is not waited for (it ends after its current target, in the Sims it was handed, while the calling thread
-gets Sims of its own), and the workers' queued targets are cancelled (a Ctrl-C at the terminal reaches
-the workers too; a worker sent nothing finishes its current target before the interpreter exits).
+An interrupt (Ctrl-C, or a SIGINT to this process alone) or an error answers at once: no more targets are
+handed out, the thread solving here is not waited for (it ends after its current target, in the Sims it was
+handed, while the calling thread gets Sims of its own), and the local workers this call started are
+stopped (``LocalWorkers.close(terminate=True)``; a caller's own ``pool=`` keeps its processes, which finish
+the targets they hold); a Ray's actors are killed and a Ray this call started is shut down.
 
 How local workers start (:func:`default_start_method`): on Linux, while this process runs no other thread
 (the console's pumps aside: :func:`agents.console.fork_safe_threads`) and has not loaded Ray, by
@@ -216,13 +217,17 @@ class LocalWorkers:
         kept = _WORKER, _WORKER_KEY
         if prebuilt is not None:
             _WORKER_KEY, _WORKER = prebuilt
+        before = set(multiprocessing.active_children())
         try:
-            for _ in range(processes):               # forked processes all start at the first submit
+            # forked processes all start at the first submit, spawned ones one per submit while none is idle
+            for _ in range(processes):
                 self.executor.submit(_started)
         finally:
             _WORKER, _WORKER_KEY = kept
+        #: the processes started here (multiprocessing.Process; :meth:`close` with ``terminate`` stops them)
+        self.processes_started = [p for p in multiprocessing.active_children() if p not in before]
 
-    def close(self, wait: bool = True) -> None:
+    def close(self, wait: bool = True, terminate: bool = False) -> None:
         """Stop the processes (after the targets they are solving; those not started are cancelled).
 
         Parameters
@@ -230,7 +235,14 @@ class LocalWorkers:
         wait : bool, default True
             Return once they have exited. False: return at once and let them exit meanwhile (a later
             ``close()`` does not wait either; this interpreter waits for them when it exits).
+        terminate : bool, default False
+            Stop them at once (SIGTERM), the targets they are solving unfinished: an interrupted or failed
+            evaluation, whose answers nobody waits for.
         """
+        if terminate:
+            for proc in self.processes_started:
+                if proc.is_alive():
+                    proc.terminate()
         self.executor.shutdown(wait=wait, cancel_futures=True)
 
     def __enter__(self) -> "LocalWorkers":
@@ -421,6 +433,7 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
         prebuilt = ((key, EvalWorker.from_parts(suite, planners, seed, chain, keep_worlds))
                     if start_method == "fork" else None)
         own = LocalWorkers(spawned, start_method, prebuilt=prebuilt)
+    done = False
     try:
         bar = progress_bar(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
         tally = _Tally([p.name for p in planners], bar if progress else None)
@@ -454,9 +467,10 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
             if helper is not None:
                 helper.join()
             bar.close()
+        done = True
     finally:
         if own is not None:                  # every run is back: the answer does not wait for their exit
-            own.close(wait=False)
+            own.close(wait=False, terminate=not done)     # interrupted or failed: their targets are not wanted
     runs = sorted(tally.runs, key=lambda r: r.index)
     if keep_worlds:                          # a worker's runs came with their worlds, this process' need its own
         for run in runs:

@@ -373,3 +373,59 @@ def test_an_interrupt_does_not_wait_for_the_target_being_solved(serial, monkeypa
     assert E.thread_sims() is not mine
     helpers[0].join(30.0)
     assert not helpers[0].is_alive()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked workers")
+def test_an_interrupt_stops_the_workers_too(serial, monkeypatch):
+    """Ctrl-C sent to this process only (``kill -INT``, a notebook's interrupt): the workers it started are
+    stopped at once, not after the targets they hold."""
+    import multiprocessing
+    import os
+    import signal
+    import threading
+    import time
+
+    import agents.evaluate as E
+
+    real, started = E.solve_target, threading.Event()
+
+    def slow(*a, **k):                       # forked workers inherit it
+        started.set()
+        time.sleep(5.0)
+        return real(*a, **k)
+
+    def interrupt():
+        started.wait(20.0)
+        time.sleep(1.0)                      # the worker is in its first target by now
+        os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(E, "solve_target", slow)
+    before = set(multiprocessing.active_children())
+    threading.Thread(target=interrupt, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt):
+        run_suite_parallel(serial[0], METHODS, seed=4, workers=2, progress=False, start_method="fork")
+    t0 = time.perf_counter()
+    while set(multiprocessing.active_children()) - before and time.perf_counter() - t0 < 10.0:
+        time.sleep(0.05)
+    assert not set(multiprocessing.active_children()) - before
+    assert time.perf_counter() - t0 < 2.0                 # not after the worker's 5-second targets
+    for t in threading.enumerate():
+        if t.name == "gsj-solve-here":
+            t.join(30.0)
+
+
+def test_local_workers_terminate():
+    """``LocalWorkers.close(terminate=True)`` stops a process in the middle of a task."""
+    import time
+
+    from agents.parallel import LocalWorkers
+
+    pool = LocalWorkers(1, "spawn")
+    fut = pool.executor.submit(time.sleep, 60)
+    t0 = time.perf_counter()
+    while not fut.running() and time.perf_counter() - t0 < 60:
+        time.sleep(0.05)
+    t0 = time.perf_counter()
+    pool.close(wait=True, terminate=True)
+    assert time.perf_counter() - t0 < 10.0
+    assert not any(p.is_alive() for p in pool.processes_started)
