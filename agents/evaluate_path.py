@@ -261,7 +261,8 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
                             start_method: str = "spawn") -> list:
     """:func:`run_path_suite` over ``workers`` local processes, with the same answers (only the decision
     times differ). Each worker rebuilds the suite from ``suite.source`` and the planners from the
-    ``--methods`` text once, then follows the paths it is handed as it frees up.
+    ``--methods`` text once, then follows the paths it is handed as it frees up. An interrupt (Ctrl-C) or a
+    failure stops the workers at once: the paths in progress are not waited for.
 
     Parameters
     ----------
@@ -297,6 +298,7 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     runs = []
     bar = progress_bar(total=n, desc=desc, unit="path", disable=not progress, leave=False, dynamic_ncols=True)
     ctx = multiprocessing.get_context(start_method)
+    before = set(multiprocessing.active_children())
     try:
         with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, initializer=_init_worker,
                                  initargs=(suite.source, methods, model, int(seed))) as pool:
@@ -309,9 +311,11 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
                         bar.update(1)
                         if progress:
                             bar.set_postfix_str(_postfix(runs, names), refresh=False)
-            except BaseException:
+            except BaseException:                # Ctrl-C or a failure: the paths in progress are not waited for
                 for fut in pending:
                     fut.cancel()
+                for proc in set(multiprocessing.active_children()) - before:
+                    proc.terminate()
                 raise
     finally:
         bar.close()

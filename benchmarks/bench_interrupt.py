@@ -6,9 +6,11 @@ last line.
     .venv/bin/python benchmarks/bench_interrupt.py --workers 2
     .venv/bin/python benchmarks/bench_interrupt.py --workers 2 --parent-only
     .venv/bin/python benchmarks/bench_interrupt.py --ray
+    .venv/bin/python benchmarks/bench_interrupt.py --env path --workers 2 --parent-only
 
-The default evaluation is slow per target on purpose (``grid`` on the 12-joint arm's held-out suite: seconds
-for some targets), so that a run that waits for the targets in progress shows it.
+The default reach evaluation is slow per target on purpose (``grid`` on the 12-joint arm's held-out suite:
+seconds for some targets), so that a run that waits for the targets in progress shows it; ``--env path``
+runs the path suite ``heldout-hard`` with the command's default methods.
 """
 
 from __future__ import annotations
@@ -29,13 +31,19 @@ def main(argv=None) -> int:
     ap.add_argument("--ray", action="store_true", help="--ray (a local Ray) instead of local workers")
     ap.add_argument("--after", type=float, default=6.0, help="seconds before the SIGINT (default 6)")
     ap.add_argument("--parent-only", action="store_true", help="SIGINT to the gsj process only")
-    ap.add_argument("--suite", default="heldout")
-    ap.add_argument("--arm", default="examples/arms/snake12.json")
-    ap.add_argument("--methods", default="grid")
+    ap.add_argument("--env", default="reach", choices=("reach", "path"))
+    ap.add_argument("--suite", default=None, help="default heldout (reach), heldout-hard (path)")
+    ap.add_argument("--arm", default=None, help="default examples/arms/snake12.json (reach), the paper's (path)")
+    ap.add_argument("--methods", default=None, help="default grid (reach), the command's (path)")
     ap.add_argument("--repeats", type=int, default=1)
     args = ap.parse_args(argv)
-    cmd = [sys.executable, "-m", "agents.cli", "evaluate", "--suite", args.suite, "--arm", args.arm,
-           "--methods", args.methods, "--no-progress"]
+    reach = args.env == "reach"
+    cmd = [sys.executable, "-m", "agents.cli", "evaluate", "--env", args.env, "--no-progress",
+           "--suite", args.suite or ("heldout" if reach else "heldout-hard")]
+    arm = args.arm or ("examples/arms/snake12.json" if reach else None)
+    methods = args.methods or ("grid" if reach else None)
+    cmd += ["--arm", arm] if arm else []
+    cmd += ["--methods", methods] if methods else []
     cmd += ["--workers", str(args.workers)] if args.workers else []
     cmd += ["--ray"] if args.ray else []
     print(" ".join(cmd[1:]), f"; SIGINT to {'the gsj process' if args.parent_only else 'its process group'} "

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 
 import pytest
 
@@ -85,3 +86,40 @@ def test_bad_path_inputs_are_one_line_with_exit_2(bad, tmp_path, path_model):
     bad(base + ["--limit", "0"], "--limit")
     for argv in (["evaluate", "--env", "paths"], base + ["--suite", "nope"]):
         assert main(argv) == 2
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked workers")
+def test_an_interrupt_stops_the_path_workers(monkeypatch):
+    """Ctrl-C sent to this process only: the path workers are stopped at once, not after their paths."""
+    import multiprocessing
+    import signal
+    import threading
+    import time
+
+    import agents.evaluate_path as EP
+
+    real, started = EP.follow_path, multiprocessing.get_context("fork").Event()
+
+    def slow(*a, **k):                       # forked workers inherit it
+        started.set()
+        time.sleep(5.0)
+        return real(*a, **k)
+
+    sent = []
+
+    def interrupt():
+        started.wait(60.0)
+        time.sleep(0.5)
+        sent.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(EP, "follow_path", slow)
+    before = set(multiprocessing.active_children())
+    threading.Thread(target=interrupt, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt):
+        EP.run_path_suite_parallel(load_path_suite("validation", limit=4), "independent", workers=2, progress=False,
+                                   start_method="fork")
+    while set(multiprocessing.active_children()) - before and time.perf_counter() - sent[0] < 10.0:
+        time.sleep(0.05)
+    assert not set(multiprocessing.active_children()) - before
+    assert time.perf_counter() - sent[0] < 2.0            # not after the workers' 5-second paths
