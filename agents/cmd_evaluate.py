@@ -99,7 +99,7 @@ def run(args) -> int:
     if args.ray is None and (workers or 1) > 1:
         from .parallel import LocalWorkers, default_start_method
 
-        if default_start_method() == "spawn":
+        if default_start_method(say=True) == "spawn":
             with LocalWorkers(workers - 1) as pool:       # they start while this process loads the rest
                 return _run(args, seed, limit, workers, pool)
         # else forked once the suite and the planners are loaded, holding them (agents.parallel)

@@ -75,7 +75,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     # spawned workers start now and serve every suite; forked ones start per suite holding it (agents.parallel)
     pool = (LocalWorkers(args.workers - 1) if args.ray is None and (args.workers or 1) > 1
-            and default_start_method() == "spawn" else None)
+            and default_start_method(say=True) == "spawn" else None)
     try:
         _suites(args, arms, suites, planners, pool, all_records)
     finally:

@@ -274,11 +274,12 @@ def test_forked_workers_start_holding_the_evaluation(serial, monkeypatch, no_ray
 
 
 def test_the_start_method(serial, monkeypatch):
-    """fork on Linux while this process runs no other thread and has not loaded Ray, else spawn; a bad
-    method or a worker handed to spawned processes is refused."""
+    """fork on Linux while this process runs no other thread and has not loaded Ray, else spawn, and said
+    (why) when workers are about to start; a bad method or a worker handed to spawned processes is refused."""
     import sys
     import threading
     import types
+    import warnings
 
     from agents.parallel import LocalWorkers, default_start_method
 
@@ -288,10 +289,21 @@ def test_the_start_method(serial, monkeypatch):
     assert default_start_method() == ("fork" if sys.platform.startswith("linux") else "spawn")
     monkeypatch.setitem(sys.modules, "ray", types.ModuleType("ray"))       # Ray loaded: its gRPC does not fork
     assert default_start_method() == "spawn"
+    if sys.platform.startswith("linux"):                                    # the fallback says why
+        with pytest.warns(RuntimeWarning, match="spawned, not forked: Ray is loaded"):
+            default_start_method(say=True)
     monkeypatch.delitem(sys.modules, "ray")
-    other = threading.Thread(target=lambda: None)
+    other = threading.Thread(target=lambda: None, name="someone-elses")
     monkeypatch.setattr(threading, "enumerate", lambda: [main, other])
-    assert default_start_method() == "spawn"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                                      # silent unless asked
+        assert default_start_method() == "spawn"
+    if sys.platform.startswith("linux"):
+        with pytest.warns(RuntimeWarning, match=r"not forked: this process runs other threads \(someone-elses\)"):
+            default_start_method(say=True)
+        with pytest.warns(RuntimeWarning, match="spawned, not forked"):    # run_suite_parallel says so too,
+            with pytest.raises(UserError):                                  # before anything is built
+                run_suite_parallel(serial[0], "no-such-method", workers=2, progress=False)
     with pytest.raises(ValueError, match="start_method: expected"):
         run_suite_parallel(serial[0], METHODS, workers=2, progress=False, start_method="thread")
     with pytest.raises(ValueError, match="prebuilt: only forked processes"):
