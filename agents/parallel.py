@@ -475,10 +475,8 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
         except BaseException:
             sched.stop()
             if helper is not None:
-                # an interrupt or an error answers now, not after the helper's current target (seconds for a
-                # slow method): it ends after that target (a daemon thread; at once if an interrupt came while
-                # it was starting) in the Sims it was handed, and this thread solves its next targets in Sims
-                # of its own (never two threads in one client)
+                # answered now, not after the helper's current target: it ends after it (a daemon thread) in
+                # the Sims it was handed; this thread gets Sims of its own (never two threads in one client)
                 use_sims({})
                 helper = None
             raise
