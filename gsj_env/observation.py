@@ -459,20 +459,16 @@ class ArmObservation:
         return _ended(obs, self.blocks, "progress")
 
     def build(self, problem, section: int, rows, iv=None, done: bool = False) -> np.ndarray:
-        """The observation before placing ``section`` (the same arguments as :meth:`ReachObservation.build`).
+        """The observation before placing ``section``; the arguments' meanings are those of
+        :meth:`ReachObservation.build` (with ``done`` the progress and interval blocks are 0, the rays 1).
 
         Parameters
         ----------
         problem : gsj_env.problem.Problem
-            Gives the target (``problem.tip``) and casts the rays (``problem.rays``, counted).
         section : int
-            The section to place next, n-2..1.
         rows : sequence of tuple of float
-            n+1 joint centres (x, y, z), NaN where not placed.
         iv : gsj_env.geometry.Interval, optional
-            The section's admissible interval if already computed.
         done : bool
-            The episode has ended: progress and interval blocks 0, rays 1 (none cast).
 
         Returns
         -------
