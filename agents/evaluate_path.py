@@ -225,28 +225,30 @@ def run_path_suite(worlds, planners, seed: int = 0, progress: bool = True, desc:
     list of PathRun
     """
     from .console import progress_bar
+    from .evaluate import one_blas_thread
 
     runs = []
     bar = progress_bar(total=len(worlds), desc=desc, unit="path", disable=not progress, leave=False, dynamic_ncols=True)
-    for index in range(len(worlds)):
-        runs.append(follow_path(worlds, index, planners, seed, keep_worlds))
-        bar.update(1)
-        if progress:
-            bar.set_postfix_str(_postfix(runs, [p.name for p in planners]), refresh=False)
+    with one_blas_thread():                  # the networks' small products gain nothing from BLAS threads
+        for index in range(len(worlds)):
+            runs.append(follow_path(worlds, index, planners, seed, keep_worlds))
+            bar.update(1)
+            if progress:
+                bar.set_postfix_str(_postfix(runs, [p.name for p in planners]), refresh=False)
     bar.close()
     return runs
 
 
-# one (suite, planners, seed) per worker process (set by the pool's initializer)
+# one (suite, planners, seed) per worker process (set by the pool's initializer, or inherited by a fork)
 _WORKER = None
 
 
 def _init_worker(source, methods, model, seed):
     global _WORKER
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):       # one core per worker
-        os.environ.setdefault(var, "1")
+    from .evaluate import one_blas_thread
     from .paths import build_path_planners
 
+    one_blas_thread()                        # numpy is loaded already: the environment variables come too late
     suite = load_path_suite(source["spec"], source["limit"], source["chain"])
     _WORKER = (suite, build_path_planners(methods, model), int(seed))
 
@@ -258,11 +260,13 @@ def _follow_in_worker(index):
 
 def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = None, seed: int = 0,
                             workers: int = 2, progress: bool = True, desc: str = "paths",
-                            start_method: str = "spawn") -> list:
+                            start_method: str | None = None) -> list:
     """:func:`run_path_suite` over ``workers`` local processes, with the same answers (only the decision
     times differ). Each worker rebuilds the suite from ``suite.source`` and the planners from the
-    ``--methods`` text once, then follows the paths it is handed as it frees up. An interrupt (Ctrl-C) or a
-    failure stops the workers at once: the paths in progress are not waited for.
+    ``--methods`` text once, then follows the paths it is handed as it frees up; forked workers (Linux, this
+    process running no other thread: :func:`agents.parallel.default_start_method`) start holding this
+    process' suite and planners instead. An interrupt (Ctrl-C) or a failure stops the workers at once: the
+    paths in progress are not waited for.
 
     Parameters
     ----------
@@ -275,7 +279,8 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     workers : int, default 2
     progress : bool, default True
     desc : str, default "paths"
-    start_method : {"spawn", "forkserver", "fork"}, default "spawn"
+    start_method : {"spawn", "forkserver", "fork"}, optional
+        Default :func:`agents.parallel.default_start_method` (which says why where Linux spawns).
 
     Returns
     -------
@@ -287,22 +292,35 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     UserError
         For ``workers`` < 1 and what the workers raise.
     """
+    global _WORKER
     from .console import progress_bar
+    from .evaluate import one_blas_thread
+    from .parallel import default_start_method
     from .paths import build_path_planners
 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise UserError(f"--workers: expected a positive integer, got {workers!r}")
+    if start_method is None:
+        start_method = default_start_method(say=True)
+    if start_method not in ("spawn", "forkserver", "fork"):
+        raise ValueError(f"start_method: expected 'spawn', 'forkserver' or 'fork', got {start_method!r}")
     model = os.path.abspath(model) if model else model
-    names = [p.name for p in build_path_planners(methods, model)]          # fails here, not in a worker
+    planners = build_path_planners(methods, model)                          # fails here, not in a worker
+    names = [p.name for p in planners]
     n = len(suite.worlds)
     runs = []
     bar = progress_bar(total=n, desc=desc, unit="path", disable=not progress, leave=False, dynamic_ncols=True)
     ctx = multiprocessing.get_context(start_method)
     before = set(multiprocessing.active_children())
+    kept = _WORKER
+    if start_method == "fork":               # the processes fork at the first submit, holding these
+        _WORKER, init = (suite, planners, int(seed)), {"initializer": one_blas_thread}
+    else:
+        init = {"initializer": _init_worker, "initargs": (suite.source, methods, model, int(seed))}
     try:
-        with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, initializer=_init_worker,
-                                 initargs=(suite.source, methods, model, int(seed))) as pool:
+        with one_blas_thread(), ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, **init) as pool:
             pending = {pool.submit(_follow_in_worker, i) for i in range(n)}
+            _WORKER = kept
             try:
                 while pending:
                     done, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -318,6 +336,7 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
                     proc.terminate()
                 raise
     finally:
+        _WORKER = kept
         bar.close()
     runs.sort(key=lambda r: r.index)
     return runs

@@ -123,3 +123,20 @@ def test_an_interrupt_stops_the_path_workers(monkeypatch):
         time.sleep(0.05)
     assert not set(multiprocessing.active_children()) - before
     assert time.perf_counter() - sent[0] < 2.0            # not after the workers' 5-second paths
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked workers")
+def test_forked_path_workers_give_the_answers_of_spawned_ones(path_model):
+    """Forked workers (holding this process' suite and planners) and spawned ones (rebuilding them) follow
+    the same paths to the same numbers, and this process' worker slot is left as it was."""
+    import agents.evaluate_path as EP
+
+    suite = load_path_suite("validation", limit=3)
+    runs = {m: EP.run_path_suite_parallel(suite, METHODS, path_model, seed=2, workers=2, progress=False, start_method=m)
+            for m in ("fork", "spawn")}
+    for a, b in zip(runs["fork"], runs["spawn"]):
+        assert a.index == b.index
+        for k in a.results:
+            x, y = a.results[k], b.results[k]
+            assert (x.followed(), x.success, x.queries) == (y.followed(), y.success, y.queries)
+    assert EP._WORKER is None
