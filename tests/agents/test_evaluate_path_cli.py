@@ -140,3 +140,11 @@ def test_forked_path_workers_give_the_answers_of_spawned_ones(path_model):
             x, y = a.results[k], b.results[k]
             assert (x.followed(), x.success, x.queries) == (y.followed(), y.success, y.queries)
     assert EP._WORKER is None
+
+
+def test_the_path_suite_example_loads():
+    """examples/pipe_paths.json (the README's path-suite example): the path file and the inline waypoints."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    suite = load_path_suite(os.path.join(root, "examples", "pipe_paths.json"))
+    full = json.load(open(os.path.join(root, "examples", "pipe_path.json")))["waypoints"]
+    assert [len(w.path) for w in suite.worlds] == [len(full), 12]
