@@ -146,5 +146,6 @@ def test_the_path_suite_example_loads():
     """examples/pipe_paths.json (the README's path-suite example): the path file and the inline waypoints."""
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     suite = load_path_suite(os.path.join(root, "examples", "pipe_paths.json"))
-    full = json.load(open(os.path.join(root, "examples", "pipe_path.json")))["waypoints"]
+    with open(os.path.join(root, "examples", "pipe_path.json")) as fh:
+        full = json.load(fh)["waypoints"]
     assert [len(w.path) for w in suite.worlds] == [len(full), 12]
