@@ -47,7 +47,8 @@ def progress_bar(**kwargs):
     """A ``tqdm.auto`` progress bar that starts no monitor thread (module doc).
 
     tqdm's monitor only lowers ``miniters`` of a bar that has not refreshed for ``maxinterval`` (10 s);
-    gsj's bars update at every item.
+    these bars take ``miniters=1`` unless told (every update may refresh, at most every ``mininterval``), so
+    slow items after fast ones still show at once.
 
     Parameters
     ----------
@@ -58,6 +59,7 @@ def progress_bar(**kwargs):
     -------
     tqdm.auto.tqdm
     """
+    kwargs.setdefault("miniters", 1)
     return _bar_class()(**kwargs)
 
 

@@ -441,3 +441,23 @@ def test_local_workers_terminate():
     pool.close(wait=True, terminate=True)
     assert time.perf_counter() - t0 < 10.0
     assert not any(p.is_alive() for p in pool.processes_started)
+
+
+def test_progress_bars_refresh_slow_items_after_fast_ones():
+    """Without tqdm's monitor, gsj's bars do not let dynamic ``miniters`` hide slow items: each update after
+    ``mininterval`` refreshes."""
+    import io
+    import time
+
+    from agents.console import progress_bar
+
+    out = io.StringIO()
+    bar = progress_bar(total=1000, file=out, mininterval=0.01, disable=False)
+    for _ in range(300):                       # fast items over several refreshes: tqdm's dynamic
+        bar.update(1)                          # miniters would grow to tens here
+        time.sleep(0.0005)
+    time.sleep(0.05)
+    before = out.getvalue().count("\r")
+    bar.update(1)                              # one slow item: shown now
+    assert out.getvalue().count("\r") > before
+    bar.close()
