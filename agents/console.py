@@ -9,7 +9,7 @@ Python's ``sys.stdout`` / ``sys.stderr`` the original descriptors: gsj's output 
 Used only by the console entry point (:func:`agents.cli.console`); an in-process ``agents.cli.main``
 (tests, notebooks) leaves the descriptors alone. Its pump threads hold no lock and only read and write file
 descriptors, so a process may fork while they run (:func:`fork_safe_threads`, read by
-:func:`agents.parallel.default_start_method`).
+:func:`agents.start_method.default_start_method`).
 
 :func:`progress_bar` is the bar of gsj's long loops: ``tqdm.auto`` without tqdm's monitor thread, which
 every tqdm bar (even a disabled one) starts otherwise and which would make a later parallel evaluation

@@ -264,7 +264,7 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     """:func:`run_path_suite` over ``workers`` local processes, with the same answers (only the decision
     times differ). Each worker rebuilds the suite from ``suite.source`` and the planners from the
     ``--methods`` text once, then follows the paths it is handed as it frees up; forked workers (Linux, this
-    process running no other thread: :func:`agents.parallel.default_start_method`) start holding this
+    process running no other thread: :func:`agents.start_method.default_start_method`) start holding this
     process' suite and planners instead. An interrupt (Ctrl-C) or a failure stops the workers at once: the
     paths in progress are not waited for.
 
@@ -280,7 +280,7 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     progress : bool, default True
     desc : str, default "paths"
     start_method : {"spawn", "forkserver", "fork"}, optional
-        Default :func:`agents.parallel.default_start_method` (which says why where Linux spawns).
+        Default :func:`agents.start_method.default_start_method` (which says why where Linux spawns).
 
     Returns
     -------
@@ -295,15 +295,12 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     global _WORKER
     from .console import progress_bar
     from .evaluate import one_blas_thread
-    from .parallel import default_start_method
+    from .start_method import start_method_for
     from .paths import build_path_planners
 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise UserError(f"--workers: expected a positive integer, got {workers!r}")
-    if start_method is None:
-        start_method = default_start_method(say=True)
-    if start_method not in ("spawn", "forkserver", "fork"):
-        raise ValueError(f"start_method: expected 'spawn', 'forkserver' or 'fork', got {start_method!r}")
+    start_method = start_method_for(start_method, say=True)
     model = os.path.abspath(model) if model else model
     planners = build_path_planners(methods, model)                          # fails here, not in a worker
     names = [p.name for p in planners]
@@ -320,7 +317,6 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     try:
         with one_blas_thread(), ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, **init) as pool:
             pending = {pool.submit(_follow_in_worker, i) for i in range(n)}
-            _WORKER = kept
             try:
                 while pending:
                     done, pending = wait(pending, return_when=FIRST_COMPLETED)

@@ -39,8 +39,9 @@ threads running (a fork copies only the calling thread, and a lock another threa
 the child), or once Ray was loaded (its gRPC core is not fork-safe: a forked worker of a process that had
 run a local Ray died in one of three benchmark calls, and the tests saw a Ray call hang after a fork), by
 ``spawn``: fresh interpreters that import gsj and rebuild the suite and the planners from the command
-line (on Linux with a warning that names why: ``default_start_method(say=True)``). A script that calls :func:`run_suite_parallel` with spawned processes needs the
-``if __name__ == "__main__":`` guard (``gsj`` and ``benchmarks/`` have it). On a Ray cluster every node
+line (on Linux with a warning that names why: ``default_start_method(say=True)``, in
+:mod:`agents.start_method`). A script that calls :func:`run_suite_parallel` with spawned processes needs
+the ``if __name__ == "__main__":`` guard (``gsj`` and ``benchmarks/`` have it). On a Ray cluster every node
 needs gsj installed (the same version) and the world and model files at the same absolute paths (README,
 "More cores, a Ray cluster, sweeps").
 """
@@ -50,16 +51,15 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue
-import sys
 import threading
 import uuid
-import warnings
 from concurrent.futures import ProcessPoolExecutor
 
 from .errors import UserError
+from .start_method import default_start_method, start_method_for
 
-__all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "default_start_method", "ray_connect",
-           "check_ray_address", "LOCAL_RAY"]
+__all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "default_start_method", "start_method_for",
+           "ray_connect", "check_ray_address", "LOCAL_RAY"]
 
 #: the ``--ray`` value that starts a Ray on this machine (any other value is a cluster's address)
 LOCAL_RAY = "local"
@@ -323,43 +323,6 @@ def check_ray_address(address: str, timeout: float = 5.0) -> None:
                         f"is the head started (ray start --head --port={port})?") from None
 
 
-def default_start_method(say: bool = False) -> str:
-    """How :func:`run_suite_parallel` starts local workers unless told: ``"fork"`` on Linux while this
-    process runs no other thread and has not imported Ray (module doc), else ``"spawn"``.
-
-    The console's pumps (``gsj``'s filter of pybullet's lines) do not count:
-    :func:`agents.console.fork_safe_threads`.
-
-    Parameters
-    ----------
-    say : bool, default False
-        Warn (``RuntimeWarning``, one line on the ``gsj`` console) when Linux spawns, naming why: the
-        caller is about to start workers, which will import gsj and build the suite again.
-
-    Returns
-    -------
-    str
-    """
-    from .console import fork_safe_threads
-
-    if not sys.platform.startswith("linux"):
-        return "spawn"
-    safe = fork_safe_threads()
-    others = [t.name for t in threading.enumerate() if t is not threading.main_thread() and t not in safe]
-    if threading.current_thread() is not threading.main_thread():
-        why = f"called from the thread {threading.current_thread().name!r}, not the main one"
-    elif others:
-        why = f"this process runs other threads ({', '.join(sorted(others))})"
-    elif "ray" in sys.modules:
-        why = "Ray is loaded in this process (its gRPC core is not fork-safe)"
-    else:
-        return "fork"
-    if say:
-        warnings.warn(f"local workers spawned, not forked: {why}; each imports gsj and builds the suite and the "
-                      f"planners before its first target", RuntimeWarning, stacklevel=2)
-    return "spawn"
-
-
 def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int = 0, chain=None,
                        workers: int | None = None, ray: str | None = None, progress: bool = True,
                        desc: str = "targets", keep_worlds: bool = True, start_method: str | None = None,
@@ -423,10 +386,8 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
         raise UserError("a suite built by hand cannot be sent to workers: load it with agents.evaluate.load_suite")
     if pool is not None and ray is not None:
         raise ValueError("pool: local processes, not with ray")
-    if start_method is None:                                           # says so when it will spawn workers
-        start_method = default_start_method(say=ray is None and pool is None and (workers or 1) > int(here))
-    if start_method not in ("spawn", "forkserver", "fork"):
-        raise ValueError(f"start_method: expected 'spawn', 'forkserver' or 'fork', got {start_method!r}")
+    # says so when it will spawn workers
+    start_method = start_method_for(start_method, say=ray is None and pool is None and (workers or 1) > int(here))
     model = os.path.abspath(model) if model else model
     planners = build_planners(methods, model)                         # fails here, not in a worker
     n = len(suite.worlds)
