@@ -318,18 +318,20 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
         with one_blas_thread(), ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, **init) as pool:
             pending = {pool.submit(_follow_in_worker, i) for i in range(n)}
             try:
-                while pending:
-                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                while pending:               # woken twice a second: a Ctrl-C another thread got is seen
+                    done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
                     for fut in done:
                         runs.append(fut.result())
                         bar.update(1)
                         if progress:
                             bar.set_postfix_str(_postfix(runs, names), refresh=False)
             except BaseException:                # Ctrl-C or a failure: the paths in progress are not waited for
-                for fut in pending:
-                    fut.cancel()
-                for proc in set(multiprocessing.active_children()) - before:
-                    proc.terminate()
+                started = set(multiprocessing.active_children()) - before
+                for proc in started:             # the pool then fails the pending futures itself (cancelling
+                    proc.terminate()             # them too races its marking them failed: InvalidStateError)
+                if not started:
+                    for fut in pending:
+                        fut.cancel()
                 raise
     finally:
         _WORKER = kept

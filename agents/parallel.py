@@ -240,11 +240,12 @@ class LocalWorkers:
             Stop them at once (SIGTERM), the targets they are solving unfinished: an interrupted or failed
             evaluation, whose answers nobody waits for.
         """
-        if terminate:
-            for proc in self.processes_started:
-                if proc.is_alive():
-                    proc.terminate()
-        self.executor.shutdown(wait=wait, cancel_futures=True)
+        stopped = [p for p in self.processes_started if p.is_alive()] if terminate else []
+        for proc in stopped:
+            proc.terminate()
+        # a terminated pool fails its pending futures itself; cancelling them as well races that (the pool's
+        # thread then raises InvalidStateError on a cancelled one)
+        self.executor.shutdown(wait=wait, cancel_futures=not stopped)
 
     def __enter__(self) -> "LocalWorkers":
         return self
@@ -428,7 +429,7 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
             if ray is None and pool is not None:
                 _local(args, pool, sched, tally, key)
             elif own is not None:
-                _local(args, own, sched, tally, key)
+                _local(args, own, sched, tally, key, cancel=False)
             elif ray is None:
                 sched.drain(tally, None)
             else:
@@ -552,9 +553,11 @@ class _Scheduler:
                 out = on_event(kind, payload)
 
 
-def _local(args, pool: LocalWorkers, sched: _Scheduler, tally: _Tally, key: str) -> None:
+def _local(args, pool: LocalWorkers, sched: _Scheduler, tally: _Tally, key: str, cancel: bool = True) -> None:
     """The processes of ``pool`` beside this one: each is probed (built) before targets are handed to it;
-    ``key`` names this evaluation (a process holding another key's worker rebuilds it)."""
+    ``key`` names this evaluation (a process holding another key's worker rebuilds it). On an error or an
+    interrupt the targets not started are cancelled when ``cancel`` (a pool about to be terminated fails
+    them itself: :meth:`LocalWorkers.close`)."""
     futures, out = set(), 0
     procs = pool.processes
 
@@ -592,8 +595,9 @@ def _local(args, pool: LocalWorkers, sched: _Scheduler, tally: _Tally, key: str)
         sched.drain(tally, on_event)
     except BaseException:
         sched.stop()
-        for fut in futures:
-            fut.cancel()
+        if cancel:
+            for fut in futures:
+                fut.cancel()
         raise
 
 
