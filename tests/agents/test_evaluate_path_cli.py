@@ -88,41 +88,50 @@ def test_bad_path_inputs_are_one_line_with_exit_2(bad, tmp_path, path_model):
         assert main(argv) == 2
 
 
+_INTERRUPTED_PATHS = r"""
+import sys, time
+import agents.evaluate_path as EP
+from agents.evaluate_path import load_path_suite
+
+real = EP.follow_path
+
+def slow(*a, **k):                           # forked workers inherit it
+    print("started", flush=True)
+    time.sleep(10.0)
+    return real(*a, **k)
+
+EP.follow_path = slow
+try:
+    EP.run_path_suite_parallel(load_path_suite("validation", limit=4), "independent", workers=2, progress=False,
+                               start_method="fork")
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(130)
+"""
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked workers")
-def test_an_interrupt_stops_the_path_workers(monkeypatch):
-    """Ctrl-C sent to this process only: the path workers are stopped at once, not after their paths."""
-    import multiprocessing
+def test_an_interrupt_stops_the_path_workers():
+    """Ctrl-C sent to the evaluating process only (a fresh interpreter, as the command is): it answers and
+    its path workers are gone at once, not after their 10-second paths."""
     import signal
-    import threading
+    import subprocess
     import time
 
-    import agents.evaluate_path as EP
-
-    real, started = EP.follow_path, multiprocessing.get_context("fork").Event()
-
-    def slow(*a, **k):                       # forked workers inherit it
-        started.set()
-        time.sleep(5.0)
-        return real(*a, **k)
-
-    sent = []
-
-    def interrupt():
-        started.wait(60.0)
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    proc = subprocess.Popen([sys.executable, "-c", _INTERRUPTED_PATHS], cwd=root, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "started"        # a worker is in its first path
         time.sleep(0.5)
-        sent.append(time.perf_counter())
-        os.kill(os.getpid(), signal.SIGINT)
-
-    monkeypatch.setattr(EP, "follow_path", slow)
-    before = set(multiprocessing.active_children())
-    threading.Thread(target=interrupt, daemon=True).start()
-    with pytest.raises(KeyboardInterrupt):
-        EP.run_path_suite_parallel(load_path_suite("validation", limit=4), "independent", workers=2, progress=False,
-                                   start_method="fork")
-    while set(multiprocessing.active_children()) - before and time.perf_counter() - sent[0] < 10.0:
-        time.sleep(0.05)
-    assert not set(multiprocessing.active_children()) - before
-    assert time.perf_counter() - sent[0] < 2.0            # not after the workers' 5-second paths
+        proc.send_signal(signal.SIGINT)
+        sent = time.perf_counter()
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and "interrupted" in out, err[-2000:]
+    assert time.perf_counter() - sent < 3.0                        # the interpreter's exit included
+    assert "Traceback" not in err, err[-2000:]                    # no thread of the pool failed meanwhile
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked workers")

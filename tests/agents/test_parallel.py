@@ -126,7 +126,8 @@ def test_workers_alone_give_the_answers_of_one(serial, monkeypatch):
 
     suite, _, one = serial
     monkeypatch.setattr(agents.evaluate, "solve_target", _refuse_here)      # spawned workers import their own
-    _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=2, here=False, progress=False))
+    _same_answers(one, run_suite_parallel(suite, METHODS, seed=4, workers=2, here=False, progress=False,
+                                          start_method="spawn"))
 
 
 def test_one_worker_is_this_process(serial):
