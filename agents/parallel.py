@@ -237,7 +237,8 @@ class LocalWorkers:
             Return once they have exited. False: return at once and let them exit meanwhile (a later
             ``close()`` does not wait either; this interpreter waits for them when it exits).
         terminate : bool, default False
-            Stop them at once (SIGTERM), the targets they are solving unfinished: an interrupted or failed
+            Stop them at once (SIGTERM), the targets they are solving unfinished and those not started
+            failed by the pool (BrokenProcessPool) instead of cancelled: an interrupted or failed
             evaluation, whose answers nobody waits for.
         """
         stopped = [p for p in self.processes_started if p.is_alive()] if terminate else []
