@@ -10,6 +10,7 @@ traceback with ``--debug``), 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import os
 import re
@@ -143,6 +144,11 @@ def console(argv: list[str] | None = None) -> int:
     """The console entry point (``gsj``, ``python -m agents.cli``): :func:`main` with pybullet's
     C-level banners and ``b3Warning`` lines kept off stdout and stderr (:class:`agents.console.PybulletFilter`).
 
+    The process is meant to exit next: the objects the command left are frozen (``gc.freeze``), so that
+    the interpreter's shutdown does not run collections over them (memory the exit frees anyway; over what an
+    evaluation leaves they are a noticeable part of its exit, benchmarks/README.md). Call :func:`main` to run
+    gsj inside a longer-lived process.
+
     Parameters
     ----------
     argv : list of str, optional
@@ -155,7 +161,9 @@ def console(argv: list[str] | None = None) -> int:
     from .console import PybulletFilter
 
     with PybulletFilter():
-        return main(argv)
+        code = main(argv)
+    gc.freeze()
+    return code
 
 
 if __name__ == "__main__":

@@ -392,3 +392,16 @@ def test_warnings_are_one_line_on_the_console(tmp_path):
     assert all(ln.startswith("gsj solve: ") for ln in lines), err
     warned = [ln for ln in lines if ln.startswith("gsj solve: warning: ")]
     assert len(warned) == 1 and 'concave="yes"' in warned[0], err
+
+
+def test_the_console_entry_point_freezes_what_the_command_left():
+    """``agents.cli.console`` (the process exits next) freezes the objects the command left, so that the
+    interpreter's shutdown does not collect them; ``main`` (for a longer-lived process) leaves them alone."""
+    arm = os.path.join(ROOT, "examples", "arms", "snake8.json")
+    code = ("import gc, sys; import agents.cli as c; "
+            f"rc = c.{{}}(['arm', '--arm', {arm!r}]); print(rc, gc.get_freeze_count(), file=sys.stderr)")
+    for entry, frozen in (("console", True), ("main", False)):
+        proc = subprocess.run([sys.executable, "-c", code.format(entry)], capture_output=True, text=True,
+                              cwd=ROOT, timeout=120)
+        rc, count = proc.stderr.strip().splitlines()[-1].split()
+        assert rc == "0" and (int(count) > 1000) is frozen, (entry, proc.stderr)
