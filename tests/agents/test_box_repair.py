@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from agents import model as P
@@ -62,11 +62,13 @@ def test_policy_backtracks_an_earlier_bend_into_the_joint_box():
 
 @settings(max_examples=25, deadline=None)
 @given(world=st.integers(0, 199), seed=st.integers(0, 2 ** 31))
-def test_backtracked_arms_are_arms_inside_the_box(world, seed):
+@example(world=82, seed=85)           # a nearly tangent section: a round trip of 1.1e-6, inside its tolerance
+def test_backtracked_arms_are_arms_inside_the_box(roundtrip_tol, world, seed):
     """Random rollouts (uniform actions) of the 8-joint arm on validation worlds: whenever
     backtrack_into_box returns an arm, it is inside the joint box (gsj_core's angles), keeps every joint
     the move did not touch, keeps the link lengths, and is the closed form's configuration for its own
-    distances and branches (gsj_core.solve)."""
+    distances and branches (gsj_core.solve), to the round trip's conditioning-aware tolerance (a section
+    near tangent loses digits, MATH.md; tests/conftest.py)."""
     from gsj_core import Chain, angles_from_joints, distances_from_joints, solve
     from gsj_env import Problem, worlds
     from agents.planners.base import Walk
@@ -96,7 +98,7 @@ def test_backtracked_arms_are_arms_inside_the_box(world, seed):
         assert np.allclose(np.linalg.norm(np.diff(moved, axis=0), axis=1), chain.lengths, atol=1e-9)
         d, br = distances_from_joints(chain, moved)
         sol = solve(chain, prob.target, d, br)
-        assert sol.feasible and np.abs(sol.joints - moved).max() < 1e-7
+        assert sol.feasible and np.abs(sol.joints - moved).max() < roundtrip_tol(moved)
 
 
 @settings(max_examples=40, deadline=None)
