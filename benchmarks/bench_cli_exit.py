@@ -4,7 +4,9 @@ line on stdout to the end of its process, and the whole command's wall-clock tim
 The command runs as a user runs it (``python -m agents.cli``, the console entry point, in this checkout),
 in a subprocess whose stdout is read line by line; the last line of ``gsj evaluate --json F`` ("wrote F")
 comes after everything it writes, so what follows it is the interpreter's shutdown (and the wait for any
-worker processes). Run it from two checkouts in turn for an A/B (benchmarks/README.md).
+worker processes). Then the same evaluation once in this process (``agents.cli.main``, no output) and the
+count of the objects the garbage collector tracks after it: what the shutdown collected before
+``agents.cli.console`` froze them. Run it from two checkouts in turn for an A/B (benchmarks/README.md).
 
     .venv/bin/python benchmarks/bench_cli_exit.py [--repeats 5] [--suite heldout-hard]
         [--methods oracle,policy-search] [--workers N]
@@ -13,6 +15,9 @@ worker processes). Run it from two checkouts in turn for an A/B (benchmarks/READ
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
+import io
 import os
 import statistics
 import subprocess
@@ -21,6 +26,7 @@ import tempfile
 import time
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, _ROOT)                    # this checkout's gsj, as the commands it times
 
 
 def one_run(args, path: str) -> tuple[float, float]:
@@ -61,6 +67,13 @@ def main(argv=None) -> int:
           f"{f' --workers {args.workers}' if args.workers else ''}, {args.repeats} runs: exit median "
           f"{statistics.median(exits):.3f} s ({min(exits):.3f}-{max(exits):.3f}), command median "
           f"{statistics.median(walls):.2f} s")
+    from agents.cli import main as gsj_main
+
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        code = gsj_main(["evaluate", "--suite", args.suite, "--methods", args.methods, "--no-progress"])
+    if code != 0:
+        raise RuntimeError(f"agents.cli.main: exit {code}")
+    print(f"objects the garbage collector tracks after the same evaluation in this process: {len(gc.get_objects()):,}")
     return 0
 
 
