@@ -18,7 +18,8 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+import queue
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -30,6 +31,7 @@ from gsj_env.worlds import PATH_SUITES, load_world, path_suite
 from .errors import ModelMismatch, UserError
 from .evaluate import difficulty_of, target_seed
 from .pathfile import MIN_WAYPOINTS, check_waypoints, path_poses, read_path
+from .runs import interrupt_as_event
 
 __all__ = ["PathSuite", "PathRun", "load_path_suite", "follow_path", "run_path_suite", "run_path_suite_parallel",
            "DEFAULT_PATH_METHODS", "PATH_SUITE_FILE_DOC"]
@@ -314,17 +316,28 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
         _WORKER, init = (suite, planners, int(seed)), {"initializer": one_blas_thread}
     else:
         init = {"initializer": _init_worker, "initargs": (suite.source, methods, model, int(seed))}
+    events = queue.SimpleQueue()             # finished futures, and Ctrl-C (interrupt_as_event)
     try:
-        with one_blas_thread(), ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, **init) as pool:
-            pending = {pool.submit(_follow_in_worker, i) for i in range(n)}
+        with interrupt_as_event(events.put, None), one_blas_thread(), \
+                ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, **init) as pool:
+            pending = set()
+            for i in range(n):
+                fut = pool.submit(_follow_in_worker, i)
+                pending.add(fut)
+                fut.add_done_callback(events.put)
             try:
                 while pending:               # woken twice a second: a Ctrl-C another thread got is seen
-                    done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        runs.append(fut.result())
-                        bar.update(1)
-                        if progress:
-                            bar.set_postfix_str(_postfix(runs, names), refresh=False)
+                    try:
+                        fut = events.get(timeout=0.5)
+                    except queue.Empty:
+                        continue
+                    if fut is None:
+                        raise KeyboardInterrupt
+                    pending.discard(fut)
+                    runs.append(fut.result())
+                    bar.update(1)
+                    if progress:
+                        bar.set_postfix_str(_postfix(runs, names), refresh=False)
             except BaseException:                # Ctrl-C or a failure: the paths in progress are not waited for
                 started = set(multiprocessing.active_children()) - before
                 for proc in started:             # the pool then fails the pending futures itself (cancelling

@@ -56,6 +56,7 @@ import uuid
 from concurrent.futures import ProcessPoolExecutor
 
 from .errors import UserError
+from .runs import interrupt_as_event
 from .start_method import default_start_method, start_method_for
 
 __all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "default_start_method", "start_method_for",
@@ -406,6 +407,15 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
 
 def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
                   start_method, here, pool) -> list:
+    """Ctrl-C meanwhile reaches the main loop (:meth:`_Scheduler.drain`) as an event: :func:`interrupt_as_event`."""
+    sched = _Scheduler(n, here)
+    with interrupt_as_event(sched.events.put, ("interrupt", None)):    # raised by sched.drain
+        return _run_scheduled(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
+                              start_method, here, pool, sched)
+
+
+def _run_scheduled(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
+                   start_method, here, pool, sched) -> list:
     from .console import progress_bar
     from .evaluate import thread_sims, use_sims
 
@@ -419,7 +429,6 @@ def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, prog
     try:
         bar = progress_bar(total=n, desc=desc, unit="target", disable=not progress, leave=False, dynamic_ncols=True)
         tally = _Tally([p.name for p in planners], bar if progress else None)
-        sched = _Scheduler(n, here)
         helper = None
         if here:
             helper = threading.Thread(target=sched.solve_here, name="gsj-solve-here", daemon=True,
@@ -550,6 +559,8 @@ class _Scheduler:
                 raise payload
             elif kind == "here-done":
                 self.here = False
+            elif kind == "interrupt":
+                raise KeyboardInterrupt
             else:
                 out = on_event(kind, payload)
 

@@ -1,9 +1,12 @@
-"""Run control of ``gsj train``: signals turned into a clean stop, and the files of a run folder to resume.
+"""Run control: signals turned into a clean stop (of a training, of an evaluation across workers), and the
+files of a ``gsj train`` run folder to resume.
 
 :func:`interrupt_on_signals` makes SIGTERM stop a training as Ctrl-C does (a KeyboardInterrupt that
 :func:`agents.train.train` catches to save the model); :func:`signals_deferred` holds a signal until a file
 being written inside it is complete (the checkpoints and best models saved during the training:
 :func:`saves_finish_first`), and :func:`signals_ignored` protects the final saving.
+:func:`interrupt_as_event` turns Ctrl-C into an event on the queue that an evaluation's main loop reads
+(:mod:`agents.parallel`, :mod:`agents.evaluate_path`), raised there as KeyboardInterrupt.
 """
 
 from __future__ import annotations
@@ -16,8 +19,8 @@ import threading
 
 from .errors import UserError
 
-__all__ = ["interrupt_on_signals", "signals_deferred", "saves_finish_first", "signals_ignored", "run_model",
-           "zip_timesteps"]
+__all__ = ["interrupt_on_signals", "signals_deferred", "saves_finish_first", "signals_ignored",
+           "interrupt_as_event", "run_model", "zip_timesteps"]
 
 #: inside :func:`signals_deferred` blocks (depth) and the signal that arrived there, if any
 _DEFERRED = {"depth": 0, "pending": None}
@@ -123,6 +126,64 @@ def signals_ignored():
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def interrupt_as_event(put, event):
+    """Context manager: the first Ctrl-C (SIGINT) inside the block calls ``put(event)`` instead of raising
+    KeyboardInterrupt wherever this thread happens to be; the loop that reads what ``put`` feeds raises it.
+
+    A KeyboardInterrupt raised at an arbitrary point can land inside the locks of a future, a queue or a
+    threading.Condition between their acquiring and the ``with`` that would release them (CPython does not
+    guard that instant); a process pool's thread then blocks on the lock for ever, and with it the pool's
+    shutdown and the interpreter's exit. Turned into an event, the interrupt is raised where the loop
+    stands between two reads, its locks all released. A second Ctrl-C before that raises at once (the
+    way out of a loop that does not read).
+
+    The handler is installed in the main thread only, and only over Python's own
+    (:func:`signal.default_int_handler`): a SIGINT the process was started ignoring (a background job
+    of a shell script) stays ignored, and another handler (a notebook's, a library's) stays in charge.
+    Processes forked inside the block get the default behaviour back (a KeyboardInterrupt).
+
+    Parameters
+    ----------
+    put : callable
+        Called with ``event`` from the signal handler: it must be safe there (``queue.SimpleQueue.put``
+        is; ``queue.Queue.put`` is not).
+    event : object
+        What ``put`` is handed.
+
+    Yields
+    ------
+    None
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On leaving the block normally after a Ctrl-C (one the loop did not read in time).
+    """
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+    owner, state = os.getpid(), {"noted": False, "raised": False}
+
+    def _note(signum, frame):
+        if os.getpid() != owner:                     # a forked worker: as Python's own handler
+            raise KeyboardInterrupt
+        if state["noted"]:                           # the second Ctrl-C: at once
+            state["raised"] = True
+            raise KeyboardInterrupt
+        state["noted"] = True
+        put(event)
+
+    signal.signal(signal.SIGINT, _note)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if state["noted"] and not state["raised"]:       # it came after the loop's last read: raised here
+        raise KeyboardInterrupt
 
 
 def run_model(run: str) -> str:

@@ -404,13 +404,31 @@ def tune_sweep(s: TuneSettings) -> TuneResult:
                 tune_config=tune.TuneConfig(metric="success", mode="max", scheduler=sched, num_samples=s.num_samples,
                                             max_concurrent_trials=s.max_concurrent or None),
                 run_config=tune.RunConfig(name=name, storage_path=storage, verbose=s.verbose))
-        grid = tuner.fit()
+        grid = _fit(tuner)
     finally:
         if started:
             import ray
 
             ray.shutdown()
     return _summarize(grid, space, env_id, entry, s, out, timesteps)
+
+
+def _fit(tuner):
+    """``tuner.fit()``, this process' SIGINT and SIGUSR1 handlers as they were afterwards: Tune replaces them
+    for the sweep (a Ctrl-C ends it with a last checkpoint) and leaves its own behind, under which a later
+    Ctrl-C in this process would only log Tune's warning."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():       # Tune installs none there
+        return tuner.fit()
+    sigs = [signal.SIGINT] + ([signal.SIGUSR1] if hasattr(signal, "SIGUSR1") else [])
+    old = {sig: signal.getsignal(sig) for sig in sigs}
+    try:
+        return tuner.fit()
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
 
 
 def _check_out(out: str, resume: bool) -> None:

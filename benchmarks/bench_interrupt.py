@@ -48,6 +48,9 @@ def main(argv=None) -> int:
     cmd += ["--ray"] if args.ray else []
     print(" ".join(cmd[1:]), f"; SIGINT to {'the gsj process' if args.parent_only else 'its process group'} "
           f"after {args.after:g} s")
+    # the command gets SIGINT as from a terminal, even where this script was started ignoring it (a background
+    # job of a shell script): a handler of Python's, unlike SIG_IGN, is not inherited across exec
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     for rep in range(args.repeats):
         proc = subprocess.Popen(cmd, cwd=_ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                                 start_new_session=True)

@@ -46,3 +46,14 @@ def roundtrip_tol_impl(joints, base=1e-9, worst=1e-4):
 def roundtrip_tol():
     """The conditioning-aware round-trip tolerance (:func:`roundtrip_tol_impl`)."""
     return roundtrip_tol_impl
+
+
+@pytest.fixture
+def ctrl_c():
+    """SIGINT raises KeyboardInterrupt in this test (Python's own handler), whatever this process started
+    with: a runner that starts the suite as a background job of a shell script hands it SIGINT ignored."""
+    import signal
+
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)

@@ -89,7 +89,9 @@ def test_bad_path_inputs_are_one_line_with_exit_2(bad, tmp_path, path_model):
 
 
 _INTERRUPTED_PATHS = r"""
-import sys, time
+import faulthandler, signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)     # as a terminal's command, whatever the runner
+faulthandler.register(signal.SIGUSR1, all_threads=True)      # the test's dump of every thread should it hang
 import agents.evaluate_path as EP
 from agents.evaluate_path import load_path_suite
 
@@ -126,7 +128,13 @@ def test_an_interrupt_stops_the_path_workers():
         time.sleep(0.5)
         proc.send_signal(signal.SIGINT)
         sent = time.perf_counter()
-        out, err = proc.communicate(timeout=30)
+        try:
+            out, err = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
+            proc.kill()
+            pytest.fail("no answer 30 s after the SIGINT; its threads:\n" + proc.communicate()[1][-6000:])
     finally:
         proc.kill()
     assert proc.returncode == 130 and "interrupted" in out, err[-2000:]

@@ -351,7 +351,7 @@ def test_the_console_and_bars_do_not_stop_a_fork(monkeypatch):
         tqdm.monitor = None
 
 
-def test_an_interrupt_does_not_wait_for_the_target_being_solved(serial, monkeypatch):
+def test_an_interrupt_does_not_wait_for_the_target_being_solved(serial, monkeypatch, ctrl_c):
     """Ctrl-C (a SIGINT to this process) while the thread solving beside the workers is in a long target:
     the evaluation raises KeyboardInterrupt at once, the helper finishes that target in the Sims it holds,
     and this thread has Sims of its own from then on (never two threads in one pybullet client)."""
@@ -388,7 +388,7 @@ def test_an_interrupt_does_not_wait_for_the_target_being_solved(serial, monkeypa
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked workers")
-def test_an_interrupt_stops_the_workers_too(serial, monkeypatch):
+def test_an_interrupt_stops_the_workers_too(serial, monkeypatch, ctrl_c):
     """Ctrl-C sent to this process only (``kill -INT``, a notebook's interrupt): the workers it started are
     stopped at once, not after the targets they hold."""
     import multiprocessing

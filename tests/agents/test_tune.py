@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 
 import pytest
 import yaml
@@ -130,9 +131,11 @@ def test_four_trial_asha_sweep_end_to_end(tmp_path, capsys, local_ray, bad):
     out = tmp_path / "sweep"
     argv = ["tune", "--conf-file", str(conf), "--search", "n_epochs:choice([1, 2])", "--num-samples", "4",
             "--eval-freq", "128", "--eval-episodes", "6", "--out", str(out)]
+    handlers = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGUSR1)]
     code = main(argv)
     captured = capsys.readouterr()
     assert code == 0, captured.err
+    assert [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGUSR1)] == handlers     # Tune's are not left
     assert "success (last)" in captured.out and "best:" in captured.out
     rows = json.loads((out / "results.json").read_text())
     assert len(rows) == 4 and all(r["status"] in ("done", "stopped") for r in rows)
