@@ -156,6 +156,7 @@ def interrupt_as_event(put, event):
     Yields
     ------
     None
+        The block runs with the handler installed (where it is: above).
 
     Raises
     ------
