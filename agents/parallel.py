@@ -492,7 +492,8 @@ class _Tally:
 
 class _Scheduler:
     """Hands out the indices 0..n-1 to this process' helper thread and to the workers, and gathers what
-    they return as events on one queue (read by the main thread only)."""
+    they return as events on one queue (read by the main thread only), Ctrl-C among them
+    (:func:`agents.runs.interrupt_as_event`)."""
 
     def __init__(self, n: int, here: bool):
         self.n = n

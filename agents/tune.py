@@ -428,7 +428,8 @@ def _fit(tuner):
         return tuner.fit()
     finally:
         for sig, handler in old.items():
-            signal.signal(sig, handler)
+            if handler is not None:              # None: a handler set outside Python, which Python cannot restore
+                signal.signal(sig, handler)
 
 
 def _check_out(out: str, resume: bool) -> None:
