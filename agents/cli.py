@@ -20,6 +20,7 @@ import traceback
 import warnings
 
 from .errors import EXIT_CODES_HELP, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE, EXIT_USER, UserError
+from .runs import terminate_as_interrupt
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main", "console", "protect_negative_numbers"]
 
@@ -110,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
     int
         The subcommand's exit code (0 done, 1 no solution), 2 for a user error or no subcommand, 3 for an
         unexpected internal error (one line on stderr; the traceback too with ``--debug``), 130 when
-        interrupted, 141 when the output pipe was closed by its reader.
+        interrupted (Ctrl-C, or SIGTERM while the command runs: :func:`agents.runs.terminate_as_interrupt`), 141
+        when the output pipe was closed by its reader.
     """
     parser = build_parser()
     args = parser.parse_args(protect_negative_numbers(sys.argv[1:] if argv is None else list(argv)))
@@ -118,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_USER
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), terminate_as_interrupt():
             warnings.showwarning = _warning_line(args.command)
             return int(args.func(args) or 0)
     except UserError as exc:

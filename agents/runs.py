@@ -5,6 +5,7 @@ files of a ``gsj train`` run folder to resume.
 :func:`agents.train.train` catches to save the model); :func:`signals_deferred` holds a signal until a file
 being written inside it is complete (the checkpoints and best models saved during the training:
 :func:`saves_finish_first`), and :func:`signals_ignored` protects the final saving.
+:func:`terminate_as_interrupt` makes SIGTERM stop every other command as Ctrl-C does (:func:`agents.cli.main`), and
 :func:`interrupt_as_event` turns Ctrl-C into an event on the queue that an evaluation's main loop reads
 (:mod:`agents.parallel`, :mod:`agents.evaluate_path`), raised there as KeyboardInterrupt.
 """
@@ -20,7 +21,7 @@ import threading
 from .errors import UserError
 
 __all__ = ["interrupt_on_signals", "signals_deferred", "saves_finish_first", "signals_ignored",
-           "interrupt_as_event", "run_model", "zip_timesteps"]
+           "terminate_as_interrupt", "interrupt_as_event", "run_model", "zip_timesteps"]
 
 #: inside :func:`signals_deferred` blocks (depth) and the signal that arrived there, if any
 _DEFERRED = {"depth": 0, "pending": None}
@@ -126,6 +127,40 @@ def signals_ignored():
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt():
+    """Context manager: SIGTERM inside the block is handled as SIGINT is at that moment, so that ``kill PID``
+    (or a scheduler's or a CI runner's stop) ends a command as Ctrl-C does: exit 130 and its workers stopped
+    (:func:`interrupt_as_event` then takes it as its event), not a process killed with its workers left
+    orphaned. Where SIGINT is ignored or left to the operating system, SIGTERM raises KeyboardInterrupt: the
+    SIGINT a shell script hands its background jobs ignored does not make them ignore SIGTERM too.
+
+    Installed in the main thread only; the old handler is restored afterwards. :func:`interrupt_on_signals`
+    (``gsj train``) sets its own for both signals inside it.
+
+    Yields
+    ------
+    None
+        The block runs with the handler installed.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def _as_sigint(signum, frame):
+        handler = signal.getsignal(signal.SIGINT)
+        if callable(handler):
+            handler(signum, frame)
+        else:
+            raise KeyboardInterrupt(f"signal {signum}")
+
+    old = signal.signal(signal.SIGTERM, _as_sigint)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 @contextlib.contextmanager

@@ -12,7 +12,7 @@ import threading
 
 import pytest
 
-from agents.runs import interrupt_as_event
+from agents.runs import interrupt_as_event, terminate_as_interrupt
 
 
 def _sigint():
@@ -111,3 +111,84 @@ def test_a_forked_process_gets_the_default_behaviour_back(ctrl_c):
             os._exit(code)
         _, status = os.waitpid(pid, 0)
     assert os.waitstatus_to_exitcode(status) == 7 and events.empty()
+
+
+# ------------------------------------------------------------------------------- SIGTERM as Ctrl-C
+def _sigterm():
+    os.kill(os.getpid(), signal.SIGTERM)
+
+
+def test_sigterm_is_handled_as_sigint_is(ctrl_c):
+    old = signal.getsignal(signal.SIGTERM)
+    with terminate_as_interrupt():
+        with pytest.raises(KeyboardInterrupt):                    # Python's SIGINT handler: raised at once
+            _sigterm()
+        events = queue.SimpleQueue()
+        with pytest.raises(KeyboardInterrupt):
+            with interrupt_as_event(events.put, "stop"):          # an evaluation's loop: its event
+                _sigterm()
+                assert events.get(timeout=5.0) == "stop"
+    assert signal.getsignal(signal.SIGTERM) is old
+
+
+def test_sigterm_stops_even_where_sigint_is_ignored():
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with terminate_as_interrupt():
+            with pytest.raises(KeyboardInterrupt):
+                _sigterm()
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def _children(pid: int) -> set:
+    """The pids whose parent is ``pid`` (Linux /proc)."""
+    out = set()
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.add(int(entry))
+    return out
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc")
+def test_kill_stops_a_parallel_evaluation_and_its_workers():
+    """``kill PID`` (SIGTERM) on ``gsj evaluate --workers 2``: exit 130 with its one line, as Ctrl-C, and the
+    worker it started gone with it (before, the command died by the signal and the worker lived on)."""
+    import subprocess
+    import time
+
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    proc = subprocess.Popen([sys.executable, "-m", "agents.cli", "evaluate", "--suite", "heldout", "--arm",
+                             "examples/arms/snake12.json", "--methods", "grid", "--workers", "2", "--no-progress"],
+                            cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        t0 = time.perf_counter()
+        while not _children(proc.pid):                          # the worker is started
+            assert proc.poll() is None and time.perf_counter() - t0 < 120, proc.communicate()[1][-2000:]
+            time.sleep(0.1)
+        workers = _children(proc.pid)
+        time.sleep(1.0)                                         # in its targets
+        proc.terminate()
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and err.strip().splitlines()[-1] == "gsj evaluate: interrupted", err[-2000:]
+    t0 = time.perf_counter()
+    while any(_alive(w) for w in workers) and time.perf_counter() - t0 < 10.0:
+        time.sleep(0.1)
+    assert not any(_alive(w) for w in workers)
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie waiting for a parent that reaps it is not)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
