@@ -31,7 +31,7 @@ from gsj_env.worlds import PATH_SUITES, load_world, path_suite
 from .errors import ModelMismatch, UserError
 from .evaluate import difficulty_of, target_seed
 from .pathfile import MIN_WAYPOINTS, check_waypoints, path_poses, read_path
-from .runs import interrupt_as_event
+from .runs import interrupt_as_event, worker_signals
 
 __all__ = ["PathSuite", "PathRun", "load_path_suite", "follow_path", "run_path_suite", "run_path_suite_parallel",
            "DEFAULT_PATH_METHODS", "PATH_SUITE_FILE_DOC"]
@@ -245,11 +245,20 @@ def run_path_suite(worlds, planners, seed: int = 0, progress: bool = True, desc:
 _WORKER = None
 
 
+def _init_forked():
+    """A forked path worker's initializer (it holds the suite and the planners already)."""
+    from .evaluate import one_blas_thread
+
+    worker_signals()
+    one_blas_thread()
+
+
 def _init_worker(source, methods, model, seed):
     global _WORKER
     from .evaluate import one_blas_thread
     from .paths import build_path_planners
 
+    worker_signals()
     one_blas_thread()                        # numpy is loaded already: the environment variables come too late
     suite = load_path_suite(source["spec"], source["limit"], source["chain"])
     _WORKER = (suite, build_path_planners(methods, model), int(seed))
@@ -313,7 +322,7 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     before = set(multiprocessing.active_children())
     kept = _WORKER
     if start_method == "fork":               # the processes fork at the first submit, holding these
-        _WORKER, init = (suite, planners, int(seed)), {"initializer": one_blas_thread}
+        _WORKER, init = (suite, planners, int(seed)), {"initializer": _init_forked}
     else:
         init = {"initializer": _init_worker, "initargs": (suite.source, methods, model, int(seed))}
     events = queue.SimpleQueue()             # finished futures, and Ctrl-C (interrupt_as_event)

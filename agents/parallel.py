@@ -56,7 +56,7 @@ import uuid
 from concurrent.futures import ProcessPoolExecutor
 
 from .errors import UserError
-from .runs import interrupt_as_event
+from .runs import interrupt_as_event, worker_signals
 from .start_method import default_start_method, start_method_for
 
 __all__ = ["EvalWorker", "LocalWorkers", "run_suite_parallel", "default_start_method", "start_method_for",
@@ -154,7 +154,9 @@ _WORKER_KEY: str | None = None
 
 
 def _warm_process() -> None:
-    """A local worker's initializer: one core, and gsj's imports done before any evaluation is known."""
+    """A local worker's initializer: its signals (:func:`agents.runs.worker_signals`), one core, and gsj's
+    imports done before any evaluation is known."""
+    worker_signals()
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     from . import cli_args, evaluate  # noqa: F401 - imported for their cost: gsj_core, numba, gsj_env, pybullet
@@ -187,6 +189,10 @@ class LocalWorkers:
     --workers`` starts them first where workers are spawned), and a script that evaluates several suites
     starts them once. Each builds its :class:`EvalWorker` for an evaluation at the first target it gets
     of it, unless it was forked holding one (``prebuilt``).
+
+    Start them in a thread that outlives their use (the main thread, in gsj): on Linux each ends when the
+    thread that started it does (:func:`agents.runs.worker_signals`, so that a gsj process killed outright
+    leaves no worker behind).
 
     Parameters
     ----------

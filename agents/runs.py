@@ -7,7 +7,8 @@ being written inside it is complete (the checkpoints and best models saved durin
 :func:`saves_finish_first`), and :func:`signals_ignored` protects the final saving.
 :func:`terminate_as_interrupt` makes SIGTERM stop every other command as Ctrl-C does (:func:`agents.cli.main`), and
 :func:`interrupt_as_event` turns Ctrl-C into an event on the queue that an evaluation's main loop reads
-(:mod:`agents.parallel`, :mod:`agents.evaluate_path`), raised there as KeyboardInterrupt.
+(:mod:`agents.parallel`, :mod:`agents.evaluate_path`), raised there as KeyboardInterrupt; their workers start with
+:func:`worker_signals`.
 """
 
 from __future__ import annotations
@@ -16,12 +17,13 @@ import contextlib
 import json
 import os
 import signal
+import sys
 import threading
 
 from .errors import UserError
 
 __all__ = ["interrupt_on_signals", "signals_deferred", "saves_finish_first", "signals_ignored",
-           "terminate_as_interrupt", "interrupt_as_event", "run_model", "zip_timesteps"]
+           "terminate_as_interrupt", "interrupt_as_event", "worker_signals", "run_model", "zip_timesteps"]
 
 #: inside :func:`signals_deferred` blocks (depth) and the signal that arrived there, if any
 _DEFERRED = {"depth": 0, "pending": None}
@@ -127,6 +129,39 @@ def signals_ignored():
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
+
+
+def worker_signals() -> None:
+    """At a worker process' start (the pools' initializers): SIGINT and SIGTERM as Python starts them, and on
+    Linux a SIGTERM when the thread that started it ends.
+
+    A forked worker inherits the handlers of the process that forked it (:func:`interrupt_as_event`'s,
+    :func:`terminate_as_interrupt`'s): the SIGTERM its pool stops it with would raise a KeyboardInterrupt
+    in it instead of ending it quietly. A SIGINT the parent ignores stays ignored. The parent-death signal
+    (``prctl(PR_SET_PDEATHSIG)``) ends the worker when the gsj process is killed outright (``kill -9``, the
+    OOM killer), which leaves it no time to stop its workers: a worker would otherwise finish the targets
+    it holds and then wait for more for ever. It comes when the *thread* that started the worker ends, so
+    a pool must be started in a thread that outlives its use (the main thread, in gsj).
+    """
+    if callable(signal.getsignal(signal.SIGINT)) and signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if callable(signal.getsignal(signal.SIGTERM)):
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import multiprocessing
+
+    pr_set_pdeathsig = 1                             # <linux/prctl.h>
+    if ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGTERM), 0, 0, 0) != 0:
+        import warnings
+
+        warnings.warn(f"gsj worker {os.getpid()}: prctl(PR_SET_PDEATHSIG) refused ({os.strerror(ctypes.get_errno())}): "
+                      "it may outlive a gsj process killed outright", RuntimeWarning, stacklevel=2)
+        return
+    parent = multiprocessing.parent_process()
+    if parent is not None and os.getppid() != parent.pid:       # the parent ended before the call above:
+        os.kill(os.getpid(), signal.SIGTERM)                     # what its death signal would have done
 
 
 @contextlib.contextmanager

@@ -12,7 +12,7 @@ import threading
 
 import pytest
 
-from agents.runs import interrupt_as_event, terminate_as_interrupt
+from agents.runs import interrupt_as_event, terminate_as_interrupt, worker_signals
 
 
 def _sigint():
@@ -156,10 +156,12 @@ def _children(pid: int) -> set:
     return out
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc")
-def test_kill_stops_a_parallel_evaluation_and_its_workers():
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc, the parent-death signal")
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_kill_stops_a_parallel_evaluation_and_its_workers(sig):
     """``kill PID`` (SIGTERM) on ``gsj evaluate --workers 2``: exit 130 with its one line, as Ctrl-C, and the
-    worker it started gone with it (before, the command died by the signal and the worker lived on)."""
+    worker it started gone with it (before, the command died by the signal and the worker lived on, holding
+    the command's output pipes). ``kill -9``: no line, but the worker gone too (its parent-death signal)."""
     import subprocess
     import time
 
@@ -174,15 +176,36 @@ def test_kill_stops_a_parallel_evaluation_and_its_workers():
             time.sleep(0.1)
         workers = _children(proc.pid)
         time.sleep(1.0)                                         # in its targets
-        proc.terminate()
-        _, err = proc.communicate(timeout=30)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=30)                   # the worker holds stderr too: its end as well
     finally:
         proc.kill()
-    assert proc.returncode == 130 and err.strip().splitlines()[-1] == "gsj evaluate: interrupted", err[-2000:]
+    if sig == signal.SIGTERM:
+        assert proc.returncode == 130 and err.strip().splitlines()[-1] == "gsj evaluate: interrupted", err[-2000:]
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    assert "Traceback" not in err, err[-2000:]
     t0 = time.perf_counter()
     while any(_alive(w) for w in workers) and time.perf_counter() - t0 < 10.0:
         time.sleep(0.1)
     assert not any(_alive(w) for w in workers)
+
+
+def test_a_worker_starts_with_the_signals_python_starts_with(ctrl_c):
+    """What a forked worker inherits from an evaluation (its Ctrl-C event, SIGTERM as Ctrl-C) is undone."""
+    pid = os.fork()
+    if pid == 0:
+        code = 1
+        try:
+            with terminate_as_interrupt(), interrupt_as_event(lambda e: None, "stop"):
+                worker_signals()
+                if (signal.getsignal(signal.SIGINT) is signal.default_int_handler
+                        and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL):
+                    code = 7
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 7
 
 
 def _alive(pid: int) -> bool:
