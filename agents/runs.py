@@ -183,19 +183,20 @@ def terminate_as_interrupt():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-
-    def _as_sigint(signum, frame):
-        handler = signal.getsignal(signal.SIGINT)
-        if callable(handler):
-            handler(signum, frame)
-        else:
-            raise KeyboardInterrupt(f"signal {signum}")
-
-    old = signal.signal(signal.SIGTERM, _as_sigint)
+    old = signal.signal(signal.SIGTERM, _sigterm_as_sigint)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if old is None else old)    # None: set outside Python
+
+
+def _sigterm_as_sigint(signum, frame):
+    """:func:`terminate_as_interrupt`'s SIGTERM handler (:func:`interrupt_as_event` takes its place)."""
+    handler = signal.getsignal(signal.SIGINT)
+    if callable(handler):
+        handler(signum, frame)
+    else:
+        raise KeyboardInterrupt(f"signal {signum}")
 
 
 @contextlib.contextmanager
@@ -213,7 +214,9 @@ def interrupt_as_event(put, event):
     The handler is installed in the main thread only, and only over Python's own
     (:func:`signal.default_int_handler`): a SIGINT the process was started ignoring (a background job
     of a shell script) stays ignored, and another handler (a notebook's, a library's) stays in charge.
-    Processes forked inside the block get the default behaviour back (a KeyboardInterrupt).
+    SIGTERM is taken the same way where :func:`terminate_as_interrupt` handles it (every ``gsj``
+    command), whatever SIGINT's handler. Processes forked inside the block get the default behaviour back
+    (a KeyboardInterrupt).
 
     Parameters
     ----------
@@ -233,8 +236,12 @@ def interrupt_as_event(put, event):
     KeyboardInterrupt
         On leaving the block normally after a Ctrl-C (one the loop did not read in time).
     """
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+    ours = []                                        # the signals it takes (see above), with their handlers
+    if threading.current_thread() is threading.main_thread():
+        ours = [(sig, signal.getsignal(sig)) for sig, theirs in ((signal.SIGINT, signal.default_int_handler),
+                                                                (signal.SIGTERM, _sigterm_as_sigint))
+                if signal.getsignal(sig) is theirs]
+    if not ours:
         yield
         return
     owner, state = os.getpid(), {"noted": False, "raised": False}
@@ -248,11 +255,13 @@ def interrupt_as_event(put, event):
         state["noted"] = True
         put(event)
 
-    signal.signal(signal.SIGINT, _note)
+    for sig, _ in ours:
+        signal.signal(sig, _note)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        for sig, handler in ours:
+            signal.signal(sig, handler)
     if state["noted"] and not state["raised"]:       # it came after the loop's last read: raised here
         raise KeyboardInterrupt
 

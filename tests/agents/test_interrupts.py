@@ -132,11 +132,20 @@ def test_sigterm_is_handled_as_sigint_is(ctrl_c):
 
 
 def test_sigterm_stops_even_where_sigint_is_ignored():
+    """At once outside an evaluation's loop; inside one, its event all the same (SIGINT stays ignored)."""
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         with terminate_as_interrupt():
             with pytest.raises(KeyboardInterrupt):
                 _sigterm()
+            events = queue.SimpleQueue()
+            with pytest.raises(KeyboardInterrupt):
+                with interrupt_as_event(events.put, "stop"):
+                    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+                    _sigint()
+                    _sigterm()
+                    assert events.get(timeout=5.0) == "stop" and events.empty()
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
     finally:
         signal.signal(signal.SIGINT, old)
 
