@@ -245,14 +245,6 @@ def run_path_suite(worlds, planners, seed: int = 0, progress: bool = True, desc:
 _WORKER = None
 
 
-def _init_forked():
-    """A forked path worker's initializer (it holds the suite and the planners already)."""
-    from .evaluate import one_blas_thread
-
-    worker_signals()
-    one_blas_thread()
-
-
 def _init_worker(source, methods, model, seed):
     global _WORKER
     from .evaluate import one_blas_thread
@@ -321,8 +313,8 @@ def run_path_suite_parallel(suite: PathSuite, methods: str, model: str | None = 
     ctx = multiprocessing.get_context(start_method)
     before = set(multiprocessing.active_children())
     kept = _WORKER
-    if start_method == "fork":               # the processes fork at the first submit, holding these
-        _WORKER, init = (suite, planners, int(seed)), {"initializer": _init_forked}
+    if start_method == "fork":               # they fork at the first submit, holding these and one BLAS thread
+        _WORKER, init = (suite, planners, int(seed)), {"initializer": worker_signals}
     else:
         init = {"initializer": _init_worker, "initargs": (suite.source, methods, model, int(seed))}
     events = queue.SimpleQueue()             # finished futures, and Ctrl-C (interrupt_as_event)

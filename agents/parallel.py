@@ -406,22 +406,15 @@ def run_suite_parallel(suite, methods: str, model: str | None = None, seed: int 
     from .evaluate import one_blas_thread
 
     key = uuid.uuid4().hex                   # this evaluation: a reused process rebuilds its EvalWorker
-    with one_blas_thread():                  # this process solves on one core too; forked workers inherit it
+    sched = _Scheduler(n, here)
+    # this process solves on one core too (forked workers inherit it); Ctrl-C reaches sched.drain as an event
+    with one_blas_thread(), interrupt_as_event(sched.events.put, ("interrupt", None)):
         return _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc,
-                             keep_worlds, start_method, here, pool)
+                             keep_worlds, start_method, here, pool, sched)
 
 
 def _run_parallel(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
-                  start_method, here, pool) -> list:
-    """Ctrl-C meanwhile reaches the main loop (:meth:`_Scheduler.drain`) as an event: :func:`interrupt_as_event`."""
-    sched = _Scheduler(n, here)
-    with interrupt_as_event(sched.events.put, ("interrupt", None)):    # raised by sched.drain
-        return _run_scheduled(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
-                              start_method, here, pool, sched)
-
-
-def _run_scheduled(suite, planners, args, key, n, seed, chain, workers, ray, progress, desc, keep_worlds,
-                   start_method, here, pool, sched) -> list:
+                  start_method, here, pool, sched) -> list:
     from .console import progress_bar
     from .evaluate import thread_sims, use_sims
 

@@ -22,11 +22,35 @@ import threading
 
 from .errors import UserError
 
-__all__ = ["interrupt_on_signals", "signals_deferred", "saves_finish_first", "signals_ignored",
+__all__ = ["handlers_kept", "interrupt_on_signals", "signals_deferred", "saves_finish_first", "signals_ignored",
            "terminate_as_interrupt", "interrupt_as_event", "worker_signals", "run_model", "zip_timesteps"]
 
 #: inside :func:`signals_deferred` blocks (depth) and the signal that arrived there, if any
 _DEFERRED = {"depth": 0, "pending": None}
+
+
+@contextlib.contextmanager
+def handlers_kept(*sigs):
+    """Context manager: the handlers of ``sigs`` as they were on entering, put back on leaving (the block
+    may set others, or a library it calls may: Ray Tune's sweep does). A handler set outside Python, which
+    :func:`signal.getsignal` gives as None and Python cannot set again, comes back as ``SIG_DFL``.
+
+    Call it in the main thread (the only one where handlers can be set).
+
+    Parameters
+    ----------
+    *sigs : signal.Signals
+
+    Yields
+    ------
+    None
+    """
+    old = [(sig, signal.getsignal(sig)) for sig in sigs]
+    try:
+        yield
+    finally:
+        for sig, handler in old:
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
 
 
 @contextlib.contextmanager
@@ -51,12 +75,10 @@ def interrupt_on_signals():
             return
         raise KeyboardInterrupt(f"signal {signum}")
 
-    old = {sig: signal.signal(sig, _raise) for sig in (signal.SIGINT, signal.SIGTERM)}
-    try:
+    with handlers_kept(signal.SIGINT, signal.SIGTERM):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, _raise)
         yield
-    finally:
-        for sig, handler in old.items():
-            signal.signal(sig, handler)
 
 
 @contextlib.contextmanager
@@ -123,12 +145,10 @@ def signals_ignored():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
-    try:
+    with handlers_kept(signal.SIGINT, signal.SIGTERM):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
         yield
-    finally:
-        for sig, handler in old.items():
-            signal.signal(sig, handler)
 
 
 def worker_signals() -> None:
@@ -143,7 +163,8 @@ def worker_signals() -> None:
     it holds and then wait for more for ever. It comes when the *thread* that started the worker ends, so
     a pool must be started in a thread that outlives its use (the main thread, in gsj).
     """
-    if callable(signal.getsignal(signal.SIGINT)) and signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+    sigint = signal.getsignal(signal.SIGINT)
+    if callable(sigint) and sigint is not signal.default_int_handler:
         signal.signal(signal.SIGINT, signal.default_int_handler)
     if callable(signal.getsignal(signal.SIGTERM)):
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -183,11 +204,9 @@ def terminate_as_interrupt():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.signal(signal.SIGTERM, _sigterm_as_sigint)
-    try:
+    with handlers_kept(signal.SIGTERM):
+        signal.signal(signal.SIGTERM, _sigterm_as_sigint)
         yield
-    finally:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL if old is None else old)    # None: set outside Python
 
 
 def _sigterm_as_sigint(signum, frame):
@@ -236,11 +255,10 @@ def interrupt_as_event(put, event):
     KeyboardInterrupt
         On leaving the block normally after a Ctrl-C (one the loop did not read in time).
     """
-    ours = []                                        # the signals it takes (see above), with their handlers
+    ours = []                                        # the signals it takes (see above)
     if threading.current_thread() is threading.main_thread():
-        ours = [(sig, signal.getsignal(sig)) for sig, theirs in ((signal.SIGINT, signal.default_int_handler),
-                                                                (signal.SIGTERM, _sigterm_as_sigint))
-                if signal.getsignal(sig) is theirs]
+        ours = [sig for sig, theirs in ((signal.SIGINT, signal.default_int_handler),
+                                        (signal.SIGTERM, _sigterm_as_sigint)) if signal.getsignal(sig) is theirs]
     if not ours:
         yield
         return
@@ -255,13 +273,10 @@ def interrupt_as_event(put, event):
         state["noted"] = True
         put(event)
 
-    for sig, _ in ours:
-        signal.signal(sig, _note)
-    try:
+    with handlers_kept(*ours):
+        for sig in ours:
+            signal.signal(sig, _note)
         yield
-    finally:
-        for sig, handler in ours:
-            signal.signal(sig, handler)
     if state["noted"] and not state["raised"]:       # it came after the loop's last read: raised here
         raise KeyboardInterrupt
 

@@ -46,6 +46,7 @@ import yaml
 from gsj_core.atomic import write_json_atomic, write_text_atomic
 
 from .errors import UserError
+from .runs import handlers_kept
 from .zoo import PPO_KEYS, ZOO_KEYS
 
 __all__ = ["DEFAULT_TUNE_CONF", "DISTRIBUTIONS", "SEARCH_KEY", "parse_distribution", "parse_search_space", "split_config",
@@ -422,14 +423,8 @@ def _fit(tuner):
 
     if threading.current_thread() is not threading.main_thread():       # Tune installs none there
         return tuner.fit()
-    sigs = [signal.SIGINT] + ([signal.SIGUSR1] if hasattr(signal, "SIGUSR1") else [])
-    old = {sig: signal.getsignal(sig) for sig in sigs}
-    try:
+    with handlers_kept(signal.SIGINT, *([signal.SIGUSR1] if hasattr(signal, "SIGUSR1") else [])):
         return tuner.fit()
-    finally:
-        for sig, handler in old.items():
-            if handler is not None:              # None: a handler set outside Python, which Python cannot restore
-                signal.signal(sig, handler)
 
 
 def _check_out(out: str, resume: bool) -> None:

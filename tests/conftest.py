@@ -41,7 +41,6 @@ def roundtrip_tol_impl(joints, base=1e-9, worst=1e-4):
     return min(base + 1e3 * np.finfo(float).eps / max(cond, 1e-300), worst)
 
 
-
 @pytest.fixture(scope="session")
 def roundtrip_tol():
     """The conditioning-aware round-trip tolerance (:func:`roundtrip_tol_impl`)."""
